@@ -1,5 +1,6 @@
-// RobotModel: URDF → Simbody tree, and A, b, g, Jacobians formed in place from Simbody's realized
-// kinematics. This translation unit includes Simbody: it is compiled as C++17 without NDEBUG
+// RobotModel: URDF → Simbody tree (the reference the tests compare with), and the kinematics
+// (poses, velocities, Coriolis accelerations), A, b, g and the Jacobians by own recursions in
+// world coordinates. This translation unit includes Simbody: it is compiled as C++17 without NDEBUG
 // (dac_simbody_sources, DESIGN §4). Never `using namespace SimTK` here (it breaks Eigen).
 #include "dac/systems/multibody/robot_model.h"
 
@@ -50,6 +51,8 @@ struct RobotModel::Impl {
     int dof = -1;  ///< joint number of the mobilizer, -1 for Ground and welds
     bool prismatic = false;
     Vector3d axis_b = Vector3d::UnitZ();  ///< joint axis in the body frame (through its origin)
+    Matrix3d joint_rot = Matrix3d::Identity();  ///< body frame in the parent frame at q = 0
+    Vector3d joint_pos = Vector3d::Zero();
     double mass = 0.0;
     Vector3d com_b = Vector3d::Zero();      ///< in the body frame
     Matrix3d inertia_b = Matrix3d::Zero();  ///< about the CoM, body-frame axes
@@ -83,8 +86,8 @@ struct RobotWorkspace::Impl {
   std::shared_ptr<const RobotModel::Impl> model;
   SimTK::State state;
   Eigen::VectorXd q, v;
-  bool q_set = false, v_set = false;
-  bool kin_valid = false;  // world-frame body quantities below match q
+  bool kin_valid = false;  // world-frame body poses below match q
+  bool vel_valid = false;  // body velocities and Coriolis accelerations match (q, v)
   bool composite_valid = false;
 
   // Per body, world frame.
@@ -93,6 +96,9 @@ struct RobotWorkspace::Impl {
   Eigen::Matrix3Xd axis;          // joint axis (unused for welds)
   Eigen::Matrix3Xd com;           // c_B
   std::vector<Matrix3d> inertia;  // about the CoM
+  // Per body, world frame: angular velocity, velocity of the origin, and the accelerations both
+  // have when q̈ = 0 (the Coriolis/centripetal part, Simbody's "total Coriolis acceleration").
+  Eigen::Matrix3Xd omega, vel, alpha_bias, acc_bias;
   // Composite bodies (subtree of each body) about the world origin.
   Eigen::VectorXd c_mass;
   Eigen::Matrix3Xd c_first;         // Σ m c
@@ -113,6 +119,10 @@ struct RobotWorkspace::Impl {
     origin.setZero(3, nb);
     axis.setZero(3, nb);
     com.setZero(3, nb);
+    omega.setZero(3, nb);
+    vel.setZero(3, nb);
+    alpha_bias.setZero(3, nb);
+    acc_bias.setZero(3, nb);
     inertia.assign(nb, Matrix3d::Zero());
     c_mass.setZero(nb);
     c_first.setZero(3, nb);
@@ -167,6 +177,8 @@ RobotModel RobotModel::FromUrdfString(const std::string& urdf_xml, const RobotMo
     Impl::Body& b = m.bodies[i];
     const internal::JointSpec& j = spec.joints[l.parent_joint];
     b.parent = j.parent_link;
+    b.joint_rot = j.origin.linear();
+    b.joint_pos = j.origin.translation();
     if (l.has_mass) {
       b.mass = l.mass;
       b.com_b = l.com;
@@ -359,28 +371,32 @@ Ws& Check(const char* fn, const RobotWorkspace::Impl* ws, const Model* m) {
   return *const_cast<Ws*>(ws);
 }
 
-// Sets q (realizing Position when it changed) and refreshes the world-frame body quantities.
+// Sets q and, when it changed, the world-frame body poses by the forward recursion (bodies are in
+// depth-first order, so a parent comes before its children): R_B = R_P R_J(q), o_B = o_P + R_P p_J
+// (+ R_P R_J a q for a slider).
 void SetPositions(Ws& ws, const Eigen::Ref<const Eigen::VectorXd>& q) {
   const Model& m = *ws.model;
-  if (!ws.q_set || q != ws.q) {
-    ws.q = q;
-    SimTK::Vector& sq = ws.state.updQ();
-    for (int k = 0; k < m.n(); ++k) sq[k] = q[k];
-    ws.q_set = true;
-    ws.kin_valid = false;
-    ws.composite_valid = false;
-  }
-  m.system.realize(ws.state, SimTK::Stage::Position);
-  if (ws.kin_valid) return;
+  if (ws.kin_valid && q == ws.q) return;
+  ws.q = q;
+  ws.kin_valid = false;
+  ws.vel_valid = false;
+  ws.composite_valid = false;
   for (int i = 1; i < m.nb(); ++i) {
     const Model::Body& b = m.bodies[i];
-    const SimTK::Transform& x =
-        m.matter.getMobilizedBody(SimTK::MobilizedBodyIndex(i)).getBodyTransform(ws.state);
+    const Matrix3d& r_p = ws.rot[b.parent];
+    const Vector3d o_p = ws.origin.col(b.parent);
     Matrix3d& r = ws.rot[i];
-    const SimTK::Mat33& rm = x.R().asMat33();
-    for (int a = 0; a < 3; ++a)
-      for (int c = 0; c < 3; ++c) r(a, c) = rm(a, c);
-    ws.origin.col(i) = ToEigen(x.p());
+    r.noalias() = r_p * b.joint_rot;
+    Vector3d offset = b.joint_pos;
+    if (b.dof >= 0) {
+      if (b.prismatic) {
+        offset.noalias() += b.joint_rot * (q[b.dof] * b.axis_b);
+      } else {
+        const Matrix3d turn = Eigen::AngleAxisd(q[b.dof], b.axis_b).toRotationMatrix();
+        r = r * turn;  // the joint frame turns about its axis: R_B = R_P R_J Rot(a, q)
+      }
+    }
+    ws.origin.col(i).noalias() = o_p + r_p * offset;
     ws.axis.col(i).noalias() = r * b.axis_b;
     ws.com.col(i).noalias() = ws.origin.col(i) + r * b.com_b;
     ws.inertia[i].noalias() = r * b.inertia_b * r.transpose();
@@ -388,13 +404,52 @@ void SetPositions(Ws& ws, const Eigen::Ref<const Eigen::VectorXd>& q) {
   ws.kin_valid = true;
 }
 
+// Sets q̇ and, when it (or q) changed, the body velocities and Coriolis accelerations by the
+// forward recursion. With r = o_B − o_P and the joint rate q̇ₖ along the world axis a:
+//   revolute  ω_B = ω_P + a q̇ₖ,  v_B = v_P + ω_P × r,
+//             α_B = α_P + ω_P × a q̇ₖ,  a_B = a_P + α_P × r + ω_P × (ω_P × r);
+//   prismatic ω_B = ω_P,  v_B = v_P + ω_P × r + a q̇ₖ,
+//             α_B = α_P,  a_B = a_P + α_P × r + ω_P × (ω_P × r) + 2 ω_P × a q̇ₖ
+// (the accelerations are those at q̈ = 0; a welded body is a revolute one with q̇ₖ = 0).
 void SetVelocities(Ws& ws, const Eigen::Ref<const Eigen::VectorXd>& v) {
   const Model& m = *ws.model;
-  if (!ws.v_set || v != ws.v) {
-    ws.v = v;
-    SimTK::Vector& su = ws.state.updU();
-    for (int k = 0; k < m.n(); ++k) su[k] = v[k];
-    ws.v_set = true;
+  if (ws.vel_valid && v == ws.v) return;
+  ws.v = v;
+  for (int i = 1; i < m.nb(); ++i) {
+    const Model::Body& b = m.bodies[i];
+    const int p = b.parent;
+    const Vector3d w_p = ws.omega.col(p);
+    const Vector3d r = ws.origin.col(i) - ws.origin.col(p);
+    const Vector3d w_x_r = w_p.cross(r);
+    Vector3d w = w_p, vel = ws.vel.col(p) + w_x_r, alpha = ws.alpha_bias.col(p);
+    Vector3d acc = ws.acc_bias.col(p) + alpha.cross(r) + w_p.cross(w_x_r);
+    if (b.dof >= 0) {
+      const Vector3d rate = ws.axis.col(i) * v[b.dof];
+      if (b.prismatic) {
+        vel += rate;
+        acc += 2.0 * w_p.cross(rate);
+      } else {
+        w += rate;
+        alpha += w_p.cross(rate);
+      }
+    }
+    ws.omega.col(i) = w;
+    ws.vel.col(i) = vel;
+    ws.alpha_bias.col(i) = alpha;
+    ws.acc_bias.col(i) = acc;
+  }
+  ws.vel_valid = true;
+}
+
+// The Simbody state of the workspace at (q, q̇), realized through Velocity: for the reference
+// operators only (the computations above do not use Simbody).
+void SyncSimbody(Ws& ws) {
+  const Model& m = *ws.model;
+  SimTK::Vector& sq = ws.state.updQ();
+  SimTK::Vector& su = ws.state.updU();
+  for (int k = 0; k < m.n(); ++k) {
+    sq[k] = ws.q[k];
+    su[k] = ws.v[k];
   }
   m.system.realize(ws.state, SimTK::Stage::Velocity);
 }
@@ -453,7 +508,7 @@ void ComputeMassMatrix(Ws& ws, Eigen::Ref<Eigen::MatrixXd> a) {
   a.diagonal() += m.armature;  // rotor inertia reflected through the gear
 }
 
-// Newton–Euler with q̈ = 0: b(q, q̇) from Simbody's body velocities and Coriolis accelerations,
+// Newton–Euler with q̈ = 0: b(q, q̇) from the body velocities and Coriolis accelerations,
 // and g(q). Either output may be skipped (null).
 void ComputeBiasAndGravity(Ws& ws, Eigen::VectorXd* b_out, Eigen::VectorXd* g_out,
                            Eigen::Ref<Eigen::VectorXd>* b_ref, Eigen::Ref<Eigen::VectorXd>* g_ref) {
@@ -464,13 +519,10 @@ void ComputeBiasAndGravity(Ws& ws, Eigen::VectorXd* b_out, Eigen::VectorXd* g_ou
     const Model::Body& b = m.bodies[i];
     const Vector3d c = ws.com.col(i);
     if (want_b) {
-      const SimTK::MobilizedBodyIndex mbx(i);
-      const SimTK::SpatialVec& vel = m.matter.getMobilizedBody(mbx).getBodyVelocity(ws.state);
-      const SimTK::SpatialVec& acc = m.matter.getTotalCoriolisAcceleration(ws.state, mbx);
-      const Vector3d w = ToEigen(vel[0]);
-      const Vector3d alpha = ToEigen(acc[0]);
+      const Vector3d w = ws.omega.col(i);
+      const Vector3d alpha = ws.alpha_bias.col(i);
       const Vector3d r = c - ws.origin.col(i);
-      const Vector3d a_c = ToEigen(acc[1]) + alpha.cross(r) + w.cross(w.cross(r));
+      const Vector3d a_c = ws.acc_bias.col(i) + alpha.cross(r) + w.cross(w.cross(r));
       const Vector3d f = b.mass * a_c;
       const Vector3d n_c = ws.inertia[i] * alpha + w.cross(ws.inertia[i] * w);
       ws.f_b.col(i) = f;
@@ -538,22 +590,15 @@ void FillJacobian(const Ws& ws, const Station& s, bool spatial, Out& jac) {
 
 Vector3d StationVel(const Ws& ws, const Station& s) {
   if (s.link == 0) return Vector3d::Zero();
-  const Model& m = *ws.model;
-  const SimTK::SpatialVec& vel =
-      m.matter.getMobilizedBody(SimTK::MobilizedBodyIndex(s.link)).getBodyVelocity(ws.state);
   const Vector3d r = ws.rot[s.link] * s.point;
-  return ToEigen(vel[1]) + ToEigen(vel[0]).cross(r);
+  return ws.vel.col(s.link) + ws.omega.col(s.link).cross(r);
 }
 
 Vector3d StationBias(const Ws& ws, const Station& s) {
   if (s.link == 0) return Vector3d::Zero();
-  const Model& m = *ws.model;
-  const SimTK::MobilizedBodyIndex mbx(s.link);
-  const SimTK::SpatialVec& vel = m.matter.getMobilizedBody(mbx).getBodyVelocity(ws.state);
-  const SimTK::SpatialVec& acc = m.matter.getTotalCoriolisAcceleration(ws.state, mbx);
-  const Vector3d w = ToEigen(vel[0]);
+  const Vector3d w = ws.omega.col(s.link);
   const Vector3d r = ws.rot[s.link] * s.point;
-  return ToEigen(acc[1]) + ToEigen(acc[0]).cross(r) + w.cross(w.cross(r));
+  return ws.acc_bias.col(s.link) + ws.alpha_bias.col(s.link).cross(r) + w.cross(w.cross(r));
 }
 
 }  // namespace
@@ -758,6 +803,7 @@ void RobotModelAccess::SimbodyDynamics(const RobotModel& model, RobotWorkspace& 
   CheckStation("SimbodyDynamics", s, m);
   SetPositions(ws, q);
   SetVelocities(ws, v);
+  SyncSimbody(ws);
   const int n = m.n();
   out.Resize(n);
   SimTK::Matrix mm;
@@ -805,6 +851,7 @@ void RobotModelAccess::SimbodyForwardDynamics(const RobotModel& model, RobotWork
   CheckVector("SimbodyForwardDynamics", "tau", tau, m);
   SetPositions(ws, q);
   SetVelocities(ws, v);
+  SyncSimbody(ws);
   m.system.realize(ws.state, SimTK::Stage::Dynamics);
   const int n = m.n();
   SimTK::Vector mobility(n);
@@ -833,6 +880,7 @@ double RobotModelAccess::SimbodyEnergy(const RobotModel& model, RobotWorkspace& 
   Ws& ws = Check("SimbodyEnergy", ws_h.impl_.get(), &m);
   SetPositions(ws, q);
   SetVelocities(ws, v);
+  SyncSimbody(ws);
   m.system.realize(ws.state, SimTK::Stage::Dynamics);
   return m.system.calcKineticEnergy(ws.state) + m.system.calcPotentialEnergy(ws.state);
 }

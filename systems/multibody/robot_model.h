@@ -25,11 +25,13 @@
 ///    is [torque; force] in the same order.
 ///  - Units SI; angles in rad.
 ///
-/// Simbody stays behind a pimpl (DESIGN §2): this header has only Eigen and std types. Simbody
-/// realizes the kinematics (body poses, velocities, Coriolis accelerations); A, b, g and the
-/// Jacobians are then formed in place from them (composite-body and Newton–Euler recursions in
-/// world coordinates), because Simbody's own matrix operators allocate temporaries on every call.
-/// Tests check every quantity against Simbody's operators, closed forms and finite differences.
+/// Simbody stays behind a pimpl (DESIGN §2): this header has only Eigen and std types. The URDF
+/// becomes a Simbody tree, the reference the tests compare with; the computations themselves are
+/// own recursions in world coordinates — forward kinematics (body poses, velocities, Coriolis
+/// accelerations), composite-body A, Newton–Euler b and g, the Jacobians — formed in place,
+/// because Simbody's realize and its matrix operators cost more than the arithmetic for a 3- to
+/// 7-joint chain (and the operators allocate). Tests check every quantity against Simbody's
+/// operators, closed forms and finite differences.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>

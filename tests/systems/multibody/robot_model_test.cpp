@@ -256,6 +256,74 @@ RC_GTEST_PROP(RobotModel, LwrDynamicsMatchSimbodyOperators, ()) {
   RC_ASSERT(a == ours.mass_matrix && b == ours.coriolis && g == ours.gravity);
 }
 
+// A tree with every joint kind the loader takes: revolute and continuous about skew axes,
+// prismatic along a skew axis, a fixed joint, rotated joint origins, and a branch (two children
+// of one link), so the own forward kinematics meets each case Simbody's mobilizers handle.
+constexpr const char* kMixedTreeUrdf = R"(<?xml version="1.0"?>
+<robot name="mixed">
+  <link name="base"/>
+  <link name="a"><inertial><mass value="2.0"/><origin xyz="0.05 0.01 0.2"/>
+    <inertia ixx="0.03" iyy="0.04" izz="0.02" ixy="0.001" ixz="0.002" iyz="-0.001"/></inertial></link>
+  <link name="b"><inertial><mass value="1.5"/><origin xyz="0.1 -0.02 0.03"/>
+    <inertia ixx="0.01" iyy="0.02" izz="0.02" ixy="0" ixz="0.001" iyz="0"/></inertial></link>
+  <link name="c"><inertial><mass value="0.8"/><origin xyz="0 0.04 0.1"/>
+    <inertia ixx="0.004" iyy="0.005" izz="0.003" ixy="0" ixz="0" iyz="0.0005"/></inertial></link>
+  <link name="d"><inertial><mass value="0.5"/><origin xyz="0.02 0 0.05"/>
+    <inertia ixx="0.002" iyy="0.002" izz="0.001" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="e"><inertial><mass value="0.3"/><origin xyz="0.01 0.02 0.03"/>
+    <inertia ixx="0.001" iyy="0.0012" izz="0.0008" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="a"/>
+    <origin xyz="0.1 0.2 0.3" rpy="0.3 -0.2 0.5"/><axis xyz="0.3 0.4 0.866"/>
+    <limit lower="-3" upper="3" effort="100" velocity="2"/></joint>
+  <joint name="j2" type="prismatic"><parent link="a"/><child link="b"/>
+    <origin xyz="0 0.05 0.4" rpy="-0.4 0.1 0.2"/><axis xyz="0.6 0 0.8"/>
+    <limit lower="-0.5" upper="0.5" effort="100" velocity="1"/></joint>
+  <joint name="weld" type="fixed"><parent link="b"/><child link="c"/>
+    <origin xyz="0.2 0 0.1" rpy="0.7 0 -0.3"/></joint>
+  <joint name="j3" type="continuous"><parent link="c"/><child link="d"/>
+    <origin xyz="0 0.1 0.2" rpy="0 0.5 0"/><axis xyz="1 0 0"/></joint>
+  <joint name="j4" type="revolute"><parent link="b"/><child link="e"/>
+    <origin xyz="-0.1 0.2 0" rpy="0.2 0.2 0.2"/><axis xyz="0 -0.6 0.8"/>
+    <limit lower="-2" upper="2" effort="50" velocity="2"/></joint>
+</robot>)";
+
+RC_GTEST_PROP(RobotModel, MixedTreeKinematicsAndDynamicsMatchSimbody, ()) {
+  RobotModelOptions options;
+  options.gravity = Vector3d(0.5, -1.0, -9.81);
+  static const RobotModel m = RobotModel::FromUrdfString(kMixedTreeUrdf, options, "mixed.urdf");
+  const int n = m.num_joints();
+  RC_ASSERT(n == 4);
+  VectorXd q = GenVector(n, M_PI), v = GenVector(n, 2.0);
+  q[1] *= 0.1;  // the slider, metres
+  const Station s{*rc::gen::inRange(1, static_cast<int>(m.link_names().size())), GenVector(3, 0.1)};
+  RobotWorkspace ws = m.MakeWorkspace();
+  RobotDynamics ours(n), simbody(n);
+  m.ComputeDynamics(ws, q, v, s, ours);
+  internal::RobotModelAccess::SimbodyDynamics(m, ws, q, v, s, simbody);
+  RC_ASSERT((ours.tool_position - simbody.tool_position).norm() < 1e-13);
+  RC_ASSERT((ours.tool_velocity - simbody.tool_velocity).norm() < 1e-12);
+  RC_ASSERT((ours.tool_jacobian - simbody.tool_jacobian).cwiseAbs().maxCoeff() < 1e-13);
+  RC_ASSERT((ours.tool_bias_acceleration - simbody.tool_bias_acceleration).norm() < 1e-11);
+  RC_ASSERT((ours.mass_matrix - simbody.mass_matrix).cwiseAbs().maxCoeff() < 1e-12);
+  RC_ASSERT((ours.coriolis - simbody.coriolis).cwiseAbs().maxCoeff() < 1e-11);
+  RC_ASSERT((ours.gravity - simbody.gravity).cwiseAbs().maxCoeff() < 1e-11);
+  VectorXd qdd(n), qdd_simbody(n);
+  const VectorXd tau = GenVector(n, 10.0);
+  m.ForwardDynamics(ws, q, v, tau, Vector6d::Zero(), qdd);
+  internal::RobotModelAccess::SimbodyForwardDynamics(m, ws, q, v, tau, Vector6d::Zero(),
+                                                     qdd_simbody);
+  RC_ASSERT((qdd - qdd_simbody).cwiseAbs().maxCoeff() < 1e-8 * (1 + qdd.cwiseAbs().maxCoeff()));
+  // Every link's pose: the station's world position is the pose applied to the point.
+  for (int link = 1; link < static_cast<int>(m.link_names().size()); ++link) {
+    const Station at{link, s.point};
+    m.ComputeDynamics(ws, q, v, at, ours);
+    RC_ASSERT((m.LinkPose(ws, q, link) * s.point - ours.tool_position).norm() < 1e-14);
+    internal::RobotModelAccess::SimbodyDynamics(m, ws, q, v, at, simbody);
+    RC_ASSERT((ours.tool_position - simbody.tool_position).norm() < 1e-13);
+    RC_ASSERT((ours.tool_velocity - simbody.tool_velocity).norm() < 1e-12);
+  }
+}
+
 RC_GTEST_PROP(RobotModel, ForwardDynamicsMatchesSimbodyAndInvertsEquationOfMotion, ()) {
   RobotModelOptions options;
   options.joint_damping = GenVector(7, 1.0).cwiseAbs();

@@ -13,9 +13,10 @@ using testing::ContainsRegex;
 using testing::ThrowsMessage;
 
 RC_GTEST_PROP(Multiplexer, OutputIsTheInputsStackedInOrder, ()) {
-  const auto sizes =
-      *rc::gen::nonEmpty(rc::gen::container<std::vector<int>>(rc::gen::inRange(1, 5)));
-  RC_PRE(sizes.size() <= 6);
+  // 1 to 6 ports of 1 to 4 elements, drawn by count (a filter on the size discarded most draws
+  // at large rapidcheck sizes and made the property give up).
+  const auto count = static_cast<std::size_t>(*rc::gen::inRange(1, 7));
+  const auto sizes = *rc::gen::container<std::vector<int>>(count, rc::gen::inRange(1, 5));
   Multiplexer mux(sizes);
   auto context = mux.CreateDefaultContext();
   std::vector<double> expected;
