@@ -195,15 +195,24 @@ std::unique_ptr<Context> Context::Clone() const {
 
 void Context::InvalidateAllCacheEntries() { Invalidate(tree_->all_cache_flags); }
 
-void Context::RecomputeCacheEntry(CacheSlot& slot) const {
-  for (CacheSlot* up : slot.upstream) {
-    if (!up->valid) {
-      up->declaration->calc(*up->owner, up->value.get());
-      up->valid = true;
-    }
+namespace {
+template <class Slot>
+inline void RunCalc(Slot& slot) {
+  if (slot.vector_calc != nullptr) {
+    (slot.vector_self->*slot.vector_calc)(
+        *slot.owner, &slot.value->template get_mutable_value_unchecked<Eigen::VectorXd>());
+  } else {
+    slot.invoke(slot.target, *slot.owner, slot.value.get());
   }
-  slot.declaration->calc(*slot.owner, slot.value.get());
   slot.valid = true;
+}
+}  // namespace
+
+void Context::RecomputeCacheEntry(CacheSlot& slot) {
+  for (CacheSlot* up : slot.upstream) {
+    if (!up->valid) RunCalc(*up);
+  }
+  RunCalc(slot);
 }
 
 void Context::FixInputValue(int index, const AbstractValue& value) {
@@ -239,6 +248,7 @@ void Context::AfterFixedInputChange(InputSlot& slot) {
     InputSlot& target = leaf->inputs_[static_cast<size_t>(input)];
     target.fixed = slot.fixed;
     target.source = nullptr;  // slot.dependents already holds the union of theirs
+    target.source_slot = nullptr;
   }
 }
 

@@ -124,8 +124,26 @@ class Context {
   const AbstractValue* EvalInput(int index) const {
     const InputSlot& slot = inputs_[static_cast<size_t>(index)];
     if (slot.fixed != nullptr) return slot.fixed;
-    if (slot.source != nullptr) return &slot.source->EvalCacheEntry(slot.source_cache);
+    if (CacheSlot* source = slot.source_slot) {
+      if (!source->valid) RecomputeCacheEntry(*source);
+      return source->value.get();
+    }
     return nullptr;
+  }
+  /// The vector at input `index` of this (leaf) context; nullptr when the index is out of range,
+  /// the input is not a vector port, or it has no value (callers then take the checked path).
+  const Eigen::VectorXd* TryEvalVectorInput(int index) const {
+    if (static_cast<size_t>(index) >= inputs_.size()) return nullptr;
+    const InputSlot& slot = inputs_[static_cast<size_t>(index)];
+    if (!slot.is_vector) return nullptr;
+    const AbstractValue* value = slot.fixed;
+    if (value == nullptr) {
+      CacheSlot* source = slot.source_slot;
+      if (source == nullptr) return nullptr;
+      if (!source->valid) RecomputeCacheEntry(*source);
+      value = source->value.get();
+    }
+    return &value->get_value_unchecked<Eigen::VectorXd>();
   }
   /// Fixes input `index` of this context to a value (copied); invalidates its dependents.
   void FixInputValue(int index, const AbstractValue& value);
@@ -142,11 +160,19 @@ class Context {
   friend class Diagram;
   friend class InputPort;
 
+  using CalcInvoke = void (*)(const void* target, const Context&, AbstractValue*);
+  using VectorCalc = void (LeafSystem::*)(const Context&, Eigen::VectorXd*) const;
   struct CacheSlot {
     std::unique_ptr<AbstractValue> value;
-    const CacheEntryDeclaration* declaration = nullptr;
+    /// A vector output's member-function calc, called directly (self->*vector_calc); else null
+    /// and invoke(target, *owner, value) runs the declaration's calc.
+    const LeafSystem* vector_self = nullptr;
+    VectorCalc vector_calc = nullptr;
+    CalcInvoke invoke = nullptr;
+    const void* target = nullptr;
     const Context* owner = nullptr;
     bool valid = false;
+    const CacheEntryDeclaration* declaration = nullptr;
     /// Every cache entry this one depends on, dependencies first (fixed when the context is
     /// made): a stale entry brings these up to date in order instead of recursing.
     std::vector<CacheSlot*> upstream;
@@ -154,6 +180,8 @@ class Context {
   struct InputSlot {
     const Context* source = nullptr;  ///< the leaf context whose cache entry feeds this input
     int source_cache = -1;
+    CacheSlot* source_slot = nullptr;            ///< &source->cache_[source_cache], or nullptr
+    bool is_vector = false;                      ///< the port carries an Eigen::VectorXd
     const AbstractValue* fixed = nullptr;        ///< a fixed value (owned here or by a diagram)
     std::unique_ptr<AbstractValue> owned_fixed;  ///< set by FixInputValue
     std::vector<bool*> dependents;               ///< entries invalidated when a fixed value changes
@@ -161,7 +189,7 @@ class Context {
   };
 
   explicit Context(const System* system) : system_(system) {}
-  void RecomputeCacheEntry(CacheSlot& slot) const;
+  static void RecomputeCacheEntry(CacheSlot& slot);
   void AfterFixedInputChange(InputSlot& slot);
   static void Invalidate(const std::vector<bool*>& flags) {
     for (bool* flag : flags) *flag = false;

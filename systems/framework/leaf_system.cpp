@@ -52,6 +52,15 @@ InputPortOf<Eigen::VectorXd> LeafSystem::DeclareVectorInputPort(std::string name
                    MakeValue<Eigen::VectorXd>(Eigen::VectorXd::Zero(size))));
 }
 
+// Not inline: keeps the checks and their messages out of every calc's fast path.
+const Eigen::VectorXd& LeafSystem::EvalVectorInputSlow(const Context& context, int index) const {
+  const InputPort& port = get_input_port(index);  // range check with a clear message
+  if (port.get_data_type() != PortDataType::kVector) {
+    return port.Eval<Eigen::VectorXd>(context);  // throws: names the port and both types
+  }
+  return port.Eval(context);
+}
+
 int LeafSystem::AddCacheEntry(std::string name, std::unique_ptr<AbstractValue> model,
                               std::function<void(const Context&, AbstractValue*)> calc,
                               Prerequisites prerequisites) {
@@ -72,6 +81,7 @@ int LeafSystem::AddCacheEntry(std::string name, std::unique_ptr<AbstractValue> m
   declaration->name = std::move(name);
   declaration->model = std::move(model);
   declaration->calc = std::move(calc);
+  declaration->invoke = &CacheEntryDeclaration::InvokeFunction;
   declaration->prerequisites = std::move(prerequisites);
   cache_entries_.push_back(std::move(declaration));
   return num_cache_entries() - 1;
@@ -240,6 +250,10 @@ std::unique_ptr<Context> LeafSystem::AllocateContext(
   for (size_t i = 0; i < cache_entries_.size(); ++i) {
     node->cache_[i].value = cache_entries_[i]->model->Clone();
     node->cache_[i].declaration = cache_entries_[i].get();
+    node->cache_[i].invoke = cache_entries_[i]->invoke;
+    node->cache_[i].vector_self = cache_entries_[i]->vector_self;
+    node->cache_[i].vector_calc = cache_entries_[i]->vector_calc;
+    node->cache_[i].target = cache_entries_[i]->target();
     node->cache_[i].owner = node.get();
   }
   return node;

@@ -126,7 +126,7 @@ void MultibodyPlant::DoCalcTimeDerivatives(const Context& context,
                                            Eigen::Ref<Eigen::VectorXd> derivatives) const {
   const auto x = context.get_continuous_state();
   const auto v = x.tail(n_);
-  const Eigen::VectorXd& tau = get_input_port(kTorqueInput).Eval(context);
+  const Eigen::VectorXd& tau = EvalVectorInput(context, kTorqueInput);
   Vector6d wrench = Vector6d::Zero();  // [torque; force] at the tool point, world frame
   if (const systems::AbstractValue* f = context.EvalInput(kToolForceInput)) {
     wrench.tail<3>() = f->get_value_unchecked<Eigen::VectorXd>();

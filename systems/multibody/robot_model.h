@@ -163,7 +163,7 @@ class RobotModel {
 
   // ---- computations: q, q̇ of size n (else std::invalid_argument); outputs preallocated ----
   // Each call takes the configuration it is about; the workspace remembers the last (q, q̇) and
-  // realizes again only what changed.
+  // recomputes only what changed.
 
   /// World pose of a link frame.
   Eigen::Isometry3d LinkPose(RobotWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q,

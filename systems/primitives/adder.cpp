@@ -14,8 +14,8 @@ Adder::Adder(int num_inputs, int size) : size_(size) {
 }
 
 void Adder::CalcSum(const Context& context, Eigen::VectorXd* sum) const {
-  *sum = System::get_input_port(0).Eval(context);
-  for (int i = 1; i < num_input_ports(); ++i) *sum += System::get_input_port(i).Eval(context);
+  *sum = EvalVectorInput(context, 0);
+  for (int i = 1; i < num_input_ports(); ++i) *sum += EvalVectorInput(context, i);
 }
 
 }  // namespace dac::systems

@@ -42,7 +42,7 @@ Demultiplexer::Demultiplexer(std::vector<int> output_sizes)
     const int n = output_sizes_[i];
     DeclareVectorOutputPort("y" + std::to_string(i), n,
                             [this, offset, n](const Context& context, Eigen::VectorXd* y) {
-                              *y = System::get_input_port(0).Eval(context).segment(offset, n);
+                              *y = EvalVectorInput(context, 0).segment(offset, n);
                             },
                             {DependencyTicket::input(0)});
   }

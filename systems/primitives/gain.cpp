@@ -26,7 +26,7 @@ Gain::Gain(const Eigen::MatrixXd& K) : K_(K) {
 }
 
 void Gain::CalcOutput(const Context& context, Eigen::VectorXd* y) const {
-  y->noalias() = K_ * System::get_input_port(0).Eval(context);
+  y->noalias() = K_ * EvalVectorInput(context, 0);
 }
 
 }  // namespace dac::systems

@@ -31,7 +31,7 @@ void Integrator::set_integral_value(Context* context, const Eigen::VectorXd& val
 
 void Integrator::DoCalcTimeDerivatives(const Context& context,
                                        Eigen::Ref<Eigen::VectorXd> derivatives) const {
-  derivatives = System::get_input_port(0).Eval(context);  // ẋ = u
+  derivatives = EvalVectorInput(context, 0);  // ẋ = u
 }
 
 void Integrator::CalcOutput(const Context& context, Eigen::VectorXd* y) const {

@@ -34,7 +34,7 @@ Multiplexer::Multiplexer(std::vector<int> input_sizes) : input_sizes_(std::move(
 void Multiplexer::CalcOutput(const Context& context, Eigen::VectorXd* y) const {
   for (int i = 0; i < num_input_ports(); ++i) {
     const size_t k = static_cast<size_t>(i);
-    y->segment(offsets_[k], input_sizes_[k]) = System::get_input_port(i).Eval(context);
+    y->segment(offsets_[k], input_sizes_[k]) = EvalVectorInput(context, i);
   }
 }
 

@@ -11,7 +11,7 @@ PassThrough::PassThrough(int size) : size_(size) {
 }
 
 void PassThrough::CalcOutput(const Context& context, Eigen::VectorXd* y) const {
-  *y = System::get_input_port(0).Eval(context);
+  *y = EvalVectorInput(context, 0);
 }
 
 }  // namespace dac::systems

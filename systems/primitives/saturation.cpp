@@ -39,7 +39,7 @@ Saturation::Saturation(const Eigen::VectorXd& min, const Eigen::VectorXd& max)
 }
 
 void Saturation::CalcOutput(const Context& context, Eigen::VectorXd* y) const {
-  const Eigen::VectorXd& u = System::get_input_port(0).Eval(context);
+  const Eigen::VectorXd& u = EvalVectorInput(context, 0);
   for (Eigen::Index i = 0; i < u.size(); ++i) {
     // Written with comparisons so that a NaN input stays NaN (both tests are false).
     const double v = u[i];

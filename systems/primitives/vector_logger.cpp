@@ -58,7 +58,7 @@ VectorLogger::VectorLogger(int size) : size_(CheckedSize(size)) {
 }
 
 void VectorLogger::Record(const Context& context) const {
-  MutableLog(context).Append(context.get_time(), System::get_input_port(0).Eval(context));
+  MutableLog(context).Append(context.get_time(), EvalVectorInput(context, 0));
 }
 
 VectorLogger::Log& VectorLogger::MutableLog(const Context& context) const {

@@ -32,6 +32,10 @@ std::unique_ptr<Context> ContextBuilder::NewNode(const System& system,
   node->tree_ = tree;
   node->parent_ = parent;
   node->inputs_.resize(static_cast<size_t>(system.num_input_ports()));
+  for (int i = 0; i < system.num_input_ports(); ++i) {
+    node->inputs_[static_cast<size_t>(i)].is_vector =
+        system.get_input_port(i).get_data_type() == PortDataType::kVector;
+  }
   return node;
 }
 
@@ -43,6 +47,7 @@ class Binder {
       Context::InputSlot& slot = context.inputs_[static_cast<size_t>(input)];
       slot.source = source.first;
       slot.source_cache = source.second;
+      slot.source_slot = &source.first->cache_[static_cast<size_t>(source.second)];
       slot.fixed = nullptr;
       return;
     }
@@ -58,6 +63,7 @@ class Binder {
       Context::InputSlot& slot = context.inputs_[static_cast<size_t>(input)];
       slot.fixed = value;
       slot.source = nullptr;
+      slot.source_slot = nullptr;
       return;
     }
     const auto& diagram = static_cast<const Diagram&>(system);

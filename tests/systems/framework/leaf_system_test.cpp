@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
+#include <string>
 
 #include "test_systems.h"
 
@@ -81,6 +82,85 @@ TEST(LeafSystem, FixValueChecksSizeAndType) {
   EXPECT_THROW(gain.get_input_port(0).FixValue(context.get(), Eigen::VectorXd::Zero(2)),
                std::logic_error);
   EXPECT_THROW(gain.get_input_port(0).FixValue(context.get(), std::string("x")), std::logic_error);
+}
+
+// A block whose LeafSystem base is not at offset 0 (a data base comes first), with member-function
+// calcs for a vector and an abstract output: the converted member pointer must carry the offset.
+struct Payload {  // polymorphic, so that it (not LeafSystem) is the primary base at offset 0
+  virtual ~Payload() = default;
+  double scale = 3.0;
+  int padding[5] = {};
+};
+class OffsetBase final : public Payload, public LeafSystem {
+ public:
+  OffsetBase() {
+    DeclareVectorInputPort("u", 2);
+    DeclareAbstractInputPort<std::string>("label", std::string());
+    DeclareVectorOutputPort("y", 2, &OffsetBase::CalcY, {DependencyTicket::input(0)});
+    DeclareAbstractOutputPort<std::string>("text", std::string(), &OffsetBase::CalcText,
+                                           {DependencyTicket::input(1)});
+    DeclareVectorOutputPort("from_label", 1, &OffsetBase::CalcFromLabel, {});
+  }
+  mutable int y_calls = 0;
+
+ private:
+  void CalcY(const Context& context, Eigen::VectorXd* y) const {
+    ++y_calls;
+    *y = scale * EvalVectorInput(context, 0);
+  }
+  void CalcText(const Context& context, std::string* text) const {
+    *text = get_input_port(1).Eval<std::string>(context) + "!";
+  }
+  // Asks for the abstract input as a vector: a defect in a block, reported by name.
+  void CalcFromLabel(const Context& context, Eigen::VectorXd* y) const {
+    *y = EvalVectorInput(context, 1).head(1);
+  }
+};
+
+TEST(LeafSystem, MemberCalcsWorkWhenTheLeafSystemBaseIsNotFirst) {
+  OffsetBase block;
+  block.set_name("offset");
+  ASSERT_NE(static_cast<const void*>(static_cast<const LeafSystem*>(&block)),
+            static_cast<const void*>(&block));
+  auto context = block.CreateDefaultContext();
+  block.get_input_port(0).FixValue(context.get(), Eigen::Vector2d(1.0, -2.0));
+  block.get_input_port(1).FixValue(context.get(), std::string("hi"));
+  EXPECT_EQ(block.get_output_port(0).Eval(*context), Eigen::Vector2d(3.0, -6.0));
+  EXPECT_EQ(block.get_output_port(0).Eval(*context), Eigen::Vector2d(3.0, -6.0));
+  EXPECT_EQ(block.y_calls, 1);  // cached
+  EXPECT_EQ(block.get_output_port(1).Eval<std::string>(*context), "hi!");
+  block.get_input_port(0).FixValue(context.get(), Eigen::Vector2d(0.5, 0.0));
+  EXPECT_EQ(block.get_output_port(0).Eval(*context), Eigen::Vector2d(1.5, 0.0));
+  EXPECT_EQ(block.y_calls, 2);
+}
+
+TEST(LeafSystem, EvalVectorInputOnAnAbstractPortNamesThePortAndTheTypes) {
+  OffsetBase block;
+  block.set_name("offset");
+  auto context = block.CreateDefaultContext();
+  block.get_input_port(1).FixValue(context.get(), std::string("hi"));
+  try {
+    block.get_output_port(2).Eval(*context);
+    FAIL() << "a vector was read from an abstract input";
+  } catch (const std::logic_error& e) {
+    EXPECT_NE(std::string(e.what()).find("input 'label' of 'offset'"), std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("Eigen"), std::string::npos) << e.what();
+  }
+}
+
+TEST(LeafSystem, EvalVectorInputOfAnUnfixedInputGivesTheClearError) {
+  OffsetBase block;
+  block.set_name("offset");
+  auto context = block.CreateDefaultContext();
+  try {
+    block.get_output_port(0).Eval(*context);
+    FAIL();
+  } catch (const std::logic_error& e) {
+    EXPECT_STREQ(e.what(),
+                 "InputPort::Eval: input 'u' of 'offset' (vector[2]) is not connected and has no "
+                 "fixed value");
+  }
 }
 
 class BadEvents final : public LeafSystem {
