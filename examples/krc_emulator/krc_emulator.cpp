@@ -137,6 +137,11 @@ int main(int argc, char** argv) {
         dac::hardware::ToString(s.monitor_reason), s.interface_stats.answer_rate,
         1e6 * s.interface_stats.latency, 1e6 * s.interface_stats.jitter,
         s.interface_stats.miss_counter);
+    if (s.limit_violations > 0) {
+      const auto& v = s.first_limit_violation;
+      std::printf("limit exceeded first at t=%.3f s: joint A%d %s %.4f, limit %.4f\n", v.time,
+                  v.joint, v.velocity ? "velocity (rad/s)" : "position (rad)", v.value, v.limit);
+    }
     return 0;
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "dac_krc_emulator: %s\n", e.what());

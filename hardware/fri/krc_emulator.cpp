@@ -369,6 +369,14 @@ void KrcEmulator::Run() {
     if (cmd && cfg_.enforce_joint_limits) {
       for (int i = 0; i < fri::kNumJoints; ++i) {
         if (q_[i] < lower_[i] || q_[i] > upper_[i] || std::abs(v_[i]) > vmax_[i]) {
+          if (stats_.limit_violations == 0) {
+            auto& first = stats_.first_limit_violation;
+            first.joint = i + 1;
+            first.velocity = std::abs(v_[i]) > vmax_[i];
+            first.value = first.velocity ? v_[i] : q_[i];
+            first.limit = first.velocity ? vmax_[i] : (q_[i] < lower_[i] ? lower_[i] : upper_[i]);
+            first.time = time_;
+          }
           ++stats_.limit_violations;
           link_.ForceMonitor(MonitorReason::kLimitExceeded);
           break;

@@ -108,6 +108,13 @@ struct KrcEmulatorStats {
   std::uint64_t sent = 0, dropped = 0, delayed = 0, duplicated = 0, reordered = 0;
   std::uint64_t corrupted = 0, wrong_size = 0, delay_queue_full = 0;
   std::uint64_t limit_violations = 0;
+  /// The first violation: joint (1-based, 0 if none), what was exceeded, its value and limit.
+  struct LimitViolation {
+    int joint = 0;
+    bool velocity = false;  ///< |q̇| > velocity limit; else q outside [lower, upper]
+    double value = 0, limit = 0;
+    double time = 0;  ///< KRC time, s
+  } first_limit_violation;
   bool forced_monitor = false;
   fri::InterfaceState state = fri::InterfaceState::kOff;
   fri::Quality quality = fri::Quality::kInvalid;

@@ -197,6 +197,11 @@ TEST_F(KrcEmulatorTest, VelocityLimitForcesMonitorAndBrakes) {
   });
   EXPECT_GE(krc.stats().limit_violations, 1u);
   EXPECT_EQ(krc.stats().monitor_reason, MonitorReason::kLimitExceeded);
+  const auto& first = krc.stats().first_limit_violation;
+  EXPECT_EQ(first.joint, 7);  // the joint that was pushed, named
+  EXPECT_TRUE(first.velocity);
+  EXPECT_GT(std::abs(first.value), first.limit);
+  EXPECT_NEAR(first.limit, model_.velocity_limits()[6], 1e-12);
   EXPECT_EQ(krc.stats().state, InterfaceState::kMonitor);
   EXPECT_EQ(krc.stats().cmd_entries, 1u);  // the PC's FriClient latched the drop
   EXPECT_TRUE(krc.velocities().isZero());
