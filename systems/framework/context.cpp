@@ -202,7 +202,7 @@ inline void RunCalc(Slot& slot) {
     (slot.vector_self->*slot.vector_calc)(
         *slot.owner, &slot.value->template get_mutable_value_unchecked<Eigen::VectorXd>());
   } else {
-    slot.invoke(slot.target, *slot.owner, slot.value.get());
+    (*slot.calc)(*slot.owner, slot.value.get());
   }
   slot.valid = true;
 }

@@ -160,16 +160,14 @@ class Context {
   friend class Diagram;
   friend class InputPort;
 
-  using CalcInvoke = void (*)(const void* target, const Context&, AbstractValue*);
   using VectorCalc = void (LeafSystem::*)(const Context&, Eigen::VectorXd*) const;
   struct CacheSlot {
     std::unique_ptr<AbstractValue> value;
     /// A vector output's member-function calc, called directly (self->*vector_calc); else null
-    /// and invoke(target, *owner, value) runs the declaration's calc.
+    /// and the declaration's `calc` runs.
     const LeafSystem* vector_self = nullptr;
     VectorCalc vector_calc = nullptr;
-    CalcInvoke invoke = nullptr;
-    const void* target = nullptr;
+    const std::function<void(const Context&, AbstractValue*)>* calc = nullptr;
     const Context* owner = nullptr;
     bool valid = false;
     const CacheEntryDeclaration* declaration = nullptr;

@@ -81,7 +81,6 @@ int LeafSystem::AddCacheEntry(std::string name, std::unique_ptr<AbstractValue> m
   declaration->name = std::move(name);
   declaration->model = std::move(model);
   declaration->calc = std::move(calc);
-  declaration->invoke = &CacheEntryDeclaration::InvokeFunction;
   declaration->prerequisites = std::move(prerequisites);
   cache_entries_.push_back(std::move(declaration));
   return num_cache_entries() - 1;
@@ -250,10 +249,9 @@ std::unique_ptr<Context> LeafSystem::AllocateContext(
   for (size_t i = 0; i < cache_entries_.size(); ++i) {
     node->cache_[i].value = cache_entries_[i]->model->Clone();
     node->cache_[i].declaration = cache_entries_[i].get();
-    node->cache_[i].invoke = cache_entries_[i]->invoke;
     node->cache_[i].vector_self = cache_entries_[i]->vector_self;
     node->cache_[i].vector_calc = cache_entries_[i]->vector_calc;
-    node->cache_[i].target = cache_entries_[i]->target();
+    node->cache_[i].calc = &cache_entries_[i]->calc;
     node->cache_[i].owner = node.get();
   }
   return node;

@@ -6,12 +6,9 @@
 /// Outputs are cache entries: computed on first use and kept until something they depend on
 /// changes (declared with DependencyTicket; the default is every source).
 
-#include <cstddef>
-#include <cstring>
 #include <functional>
 #include <memory>
 #include <string>
-#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -25,46 +22,17 @@
 namespace dac::systems {
 
 /// A declared cache entry: its model value, how to compute it, and what it depends on.
-///
-/// `calc` computes it; `invoke(target, context, value)` is the same call as a plain function
-/// pointer and an argument, which each context's cache slot copies so that an evaluation reaches
-/// the block's code in one indirect call. For a member-function calc `target` points at the
-/// (object, member) pair stored in `member`; otherwise at `calc` itself.
+/// A vector output declared with a member function also keeps that member (converted to one of
+/// LeafSystem) and its object, so that an evaluation calls the block's code directly instead of
+/// through `calc`.
 struct CacheEntryDeclaration {
-  using Invoke = void (*)(const void* target, const Context&, AbstractValue*);
   std::string name;
   std::unique_ptr<AbstractValue> model;
   std::function<void(const Context&, AbstractValue*)> calc;
   Prerequisites prerequisites;
-  Invoke invoke = nullptr;
-  alignas(std::max_align_t) unsigned char member[32] = {};
-  /// Set for a vector output with a member-function calc: the same call without a thunk.
   const LeafSystem* vector_self = nullptr;
   void (LeafSystem::*vector_calc)(const Context&, Eigen::VectorXd*) const = nullptr;
-
-  const void* target() const {
-    return invoke == &InvokeFunction ? static_cast<const void*>(&calc) : member;
-  }
-  static void InvokeFunction(const void* target, const Context& context, AbstractValue* value) {
-    (*static_cast<const std::function<void(const Context&, AbstractValue*)>*>(target))(context,
-                                                                                       value);
-  }
 };
-
-namespace internal {
-/// A member-function calc bound to its object: `void (S::*)(const Context&, T*) const`.
-template <class S, class T>
-struct MemberCalc {
-  const S* self;
-  void (S::*calc)(const Context&, T*) const;
-  void operator()(const Context& context, AbstractValue* value) const {
-    (self->*calc)(context, &value->get_mutable_value_unchecked<T>());
-  }
-  static void Invoke(const void* target, const Context& context, AbstractValue* value) {
-    (*static_cast<const MemberCalc*>(target))(context, value);
-  }
-};
-}  // namespace internal
 
 class LeafSystem : public System {
  public:
@@ -140,12 +108,11 @@ class LeafSystem : public System {
   OutputPortOf<Eigen::VectorXd> DeclareVectorOutputPort(
       std::string name, int size, void (MySystem::*calc)(const Context&, Eigen::VectorXd*) const,
       Prerequisites prerequisites = Prerequisites::AllSources()) {
-    const internal::MemberCalc<MySystem, Eigen::VectorXd> member{static_cast<const MySystem*>(this),
-                                                                 calc};
-    const OutputPort& port = AddLeafOutput(std::move(name), PortDataType::kVector, size,
-                                           MakeValue<Eigen::VectorXd>(Eigen::VectorXd::Zero(size)),
-                                           member, std::move(prerequisites));
-    SetMemberCalc(port.cache_index(), member);
+    const auto* self = static_cast<const MySystem*>(this);
+    const OutputPort& port = DeclareVectorOutputPort(
+        std::move(name), size,
+        [self, calc](const Context& context, Eigen::VectorXd* out) { (self->*calc)(context, out); },
+        std::move(prerequisites));
     CacheEntryDeclaration& declaration = *cache_entries_[static_cast<size_t>(port.cache_index())];
     declaration.vector_self = this;
     // MySystem derives from LeafSystem, so its member converts to one of the base (the call is
@@ -171,12 +138,11 @@ class LeafSystem : public System {
   OutputPortOf<T> DeclareAbstractOutputPort(
       std::string name, const T& model_value, void (MySystem::*calc)(const Context&, T*) const,
       Prerequisites prerequisites = Prerequisites::AllSources()) {
-    const internal::MemberCalc<MySystem, T> member{static_cast<const MySystem*>(this), calc};
-    const OutputPort& port =
-        AddLeafOutput(std::move(name), PortDataType::kAbstract, -1, MakeValue<T>(model_value),
-                      member, std::move(prerequisites));
-    SetMemberCalc(port.cache_index(), member);
-    return OutputPortOf<T>(port);
+    const auto* self = static_cast<const MySystem*>(this);
+    return DeclareAbstractOutputPort<T>(
+        std::move(name), model_value,
+        [self, calc](const Context& context, T* out) { (self->*calc)(context, out); },
+        std::move(prerequisites));
   }
 
   /// A cache entry that is not an output (work shared by several outputs). Returns its index,
@@ -237,14 +203,6 @@ class LeafSystem : public System {
   int AddCacheEntry(std::string name, std::unique_ptr<AbstractValue> model,
                     std::function<void(const Context&, AbstractValue*)> calc,
                     Prerequisites prerequisites);
-  template <class S, class T>
-  void SetMemberCalc(int cache_index, const internal::MemberCalc<S, T>& member) {
-    static_assert(sizeof(member) <= sizeof(CacheEntryDeclaration::member));
-    static_assert(std::is_trivially_copyable_v<internal::MemberCalc<S, T>>);
-    CacheEntryDeclaration& declaration = *cache_entries_[static_cast<size_t>(cache_index)];
-    std::memcpy(declaration.member, &member, sizeof(member));
-    declaration.invoke = &internal::MemberCalc<S, T>::Invoke;
-  }
   void AddEvent(EventDeclaration event);
   const Eigen::VectorXd& EvalVectorInputSlow(const Context& context, int index) const;
   bool CacheEntryDependsOnInput(int cache_index, int input, int depth) const;
