@@ -153,6 +153,9 @@ DeployRun RunDeploy(const std::string& test, const Scenario& s) {
                                      "--rise-time",
                                      std::to_string(kRiseTime)};
   sender.insert(sender.end(), s.sender_extra.begin(), s.sender_extra.end());
+  // --armature-estimate: the same model as the deploy's controller and the simulated comparison
+  // (LwrPhantomConfig's arm). Without the rotor inertia the emulated wrist is ~500x lighter than
+  // the controller believes, and it oscillates (and the safety hold's damping destabilises it).
   std::vector<std::string> emulator = {Exe("dac_krc_emulator"),
                                        "--remote",
                                        "127.0.0.1:" + std::to_string(s.fri_port),
@@ -163,7 +166,8 @@ DeployRun RunDeploy(const std::string& test, const Scenario& s) {
                                        "--duration",
                                        tail,
                                        "--q0",
-                                       kQ0};
+                                       kQ0,
+                                       "--armature-estimate"};
   emulator.insert(emulator.end(), s.emulator_extra.begin(), s.emulator_extra.end());
 
   DeployRun r;
