@@ -24,7 +24,9 @@ LwrPhantomDeployConfig LwrPhantomDeployConfig::Default() {
   c.controller.implicit_function.use_feed_forward = false;  // eq. (17): the markers only
   // Softer than the simulation's (Kp 5000, Kd 141; posture Kd 5): through the FRI loop (one
   // cycle of delay, q̇ from finite differences) those gains let the wrist (joint 7) oscillate at
-  // engagement in about half the emulator runs, up to a KRC limit stop. Kd = 2√Kp still.
+  // engagement in about half the emulator runs, up to a KRC limit stop. Kd = 2√Kp still. (Seen
+  // with an emulator that lacked the armature this model has, i.e. a wrist ~500x lighter than
+  // the controller's; the stiffer gains were not re-measured against a matching emulator.)
   c.controller.implicit_function.kp = 1500.0;
   c.controller.implicit_function.kd = 77.0;
   c.controller.posture.kd = 2.0;
