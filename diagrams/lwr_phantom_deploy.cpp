@@ -24,9 +24,11 @@ LwrPhantomDeployConfig LwrPhantomDeployConfig::Default() {
   c.controller.implicit_function.use_feed_forward = false;  // eq. (17): the markers only
   // Softer than the simulation's (Kp 5000, Kd 141; posture Kd 5): through the FRI loop (one
   // cycle of delay, q̇ from finite differences) those gains let the wrist (joint 7) oscillate at
-  // engagement in about half the emulator runs, up to a KRC limit stop. Kd = 2√Kp still. (Seen
-  // with an emulator that lacked the armature this model has, i.e. a wrist ~500x lighter than
-  // the controller's; the stiffer gains were not re-measured against a matching emulator.)
+  // engagement in about half the emulator runs, up to a KRC limit stop. Kd = 2√Kp still. That
+  // was with an emulator lacking the armature this model has (a wrist ~500x lighter than the
+  // controller's). Against a matching emulator (--armature-estimate) the simulation's gains ran
+  // cleanly 4 times in 4 (run_on_one_machine.sh, 10 s: engaged level-set RMS 0.21 vs 0.80 with
+  // these); the softer ones stay the default for the real arm, whose rotor inertia is estimated.
   c.controller.implicit_function.kp = 1500.0;
   c.controller.implicit_function.kd = 77.0;
   c.controller.posture.kd = 2.0;

@@ -260,7 +260,7 @@ void ConfigReader::Vector(const std::string& key, Eigen::VectorXd& value, int si
   if (size >= 0 && static_cast<int>(j->size()) != size) {
     Fail(key, "must have " + std::to_string(size) + " entries, got " + std::to_string(j->size()));
   }
-  if (size < 0 && j->empty()) Fail(key, "must not be empty");
+  if (size == kAnyLength && j->empty()) Fail(key, "must not be empty");
   Eigen::VectorXd v(static_cast<Eigen::Index>(j->size()));
   for (std::size_t i = 0; i < j->size(); ++i) {
     v[static_cast<Eigen::Index>(i)] =

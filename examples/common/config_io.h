@@ -67,6 +67,10 @@ ConfigTree LoadConfigTree(const std::filesystem::path& file);
 ConfigTree ParseConfigText(const std::string& text, const std::string& format,
                            const std::string& source);
 
+/// Vector sizes for ConfigReader::Vector besides an exact count.
+inline constexpr int kAnyLength = -1;
+inline constexpr int kAnyLengthOrEmpty = -2;
+
 /// Fills a config struct from a ConfigTree (see the header comment).
 class ConfigReader {
  public:
@@ -79,7 +83,9 @@ class ConfigReader {
   void String(const std::string& key, std::string& value);
   /// One of `choices` (listed in the message otherwise).
   void Choice(const std::string& key, std::string& value, const std::vector<std::string>& choices);
-  /// A list of numbers; `size` ≥ 0 requires that many (−1: any non-empty length).
+  /// A list of numbers; `size` ≥ 0 requires that many, kAnyLength any non-empty length,
+  /// kAnyLengthOrEmpty also [] (an optional vector whose empty value means "the default", which
+  /// is how ConfigWriter writes it).
   void Vector(const std::string& key, Eigen::VectorXd& value, int size = -1,
               Limits limits = Limits::Any());
   void Vector3(const std::string& key, Eigen::Vector3d& value, Limits limits = Limits::Any());

@@ -66,7 +66,7 @@ void VisitRun(V& v, RunConfig& r) {
     s.Number("duration", r.duration, Limits::Positive());
     s.Number("log_period", r.log_period, Limits::Positive());
     s.Number("relative_tolerance", r.relative_tolerance, Limits::OpenClosed(0.0, 0.1));
-    s.Vector("snapshot_times", r.snapshot_times, -1, Limits::NonNegative());
+    s.Vector("snapshot_times", r.snapshot_times, kAnyLength, Limits::NonNegative());
     s.Section("grid", [&](V& g) {
       g.Vector3("lower", r.grid_lower);
       g.Vector3("upper", r.grid_upper);
@@ -86,8 +86,8 @@ void VisitArm(V& v, diagrams::ArmConfig& a) {
     s.String("urdf", a.urdf);
     s.Vector3("gravity", a.gravity);
     s.Vector("initial_positions", a.initial_positions);
-    s.Vector("joint_damping", a.joint_damping, -1, Limits::NonNegative());
-    s.Vector("armature", a.armature, -1, Limits::NonNegative());
+    s.Vector("joint_damping", a.joint_damping, kAnyLengthOrEmpty, Limits::NonNegative());
+    s.Vector("armature", a.armature, kAnyLengthOrEmpty, Limits::NonNegative());
   });
 }
 
@@ -190,7 +190,7 @@ void VisitPosture(V& v, diagrams::PostureConfig& p) {
   v.Section("posture", [&](V& s) {
     s.Number("kp", p.kp, Limits::NonNegative());
     s.Number("kd", p.kd, Limits::NonNegative());
-    s.Vector("target", p.target);
+    s.Vector("target", p.target, kAnyLengthOrEmpty);
   });
 }
 
@@ -278,7 +278,7 @@ void VisitFields(V& v, LwrPhantomExampleConfig& c) {
     k.Section("posture", [&](V& t) {
       t.Number("kp", o.posture.kp, Limits::NonNegative());
       t.Number("kd", o.posture.kd, Limits::NonNegative());
-      t.Vector("target", o.posture_target);
+      t.Vector("target", o.posture_target, kAnyLengthOrEmpty);
     });
     VisitHierarchy(k, o.hierarchy);
     k.Boolean("use_witnesses", o.use_witnesses);

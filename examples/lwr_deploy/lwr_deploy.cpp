@@ -91,7 +91,7 @@ void VisitFields(V& v, DeployExampleConfig& c) {
     k.Section("posture", [&](V& t) {
       t.Number("kp", o.posture.kp, Limits::NonNegative());
       t.Number("kd", o.posture.kd, Limits::NonNegative());
-      t.Vector("target", o.posture_target);
+      t.Vector("target", o.posture_target, ex::kAnyLengthOrEmpty);
     });
     ex::VisitHierarchy(k, o.hierarchy);
   });

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <iterator>
+#include <string>
 
 #include "example_process.h"
 
@@ -65,6 +67,27 @@ TEST(BadConfig, PhysicallyMeaninglessValueIsRejectedNamingTheKey) {
                   "sensor.frame_dropout", "in [0, 1]"});
   ExpectRejected({"dac_lwr_phantom", "c.json", R"({"field": {"r_min": 0.03}})", "field.r_min",
                   "smaller than field.radius"});
+}
+
+// The effective config a run writes (DIR/<name>.config.json, empty lists for "the default"
+// included) is a valid --config: the second run accepts it and writes the same file back.
+TEST(BadConfig, TheWrittenConfigIsAcceptedBackUnchanged) {
+  for (const char* example : {"dac_planar_unknown", "dac_planar_known", "dac_lwr_phantom"}) {
+    const std::string name = std::string(example).substr(4);  // dac_<name>
+    const auto dir = OutputDir(std::string("config_round_trip_") + example);
+    const std::string common = " --no-plots --duration 0.01 --out ";
+    const auto first = RunProcess(ExamplePath(example) + common + (dir / "a").string());
+    ASSERT_EQ(first.exit_code, 0) << first.output;
+    const auto written = dir / "a" / (name + ".config.json");
+    const auto second = RunProcess(ExamplePath(example) + common + (dir / "b").string() +
+                                   " --config " + written.string());
+    ASSERT_EQ(second.exit_code, 0) << second.output;
+    std::ifstream a(written), b(dir / "b" / (name + ".config.json"));
+    const std::string text_a((std::istreambuf_iterator<char>(a)), std::istreambuf_iterator<char>());
+    const std::string text_b((std::istreambuf_iterator<char>(b)), std::istreambuf_iterator<char>());
+    EXPECT_FALSE(text_a.empty()) << written;
+    EXPECT_EQ(text_a, text_b) << example;
+  }
 }
 
 TEST(BadConfig, BadCommandLineValuesAreRejected) {
