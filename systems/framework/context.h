@@ -24,7 +24,6 @@ class System;
 class LeafSystem;
 class Diagram;
 class State;
-struct CacheEntryDeclaration;
 
 namespace internal {
 struct ContextTree;
@@ -134,16 +133,9 @@ class Context {
   /// the input is not a vector port, or it has no value (callers then take the checked path).
   const Eigen::VectorXd* TryEvalVectorInput(int index) const {
     if (static_cast<size_t>(index) >= inputs_.size()) return nullptr;
-    const InputSlot& slot = inputs_[static_cast<size_t>(index)];
-    if (!slot.is_vector) return nullptr;
-    const AbstractValue* value = slot.fixed;
-    if (value == nullptr) {
-      CacheSlot* source = slot.source_slot;
-      if (source == nullptr) return nullptr;
-      if (!source->valid) RecomputeCacheEntry(*source);
-      value = source->value.get();
-    }
-    return &value->get_value_unchecked<Eigen::VectorXd>();
+    if (!inputs_[static_cast<size_t>(index)].is_vector) return nullptr;
+    const AbstractValue* value = EvalInput(index);
+    return value != nullptr ? &value->get_value_unchecked<Eigen::VectorXd>() : nullptr;
   }
   /// Fixes input `index` of this context to a value (copied); invalidates its dependents.
   void FixInputValue(int index, const AbstractValue& value);
@@ -170,7 +162,6 @@ class Context {
     const std::function<void(const Context&, AbstractValue*)>* calc = nullptr;
     const Context* owner = nullptr;
     bool valid = false;
-    const CacheEntryDeclaration* declaration = nullptr;
     /// Every cache entry this one depends on, dependencies first (fixed when the context is
     /// made): a stale entry brings these up to date in order instead of recursing.
     std::vector<CacheSlot*> upstream;

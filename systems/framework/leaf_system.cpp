@@ -248,7 +248,6 @@ std::unique_ptr<Context> LeafSystem::AllocateContext(
   node->cache_.resize(cache_entries_.size());
   for (size_t i = 0; i < cache_entries_.size(); ++i) {
     node->cache_[i].value = cache_entries_[i]->model->Clone();
-    node->cache_[i].declaration = cache_entries_[i].get();
     node->cache_[i].vector_self = cache_entries_[i]->vector_self;
     node->cache_[i].vector_calc = cache_entries_[i]->vector_calc;
     node->cache_[i].calc = &cache_entries_[i]->calc;
