@@ -30,6 +30,10 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+/// The step-to-step growth CVODE allows itself by default (eta_max_gs = 10); a restart with
+/// reuse_step_size_after_reinit may try up to this multiple of the last step.
+constexpr double kMaxStepGrowthAfterReinit = 10.0;
+
 std::string FormatTime(double t) {
   std::ostringstream os;
   os.precision(9);
@@ -166,8 +170,9 @@ class OdeSolver {
     }
   }
 
-  /// Restarts from (t, y): after a discontinuity (an event changed state or inputs).
-  void Reinitialize(double t, const double* y) {
+  /// Restarts from (t, y): after a discontinuity (an event changed state or inputs). `next_stop`
+  /// is where the integrator will have to stop next (the next event or the boundary time).
+  void Reinitialize(double t, const double* y, double next_stop) {
     double h = 0.0;
     if (started_) {
       if (erk_) {
@@ -183,10 +188,16 @@ class OdeSolver {
       Check(CVodeReInit(mem_, t, y_), "CVodeReInit", t);
     }
     if (config_.reuse_step_size_after_reinit && h > 0) {
-      if (erk_) {
-        Check(ERKStepSetInitStep(mem_, h), "ERKStepSetInitStep", t);
-      } else {
-        Check(CVodeSetInitStep(mem_, h), "CVodeSetInitStep", t);
+      // The last step, allowed to grow as the integrator itself would let it from one step to
+      // the next (x10), up to the next stop. Not the last step alone: a step cut short by a stop
+      // (half a tick) would then be repeated at every restart, never growing back to the tick.
+      h = std::min(kMaxStepGrowthAfterReinit * h, next_stop - t);
+      if (h > 0) {
+        if (erk_) {
+          Check(ERKStepSetInitStep(mem_, h), "ERKStepSetInitStep", t);
+        } else {
+          Check(CVodeSetInitStep(mem_, h), "CVodeSetInitStep", t);
+        }
       }
     }
     started_ = true;
@@ -644,7 +655,7 @@ SimulatorStatus Simulator::AdvanceTo(double boundary_time) {
 
     if (s.solver) {
       if (s.needs_reinit) {
-        s.solver->Reinitialize(t, context.get_continuous_state().data());
+        s.solver->Reinitialize(t, context.get_continuous_state().data(), stop);
         ++s.stats.reinitializations;
         s.needs_reinit = false;
       }

@@ -27,10 +27,12 @@ struct SimulatorConfig {
   /// Guard against a run that makes no progress (e.g. Zeno behaviour): at most this many steps
   /// between two stops (events or the boundary time).
   long max_steps_between_events = 10000000;
-  /// After each re-initialisation start from the last step size instead of the integrator's own
-  /// estimate. Saves the estimate's work at frequent events with loose tolerances (NonStiffConfig);
-  /// at tight tolerances the restart (order 1) may need a much smaller step, so it is off by
-  /// default.
+  /// After each re-initialisation try the last step size, grown by up to 10x and capped at the
+  /// next stop, instead of the integrator's own estimate; the error test still accepts or
+  /// shrinks it. Saves the estimate's work at frequent events with loose tolerances
+  /// (NonStiffConfig: one step per 1 kHz tick where the tolerance allows it, instead of two half
+  /// steps); at tight tolerances the restart (order 1) may need a much smaller step, so it is
+  /// off by default.
   bool reuse_step_size_after_reinit = false;
   /// Sim-time per wall-time second to pace to (1 = real time); 0 runs as fast as it can.
   double target_realtime_rate = 0.0;

@@ -252,6 +252,42 @@ TEST(Simulator, SampledControllerOnContinuousPlantMatchesExactDiscretisation) {
   }
 }
 
+// With reuse_step_size_after_reinit, a restart at each 1 kHz tick tries the last step grown up
+// to the next tick: on a smooth plant that is one step per tick (the last step alone would be
+// half a tick after the first restart cut one short, and stay there), and as accurate as the
+// integrator's own choice of first step, which takes about twice the steps.
+TEST(Simulator, ReusedStepAfterReinitGrowsToOneStepPerTick) {
+  const double gain = 3.0, h = 0.001;
+  DiagramBuilder builder;
+  auto* plant = builder.AddNamedSystem<test::Plant>("plant");
+  auto* controller = builder.AddNamedSystem<test::SampledController>("controller", gain, h);
+  builder.Connect(plant->get_output_port(0), controller->get_input_port(0));
+  builder.Connect(controller->get_output_port(0), plant->get_input_port(0));
+  auto diagram = builder.Build("loop");
+  double x = 1.0;
+  for (int k = 0; k < 1000; ++k) x = std::exp(-h) * x + (1 - std::exp(-h)) * (-gain * x);
+  for (IntegratorScheme scheme :
+       {IntegratorScheme::kCvodeAdams, IntegratorScheme::kArkodeExplicitRk}) {
+    SCOPED_TRACE(static_cast<int>(scheme));
+    double error[2];
+    long steps[2];
+    for (bool reuse : {false, true}) {
+      SimulatorConfig config = NonStiffConfig();
+      config.integrator = scheme;
+      config.reuse_step_size_after_reinit = reuse;
+      config.progress_bar = false;
+      Simulator simulator(*diagram, nullptr, config);
+      simulator.AdvanceTo(1.0);
+      EXPECT_EQ(simulator.get_statistics().reinitializations, 1000);
+      error[reuse] = std::abs(simulator.get_context().get_continuous_state()[0] - x);
+      steps[reuse] = simulator.get_statistics().steps;
+    }
+    EXPECT_LE(steps[true], 1050);
+    EXPECT_GE(steps[false], 2000);
+    EXPECT_LE(error[true], 2.0 * error[false] + 1e-12);
+  }
+}
+
 class Exploding final : public LeafSystem {
  public:
   Exploding() { DeclareContinuousState(Eigen::VectorXd::Ones(3)); }
