@@ -4,6 +4,7 @@
 #include <rapidcheck/gtest.h>
 
 #include <cmath>
+#include <memory>
 #include <numbers>
 #include <regex>
 #include <vector>
@@ -230,23 +231,30 @@ TEST(Simulator, ThresholdCrossingsAreFoundInTheRequestedDirection) {
   }
 }
 
-TEST(Simulator, SampledControllerOnContinuousPlantMatchesExactDiscretisation) {
-  const double gain = 3.0, h = 0.001;
+// ẋ = −x + u with u = −K x held over each period h (test::Plant, test::SampledController).
+std::unique_ptr<Diagram> SampledLoop(double gain, double h) {
   DiagramBuilder builder;
   auto* plant = builder.AddNamedSystem<test::Plant>("plant");
   auto* controller = builder.AddNamedSystem<test::SampledController>("controller", gain, h);
   builder.Connect(plant->get_output_port(0), controller->get_input_port(0));
   builder.Connect(controller->get_output_port(0), plant->get_input_port(0));
-  auto diagram = builder.Build("loop");
+  return builder.Build("loop");
+}
+
+// Hand-written reference: x_{k+1} = e^{−h} x_k + (1 − e^{−h}) u_k, u_k = −K x_k, from x_0 = 1.
+double ExactSampledLoop(double gain, double h, int ticks) {
+  double x = 1.0;
+  for (int k = 0; k < ticks; ++k) x = std::exp(-h) * x + (1 - std::exp(-h)) * (-gain * x);
+  return x;
+}
+
+TEST(Simulator, SampledControllerOnContinuousPlantMatchesExactDiscretisation) {
+  const double gain = 3.0, h = 0.001;
+  const auto diagram = SampledLoop(gain, h);
+  const double x = ExactSampledLoop(gain, h, 1000);
   for (IntegratorScheme scheme : kAllSchemes) {
     Simulator simulator(*diagram, nullptr, Accurate(scheme));
     simulator.AdvanceTo(1.0);
-    // Hand-written reference: x_{k+1} = e^{−h} x_k + (1 − e^{−h}) u_k, u_k = −K x_k.
-    double x = 1.0;
-    for (int k = 0; k < 1000; ++k) {
-      const double u = -gain * x;
-      x = std::exp(-h) * x + (1 - std::exp(-h)) * u;
-    }
     EXPECT_NEAR(simulator.get_context().get_continuous_state()[0], x, 1e-8);
     EXPECT_EQ(simulator.get_statistics().discrete_updates, 1000 + 1);
   }
@@ -258,14 +266,8 @@ TEST(Simulator, SampledControllerOnContinuousPlantMatchesExactDiscretisation) {
 // integrator's own choice of first step, which takes about twice the steps.
 TEST(Simulator, ReusedStepAfterReinitGrowsToOneStepPerTick) {
   const double gain = 3.0, h = 0.001;
-  DiagramBuilder builder;
-  auto* plant = builder.AddNamedSystem<test::Plant>("plant");
-  auto* controller = builder.AddNamedSystem<test::SampledController>("controller", gain, h);
-  builder.Connect(plant->get_output_port(0), controller->get_input_port(0));
-  builder.Connect(controller->get_output_port(0), plant->get_input_port(0));
-  auto diagram = builder.Build("loop");
-  double x = 1.0;
-  for (int k = 0; k < 1000; ++k) x = std::exp(-h) * x + (1 - std::exp(-h)) * (-gain * x);
+  const auto diagram = SampledLoop(gain, h);
+  const double x = ExactSampledLoop(gain, h, 1000);
   for (IntegratorScheme scheme :
        {IntegratorScheme::kCvodeAdams, IntegratorScheme::kArkodeExplicitRk}) {
     SCOPED_TRACE(static_cast<int>(scheme));
