@@ -73,8 +73,12 @@ ExperimentDiagram BuildPlanarKnownMotion(const PlanarKnownMotionConfig& c,
             surface->get_marker_velocities_input_port());
   b.Connect(marker_motion->get_second_derivative_output_port(),
             surface->get_marker_accelerations_input_port());
-  auto* field = b.AddNamedSystem<constraints::MetaballField>("field", c.field);
-  b.Connect(surface->get_cloud_output_port(), field->get_cloud_input_port());
+  // The field of the template in its own frame, moved by the markers' rigid motion: its index
+  // is built once, not at every tick (MetaballField's frame_motion input).
+  auto* field = b.AddNamedSystem<constraints::MetaballField>("field", c.field,
+                                                             /*with_frame_motion_input=*/true);
+  b.Connect(surface->get_template_output_port(), field->get_cloud_input_port());
+  b.Connect(surface->get_frame_motion_output_port(), field->get_frame_motion_input_port());
 
   // Tasks: IF (known motion, eq. 15) → x → posture.
   control::ImplicitFunctionTaskLaw::Parameters if_parameters = c.implicit_function;

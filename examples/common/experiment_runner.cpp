@@ -82,8 +82,8 @@ json TakeSnapshot(const ExperimentRun& run, const systems::System& experiment,
   s["t"] = context.get_time();
   s["links"] = links;
   s["tool"] = Point(tool);
-  s["points"] = Points(field.cloud().positions(), 4000);
-  s["true_points"] = Points(truth.cloud().positions(), 2000);
+  s["points"] = Points(field.WorldPositions(), 4000);
+  s["true_points"] = Points(truth.WorldPositions(), 2000);
   s["grid"] = grid;
   return s;
 }

@@ -6,6 +6,8 @@
 #include <string>
 #include <utility>
 
+#include <Eigen/LU>
+
 namespace dac::constraints {
 namespace {
 
@@ -150,13 +152,77 @@ void ImplicitField::Rebuild(PointCloud&& cloud) {
   cloud_ = std::move(cloud);
 }
 
+void ImplicitField::SetFrameMotion(const FrameMotion& motion) {
+  const auto check_finite = [](const auto& m, const char* name) {
+    if (!m.allFinite()) {
+      std::ostringstream msg;
+      msg << "ImplicitField::SetFrameMotion: " << name << " is not finite:\n" << m;
+      throw std::invalid_argument(msg.str());
+    }
+  };
+  check_finite(motion.rotation, "rotation");
+  check_finite(motion.translation, "translation");
+  check_finite(motion.rotation_rate, "rotation_rate");
+  check_finite(motion.translation_rate, "translation_rate");
+  check_finite(motion.rotation_acceleration, "rotation_acceleration");
+  check_finite(motion.translation_acceleration, "translation_acceleration");
+  const double orthogonality =
+      (motion.rotation.transpose() * motion.rotation - Eigen::Matrix3d::Identity())
+          .cwiseAbs()
+          .maxCoeff();
+  if (!(orthogonality <= 1e-9) || !(motion.rotation.determinant() > 0.0)) {
+    std::ostringstream msg;
+    msg << "ImplicitField::SetFrameMotion: rotation is not a rotation (max |R^T R - I| = "
+        << orthogonality << ", det R = " << motion.rotation.determinant() << "):\n"
+        << motion.rotation;
+    throw std::invalid_argument(msg.str());
+  }
+  motion_ = motion;
+  moved_ =
+      !(motion.rotation == Eigen::Matrix3d::Identity() && motion.translation.isZero(0.0) &&
+        motion.rotation_rate.isZero(0.0) && motion.translation_rate.isZero(0.0) &&
+        motion.rotation_acceleration.isZero(0.0) && motion.translation_acceleration.isZero(0.0));
+}
+
+Eigen::Matrix3Xd ImplicitField::WorldPositions() const {
+  Eigen::Matrix3Xd world = motion_.rotation * cloud_.positions();
+  world.colwise() += motion_.translation;
+  return world;
+}
+
 void ImplicitField::Evaluate(const Eigen::Vector3d& x, FieldSample* out) const {
   if (!x.allFinite()) {
-    FillNaN(out, cloud_.empty(), cloud_.has_velocities());
+    FillNaN(out, cloud_.empty(), cloud_.has_velocities() || motion_.has_rates);
     return;
   }
-  std::visit([&](const auto& index) { Accumulate(index, cloud_, kernel_, threshold_, x, out); },
+  if (!moved_) {
+    std::visit([&](const auto& index) { Accumulate(index, cloud_, kernel_, threshold_, x, out); },
+               index_);
+    out->has_motion = out->has_motion || motion_.has_rates;
+    return;
+  }
+  // The body-frame sample at y = Rᵀ (x − c), then into the world (header comment).
+  const Eigen::Matrix3d& rot = motion_.rotation;
+  const Eigen::Vector3d r = x - motion_.translation;
+  const Eigen::Vector3d y = rot.transpose() * r;
+  std::visit([&](const auto& index) { Accumulate(index, cloud_, kernel_, threshold_, y, out); },
              index_);
+  const Eigen::Vector3d grad_b = out->gradient;
+  const Eigen::Matrix3d hess_b = out->hessian;
+  const Eigen::Vector3d ydot =
+      motion_.rotation_rate.transpose() * r - rot.transpose() * motion_.translation_rate;
+  const Eigen::Vector3d yddot = motion_.rotation_acceleration.transpose() * r -
+                                2.0 * motion_.rotation_rate.transpose() * motion_.translation_rate -
+                                rot.transpose() * motion_.translation_acceleration;
+  const Eigen::Vector3d hess_ydot = hess_b * ydot;
+  // ∂²f/∂t² = ẏᵀ ∇²f_b ẏ + 2 ∂(∇f_b)/∂t·ẏ + ∇f_b·ÿ + ∂²f_b/∂t²
+  out->d2f_dt2 += ydot.dot(hess_ydot) + 2.0 * out->dgradient_dt.dot(ydot) + grad_b.dot(yddot);
+  out->df_dt += grad_b.dot(ydot);  // ∂f/∂t = ∇f_b·ẏ + ∂f_b/∂t
+  // ∂(∇f)/∂t = Ṙ ∇f_b + R (∇²f_b ẏ + ∂(∇f_b)/∂t)
+  out->dgradient_dt = motion_.rotation_rate * grad_b + rot * (hess_ydot + out->dgradient_dt);
+  out->gradient = rot * grad_b;                   // ∇f = R ∇f_b
+  out->hessian = rot * hess_b * rot.transpose();  // ∇²f = R ∇²f_b Rᵀ
+  out->has_motion = out->has_motion || motion_.has_rates;
 }
 
 void ImplicitField::ValueAndGradient(const Eigen::Vector3d& x, double* f,
@@ -166,11 +232,14 @@ void ImplicitField::ValueAndGradient(const Eigen::Vector3d& x, double* f,
     if (gradient != nullptr) gradient->setConstant(*f);
     return;
   }
+  const Eigen::Vector3d y =
+      moved_ ? Eigen::Vector3d(motion_.rotation.transpose() * (x - motion_.translation)) : x;
   std::visit(
       [&](const auto& index) {
-        AccumulateValueAndGradient(index, kernel_, threshold_, x, f, gradient);
+        AccumulateValueAndGradient(index, kernel_, threshold_, y, f, gradient);
       },
       index_);
+  if (moved_ && gradient != nullptr) *gradient = motion_.rotation * *gradient;
 }
 
 double ImplicitField::Value(const Eigen::Vector3d& x) const {
@@ -193,7 +262,9 @@ void ImplicitField::EvaluateBatch(const Eigen::Ref<const Eigen::Matrix3Xd>& xs,
 }
 
 NearestPoint ImplicitField::NearestDistance(const Eigen::Vector3d& x) const {
-  return std::visit([&](const auto& index) { return index.Nearest(x); }, index_);
+  const Eigen::Vector3d y =
+      moved_ ? Eigen::Vector3d(motion_.rotation.transpose() * (x - motion_.translation)) : x;
+  return std::visit([&](const auto& index) { return index.Nearest(y); }, index_);
 }
 
 }  // namespace dac::constraints

@@ -20,6 +20,19 @@
 /// has_motion false) when the cloud has no velocities. An empty cloud gives f = T, zero
 /// derivatives and empty = true. A non-finite x gives NaN in every numeric field.
 ///
+/// Frame motion (SetFrameMotion): the stored points qᵢ may be those of a rigid body's own frame,
+/// moved into the world as xᵢ = R qᵢ + c (a CT template tracked by markers). A query then maps
+/// x to y = Rᵀ (x − c) and evaluates the body-frame field f_b there, so a moving body costs
+/// nothing to rebuild: with ẏ = Ṙᵀ (x − c) − Rᵀ ċ and ÿ = R̈ᵀ (x − c) − 2 Ṙᵀ ċ − Rᵀ c̈,
+///
+///   f = f_b(y),  ∇f = R ∇f_b,  ∇²f = R ∇²f_b Rᵀ,  ∂f/∂t = ∇f_b·ẏ + ∂f_b/∂t
+///   ∂(∇f)/∂t = Ṙ ∇f_b + R (∇²f_b ẏ + ∂(∇f_b)/∂t)
+///   ∂²f/∂t²  = ẏᵀ ∇²f_b ẏ + 2 ∂(∇f_b)/∂t·ẏ + ∇f_b·ÿ + ∂²f_b/∂t²
+///
+/// (the body-frame terms ∂f_b/∂t … are those of the cloud's own velocities, usually none). For
+/// a rigid motion these equal the sums above over the moved points xᵢ with ẋᵢ = Ṙ qᵢ + ċ and
+/// ẍᵢ = R̈ qᵢ + c̈ (tested); distances, hence neighbours and nearest_distance, are unchanged.
+///
 /// Cost: Evaluate is O(points within ~R) with the hash grid (O(N) with kBruteForce); building is
 /// O(N) (grid) or O(N log N) (k-d tree). NearestDistance is O(neighbours) near the cloud and at
 /// most O(N) far from it (see SpatialHashGrid::Nearest).
@@ -62,6 +75,19 @@ struct FieldSample {
   bool has_motion = false;  ///< the time derivatives are meaningful (cloud has velocities)
 };
 
+/// Where the cloud's own frame is and how it moves: a stored point q is at x = R q + c, with
+/// ẋ = Ṙ q + ċ and ẍ = R̈ q + c̈. The default is the identity, at rest.
+struct FrameMotion {
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();              ///< R, a rotation
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();               ///< c (m)
+  Eigen::Matrix3d rotation_rate = Eigen::Matrix3d::Zero();             ///< Ṙ (1/s)
+  Eigen::Vector3d translation_rate = Eigen::Vector3d::Zero();          ///< ċ (m/s)
+  Eigen::Matrix3d rotation_acceleration = Eigen::Matrix3d::Zero();     ///< R̈ (1/s²)
+  Eigen::Vector3d translation_acceleration = Eigen::Vector3d::Zero();  ///< c̈ (m/s²)
+  /// The rates are known: samples then have has_motion set, as for a cloud with velocities.
+  bool has_rates = false;
+};
+
 class ImplicitField {
  public:
   /// Builds the index over `cloud`. Throws std::invalid_argument for R ≤ 0 or r_min ∉ (0, R)
@@ -78,6 +104,14 @@ class ImplicitField {
   /// unchanged and the index buffers are large enough).
   void Rebuild(const PointCloud& cloud);
   void Rebuild(PointCloud&& cloud);
+
+  /// Moves the cloud's frame (see the header comment); O(1), the index is not rebuilt. Kept
+  /// across Rebuild. Throws std::invalid_argument, naming the member, for a non-finite entry or
+  /// a rotation that is not orthonormal with det +1 (to 1e-9); on error nothing changes.
+  void SetFrameMotion(const FrameMotion& motion);
+  const FrameMotion& frame_motion() const { return motion_; }
+  /// The cloud's points in the world, R qᵢ + c (allocates: for plots and logs, not a tick).
+  Eigen::Matrix3Xd WorldPositions() const;
 
   /// Full query at x: f, ∇f, ∇²f and (with motion) the time derivatives. Allocates nothing.
   void Evaluate(const Eigen::Vector3d& x, FieldSample* out) const;
@@ -100,6 +134,7 @@ class ImplicitField {
   /// point's index. Allocates nothing.
   NearestPoint NearestDistance(const Eigen::Vector3d& x) const;
 
+  /// The stored cloud, in its own frame (the world unless a frame motion is set).
   const PointCloud& cloud() const { return cloud_; }
   const WendlandKernel& kernel() const { return kernel_; }
   const ImplicitFieldOptions& options() const { return options_; }
@@ -114,6 +149,8 @@ class ImplicitField {
   double threshold_;
   PointCloud cloud_;
   Index index_;
+  FrameMotion motion_;
+  bool moved_ = false;  ///< motion_ is not the identity at rest: queries map to the body frame
 };
 
 }  // namespace dac::constraints

@@ -97,6 +97,14 @@ MarkerTemplateSource::MarkerTemplateSource(PointCloud template_cloud,
   DeclareVectorOutputPort(
       "status", 2, &MarkerTemplateSource::CalcStatus,
       {DependencyTicket::all_inputs(), DependencyTicket::xa(), DependencyTicket::time()});
+  PointCloud centred(template_centred_);
+  centred.set_frame(template_.frame());
+  DeclareAbstractOutputPort<PointCloud>(
+      "template", centred, [centred](const Context&, PointCloud* out) { *out = centred; },
+      {DependencyTicket::nothing()});
+  DeclareAbstractOutputPort<FrameMotion>(
+      "frame_motion", FrameMotion{}, &MarkerTemplateSource::CalcFrameMotion,
+      {DependencyTicket::all_inputs(), DependencyTicket::xa(), DependencyTicket::time()});
   auto latch = [this](const Context& context, State* next) { Latch(context, next); };
   if (options_.hold_period > 0.0) {
     DeclarePeriodicUnrestrictedUpdateEvent(options_.hold_period, 0.0, latch);
@@ -270,6 +278,23 @@ void MarkerTemplateSource::CalcCloud(const Context& context, PointCloud* cloud) 
                 });
   cloud->set_timestamp(context.get_time());
   if (cloud->frame() != template_.frame()) cloud->set_frame(template_.frame());
+}
+
+void MarkerTemplateSource::CalcFrameMotion(const Context& context, FrameMotion* motion) const {
+  MarkerTransform now;
+  const bool tracking = FitNow(context, &now);
+  const MarkerTransform& tf = tracking ? now : context.get_abstract_state<MarkerTransform>(0);
+  // The same transform as CalcCloud: xᵢ = R qᵢ + c, qᵢ = pᵢ − c_ref.
+  motion->rotation = tf.rotation;
+  motion->translation = tf.valid ? tf.centroid : reference_centroid_;
+  motion->has_rates = velocities_ != nullptr;
+  const bool moving = tracking && velocities_ != nullptr;  // held: the cloud is frozen
+  motion->rotation_rate = moving ? tf.rotation_rate : Eigen::Matrix3d::Zero();
+  motion->translation_rate = moving ? tf.centroid_velocity : Eigen::Vector3d::Zero();
+  const bool accelerating = moving && accelerations_ != nullptr;
+  motion->rotation_acceleration = accelerating ? tf.rotation_acceleration : Eigen::Matrix3d::Zero();
+  motion->translation_acceleration =
+      accelerating ? tf.centroid_acceleration : Eigen::Vector3d::Zero();
 }
 
 void MarkerTemplateSource::CalcStatus(const Context& context, Eigen::VectorXd* status) const {

@@ -14,6 +14,11 @@
 ///            status (vector[2]: [tracking, age]; tracking = 1 when every marker is     port 1
 ///                    visible now, 0 when the cloud uses a held transform; age = t − time
 ///                    of the held transform (0 while tracking, +inf before any valid one))
+///            template (PointCloud: the points qᵢ = pᵢ − c_ref, constant)               port 2
+///            frame_motion (FrameMotion: R, c and their rates, so that cloud = R qᵢ + c   port 3
+///                    with the same velocities and accelerations). A MetaballField with
+///                    a frame_motion input fed by ports 2 and 3 gives the field of `cloud`
+///                    without rebuilding its index at each new transform.
 ///   state:   abstract 0: the last valid transform, latched by a periodic unrestricted update
 ///            every options.hold_period (or at every step when hold_period = 0)
 ///
@@ -51,6 +56,7 @@
 
 #include <Eigen/Core>
 
+#include "dac/systems/constraints/implicit_field.h"
 #include "dac/systems/constraints/point_cloud.h"
 #include "dac/systems/framework/leaf_system.h"
 
@@ -92,6 +98,8 @@ class MarkerTemplateSource final : public systems::LeafSystem {
   }
   const systems::OutputPort& get_cloud_output_port() const { return get_output_port(0); }
   const systems::OutputPort& get_status_output_port() const { return get_output_port(1); }
+  const systems::OutputPort& get_template_output_port() const { return get_output_port(2); }
+  const systems::OutputPort& get_frame_motion_output_port() const { return get_output_port(3); }
 
   int num_markers() const { return static_cast<int>(reference_.cols()); }
   const PointCloud& template_cloud() const { return template_; }
@@ -111,6 +119,7 @@ class MarkerTemplateSource final : public systems::LeafSystem {
   void Latch(const systems::Context& context, systems::State* next) const;
   void CalcCloud(const systems::Context& context, PointCloud* cloud) const;
   void CalcStatus(const systems::Context& context, Eigen::VectorXd* status) const;
+  void CalcFrameMotion(const systems::Context& context, FrameMotion* motion) const;
 
   PointCloud template_;
   Eigen::Matrix3Xd reference_;

@@ -5,19 +5,43 @@ namespace dac::constraints {
 using systems::Context;
 using systems::DependencyTicket;
 
-MetaballField::MetaballField(const ImplicitFieldOptions& options)
+MetaballField::MetaballField(const ImplicitFieldOptions& options, bool with_frame_motion_input)
     : options_(options), cloud_(DeclareAbstractInputPort<PointCloud>("cloud", PointCloud())) {
   // The model value validates the options (ImplicitField names the option and value).
   const ImplicitField model(options);
   rebuild_counter_ = DeclareScratch<std::int64_t>(0);
-  // Depends on the cloud only: rebuilt exactly when the cloud changes.
-  DeclareAbstractOutputPort<ImplicitField>("field", model, &MetaballField::CalcField,
-                                           {DependencyTicket::input(0)});
+  if (!with_frame_motion_input) {
+    // Depends on the cloud only: rebuilt exactly when the cloud changes.
+    DeclareAbstractOutputPort<ImplicitField>("field", model, &MetaballField::CalcField,
+                                             {DependencyTicket::input(0)});
+    return;
+  }
+  DeclareAbstractInputPort<FrameMotion>("frame_motion", FrameMotion{});
+  // A cache value persists between recomputations, so incrementing it counts them: the
+  // framework recomputes this entry exactly when the cloud input changes.
+  cloud_revision_ = DeclareCacheEntry<std::int64_t>(
+      "cloud_revision", 0, [](const Context&, std::int64_t* revision) { ++*revision; },
+      {DependencyTicket::input(0)});
+  built_revision_ = DeclareScratch<std::int64_t>(0);  // revisions start at 1: not built yet
+  DeclareAbstractOutputPort<ImplicitField>(
+      "field", model, &MetaballField::CalcMovedField,
+      {DependencyTicket::cache_entry(cloud_revision_), DependencyTicket::input(1)});
 }
 
 void MetaballField::CalcField(const Context& context, ImplicitField* field) const {
   field->Rebuild(cloud_.Eval(context));  // eqs. (2)–(3): index over the new xᵢ(t)
   ++context.get_mutable_scratch<std::int64_t>(rebuild_counter_);
+}
+
+void MetaballField::CalcMovedField(const Context& context, ImplicitField* field) const {
+  const std::int64_t revision = EvalCache<std::int64_t>(context, cloud_revision_);
+  std::int64_t& built = context.get_mutable_scratch<std::int64_t>(built_revision_);
+  if (built != revision) {
+    CalcField(context, field);  // the template changed: index over its points (body frame)
+    built = revision;
+  }
+  // xᵢ = R qᵢ + c: the field's frame follows the body, the index stays.
+  field->SetFrameMotion(get_input_port(1).Eval<FrameMotion>(context));
 }
 
 std::int64_t MetaballField::num_rebuilds(const Context& context) const {

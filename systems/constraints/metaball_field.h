@@ -5,6 +5,10 @@
 ///   f(x, t) = T − Σᵢ ψ(‖x − xᵢ(t)‖),   T = ψ(r_min),   ψ the Wendland kernel of radius R
 ///
 ///   input:   cloud (PointCloud)                                   port 0
+///            frame_motion (FrameMotion; only with                 port 1
+///                          with_frame_motion_input): the cloud is a body's template in its
+///                          own frame, moved by this rigid motion (MarkerTemplateSource's
+///                          template and frame_motion outputs)
 ///   output:  field (ImplicitField)                                port 0
 ///   state:   none
 ///
@@ -12,8 +16,11 @@
 ///   in place (ImplicitField::Rebuild, buffers reused), and it depends on the cloud input only,
 ///   so the framework's cache rebuilds it exactly when the cloud changes (a fixed cloud: once; a
 ///   40 Hz sensor: at 40 Hz; a phantom with continuous state: at every new state). Consumers
-///   query it with Evaluate / ValueAndGradient (f, ∇f, ∇²f and, for clouds with velocities and
-///   accelerations, ∂f/∂t, ∂∇f/∂t, ∂²f/∂t², the known-motion terms of eqs. (15)–(16)).
+///   With a frame_motion input a new motion only moves the field's frame (O(1), no rebuild);
+///   the index is rebuilt only when the cloud itself changes (a fixed template: once).
+///   Consumers query it with Evaluate / ValueAndGradient (f, ∇f, ∇²f and, for clouds with
+///   velocities and accelerations, ∂f/∂t, ∂∇f/∂t, ∂²f/∂t², the known-motion terms of eqs.
+///   (15)–(16)).
 ///
 /// Bad input: an empty cloud gives a field with FieldSample::empty set (f = T everywhere); a
 /// cloud with more than options.max_points points makes the evaluation throw std::length_error.
@@ -31,9 +38,12 @@ namespace dac::constraints {
 
 class MetaballField final : public systems::LeafSystem {
  public:
-  explicit MetaballField(const ImplicitFieldOptions& options = {});
+  explicit MetaballField(const ImplicitFieldOptions& options = {},
+                         bool with_frame_motion_input = false);
 
   const systems::InputPort& get_cloud_input_port() const { return get_input_port(0); }
+  /// Only with with_frame_motion_input.
+  const systems::InputPort& get_frame_motion_input_port() const { return get_input_port(1); }
   const systems::OutputPort& get_field_output_port() const { return get_output_port(0); }
   const ImplicitFieldOptions& options() const { return options_; }
 
@@ -43,10 +53,15 @@ class MetaballField final : public systems::LeafSystem {
 
  private:
   void CalcField(const systems::Context& context, ImplicitField* field) const;
+  void CalcMovedField(const systems::Context& context, ImplicitField* field) const;
 
   ImplicitFieldOptions options_;
   systems::InputPortOf<PointCloud> cloud_;
   int rebuild_counter_ = -1;
+  // With a frame_motion input: a cache entry that depends on the cloud only and counts its own
+  // recomputations (the cloud's revision), and the revision the field was last built from.
+  int cloud_revision_ = -1;
+  int built_revision_ = -1;
 };
 
 }  // namespace dac::constraints

@@ -9,8 +9,11 @@
 #include <string>
 #include <vector>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
+
+#include <Eigen/Geometry>
 
 #include "test_clouds.h"
 
@@ -176,6 +179,98 @@ RC_GTEST_PROP(ImplicitField, TimeDerivativesMatchDifferencesOfTheMovedCloud, ())
   const double f2 =
       (Moved(s, tau2).Evaluate(x).f - 2.0 * q.f + Moved(s, -tau2).Evaluate(x).f) / (tau2 * tau2);
   RC_ASSERT(std::abs(q.d2f_dt2 - f2) <= 2e-3 * n);
+}
+
+Eigen::Matrix3d Skew(const Eigen::Vector3d& w) {
+  Eigen::Matrix3d s;
+  s << 0.0, -w.z(), w.y(), w.z(), 0.0, -w.x(), -w.y(), w.x(), 0.0;
+  return s;
+}
+
+// A random rigid motion of a body of size ~R: R(t) with ω, α of order 1/s, c of order R.
+FrameMotion GenRigidMotion(double R) {
+  const Eigen::Vector3d axis = testing::GenUnitVector();
+  const Eigen::Vector3d omega = GenX(1.0, 1.0), alpha = GenX(1.0, 1.0);
+  FrameMotion m;
+  m.rotation = Eigen::AngleAxisd(GenReal(-3.1, 3.1), axis).toRotationMatrix();
+  m.translation = GenX(R, 3.0);
+  m.rotation_rate = Skew(omega) * m.rotation;  // Ṙ = [ω]× R
+  m.rotation_acceleration = (Skew(alpha) + Skew(omega) * Skew(omega)) * m.rotation;  // R̈
+  m.translation_rate = GenX(R, 1.0);
+  m.translation_acceleration = GenX(R, 1.0);
+  m.has_rates = true;
+  return m;
+}
+
+// The template field with a frame motion is the field of the moved cloud, whose points carry
+// the rigid motion's velocities and accelerations (and their own, carried along, if any).
+RC_GTEST_PROP(ImplicitField, FrameMotionEqualsTheFieldOfTheMovedCloud, ()) {
+  const Scene s = GenScene();
+  const bool own_motion = *rc::gen::arbitrary<bool>();
+  const FrameMotion m = GenRigidMotion(s.R);
+  const Eigen::Matrix3d& rot = m.rotation;
+  Eigen::Matrix3Xd x = rot * s.p;
+  x.colwise() += m.translation;
+  Eigen::Matrix3Xd v = m.rotation_rate * s.p;
+  v.colwise() += m.translation_rate;
+  Eigen::Matrix3Xd a = m.rotation_acceleration * s.p;
+  a.colwise() += m.translation_acceleration;
+  if (own_motion) {
+    v += rot * s.v;                                // ẋ = Ṙ q + R q̇ + ċ
+    a += 2.0 * m.rotation_rate * s.v + rot * s.a;  // ẍ = R̈ q + 2 Ṙ q̇ + R q̈ + c̈
+  }
+  const ImplicitField world(PointCloud(x, v, a), Options(s.R, s.r_min));
+  ImplicitField posed(own_motion ? PointCloud(s.p, s.v, s.a) : PointCloud(s.p),
+                      Options(s.R, s.r_min));
+  posed.SetFrameMotion(m);
+  RC_ASSERT((posed.WorldPositions() - x).cwiseAbs().maxCoeff() <= 1e-12 * s.R * 10);
+
+  // Near the moved cloud, so that neighbours are found.
+  const Eigen::Vector3d query =
+      x.col(*rc::gen::inRange<Eigen::Index>(0, x.cols())) + GenX(s.R, 1.0);
+  const FieldSample w = world.Evaluate(query);
+  const FieldSample p = posed.Evaluate(query);
+  const double n = 1.0 + static_cast<double>(s.p.cols());
+  const double tol = 1e-9 * n;
+  RC_ASSERT(p.has_motion);
+  RC_ASSERT(std::abs(p.f - w.f) <= tol);
+  RC_ASSERT((p.gradient - w.gradient).cwiseAbs().maxCoeff() <= tol / s.R);
+  RC_ASSERT((p.hessian - w.hessian).cwiseAbs().maxCoeff() <= tol / (s.R * s.R));
+  RC_ASSERT(std::abs(p.df_dt - w.df_dt) <= tol);
+  RC_ASSERT((p.dgradient_dt - w.dgradient_dt).cwiseAbs().maxCoeff() <= tol / s.R);
+  RC_ASSERT(std::abs(p.d2f_dt2 - w.d2f_dt2) <= tol * 10);
+  RC_ASSERT(p.neighbours == w.neighbours);
+  if (w.neighbours > 0) RC_ASSERT(std::abs(p.nearest_distance - w.nearest_distance) <= tol * s.R);
+  double f = 0.0;
+  Eigen::Vector3d g;
+  posed.ValueAndGradient(query, &f, &g);
+  RC_ASSERT(std::abs(f - w.f) <= tol);
+  RC_ASSERT((g - w.gradient).cwiseAbs().maxCoeff() <= tol / s.R);
+  RC_ASSERT(std::abs(posed.NearestDistance(query).distance -
+                     world.NearestDistance(query).distance) <= tol * s.R);
+}
+
+TEST(ImplicitField, FrameMotionRejectsWhatIsNotARigidMotionAndKeepsTheOldOne) {
+  ImplicitField field(PointCloud::FromPoints({Eigen::Vector3d(0.0, 0.0, 0.0)}),
+                      Options(0.01, 0.005));
+  FrameMotion good;
+  good.translation = Eigen::Vector3d(1.0, 0.0, 0.0);
+  field.SetFrameMotion(good);
+  FrameMotion scaled = good;
+  scaled.rotation *= 1.01;
+  EXPECT_THAT(ErrorOf([&] { field.SetFrameMotion(scaled); }),
+              ::testing::HasSubstr("rotation is not a rotation"));
+  FrameMotion mirrored = good;
+  mirrored.rotation(2, 2) = -1.0;
+  EXPECT_THAT(ErrorOf([&] { field.SetFrameMotion(mirrored); }), ::testing::HasSubstr("det R = -1"));
+  FrameMotion nan = good;
+  nan.translation_rate.x() = std::nan("");
+  EXPECT_THAT(ErrorOf([&] { field.SetFrameMotion(nan); }),
+              ::testing::HasSubstr("translation_rate is not finite"));
+  // The good motion is still in place: the lone point sits at x = 1.
+  EXPECT_EQ(field.frame_motion().translation, good.translation);
+  EXPECT_NEAR(field.Evaluate(Eigen::Vector3d(1.0, 0.0, 0.0)).nearest_distance, 0.0, 1e-15);
+  EXPECT_FALSE(field.Evaluate(Eigen::Vector3d(1.0, 0.0, 0.0)).has_motion);  // no rates given
 }
 
 RC_GTEST_PROP(ImplicitField, VelocitiesWithoutAccelerationsMeanZeroAcceleration, ()) {
@@ -371,23 +466,32 @@ TEST(ImplicitField, QueriesAllocateNothing) {
   const PointCloud cloud = PointCloud::FromPoints(pts);
   Eigen::Matrix3Xd v = Eigen::Matrix3Xd::Ones(3, 2000);
   const PointCloud moving(cloud.positions(), v, v);
+  FrameMotion motion;  // a turned and shifted frame: the queries' body-frame path
+  motion.rotation = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  motion.translation = Eigen::Vector3d(0.001, -0.002, 0.0);
+  motion.rotation_rate = motion.rotation;
+  motion.has_rates = true;
   for (IndexKind kind : {IndexKind::kHashGrid, IndexKind::kKdTree, IndexKind::kBruteForce}) {
-    const ImplicitField field(moving, Options(0.005, 0.002, kind));
-    FieldSample q;
-    double f = 0.0;
-    Eigen::Vector3d g;
-    Eigen::Matrix3Xd xs = Eigen::Matrix3Xd::Constant(3, 4, 0.01);
-    std::vector<FieldSample> out(4);
-    const long before = g_allocations.load();
-    for (int k = 0; k < 100; ++k) {
-      const Eigen::Vector3d x(0.0005 * k, 0.01, 0.001);
-      field.Evaluate(x, &q);
-      field.ValueAndGradient(x, &f, &g);
-      field.EvaluateBatch(xs, out);
-      (void)field.NearestDistance(x);
+    for (bool moved : {false, true}) {
+      ImplicitField field(moving, Options(0.005, 0.002, kind));
+      if (moved) field.SetFrameMotion(motion);
+      FieldSample q;
+      double f = 0.0;
+      Eigen::Vector3d g;
+      Eigen::Matrix3Xd xs = Eigen::Matrix3Xd::Constant(3, 4, 0.01);
+      std::vector<FieldSample> out(4);
+      const long before = g_allocations.load();
+      for (int k = 0; k < 100; ++k) {
+        const Eigen::Vector3d x(0.0005 * k, 0.01, 0.001);
+        field.Evaluate(x, &q);
+        field.ValueAndGradient(x, &f, &g);
+        field.EvaluateBatch(xs, out);
+        (void)field.NearestDistance(x);
+      }
+      EXPECT_EQ(g_allocations.load() - before, 0)
+          << "index kind " << static_cast<int>(kind) << ", frame motion " << moved;
+      EXPECT_GT(q.neighbours, 0);
     }
-    EXPECT_EQ(g_allocations.load() - before, 0) << "index kind " << static_cast<int>(kind);
-    EXPECT_GT(q.neighbours, 0);
   }
 }
 

@@ -182,6 +182,53 @@ RC_GTEST_PROP(MarkerTemplateSource, AccelerationsMatchFiniteDifferencesOfRigidMo
   RC_ASSERT((out.accelerations() - fd).cwiseAbs().maxCoeff() < 1e-4 * scale);
 }
 
+// The template and frame_motion outputs describe the same cloud: xᵢ = R qᵢ + c with the same
+// velocities and accelerations, while tracking and while holding (frozen: zero rates).
+RC_GTEST_PROP(MarkerTemplateSource, TemplateAndFrameMotionReproduceTheCloud, ()) {
+  const int m = *rc::gen::element(1, 2, 3, 4);
+  const PointCloud tmpl(GenPoints(*rc::gen::inRange(1, 20), 0.05));
+  const Eigen::Matrix3Xd ref = GenMarkers(m);
+  if (m == 2) RC_PRE((ref.col(1) - ref.col(0)).norm() > 0.01);
+  const Eigen::Matrix3d rot =
+      Eigen::AngleAxisd(GenReal(-3.0, 3.0), GenUnitVector()).toRotationMatrix();
+  const Eigen::Matrix3Xd markers = Apply(rot, GenVector(0.2), ref);
+  MarkerTemplateOptions options;
+  options.velocity_input = true;
+  options.acceleration_input = m != 2;
+  const MarkerTemplateSource block(tmpl, ref, options);
+  auto context = block.CreateDefaultContext();
+  block.get_markers_input_port().FixValue(context.get(), Flat(markers));
+  block.get_marker_velocities_input_port().FixValue(context.get(), Flat(GenPoints(m, 0.3)));
+  if (options.acceleration_input) {
+    block.get_marker_accelerations_input_port().FixValue(context.get(), Flat(GenPoints(m, 0.5)));
+  }
+  const bool hold = *rc::gen::arbitrary<bool>();
+  if (hold) {  // latch the transform, then lose a marker
+    systems::Simulator simulator(block, std::move(context));
+    simulator.AdvanceTo(0.0);
+    context = simulator.get_context().Clone();
+    Eigen::VectorXd lost = Flat(markers);
+    lost[0] = std::nan("");
+    block.get_markers_input_port().FixValue(context.get(), lost);
+  }
+  const PointCloud& cloud = block.get_cloud_output_port().Eval<PointCloud>(*context);
+  const auto& q = block.get_template_output_port().Eval<PointCloud>(*context).positions();
+  const auto& f = block.get_frame_motion_output_port().Eval<FrameMotion>(*context);
+  RC_ASSERT(f.has_rates);
+  RC_ASSERT((Apply(f.rotation, f.translation, q) - cloud.positions()).cwiseAbs().maxCoeff() <
+            1e-14);
+  RC_ASSERT(
+      (Apply(f.rotation_rate, f.translation_rate, q) - cloud.velocities()).cwiseAbs().maxCoeff() <
+      1e-13);
+  if (hold) RC_ASSERT(f.rotation_rate.isZero(0.0) && f.translation_rate.isZero(0.0));
+  if (options.acceleration_input) {
+    RC_ASSERT(
+        (Apply(f.rotation_acceleration, f.translation_acceleration, q) - cloud.accelerations())
+            .cwiseAbs()
+            .maxCoeff() < 1e-13);
+  }
+}
+
 TEST(MarkerTemplateSource, AccelerationInputNeedsVelocitiesAndNotTwoMarkers) {
   const PointCloud tmpl(Eigen::Matrix3Xd::Zero(3, 2));
   Eigen::Matrix3Xd two(3, 2);

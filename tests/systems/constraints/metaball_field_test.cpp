@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
+#include <Eigen/Geometry>
 
 #include "dac/systems/analysis/simulator.h"
 #include "dac/systems/constraints/phantom_dynamics.h"
@@ -52,6 +53,36 @@ TEST(MetaballField, RebuildsOnlyWhenTheCloudChanges) {
   EXPECT_EQ(block.get_field_output_port().Eval<ImplicitField>(*context).cloud().size(), 16u);
   block.get_field_output_port().Eval<ImplicitField>(*context);
   EXPECT_EQ(block.num_rebuilds(*context), 2);
+}
+
+// With a frame_motion input a new motion moves the field without a rebuild; a new cloud
+// (template) rebuilds it once; the field is the moved cloud's.
+TEST(MetaballField, FrameMotionMovesTheFieldWithoutRebuilding) {
+  const ImplicitFieldOptions options{.radius = 0.005, .r_min = 0.0025};
+  const MetaballField block(options, /*with_frame_motion_input=*/true);
+  auto context = block.CreateDefaultContext();
+  const PointCloud body = Grid(0.002, 5);
+  block.get_cloud_input_port().FixValue(context.get(), body);
+  FrameMotion motion;
+  const Eigen::Vector3d query(0.004, 0.003, 0.001);
+  for (int k = 0; k < 5; ++k) {
+    motion.rotation = Eigen::AngleAxisd(0.2 * k, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    motion.translation = Eigen::Vector3d(0.001 * k, -0.0005 * k, 0.0002 * k);
+    block.get_frame_motion_input_port().FixValue(context.get(), motion);
+    const auto& field = block.get_field_output_port().Eval<ImplicitField>(*context);
+    Eigen::Matrix3Xd moved = motion.rotation * body.positions();
+    moved.colwise() += motion.translation;
+    const ImplicitField expected(PointCloud(moved), options);
+    EXPECT_NEAR(field.Value(query), expected.Value(query), 1e-12) << "motion " << k;
+  }
+  EXPECT_EQ(block.num_rebuilds(*context), 1);
+  block.get_cloud_input_port().FixValue(context.get(), Grid(0.002, 4));
+  EXPECT_EQ(block.get_field_output_port().Eval<ImplicitField>(*context).cloud().size(), 16u);
+  EXPECT_EQ(block.num_rebuilds(*context), 2);
+  // A copy of the context starts from its own (unbuilt) field.
+  auto copy = context->Clone();
+  EXPECT_EQ(block.get_field_output_port().Eval<ImplicitField>(*copy).cloud().size(), 16u);
+  EXPECT_EQ(block.num_rebuilds(*copy), 1);
 }
 
 TEST(MetaballField, FixedSourceInADiagramBuildsOnce) {
