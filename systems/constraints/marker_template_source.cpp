@@ -91,9 +91,14 @@ MarkerTemplateSource::MarkerTemplateSource(PointCloud template_cloud,
   DeclareAbstractState<MarkerTransform>(MarkerTransform{});
   PointCloud model = template_;
   model.ClearMotion();
+  // One fit per context, shared by the cloud and frame_motion outputs.
+  motion_cache_ = DeclareCacheEntry<FrameMotion>(
+      "frame_motion", FrameMotion{},
+      [this](const Context& context, FrameMotion* motion) { CalcFrameMotion(context, motion); },
+      {DependencyTicket::all_inputs(), DependencyTicket::xa(), DependencyTicket::time()});
   DeclareAbstractOutputPort<PointCloud>(
       "cloud", model, &MarkerTemplateSource::CalcCloud,
-      {DependencyTicket::all_inputs(), DependencyTicket::xa(), DependencyTicket::time()});
+      {DependencyTicket::cache_entry(motion_cache_), DependencyTicket::time()});
   DeclareVectorOutputPort(
       "status", 2, &MarkerTemplateSource::CalcStatus,
       {DependencyTicket::all_inputs(), DependencyTicket::xa(), DependencyTicket::time()});
@@ -102,9 +107,11 @@ MarkerTemplateSource::MarkerTemplateSource(PointCloud template_cloud,
   DeclareAbstractOutputPort<PointCloud>(
       "template", centred, [centred](const Context&, PointCloud* out) { *out = centred; },
       {DependencyTicket::nothing()});
-  DeclareAbstractOutputPort<FrameMotion>(
-      "frame_motion", FrameMotion{}, &MarkerTemplateSource::CalcFrameMotion,
-      {DependencyTicket::all_inputs(), DependencyTicket::xa(), DependencyTicket::time()});
+  DeclareAbstractOutputPort<FrameMotion>("frame_motion", FrameMotion{},
+                                         [this](const Context& context, FrameMotion* motion) {
+                                           *motion = EvalCache<FrameMotion>(context, motion_cache_);
+                                         },
+                                         {DependencyTicket::cache_entry(motion_cache_)});
   auto latch = [this](const Context& context, State* next) { Latch(context, next); };
   if (options_.hold_period > 0.0) {
     DeclarePeriodicUnrestrictedUpdateEvent(options_.hold_period, 0.0, latch);
@@ -248,31 +255,17 @@ void MarkerTemplateSource::Latch(const Context& context, State* next) const {
 }
 
 void MarkerTemplateSource::CalcCloud(const Context& context, PointCloud* cloud) const {
-  MarkerTransform now;
-  const bool tracking = FitNow(context, &now);
-  const MarkerTransform& tf = tracking ? now : context.get_abstract_state<MarkerTransform>(0);
+  const FrameMotion& m = EvalCache<FrameMotion>(context, motion_cache_);
   const bool with_v = velocities_ != nullptr;
   const bool with_a = accelerations_ != nullptr;
   cloud->Refill(template_centred_.cols(), with_v, with_a,
                 [&](Eigen::Matrix3Xd& p, Eigen::Matrix3Xd& v, Eigen::Matrix3Xd& a) {
-                  const Eigen::Vector3d c = tf.valid ? tf.centroid : reference_centroid_;
                   for (Eigen::Index i = 0; i < p.cols(); ++i) {
                     const auto q = template_centred_.col(i);
-                    p.col(i).noalias() = tf.rotation * q + c;  // xᵢ = R (pᵢ − c_ref) + c
-                    if (with_v) {
-                      if (tracking) {
-                        v.col(i).noalias() = tf.rotation_rate * q + tf.centroid_velocity;
-                      } else {
-                        v.col(i).setZero();  // held: the cloud is frozen
-                      }
-                    }
+                    p.col(i).noalias() = m.rotation * q + m.translation;  // xᵢ = R qᵢ + c
+                    if (with_v) v.col(i).noalias() = m.rotation_rate * q + m.translation_rate;
                     if (with_a) {
-                      if (tracking) {
-                        a.col(i).noalias() =
-                            tf.rotation_acceleration * q + tf.centroid_acceleration;
-                      } else {
-                        a.col(i).setZero();
-                      }
+                      a.col(i).noalias() = m.rotation_acceleration * q + m.translation_acceleration;
                     }
                   }
                 });
@@ -284,7 +277,7 @@ void MarkerTemplateSource::CalcFrameMotion(const Context& context, FrameMotion* 
   MarkerTransform now;
   const bool tracking = FitNow(context, &now);
   const MarkerTransform& tf = tracking ? now : context.get_abstract_state<MarkerTransform>(0);
-  // The same transform as CalcCloud: xᵢ = R qᵢ + c, qᵢ = pᵢ − c_ref.
+  // xᵢ = R (pᵢ − c_ref) + c = R qᵢ + c (the held transform frozen: zero rates).
   motion->rotation = tf.rotation;
   motion->translation = tf.valid ? tf.centroid : reference_centroid_;
   motion->has_rates = velocities_ != nullptr;

@@ -130,6 +130,7 @@ class MarkerTemplateSource final : public systems::LeafSystem {
   systems::InputPortOf<Eigen::VectorXd> markers_;
   const systems::InputPort* velocities_ = nullptr;     // null without options.velocity_input
   const systems::InputPort* accelerations_ = nullptr;  // null without acceleration_input
+  int motion_cache_ = -1;  // the fitted (or held) FrameMotion, shared by cloud and frame_motion
 };
 
 }  // namespace dac::constraints
