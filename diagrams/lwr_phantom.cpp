@@ -44,6 +44,8 @@ LwrPhantomConfig LwrPhantomConfig::Default() {
   c.sensor.noise_sigma = 0.0002;
   c.field.radius = 0.02;
   c.field.r_min = 0.01;
+  // The moving surfaces are re-indexed only after they moved 0.1 R (queries: ~1.3x candidates).
+  c.field.skin = 0.1;
 
   const double T = constraints::ImplicitField(c.field).threshold();
   c.controller.engage_level = 0.25 * T;

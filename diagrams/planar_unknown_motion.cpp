@@ -38,6 +38,8 @@ PlanarUnknownMotionConfig PlanarUnknownMotionConfig::Default() {
   c.sensor.rate = 40.0;
   c.field.radius = 0.05;
   c.field.r_min = 0.025;
+  // The moving surfaces are re-indexed only after they moved 0.1 R (queries: ~1.3x candidates).
+  c.field.skin = 0.1;
   // Kd = 2√Kp: critical (e = f/‖J_f J‖). Stiff, so each 40 Hz update's error decays within the
   // frame (ω = 100 rad/s: (1 + ωt) e^{−ωt} = 0.29 after 25 ms).
   c.implicit_function = {.kp = 10000.0, .kd = 200.0, .use_feed_forward = false};

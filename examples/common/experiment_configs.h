@@ -119,6 +119,7 @@ void VisitField(V& v, constraints::ImplicitFieldOptions& f) {
     s.Check(f.r_min < f.radius, "r_min",
             "must be smaller than field.radius (" + std::to_string(f.radius) + "), got " +
                 std::to_string(f.r_min));
+    s.Number("skin", f.skin, Limits::NonNegative());
   });
 }
 

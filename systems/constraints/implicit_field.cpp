@@ -1,5 +1,6 @@
 #include "dac/systems/constraints/implicit_field.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -51,9 +52,27 @@ void FillNaN(FieldSample* out, bool empty, bool has_motion) {
 }
 
 // The sums of eqs. (2) and of the derivatives in the header, over the points within R.
+// The index's neighbour (i, d, r²), or — with a skin (`current` non-null: the cloud's positions,
+// the index built over older anchors with a larger radius) — point i as it is now, if within R.
+// Calls use(i, d, r²) for the points that count.
+template <class Use>
+auto WithinR(const double* current, const Eigen::Vector3d& x, double radius2, Use&& use) {
+  return [current, &x, radius2, &use](std::uint32_t i, const Eigen::Vector3d& d, double r2) {
+    if (current == nullptr) {
+      use(i, d, r2);
+      return;
+    }
+    const double* p = current + 3 * static_cast<std::size_t>(i);
+    const Eigen::Vector3d dc(x[0] - p[0], x[1] - p[1], x[2] - p[2]);
+    const double rc2 = SquaredDistance(dc[0], dc[1], dc[2]);
+    if (rc2 < radius2) use(i, dc, rc2);
+  };
+}
+
 template <class IndexT>
-void Accumulate(const IndexT& index, const PointCloud& cloud, const WendlandKernel& kernel,
-                double threshold, const Eigen::Vector3d& x, FieldSample* out) {
+void Accumulate(const IndexT& index, const PointCloud& cloud, const double* current,
+                const WendlandKernel& kernel, double threshold, const Eigen::Vector3d& x,
+                FieldSample* out) {
   double sum_psi = 0.0;
   Eigen::Vector3d sum_gd = Eigen::Vector3d::Zero();
   Eigen::Matrix3d sum_hdd = Eigen::Matrix3d::Zero();
@@ -67,7 +86,8 @@ void Accumulate(const IndexT& index, const PointCloud& cloud, const WendlandKern
   const bool has_a = cloud.has_accelerations() && !cloud.empty();
   const double* vel = has_v ? cloud.velocities().data() : nullptr;
   const double* acc = has_a ? cloud.accelerations().data() : nullptr;
-  index.ForEachWithin(x, [&](std::uint32_t i, const Eigen::Vector3d& d, double r2) {
+  const double radius2 = kernel.radius() * kernel.radius();
+  auto use = [&](std::uint32_t i, const Eigen::Vector3d& d, double r2) {
     const WendlandTerms t = kernel.Terms(std::sqrt(r2));
     ++count;
     if (r2 < min_r2) min_r2 = r2;
@@ -85,7 +105,8 @@ void Accumulate(const IndexT& index, const PointCloud& cloud, const WendlandKern
         da = d.dot(Eigen::Map<const Eigen::Vector3d>(acc + 3 * static_cast<std::size_t>(i)));
       d2f_dt2 += t.d1_over_r * (da - v.squaredNorm()) - t.g_prime_over_r * dv * dv;
     }
-  });
+  };
+  index.ForEachWithin(x, WithinR(current, x, radius2, use));
   out->f = threshold - sum_psi;  // eq. (2)
   out->gradient = -sum_gd;
   out->hessian = -sum_hdd;
@@ -100,15 +121,17 @@ void Accumulate(const IndexT& index, const PointCloud& cloud, const WendlandKern
 }
 
 template <class IndexT>
-void AccumulateValueAndGradient(const IndexT& index, const WendlandKernel& kernel, double threshold,
+void AccumulateValueAndGradient(const IndexT& index, const double* current,
+                                const WendlandKernel& kernel, double threshold,
                                 const Eigen::Vector3d& x, double* f, Eigen::Vector3d* gradient) {
   double sum_psi = 0.0;
   Eigen::Vector3d sum_gd = Eigen::Vector3d::Zero();
-  index.ForEachWithin(x, [&](std::uint32_t, const Eigen::Vector3d& d, double r2) {
+  auto use = [&](std::uint32_t, const Eigen::Vector3d& d, double r2) {
     const double r = std::sqrt(r2);
     sum_psi += kernel.Value(r);
     sum_gd += kernel.FirstDerivativeOverR(r) * d;
-  });
+  };
+  index.ForEachWithin(x, WithinR(current, x, kernel.radius() * kernel.radius(), use));
   *f = threshold - sum_psi;  // eq. (2)
   if (gradient != nullptr) *gradient = -sum_gd;
 }
@@ -117,6 +140,12 @@ void AccumulateValueAndGradient(const IndexT& index, const WendlandKernel& kerne
 
 ImplicitField::ImplicitField(PointCloud cloud, const ImplicitFieldOptions& options)
     : options_(options), kernel_(MakeKernel(options)), threshold_(MakeThreshold(kernel_, options)) {
+  if (!(std::isfinite(options.skin) && options.skin >= 0.0)) {
+    std::ostringstream msg;
+    msg << "ImplicitField: options.skin = " << options.skin
+        << " must be finite and >= 0 (a fraction of the radius; 0: off)";
+    throw std::invalid_argument(msg.str());
+  }
   switch (options.index) {
     case IndexKind::kHashGrid:
       index_.emplace<SpatialHashGrid>();
@@ -142,14 +171,40 @@ ImplicitField::ImplicitField(const ImplicitFieldOptions& options)
 
 void ImplicitField::Rebuild(const PointCloud& cloud) {
   CheckSize(cloud, options_);
-  std::visit([&](auto& index) { index.Build(cloud.positions(), kernel_.radius()); }, index_);
+  if (!StillWithinSkin(cloud.positions())) BuildIndex(cloud.positions());
   cloud_ = cloud;
 }
 
 void ImplicitField::Rebuild(PointCloud&& cloud) {
   CheckSize(cloud, options_);
-  std::visit([&](auto& index) { index.Build(cloud.positions(), kernel_.radius()); }, index_);
+  if (!StillWithinSkin(cloud.positions())) BuildIndex(cloud.positions());
   cloud_ = std::move(cloud);
+}
+
+bool ImplicitField::StillWithinSkin(const Eigen::Matrix3Xd& positions) {
+  if (!(options_.skin > 0.0) || index_builds_ == 0 || positions.cols() != anchors_.cols()) {
+    return false;
+  }
+  // Every point within s R of its anchor: a point within R of x now is within R (1 + s) of x
+  // as an anchor, so the index still finds it.
+  const double limit = options_.skin * kernel_.radius();
+  const double limit2 = limit * limit;
+  double max2 = 0.0;
+  for (Eigen::Index i = 0; i < positions.cols(); ++i) {
+    const double d2 = (positions.col(i) - anchors_.col(i)).squaredNorm();
+    if (d2 > limit2) return false;
+    max2 = std::max(max2, d2);
+  }
+  anchored_exactly_ = max2 == 0.0;
+  return true;
+}
+
+void ImplicitField::BuildIndex(const Eigen::Matrix3Xd& positions) {
+  const double radius = kernel_.radius() * (1.0 + options_.skin);
+  std::visit([&](auto& index) { index.Build(positions, radius); }, index_);
+  if (options_.skin > 0.0) anchors_ = positions;
+  anchored_exactly_ = true;
+  ++index_builds_;
 }
 
 void ImplicitField::SetFrameMotion(const FrameMotion& motion) {
@@ -196,8 +251,11 @@ void ImplicitField::Evaluate(const Eigen::Vector3d& x, FieldSample* out) const {
     return;
   }
   if (!moved_) {
-    std::visit([&](const auto& index) { Accumulate(index, cloud_, kernel_, threshold_, x, out); },
-               index_);
+    std::visit(
+        [&](const auto& index) {
+          Accumulate(index, cloud_, current_positions(), kernel_, threshold_, x, out);
+        },
+        index_);
     out->has_motion = out->has_motion || motion_.has_rates;
     return;
   }
@@ -205,8 +263,11 @@ void ImplicitField::Evaluate(const Eigen::Vector3d& x, FieldSample* out) const {
   const Eigen::Matrix3d& rot = motion_.rotation;
   const Eigen::Vector3d r = x - motion_.translation;
   const Eigen::Vector3d y = rot.transpose() * r;
-  std::visit([&](const auto& index) { Accumulate(index, cloud_, kernel_, threshold_, y, out); },
-             index_);
+  std::visit(
+      [&](const auto& index) {
+        Accumulate(index, cloud_, current_positions(), kernel_, threshold_, y, out);
+      },
+      index_);
   const Eigen::Vector3d grad_b = out->gradient;
   const Eigen::Matrix3d hess_b = out->hessian;
   const Eigen::Vector3d ydot =
@@ -236,7 +297,7 @@ void ImplicitField::ValueAndGradient(const Eigen::Vector3d& x, double* f,
       moved_ ? Eigen::Vector3d(motion_.rotation.transpose() * (x - motion_.translation)) : x;
   std::visit(
       [&](const auto& index) {
-        AccumulateValueAndGradient(index, kernel_, threshold_, y, f, gradient);
+        AccumulateValueAndGradient(index, current_positions(), kernel_, threshold_, y, f, gradient);
       },
       index_);
   if (moved_ && gradient != nullptr) *gradient = motion_.rotation * *gradient;
@@ -264,6 +325,20 @@ void ImplicitField::EvaluateBatch(const Eigen::Ref<const Eigen::Matrix3Xd>& xs,
 NearestPoint ImplicitField::NearestDistance(const Eigen::Vector3d& x) const {
   const Eigen::Vector3d y =
       moved_ ? Eigen::Vector3d(motion_.rotation.transpose() * (x - motion_.translation)) : x;
+  if (!anchored_exactly_) {  // the index knows where the points were: scan where they are
+    NearestPoint best;
+    double best2 = std::numeric_limits<double>::infinity();
+    const double* p = cloud_.positions().data();
+    for (Eigen::Index i = 0; i < cloud_.positions().cols(); ++i, p += 3) {
+      const double r2 = SquaredDistance(y[0] - p[0], y[1] - p[1], y[2] - p[2]);
+      if (r2 < best2) {
+        best2 = r2;
+        best.index = static_cast<std::uint32_t>(i);
+      }
+    }
+    if (best.index != NearestPoint::kNone) best.distance = std::sqrt(best2);
+    return best;
+  }
   return std::visit([&](const auto& index) { return index.Nearest(y); }, index_);
 }
 

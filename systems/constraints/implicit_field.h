@@ -38,6 +38,7 @@
 /// most O(N) far from it (see SpatialHashGrid::Nearest).
 
 #include <cstddef>
+#include <cstdint>
 #include <limits>
 #include <span>
 #include <variant>
@@ -59,6 +60,13 @@ struct ImplicitFieldOptions {
   double r_min = 0.0025;  ///< minimum protection distance (m), 0 < r_min < R; T = ψ(r_min)
   std::size_t max_points = 2'000'000;  ///< larger clouds are rejected (std::length_error)
   IndexKind index = IndexKind::kHashGrid;
+  /// Verlet skin, as a fraction s of R (>= 0; 0: off). The index is built over the points as
+  /// they were (the anchors aᵢ) with radius R (1 + s); a Rebuild with a cloud of the same size
+  /// whose every point is within s R of its anchor keeps the index (O(N) check, no build), and
+  /// queries test the current points exactly, so a slowly moving cloud (a phantom, a sensor
+  /// frame after frame) is rebuilt only when it has moved s R. Costs queries ~(1 + s)³ more
+  /// candidates.
+  double skin = 0.0;
 };
 
 /// Everything a query returns. Written in place by ImplicitField::Evaluate.
@@ -140,9 +148,19 @@ class ImplicitField {
   const ImplicitFieldOptions& options() const { return options_; }
   double radius() const { return kernel_.radius(); }
   double threshold() const { return threshold_; }  ///< T, eq. (3)
+  /// How many times the index was built (a Rebuild within the skin keeps it): diagnostics.
+  std::int64_t num_index_builds() const { return index_builds_; }
 
  private:
   using Index = std::variant<SpatialHashGrid, KdTreeIndex, BruteForceIndex>;
+
+  bool StillWithinSkin(const Eigen::Matrix3Xd& positions);
+  void BuildIndex(const Eigen::Matrix3Xd& positions);
+  /// With a skin, the current points for the queries' exact test (the index has a larger
+  /// radius); else null (the index's own distances are exact).
+  const double* current_positions() const {
+    return options_.skin > 0.0 ? cloud_.positions().data() : nullptr;
+  }
 
   ImplicitFieldOptions options_;
   WendlandKernel kernel_;
@@ -151,6 +169,11 @@ class ImplicitField {
   Index index_;
   FrameMotion motion_;
   bool moved_ = false;  ///< motion_ is not the identity at rest: queries map to the body frame
+  // With options_.skin > 0: the positions the index was built over, and whether the cloud's
+  // points are still exactly those (else queries test the current points).
+  Eigen::Matrix3Xd anchors_;
+  bool anchored_exactly_ = true;
+  std::int64_t index_builds_ = 0;
 };
 
 }  // namespace dac::constraints

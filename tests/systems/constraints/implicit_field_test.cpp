@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <limits>
 #include <new>
@@ -444,6 +445,84 @@ RC_GTEST_PROP(ImplicitField, RebuildEqualsFreshField, ()) {
   const FieldSample b = fresh.Evaluate(x);
   RC_ASSERT(a.f == b.f);
   RC_ASSERT(a.dgradient_dt == b.dgradient_dt);
+}
+
+// With a skin, a Rebuild keeps the index while every point stays within s R of where the index
+// last saw it, and the field is still exactly the current cloud's (against a field without a
+// skin built on the same cloud); the index is rebuilt exactly when some point moved farther.
+RC_GTEST_PROP(ImplicitField, SkinKeepsTheIndexWhileThePointsStayWithinIt, ()) {
+  const Scene s = GenScene();
+  const IndexKind kind =
+      *rc::gen::element(IndexKind::kHashGrid, IndexKind::kKdTree, IndexKind::kBruteForce);
+  ImplicitFieldOptions options = Options(s.R, s.r_min, kind);
+  options.skin = *rc::gen::element(0.1, 0.25, 1.0);
+  ImplicitField field(PointCloud(s.p, s.v, s.a), options);
+  Eigen::Matrix3Xd anchors = s.p;
+  std::int64_t builds = 1;
+  RC_ASSERT(field.num_index_builds() == builds);
+  Eigen::Matrix3Xd p = s.p;
+  for (int step = 0; step < 6; ++step) {
+    // A drift of up to ~0.7 s R per step: some steps stay within the skin, some leave it.
+    for (Eigen::Index i = 0; i < p.cols(); ++i) p.col(i) += GenX(0.4 * options.skin * s.R, 1.0);
+    const double moved = (p - anchors).colwise().norm().maxCoeff();
+    field.Rebuild(PointCloud(p, s.v, s.a));
+    if (moved > options.skin * s.R) {
+      ++builds;
+      anchors = p;
+    }
+    RC_ASSERT(field.num_index_builds() == builds);
+    const ImplicitField exact(PointCloud(p, s.v, s.a), Options(s.R, s.r_min));
+    for (int k = 0; k < 4; ++k) {
+      const Eigen::Vector3d x =
+          p.col(*rc::gen::inRange<Eigen::Index>(0, p.cols())) + GenX(s.R, 1.0);
+      const FieldSample a = field.Evaluate(x);
+      const FieldSample b = exact.Evaluate(x);
+      const double tol = 1e-12 * (1.0 + static_cast<double>(p.cols()));
+      RC_ASSERT(a.neighbours == b.neighbours);
+      RC_ASSERT(std::abs(a.f - b.f) <= tol);
+      RC_ASSERT((a.gradient - b.gradient).cwiseAbs().maxCoeff() <= tol / s.R);
+      RC_ASSERT((a.hessian - b.hessian).cwiseAbs().maxCoeff() <= tol / (s.R * s.R));
+      RC_ASSERT(std::abs(a.df_dt - b.df_dt) <= tol);
+      RC_ASSERT(std::abs(a.d2f_dt2 - b.d2f_dt2) <= tol);
+      if (b.neighbours > 0) RC_ASSERT(a.nearest_distance == b.nearest_distance);
+      double f = 0.0;
+      field.ValueAndGradient(x, &f, nullptr);
+      RC_ASSERT(std::abs(f - b.f) <= tol);
+      RC_ASSERT(field.NearestDistance(x).distance == exact.NearestDistance(x).distance);
+    }
+  }
+}
+
+TEST(ImplicitField, RejectsANegativeOrNonFiniteSkin) {
+  ImplicitFieldOptions options = Options(0.01, 0.005);
+  for (double skin : {-0.1, std::nan("")}) {
+    options.skin = skin;
+    EXPECT_THAT(ErrorOf([&] { ImplicitField field(options); }),
+                ::testing::HasSubstr("options.skin = "));
+  }
+}
+
+TEST(ImplicitField, RebuildWithinTheSkinAllocatesNothing) {
+  Eigen::Matrix3Xd p(3, 500);
+  for (int i = 0; i < 500; ++i) p.col(i) << 0.001 * (i % 25), 0.001 * (i / 25), 0.0;
+  ImplicitFieldOptions options = Options(0.005, 0.002);
+  options.skin = 0.2;
+  ImplicitField field(PointCloud(p, p, p), options);
+  PointCloud moved(p, p, p);
+  const long before = g_allocations.load();
+  for (int k = 1; k <= 10; ++k) {
+    moved.Refill(500, true, true,
+                 [&](Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& v, Eigen::Matrix3Xd& a) {
+                   x = p;
+                   x.row(2).setConstant(1e-5 * k);  // 0.1 mm at most: within the 1 mm skin
+                   v = p;
+                   a = p;
+                 });
+    field.Rebuild(moved);
+    (void)field.Evaluate(Eigen::Vector3d(0.01, 0.01, 0.001));
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(field.num_index_builds(), 1);
 }
 
 TEST(ImplicitField, CopiesAreIndependentSnapshots) {
