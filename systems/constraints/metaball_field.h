@@ -15,7 +15,8 @@
 ///   The output value IS an ImplicitField (spatial index + cloud snapshot): the calc rebuilds it
 ///   in place (ImplicitField::Rebuild, buffers reused), and it depends on the cloud input only,
 ///   so the framework's cache rebuilds it exactly when the cloud changes (a fixed cloud: once; a
-///   40 Hz sensor: at 40 Hz; a phantom with continuous state: at every new state). Consumers
+///   40 Hz sensor: at 40 Hz; a phantom with continuous state: at every new state). With
+///   options.skin > 0 a rebuild keeps the index while the points stay within the skin.
 ///   With a frame_motion input a new motion only moves the field's frame (O(1), no rebuild);
 ///   the index is rebuilt only when the cloud itself changes (a fixed template: once).
 ///   Consumers query it with Evaluate / ValueAndGradient (f, ∇f, ∇²f and, for clouds with
