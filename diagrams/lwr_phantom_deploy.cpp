@@ -20,6 +20,11 @@ LwrPhantomDeployConfig LwrPhantomDeployConfig::Default() {
   c.phantom = sim.phantom;
   c.markers = sim.markers;
   c.field = sim.field;
+  // No skin on the robot: with the simulation's 0.1 the hardware-in-the-loop runs failed 4 of 12
+  // times on the emulated KRC's FRI quality (its cycle overran: 23-122 overruns per 6 s run vs
+  // 13-15), against 0 of 12 without; why is not understood (the field is the same, the tick no
+  // dearer).
+  c.field.skin = 0.0;
   c.controller = sim.controller;
   c.controller.implicit_function.use_feed_forward = false;  // eq. (17): the markers only
   // Softer than the simulation's (Kp 5000, Kd 141; posture Kd 5): through the FRI loop (one
