@@ -20,10 +20,10 @@ LwrPhantomDeployConfig LwrPhantomDeployConfig::Default() {
   c.phantom = sim.phantom;
   c.markers = sim.markers;
   c.field = sim.field;
-  // No skin on the robot: with the simulation's 0.1 the hardware-in-the-loop runs failed 4 of 12
-  // times on the emulated KRC's FRI quality (its cycle overran: 23-122 overruns per 6 s run vs
-  // 13-15), against 0 of 12 without; why is not understood (the field is the same, the tick no
-  // dearer).
+  // No skin on the robot: a hard real-time tick is sized by its worst case, which the skin does
+  // not lower (a re-index plus the O(N) check) while it makes the tick's cost vary. (In one
+  // period the HIL test failed 4 of 12 runs with 0.1 and 0 of 22 without, on the emulated KRC's
+  // overruns; 6 later paired runs showed no difference, 3-11 vs 5-54 overruns: the VM.)
   c.field.skin = 0.0;
   c.controller = sim.controller;
   c.controller.implicit_function.use_feed_forward = false;  // eq. (17): the markers only
