@@ -14,12 +14,13 @@ void BruteForceIndex::Build(const Eigen::Ref<const Eigen::Matrix3Xd>& positions,
   radius2_ = radius * radius;
 }
 
-NearestPoint BruteForceIndex::Nearest(const Eigen::Vector3d& x) const {
+NearestPoint ScanNearest(const Eigen::Ref<const Eigen::Matrix3Xd>& points,
+                         const Eigen::Vector3d& x) {
   NearestPoint best;
   double best2 = std::numeric_limits<double>::infinity();
-  const double* p = points_.data();
-  for (Eigen::Index i = 0; i < points_.cols(); ++i, p += 3) {
-    const double r2 = SquaredDistance(x[0] - p[0], x[1] - p[1], x[2] - p[2]);
+  for (Eigen::Index i = 0; i < points.cols(); ++i) {
+    const double r2 =
+        SquaredDistance(x[0] - points(0, i), x[1] - points(1, i), x[2] - points(2, i));
     if (r2 < best2) {
       best2 = r2;
       best.index = static_cast<std::uint32_t>(i);
@@ -27,6 +28,10 @@ NearestPoint BruteForceIndex::Nearest(const Eigen::Vector3d& x) const {
   }
   if (best.index != NearestPoint::kNone) best.distance = std::sqrt(best2);
   return best;
+}
+
+NearestPoint BruteForceIndex::Nearest(const Eigen::Vector3d& x) const {
+  return ScanNearest(points_, x);
 }
 
 }  // namespace dac::constraints

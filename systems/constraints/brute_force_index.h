@@ -13,6 +13,11 @@
 
 namespace dac::constraints {
 
+/// The nearest of the 3×N points to x by a scan of all of them, O(N) (+inf, kNone when N = 0 or
+/// x is not finite). BruteForceIndex::Nearest, and ImplicitField between re-indexings.
+NearestPoint ScanNearest(const Eigen::Ref<const Eigen::Matrix3Xd>& points,
+                         const Eigen::Vector3d& x);
+
 class BruteForceIndex {
  public:
   BruteForceIndex() = default;

@@ -326,18 +326,7 @@ NearestPoint ImplicitField::NearestDistance(const Eigen::Vector3d& x) const {
   const Eigen::Vector3d y =
       moved_ ? Eigen::Vector3d(motion_.rotation.transpose() * (x - motion_.translation)) : x;
   if (!anchored_exactly_) {  // the index knows where the points were: scan where they are
-    NearestPoint best;
-    double best2 = std::numeric_limits<double>::infinity();
-    const double* p = cloud_.positions().data();
-    for (Eigen::Index i = 0; i < cloud_.positions().cols(); ++i, p += 3) {
-      const double r2 = SquaredDistance(y[0] - p[0], y[1] - p[1], y[2] - p[2]);
-      if (r2 < best2) {
-        best2 = r2;
-        best.index = static_cast<std::uint32_t>(i);
-      }
-    }
-    if (best.index != NearestPoint::kNone) best.distance = std::sqrt(best2);
-    return best;
+    return ScanNearest(cloud_.positions(), y);
   }
   return std::visit([&](const auto& index) { return index.Nearest(y); }, index_);
 }
