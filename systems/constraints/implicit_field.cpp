@@ -250,24 +250,16 @@ void ImplicitField::Evaluate(const Eigen::Vector3d& x, FieldSample* out) const {
     FillNaN(out, cloud_.empty(), cloud_.has_velocities() || motion_.has_rates);
     return;
   }
-  if (!moved_) {
-    std::visit(
-        [&](const auto& index) {
-          Accumulate(index, cloud_, current_positions(), kernel_, threshold_, x, out);
-        },
-        index_);
-    out->has_motion = out->has_motion || motion_.has_rates;
-    return;
-  }
-  // The body-frame sample at y = Rᵀ (x − c), then into the world (header comment).
-  const Eigen::Matrix3d& rot = motion_.rotation;
-  const Eigen::Vector3d r = x - motion_.translation;
-  const Eigen::Vector3d y = rot.transpose() * r;
   std::visit(
       [&](const auto& index) {
-        Accumulate(index, cloud_, current_positions(), kernel_, threshold_, y, out);
+        Accumulate(index, cloud_, current_positions(), kernel_, threshold_, ToBody(x), out);
       },
       index_);
+  out->has_motion = out->has_motion || motion_.has_rates;
+  if (!moved_) return;
+  // The body-frame sample at y = Rᵀ (x − c), into the world (header comment).
+  const Eigen::Matrix3d& rot = motion_.rotation;
+  const Eigen::Vector3d r = x - motion_.translation;
   const Eigen::Vector3d grad_b = out->gradient;
   const Eigen::Matrix3d hess_b = out->hessian;
   const Eigen::Vector3d ydot =
@@ -283,7 +275,6 @@ void ImplicitField::Evaluate(const Eigen::Vector3d& x, FieldSample* out) const {
   out->dgradient_dt = motion_.rotation_rate * grad_b + rot * (hess_ydot + out->dgradient_dt);
   out->gradient = rot * grad_b;                   // ∇f = R ∇f_b
   out->hessian = rot * hess_b * rot.transpose();  // ∇²f = R ∇²f_b Rᵀ
-  out->has_motion = out->has_motion || motion_.has_rates;
 }
 
 void ImplicitField::ValueAndGradient(const Eigen::Vector3d& x, double* f,
@@ -293,8 +284,7 @@ void ImplicitField::ValueAndGradient(const Eigen::Vector3d& x, double* f,
     if (gradient != nullptr) gradient->setConstant(*f);
     return;
   }
-  const Eigen::Vector3d y =
-      moved_ ? Eigen::Vector3d(motion_.rotation.transpose() * (x - motion_.translation)) : x;
+  const Eigen::Vector3d y = ToBody(x);
   std::visit(
       [&](const auto& index) {
         AccumulateValueAndGradient(index, current_positions(), kernel_, threshold_, y, f, gradient);
@@ -323,8 +313,7 @@ void ImplicitField::EvaluateBatch(const Eigen::Ref<const Eigen::Matrix3Xd>& xs,
 }
 
 NearestPoint ImplicitField::NearestDistance(const Eigen::Vector3d& x) const {
-  const Eigen::Vector3d y =
-      moved_ ? Eigen::Vector3d(motion_.rotation.transpose() * (x - motion_.translation)) : x;
+  const Eigen::Vector3d y = ToBody(x);
   if (!anchored_exactly_) {  // the index knows where the points were: scan where they are
     return ScanNearest(cloud_.positions(), y);
   }

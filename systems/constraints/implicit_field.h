@@ -154,6 +154,10 @@ class ImplicitField {
  private:
   using Index = std::variant<SpatialHashGrid, KdTreeIndex, BruteForceIndex>;
 
+  /// x in the cloud's own frame, y = Rᵀ (x − c) (x itself without a frame motion).
+  Eigen::Vector3d ToBody(const Eigen::Vector3d& x) const {
+    return moved_ ? Eigen::Vector3d(motion_.rotation.transpose() * (x - motion_.translation)) : x;
+  }
   bool StillWithinSkin(const Eigen::Matrix3Xd& positions);
   void BuildIndex(const Eigen::Matrix3Xd& positions);
   /// With a skin, the current points for the queries' exact test (the index has a larger
