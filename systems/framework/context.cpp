@@ -199,8 +199,7 @@ namespace {
 template <class Slot>
 inline void RunCalc(Slot& slot) {
   if (slot.vector_calc != nullptr) {
-    (slot.vector_self->*slot.vector_calc)(
-        *slot.owner, &slot.value->template get_mutable_value_unchecked<Eigen::VectorXd>());
+    (slot.vector_self->*slot.vector_calc)(*slot.owner, slot.vector_value);
   } else {
     (*slot.calc)(*slot.owner, slot.value.get());
   }
@@ -224,6 +223,9 @@ void Context::FixInputValue(int index, const AbstractValue& value) {
     slot.owned_fixed->SetFrom(value);  // no allocation for a value of the same shape
   } else {
     slot.owned_fixed = value.Clone();
+    slot.owned_vector = slot.owned_fixed->is_a<Eigen::VectorXd>()
+                            ? &slot.owned_fixed->get_mutable_value_unchecked<Eigen::VectorXd>()
+                            : nullptr;
   }
   AfterFixedInputChange(slot);
 }
@@ -233,23 +235,37 @@ void Context::FixInputVector(int index, const Eigen::VectorXd& value) {
     ThrowIndex(*this, "input port", index, static_cast<int>(inputs_.size()));
   }
   InputSlot& slot = inputs_[static_cast<size_t>(index)];
-  if (slot.owned_fixed && slot.owned_fixed->is_a<Eigen::VectorXd>()) {
-    slot.owned_fixed->get_mutable_value_unchecked<Eigen::VectorXd>() = value;
+  if (slot.owned_vector != nullptr) {
+    *slot.owned_vector = value;  // sized by the port: no allocation
   } else {
     slot.owned_fixed = MakeValue<Eigen::VectorXd>(value);
+    slot.owned_vector = &slot.owned_fixed->get_mutable_value_unchecked<Eigen::VectorXd>();
   }
   AfterFixedInputChange(slot);
 }
 
 void Context::AfterFixedInputChange(InputSlot& slot) {
-  slot.fixed = slot.owned_fixed.get();
+  if (slot.fixed != slot.owned_fixed.get()) {
+    slot.fixed = slot.owned_fixed.get();
+    UpdateVectorView(slot);
+  }
   Invalidate(slot.dependents);
   for (auto& [leaf, input] : slot.forwards) {
     InputSlot& target = leaf->inputs_[static_cast<size_t>(input)];
+    if (target.fixed == slot.fixed) continue;  // already forwarded, and nothing re-bound it since
     target.fixed = slot.fixed;
     target.source = nullptr;  // slot.dependents already holds the union of theirs
     target.source_slot = nullptr;
+    UpdateVectorView(target);
   }
+}
+
+void Context::UpdateVectorView(InputSlot& slot) {
+  const AbstractValue* value = slot.fixed;
+  if (value == nullptr && slot.source_slot != nullptr) value = slot.source_slot->value.get();
+  slot.vector = slot.is_vector && value != nullptr && value->is_a<Eigen::VectorXd>()
+                    ? &value->get_value_unchecked<Eigen::VectorXd>()
+                    : nullptr;
 }
 
 bool Context::has_input_value(int index) const {

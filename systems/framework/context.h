@@ -133,9 +133,13 @@ class Context {
   /// the input is not a vector port, or it has no value (callers then take the checked path).
   const Eigen::VectorXd* TryEvalVectorInput(int index) const {
     if (static_cast<size_t>(index) >= inputs_.size()) return nullptr;
-    if (!inputs_[static_cast<size_t>(index)].is_vector) return nullptr;
-    const AbstractValue* value = EvalInput(index);
-    return value != nullptr ? &value->get_value_unchecked<Eigen::VectorXd>() : nullptr;
+    const InputSlot& slot = inputs_[static_cast<size_t>(index)];
+    if (slot.fixed == nullptr) {
+      if (CacheSlot* source = slot.source_slot; source != nullptr && !source->valid) {
+        RecomputeCacheEntry(*source);
+      }
+    }
+    return slot.vector;
   }
   /// Fixes input `index` of this context to a value (copied); invalidates its dependents.
   void FixInputValue(int index, const AbstractValue& value);
@@ -159,6 +163,7 @@ class Context {
     /// and the declaration's `calc` runs.
     const LeafSystem* vector_self = nullptr;
     VectorCalc vector_calc = nullptr;
+    Eigen::VectorXd* vector_value = nullptr;  ///< the vector inside `value`, with vector_calc
     const std::function<void(const Context&, AbstractValue*)>* calc = nullptr;
     const Context* owner = nullptr;
     bool valid = false;
@@ -173,13 +178,18 @@ class Context {
     bool is_vector = false;                      ///< the port carries an Eigen::VectorXd
     const AbstractValue* fixed = nullptr;        ///< a fixed value (owned here or by a diagram)
     std::unique_ptr<AbstractValue> owned_fixed;  ///< set by FixInputValue
-    std::vector<bool*> dependents;               ///< entries invalidated when a fixed value changes
+    Eigen::VectorXd* owned_vector = nullptr;     ///< the vector inside owned_fixed, if it is one
+    /// A vector input's value, behind `fixed` if set, else behind `source_slot`; nullptr when
+    /// neither holds an Eigen::VectorXd (kept by UpdateVectorView whenever either changes).
+    const Eigen::VectorXd* vector = nullptr;
+    std::vector<bool*> dependents;  ///< entries invalidated when a fixed value changes
     std::vector<std::pair<Context*, int>> forwards;  ///< diagram inputs: the leaf inputs they feed
   };
 
   explicit Context(const System* system) : system_(system) {}
   static void RecomputeCacheEntry(CacheSlot& slot);
   void AfterFixedInputChange(InputSlot& slot);
+  static void UpdateVectorView(InputSlot& slot);
   static void Invalidate(const std::vector<bool*>& flags) {
     for (bool* flag : flags) *flag = false;
   }

@@ -250,6 +250,10 @@ std::unique_ptr<Context> LeafSystem::AllocateContext(
     node->cache_[i].value = cache_entries_[i]->model->Clone();
     node->cache_[i].vector_self = cache_entries_[i]->vector_self;
     node->cache_[i].vector_calc = cache_entries_[i]->vector_calc;
+    if (node->cache_[i].vector_calc != nullptr) {
+      node->cache_[i].vector_value =
+          &node->cache_[i].value->get_mutable_value_unchecked<Eigen::VectorXd>();
+    }
     node->cache_[i].calc = &cache_entries_[i]->calc;
     node->cache_[i].owner = node.get();
   }

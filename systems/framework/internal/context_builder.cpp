@@ -49,6 +49,7 @@ class Binder {
       slot.source_cache = source.second;
       slot.source_slot = &source.first->cache_[static_cast<size_t>(source.second)];
       slot.fixed = nullptr;
+      Context::UpdateVectorView(slot);
       return;
     }
     const auto& diagram = static_cast<const Diagram&>(system);
@@ -64,6 +65,7 @@ class Binder {
       slot.fixed = value;
       slot.source = nullptr;
       slot.source_slot = nullptr;
+      Context::UpdateVectorView(slot);
       return;
     }
     const auto& diagram = static_cast<const Diagram&>(system);

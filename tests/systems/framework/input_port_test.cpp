@@ -1,6 +1,9 @@
 #include "dac/systems/framework/input_port.h"
 
 #include <gtest/gtest.h>
+#include <rapidcheck/gtest.h>
+
+#include <vector>
 
 #include "dac/systems/framework/diagram_builder.h"
 #include "test_systems.h"
@@ -42,6 +45,56 @@ TEST(InputPort, FixedValueIsSeenAndReplaced) {
   EXPECT_EQ(gain.get_input_port(0).Eval(*context), Eigen::Vector2d(1, 2));
   gain.get_input_port(0).FixValue(context.get(), Eigen::Vector2d(3, 4));
   EXPECT_EQ(gain.get_output_port(0).Eval(*context), Eigen::Vector2d(6, 8));
+}
+
+// y = u, read through EvalVectorInput (the direct path a calc takes to its own vector inputs).
+class VectorEcho final : public LeafSystem {
+ public:
+  explicit VectorEcho(int size) {
+    DeclareVectorInputPort("u", size);
+    DeclareVectorOutputPort("y", size, &VectorEcho::CalcEcho, {DependencyTicket::input(0)});
+  }
+
+ private:
+  void CalcEcho(const Context& context, Eigen::VectorXd* y) const {
+    *y = EvalVectorInput(context, 0);
+  }
+};
+
+// Fixing the diagram's input, the leaf's own input (directly in its subcontext, as a vector or
+// as an AbstractValue) in any order: the block's calc always reads the value fixed last.
+RC_GTEST_PROP(InputPort, ACalcReadsTheValueFixedLastAtAnyLevel, ()) {
+  DiagramBuilder builder;
+  auto* echo = builder.AddNamedSystem<VectorEcho>("echo", 3);
+  builder.ExportInput(echo->get_input_port(0), "u");
+  builder.ExportOutput(echo->get_output_port(0), "y");
+  auto diagram = builder.Build("d");
+  auto context = diagram->CreateDefaultContext();
+  Context& leaf = echo->GetMyMutableContextFromRoot(context.get());
+  const auto moves = *rc::gen::container<std::vector<int>>(rc::gen::inRange(0, 4));
+  bool fixed = false;
+  Eigen::Vector3d last = Eigen::Vector3d::Zero();
+  for (const int move : moves) {
+    const Eigen::Vector3d v = Eigen::Vector3d::Random();
+    switch (move) {
+      case 0:
+        diagram->get_input_port(0).FixValue(context.get(), v);
+        break;
+      case 1:
+        echo->get_input_port(0).FixValue(&leaf, v);
+        break;
+      case 2:
+        diagram->get_input_port(0).FixValue(context.get(), Value<Eigen::VectorXd>(v));
+        break;
+      default:
+        echo->get_input_port(0).FixValue(&leaf, Value<Eigen::VectorXd>(v));
+        break;
+    }
+    fixed = true;
+    last = v;
+    RC_ASSERT(diagram->get_output_port(0).Eval(*context) == Eigen::VectorXd(last));
+  }
+  if (!fixed) RC_ASSERT_THROWS(diagram->get_output_port(0).Eval(*context));
 }
 
 }  // namespace
