@@ -2,6 +2,7 @@
 //
 // BM_DiagramChain/K vs BM_HandWrittenChain/K: K blocks in a diagram, each a 7×7 matrix gain on a
 // 7-vector (the arm's joint space); change the diagram input, evaluate the last output.
+// BM_VirtualCallChain/K: the hand-written chain with one out-of-line virtual call per block.
 // BM_SimulateOscillator vs BM_RawCvodeOscillator: a harmonic oscillator over 10 s with the
 // Simulator and with CVODE called by hand, same integrator and tolerances.
 #include <benchmark/benchmark.h>
@@ -11,8 +12,10 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include <memory>
 #include <random>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 #include "dac/systems/analysis/simulator.h"
@@ -77,8 +80,45 @@ void BM_HandWrittenChain(benchmark::State& state) {
   }
 }
 
+// The hand-written chain again, but with each block's arithmetic behind one virtual call that is
+// not inlined: the floor for any design that calls each block once (a diagram cannot inline its
+// blocks' calcs). BM_DiagramChain / BM_VirtualCallChain is what the framework adds over that.
+class HandBlock {
+ public:
+  virtual ~HandBlock() = default;
+  virtual void Calc(const Eigen::VectorXd& u, Eigen::VectorXd* y) const = 0;
+};
+
+class HandGain : public HandBlock {
+ public:
+  explicit HandGain(Eigen::MatrixXd k) : k_(std::move(k)) {}
+  __attribute__((noinline)) void Calc(const Eigen::VectorXd& u, Eigen::VectorXd* y) const override {
+    y->noalias() = k_ * u;
+  }
+
+ private:
+  Eigen::MatrixXd k_;
+};
+
+void BM_VirtualCallChain(benchmark::State& state) {
+  const int k = static_cast<int>(state.range(0));
+  std::vector<std::unique_ptr<HandBlock>> blocks;
+  for (auto& gain : RandomGains(k)) blocks.push_back(std::make_unique<HandGain>(std::move(gain)));
+  std::vector<Eigen::VectorXd> buffers(static_cast<size_t>(k), Eigen::VectorXd::Zero(kJoints));
+  Eigen::VectorXd u = Eigen::VectorXd::LinSpaced(kJoints, -1, 1);
+  Eigen::VectorXd fixed = u;
+  for (auto _ : state) {
+    u[0] += 1e-9;
+    fixed = u;
+    blocks[0]->Calc(fixed, &buffers[0]);
+    for (int i = 1; i < k; ++i) blocks[i]->Calc(buffers[i - 1], &buffers[i]);
+    benchmark::DoNotOptimize(buffers.back().data());
+  }
+}
+
 BENCHMARK(BM_DiagramChain)->Arg(1)->Arg(10)->Arg(100);
 BENCHMARK(BM_HandWrittenChain)->Arg(1)->Arg(10)->Arg(100);
+BENCHMARK(BM_VirtualCallChain)->Arg(1)->Arg(10)->Arg(100);
 
 // ẋ = v, v̇ = −ω² x.
 class Oscillator final : public dac::systems::LeafSystem {
