@@ -20,10 +20,8 @@ LwrPhantomDeployConfig LwrPhantomDeployConfig::Default() {
   c.phantom = sim.phantom;
   c.markers = sim.markers;
   c.field = sim.field;
-  // No skin on the robot: a hard real-time tick is sized by its worst case, which the skin does
-  // not lower (a re-index plus the O(N) check) while it makes the tick's cost vary. (In one
-  // period the HIL test failed 4 of 12 runs with 0.1 and 0 of 22 without, on the emulated KRC's
-  // overruns; 6 later paired runs showed no difference, 3-11 vs 5-54 overruns: the VM.)
+  // No skin on the robot: the field's index is built once over the template (the markers move
+  // it as a frame motion), so a skin would only enlarge the index radius.
   c.field.skin = 0.0;
   c.controller = sim.controller;
   c.controller.implicit_function.use_feed_forward = false;  // eq. (17): the markers only
@@ -120,8 +118,12 @@ LwrPhantomDeployDiagram BuildLwrPhantomDeploy(const LwrPhantomDeployConfig& c,
   auto* surface = b.AddNamedSystem<constraints::MarkerTemplateSource>(
       "surface", constraints::PointCloud(phantom.rest_positions()), reference, marker_options);
   b.Connect(*markers, surface->get_markers_input_port());
-  auto* field = b.AddNamedSystem<constraints::MetaballField>("field", c.field);
-  b.Connect(surface->get_cloud_output_port(), field->get_cloud_input_port());
+  // The field of the template in its own frame, moved by the markers' fit: its index is built
+  // once, not re-built at every FRI cycle for the moved cloud (MetaballField's frame_motion).
+  auto* field = b.AddNamedSystem<constraints::MetaballField>("field", c.field,
+                                                             /*with_frame_motion_input=*/true);
+  b.Connect(surface->get_template_output_port(), field->get_cloud_input_port());
+  b.Connect(surface->get_frame_motion_output_port(), field->get_frame_motion_input_port());
 
   // The hands-on controller (eq. 20 / 21), its mode decided once per FRI cycle.
   control::HandsOnControllerOptions co = c.controller;

@@ -6,8 +6,9 @@
 /// step it (TickSource::kExternal: FriRobot's blocking receive paces every tick to the KRC).
 ///
 ///   markers (MarkerReceiver, UDP) → marker_positions (MarkerPositions: cloud → vector[3M])
-///        → surface (MarkerTemplateSource: the phantom's rest surface moved rigidly with the
-///          markers) → field (MetaballField) → controller (HandsOnController, eq. 17 unpredicted,
+///        → surface (MarkerTemplateSource: the phantom's rest surface and its rigid motion
+///          fitted to the markers) → field (MetaballField of the template, indexed once, moved
+///          by surface.frame_motion) → controller (HandsOnController, eq. 17 unpredicted,
 ///          no witnesses, mode update every FRI cycle)
 ///   controller.torque [+ torque_offset] → safety (SafetyMonitor: clamp, limits, stale cloud,
 ///        FRI faults) → robot.torque (FriRobot)

@@ -22,6 +22,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -35,6 +36,8 @@
 #include "dac/hardware/realtime/realtime_executor.h"
 #include "dac/systems/analysis/simulator.h"
 #include "dac/systems/analysis/simulator_config.h"
+#include "dac/systems/constraints/implicit_field.h"
+#include "dac/systems/constraints/marker_template_source.h"
 #include "dac/systems/primitives/trajectory_source.h"
 #include "examples/common/run_log.h"
 #include "examples/common/run_summary.h"
@@ -203,9 +206,8 @@ double Median(std::vector<double> v) {
 }
 
 /// The simulated twin: the deploy diagram with the simulated plant (at the emulator's q0) and
-/// the sender's marker motion replayed as a trajectory, shifted by `latency` s; logged every
-/// 1 ms into the run log's columns t, level_set, ee_z, engaged (a RunLog).
-RunLog Simulate(double duration, double latency, std::vector<ModeSwitchEvent>* switches) {
+/// the sender's marker motion replayed as a trajectory for `duration` s, shifted by `latency` s.
+diagrams::LwrPhantomDeployDiagram MakeTwin(double duration, double latency) {
   diagrams::LwrPhantomDeployConfig c = diagrams::LwrPhantomDeployConfig::Default();
   c.arm.initial_positions.resize(7);
   c.arm.initial_positions << 0.0, 0.5, 0.0, -1.4, 0.0, 1.2, 0.0;
@@ -237,8 +239,12 @@ RunLog Simulate(double duration, double latency, std::vector<ModeSwitchEvent>* s
       times, values, systems::TrajectoryInterpolation::kPiecewiseLinear);
   // The plant: the config's model, as the emulator's (dac_krc_emulator --armature-estimate).
   const diagrams::RobotChoice plant = diagrams::RobotChoice::SimulatedPlant();
-  diagrams::LwrPhantomDeployDiagram d =
-      diagrams::BuildLwrPhantomDeploy(c, &plant, std::move(markers));
+  return diagrams::BuildLwrPhantomDeploy(c, &plant, std::move(markers));
+}
+
+/// The twin simulated, logged every 1 ms into the run log's columns t, level_set, ee_z, engaged.
+RunLog Simulate(double duration, double latency, std::vector<ModeSwitchEvent>* switches) {
+  const diagrams::LwrPhantomDeployDiagram d = MakeTwin(duration, latency);
   systems::Simulator sim(*d.diagram, nullptr, systems::NonStiffConfig());
   RunLog log({"t", "level_set", "ee_z", "engaged"});
   const auto& level = d.diagram->GetOutputPort("level_set");
@@ -295,6 +301,46 @@ TEST(LwrDeploy, TheDeployDiagramHasNoContinuousStateSoTheExecutorTakesIt) {
   rc.realtime = hardware::RealtimeConfig::kIgnore;
   EXPECT_NO_THROW(hardware::RealtimeExecutor(*d.diagram, nullptr, rc));
   EXPECT_FALSE(d.diagram->HasOutputPort("true_field"));  // no true surface on the robot
+}
+
+// The controller's field is the template's, moved by the markers' fit (a frame motion): it must
+// equal the field of the moved cloud at every time, with its index never rebuilt as they move.
+TEST(LwrDeploy, TheFieldFollowsTheMarkersWithoutReindexing) {
+  const double duration = kRiseStart + 0.5 * kRiseTime;  // the markers rise from kRiseStart
+  const diagrams::LwrPhantomDeployDiagram d = MakeTwin(duration, 0.0);
+  systems::Simulator sim(*d.diagram, nullptr, systems::NonStiffConfig());
+  const auto& surface = static_cast<const constraints::MarkerTemplateSource&>(
+      d.diagram->GetSubsystemByName("surface"));
+  const auto& field_port = d.diagram->GetOutputPort("field");
+  const constraints::ImplicitFieldOptions options =
+      diagrams::LwrPhantomDeployConfig::Default().field;
+  Eigen::Matrix3Xd first_cloud;
+  std::int64_t builds = -1;
+  sim.Initialize();
+  for (const double t : {0.5, kRiseStart + 0.25 * kRiseTime, duration}) {
+    sim.AdvanceTo(t);
+    const systems::Context& root = sim.get_context();
+    const auto& field = field_port.Eval<constraints::ImplicitField>(root);
+    const auto& cloud = surface.get_cloud_output_port().Eval<constraints::PointCloud>(
+        surface.GetMyContextFromRoot(root));
+    if (first_cloud.size() == 0) first_cloud = cloud.positions();
+    const constraints::ImplicitField moved(cloud, options);
+    // Probes on, inside and outside the surface: each point, offset along a fixed direction.
+    for (Eigen::Index i = 0; i < cloud.positions().cols(); i += 7) {
+      for (const double offset : {0.0, 0.3, -0.6}) {
+        const Eigen::Vector3d x =
+            cloud.positions().col(i) + offset * options.radius * Eigen::Vector3d(0.3, -0.2, 0.93);
+        const constraints::FieldSample a = field.Evaluate(x), b = moved.Evaluate(x);
+        ASSERT_NEAR(a.f, b.f, 1e-9 * (1.0 + std::abs(b.f))) << "t " << t;
+        ASSERT_LT((a.gradient - b.gradient).norm(), 1e-9 * (1.0 + b.gradient.norm())) << "t " << t;
+      }
+    }
+    if (builds < 0) builds = field.num_index_builds();  // the template's build(s), before motion
+    EXPECT_EQ(field.num_index_builds(), builds) << "t " << t;
+  }
+  const auto& last = surface.get_cloud_output_port().Eval<constraints::PointCloud>(
+      surface.GetMyContextFromRoot(sim.get_context()));
+  EXPECT_GT((last.positions() - first_cloud).colwise().norm().maxCoeff(), 0.01);  // it moved
 }
 
 TEST(LwrDeploy, WithTheSimulatedPlantTheExecutorRefusesIt) {
