@@ -3,6 +3,7 @@
 // BM_DiagramChain/K vs BM_HandWrittenChain/K: K blocks in a diagram, each a 7×7 matrix gain on a
 // 7-vector (the arm's joint space); change the diagram input, evaluate the last output.
 // BM_VirtualCallChain/K: the hand-written chain with one out-of-line virtual call per block.
+// BM_ChainRatios/K: the three in turn, with their ratios as counters (robust to a noisy machine).
 // BM_SimulateOscillator vs BM_RawCvodeOscillator: a harmonic oscillator over 10 s with the
 // Simulator and with CVODE called by hand, same integrator and tolerances.
 #include <benchmark/benchmark.h>
@@ -12,6 +13,8 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include <algorithm>
+#include <chrono>
 #include <memory>
 #include <random>
 #include <stdexcept>
@@ -42,47 +45,61 @@ std::vector<Eigen::MatrixXd> RandomGains(int count) {
   return gains;
 }
 
-void BM_DiagramChain(benchmark::State& state) {
-  const int k = static_cast<int>(state.range(0));
-  const auto gains = RandomGains(k);
-  DiagramBuilder builder;
-  std::vector<Gain*> blocks;
-  for (int i = 0; i < k; ++i) blocks.push_back(builder.AddSystem<Gain>(gains[i]));
-  for (int i = 1; i < k; ++i) {
-    builder.Connect(blocks[i - 1]->get_output_port(0), blocks[i]->get_input_port(0));
+// Each chain: Evaluate() changes the input and computes the last output, once.
+class DiagramChain {
+ public:
+  explicit DiagramChain(int k) {
+    const auto gains = RandomGains(k);
+    DiagramBuilder builder;
+    std::vector<Gain*> blocks;
+    for (int i = 0; i < k; ++i) blocks.push_back(builder.AddSystem<Gain>(gains[i]));
+    for (int i = 1; i < k; ++i) {
+      builder.Connect(blocks[i - 1]->get_output_port(0), blocks[i]->get_input_port(0));
+    }
+    builder.ExportInput(blocks.front()->get_input_port(0), "u");
+    builder.ExportOutput(blocks.back()->get_output_port(0), "y");
+    diagram_ = builder.Build("chain");
+    context_ = diagram_->CreateDefaultContext();
+    input_ = &diagram_->get_input_port(0);
+    output_ = &diagram_->get_output_port(0);
   }
-  builder.ExportInput(blocks.front()->get_input_port(0), "u");
-  builder.ExportOutput(blocks.back()->get_output_port(0), "y");
-  auto diagram = builder.Build("chain");
-  auto context = diagram->CreateDefaultContext();
-  const auto& input = diagram->get_input_port(0);
-  const auto& output = diagram->get_output_port(0);
-  Eigen::VectorXd u = Eigen::VectorXd::LinSpaced(kJoints, -1, 1);
-  for (auto _ : state) {
-    u[0] += 1e-9;
-    input.FixValue(context.get(), u);
-    benchmark::DoNotOptimize(output.Eval(*context).data());
+  void Evaluate() {
+    u_[0] += 1e-9;
+    input_->FixValue(context_.get(), u_);
+    benchmark::DoNotOptimize(output_->Eval(*context_).data());
   }
-}
 
-void BM_HandWrittenChain(benchmark::State& state) {
-  const int k = static_cast<int>(state.range(0));
-  const auto gains = RandomGains(k);
-  std::vector<Eigen::VectorXd> buffers(static_cast<size_t>(k), Eigen::VectorXd::Zero(kJoints));
-  Eigen::VectorXd u = Eigen::VectorXd::LinSpaced(kJoints, -1, 1);
-  Eigen::VectorXd fixed = u;  // the copy the diagram makes of its fixed input
-  for (auto _ : state) {
-    u[0] += 1e-9;
-    fixed = u;
-    buffers[0].noalias() = gains[0] * fixed;
-    for (int i = 1; i < k; ++i) buffers[i].noalias() = gains[i] * buffers[i - 1];
-    benchmark::DoNotOptimize(buffers.back().data());
-  }
-}
+ private:
+  std::unique_ptr<dac::systems::Diagram> diagram_;
+  std::unique_ptr<Context> context_;
+  const dac::systems::InputPort* input_ = nullptr;
+  const dac::systems::OutputPort* output_ = nullptr;
+  Eigen::VectorXd u_ = Eigen::VectorXd::LinSpaced(kJoints, -1, 1);
+};
 
-// The hand-written chain again, but with each block's arithmetic behind one virtual call that is
-// not inlined: the floor for any design that calls each block once (a diagram cannot inline its
-// blocks' calcs). BM_DiagramChain / BM_VirtualCallChain is what the framework adds over that.
+// The same arithmetic by hand, inlined in one loop, buffers preallocated.
+class HandWrittenChain {
+ public:
+  explicit HandWrittenChain(int k)
+      : gains_(RandomGains(k)), buffers_(static_cast<size_t>(k), Eigen::VectorXd::Zero(kJoints)) {}
+  void Evaluate() {
+    u_[0] += 1e-9;
+    fixed_ = u_;  // the copy the diagram makes of its fixed input
+    buffers_[0].noalias() = gains_[0] * fixed_;
+    for (size_t i = 1; i < gains_.size(); ++i) buffers_[i].noalias() = gains_[i] * buffers_[i - 1];
+    benchmark::DoNotOptimize(buffers_.back().data());
+  }
+
+ private:
+  std::vector<Eigen::MatrixXd> gains_;
+  std::vector<Eigen::VectorXd> buffers_;
+  Eigen::VectorXd u_ = Eigen::VectorXd::LinSpaced(kJoints, -1, 1);
+  Eigen::VectorXd fixed_ = u_;
+};
+
+// The hand-written chain with each block's arithmetic behind one virtual call that is not
+// inlined: the floor for any design that calls each block once (a diagram cannot inline its
+// blocks' calcs). DiagramChain / VirtualCallChain is what the framework adds over that floor.
 class HandBlock {
  public:
   virtual ~HandBlock() = default;
@@ -100,25 +117,80 @@ class HandGain : public HandBlock {
   Eigen::MatrixXd k_;
 };
 
-void BM_VirtualCallChain(benchmark::State& state) {
-  const int k = static_cast<int>(state.range(0));
-  std::vector<std::unique_ptr<HandBlock>> blocks;
-  for (auto& gain : RandomGains(k)) blocks.push_back(std::make_unique<HandGain>(std::move(gain)));
-  std::vector<Eigen::VectorXd> buffers(static_cast<size_t>(k), Eigen::VectorXd::Zero(kJoints));
-  Eigen::VectorXd u = Eigen::VectorXd::LinSpaced(kJoints, -1, 1);
-  Eigen::VectorXd fixed = u;
-  for (auto _ : state) {
-    u[0] += 1e-9;
-    fixed = u;
-    blocks[0]->Calc(fixed, &buffers[0]);
-    for (int i = 1; i < k; ++i) blocks[i]->Calc(buffers[i - 1], &buffers[i]);
-    benchmark::DoNotOptimize(buffers.back().data());
+class VirtualCallChain {
+ public:
+  explicit VirtualCallChain(int k)
+      : buffers_(static_cast<size_t>(k), Eigen::VectorXd::Zero(kJoints)) {
+    for (auto& gain : RandomGains(k))
+      blocks_.push_back(std::make_unique<HandGain>(std::move(gain)));
   }
+  void Evaluate() {
+    u_[0] += 1e-9;
+    fixed_ = u_;
+    blocks_[0]->Calc(fixed_, &buffers_[0]);
+    for (size_t i = 1; i < blocks_.size(); ++i) blocks_[i]->Calc(buffers_[i - 1], &buffers_[i]);
+    benchmark::DoNotOptimize(buffers_.back().data());
+  }
+
+ private:
+  std::vector<std::unique_ptr<HandBlock>> blocks_;
+  std::vector<Eigen::VectorXd> buffers_;
+  Eigen::VectorXd u_ = Eigen::VectorXd::LinSpaced(kJoints, -1, 1);
+  Eigen::VectorXd fixed_ = u_;
+};
+
+template <class Chain>
+void BM_Chain(benchmark::State& state) {
+  Chain chain(static_cast<int>(state.range(0)));
+  for (auto _ : state) chain.Evaluate();
+}
+
+void BM_DiagramChain(benchmark::State& state) { BM_Chain<DiagramChain>(state); }
+void BM_HandWrittenChain(benchmark::State& state) { BM_Chain<HandWrittenChain>(state); }
+void BM_VirtualCallChain(benchmark::State& state) { BM_Chain<VirtualCallChain>(state); }
+
+// The three chains in turn, a batch of evaluations each, many times over: the counters are the
+// medians of the per-turn times (ns per evaluation) and ratios. Sharing every slow or fast phase
+// of a noisy machine, these ratios hold where those of the separate runs above can drift.
+void BM_ChainRatios(benchmark::State& state) {
+  const int k = static_cast<int>(state.range(0));
+  DiagramChain diagram(k);
+  HandWrittenChain hand(k);
+  VirtualCallChain virtual_calls(k);
+  constexpr int kBatch = 64;
+  auto time_batch = [](auto& chain) {
+    const auto start = std::chrono::steady_clock::now();
+    for (int i = 0; i < kBatch; ++i) chain.Evaluate();
+    return std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - start)
+               .count() /
+           kBatch;
+  };
+  std::vector<double> d, h, v, dh, dv, vh;
+  for (auto _ : state) {
+    const double td = time_batch(diagram), th = time_batch(hand), tv = time_batch(virtual_calls);
+    d.push_back(td);
+    h.push_back(th);
+    v.push_back(tv);
+    dh.push_back(td / th);
+    dv.push_back(td / tv);
+    vh.push_back(tv / th);
+  }
+  auto median = [](std::vector<double> x) {
+    std::nth_element(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(x.size() / 2), x.end());
+    return x[x.size() / 2];
+  };
+  state.counters["diagram_ns"] = median(d);
+  state.counters["hand_ns"] = median(h);
+  state.counters["virtual_ns"] = median(v);
+  state.counters["diagram/hand"] = median(dh);
+  state.counters["diagram/virtual"] = median(dv);
+  state.counters["virtual/hand"] = median(vh);
 }
 
 BENCHMARK(BM_DiagramChain)->Arg(1)->Arg(10)->Arg(100);
 BENCHMARK(BM_HandWrittenChain)->Arg(1)->Arg(10)->Arg(100);
 BENCHMARK(BM_VirtualCallChain)->Arg(1)->Arg(10)->Arg(100);
+BENCHMARK(BM_ChainRatios)->Arg(1)->Arg(10)->Arg(100);
 
 // ẋ = v, v̇ = −ω² x.
 class Oscillator final : public dac::systems::LeafSystem {
