@@ -113,12 +113,17 @@ class LeafSystem : public System {
         std::move(name), size,
         [self, calc](const Context& context, Eigen::VectorXd* out) { (self->*calc)(context, out); },
         std::move(prerequisites));
-    CacheEntryDeclaration& declaration = *cache_entries_[static_cast<size_t>(port.cache_index())];
-    declaration.vector_self = this;
-    // MySystem derives from LeafSystem, so its member converts to one of the base (the call is
-    // always made on this object).
-    declaration.vector_calc =
-        static_cast<void (LeafSystem::*)(const Context&, Eigen::VectorXd*) const>(calc);
+    // The direct call (self->*calc with calc converted to a LeafSystem member, no std::function)
+    // when the LeafSystem base starts the object, so that `this` in the call is that base;
+    // otherwise the lambda above (the conversion is valid then too, but UBSan's vptr check
+    // rejects a call through it on an object whose LeafSystem base is not first).
+    if (static_cast<const void*>(static_cast<const LeafSystem*>(self)) ==
+        static_cast<const void*>(self)) {
+      CacheEntryDeclaration& declaration = *cache_entries_[static_cast<size_t>(port.cache_index())];
+      declaration.vector_self = this;
+      declaration.vector_calc =
+          static_cast<void (LeafSystem::*)(const Context&, Eigen::VectorXd*) const>(calc);
+    }
     return OutputPortOf<Eigen::VectorXd>(port);
   }
 
