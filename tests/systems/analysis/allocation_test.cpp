@@ -13,6 +13,10 @@ namespace {
 std::atomic<long> g_allocations{0};
 }
 
+// GCC at -O1 (the asan preset) inlines these into gtest's test factory and then reports free()
+// on a pointer from operator new; they are a matched pair (malloc / free) by construction.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
 void* operator new(std::size_t size) {
   ++g_allocations;
   if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
