@@ -9,9 +9,11 @@
 
 namespace dac::control {
 
-MassMatrixFactorization::MassMatrixFactorization(int num_joints)
-    : n_(num_joints), llt_(std::max(num_joints, 0)) {
+MassMatrixFactorization::MassMatrixFactorization(int num_joints) : n_(num_joints) {
   internal::CheckJoints("MassMatrixFactorization", num_joints);
+  // Sized by factoring I, not by Eigen's sized constructor, which leaves the factor's info()
+  // uninitialised (moving or copying this object then reads it: UBSan rejects the load).
+  llt_.compute(Eigen::MatrixXd::Identity(num_joints, num_joints));
 }
 
 void MassMatrixFactorization::Factor(const Eigen::Ref<const Eigen::MatrixXd>& a, const char* who) {

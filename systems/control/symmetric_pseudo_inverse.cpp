@@ -6,18 +6,20 @@
 
 namespace dac::control {
 
-SymmetricPseudoInverse::SymmetricPseudoInverse(int size)
-    : size_(size),
-      small_solver_(size >= 0 && size <= kMaxStackSize ? size : 0),
-      large_solver_(size > kMaxStackSize ? size : 0) {
+SymmetricPseudoInverse::SymmetricPseudoInverse(int size) : size_(size) {
   if (size < 0) {
     throw std::invalid_argument("SymmetricPseudoInverse: size must be >= 0, got " +
                                 std::to_string(size));
   }
+  // The solvers are sized by one decomposition of a zero matrix, not by Eigen's sized
+  // constructor, which leaves the solver's info() uninitialised (moving or copying this object
+  // then reads it: UBSan rejects the load).
   if (size <= kMaxStackSize) {
     small_scaled_.setZero(size, size);
+    if (size > 0) small_solver_.compute(small_scaled_, Eigen::ComputeEigenvectors);
   } else {
     large_scaled_.setZero(size, size);
+    large_solver_.compute(large_scaled_, Eigen::ComputeEigenvectors);
   }
 }
 
