@@ -3,8 +3,8 @@
 //   dac_krc_emulator --remote HOST:PORT [--bind HOST:PORT] [--cycle-ms N] [--duration S]
 //                    [--drop-rate p] [--delay-ms d] [--delay-rate p] [--duplicate-rate p]
 //                    [--reorder-rate p] [--corrupt-rate p] [--wrong-size-rate p]
-//                    [--force-mon-at S] [--faults-from S] [--seed N] [--urdf PATH] [--q0
-//                    a,b,c,d,e,f,g]
+//                    [--late-send-ms d] [--late-send-rate p] [--force-mon-at S] [--faults-from S]
+//                    [--seed N] [--urdf PATH] [--q0 a,b,c,d,e,f,g]
 //                    [--armature-estimate]
 //
 // Sends a measurement to the PC at HOST:PORT every cycle, applies the PC's torque commands to
@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
   CLI::App app{"Emulated KUKA KRC (FRI 1.x) with an LWR 4+ on UDP"};
   std::string remote, bind = "0.0.0.0:0", urdf = DAC_DEFAULT_URDF;
   int cycle_ms = 1;
-  double duration = 10, delay_ms = 0, force_mon_at = -1;
+  double duration = 10, delay_ms = 0, late_send_ms = 0, force_mon_at = -1;
   dac::hardware::KrcFaultInjection faults;
   std::vector<double> q0;
   bool armature = false;
@@ -71,6 +71,10 @@ int main(int argc, char** argv) {
   app.add_option("--wrong-size-rate", faults.wrong_size_rate,
                  "fraction of measurements 16 bytes short/long")
       ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--late-send-ms", late_send_ms, "send measurements this late (a slow host)")
+      ->check(CLI::Range(0.0, 100.0));
+  app.add_option("--late-send-rate", faults.late_send_rate, "fraction of cycles sent late")
+      ->check(CLI::Range(0.0, 1.0));
   app.add_option("--force-mon-at", force_mon_at, "drop CMD -> MON by itself at this KRC time (s)");
   app.add_option("--faults-from", faults.start, "KRC time (s) from which the rates apply")
       ->check(CLI::Range(0.0, 1e6));
@@ -90,6 +94,7 @@ int main(int argc, char** argv) {
     cfg.cycle = cycle_ms * 1e-3;
     cfg.duration = duration;
     faults.delay = delay_ms * 1e-3;
+    faults.late_send = late_send_ms * 1e-3;
     faults.force_monitor_at = force_mon_at;
     cfg.faults = faults;
     cfg.record = false;
@@ -113,7 +118,8 @@ int main(int argc, char** argv) {
     const auto& s = emulator.stats();
     std::printf(
         "stats cycles=%llu cycles_in_cmd=%llu cmd_entries=%llu commanded=%llu extrapolated=%llu "
-        "overruns=%llu timely=%llu late=%llu duplicate_cmds=%llu rejected_cmds=%llu sent=%llu "
+        "overruns=%llu late_sends=%llu timely=%llu late=%llu duplicate_cmds=%llu "
+        "rejected_cmds=%llu sent=%llu "
         "dropped=%llu delayed=%llu duplicated=%llu reordered=%llu corrupted=%llu wrong_size=%llu "
         "state=%s quality=%s monitor_reason=\"%s\" answer_rate=%.3f latency_us=%.1f "
         "jitter_us=%.1f miss_counter=%u\n",
@@ -121,7 +127,7 @@ int main(int argc, char** argv) {
         static_cast<unsigned long long>(s.cmd_entries),
         static_cast<unsigned long long>(s.commanded_cycles),
         static_cast<unsigned long long>(s.extrapolated_cycles),
-        static_cast<unsigned long long>(s.overruns),
+        static_cast<unsigned long long>(s.overruns), static_cast<unsigned long long>(s.late_sends),
         static_cast<unsigned long long>(s.commands_timely),
         static_cast<unsigned long long>(s.commands_late),
         static_cast<unsigned long long>(s.commands_duplicate),

@@ -17,6 +17,8 @@ using fri::InterfaceState;
 namespace {
 
 constexpr std::int64_t kNsPerS = 1000000000;
+// A late send shortens the PC's answer window by at most 1/kLateSendCatchUp of a cycle.
+constexpr std::int64_t kLateSendCatchUp = 4;
 
 std::int64_t MonotonicNs() {
   timespec ts{};
@@ -71,13 +73,18 @@ KrcEmulator::KrcEmulator(multibody::RobotModel model, const KrcEmulatorConfig& c
   const std::pair<const char*, double> rates[] = {
       {"drop_rate", f.drop_rate},           {"delay_rate", f.delay_rate},
       {"duplicate_rate", f.duplicate_rate}, {"reorder_rate", f.reorder_rate},
-      {"corrupt_rate", f.corrupt_rate},     {"wrong_size_rate", f.wrong_size_rate}};
+      {"corrupt_rate", f.corrupt_rate},     {"wrong_size_rate", f.wrong_size_rate},
+      {"late_send_rate", f.late_send_rate}};
   for (const auto& [name, p] : rates) {
     if (!ValidRate(p))
       Fail(std::string("faults.") + name + " " + std::to_string(p) + " is outside 0..1");
   }
   if (!(f.delay >= 0 && f.delay <= 1)) {
     Fail("faults.delay " + std::to_string(f.delay) + " s is outside 0..1 s");
+  }
+  if (!(f.late_send >= 0 && f.late_send <= cfg_.cycle)) {
+    Fail("faults.late_send " + std::to_string(f.late_send) + " s is outside 0..cycle (" +
+         std::to_string(cfg_.cycle) + " s)");
   }
   const int n = fri::kNumJoints;
   lower_ = model_.position_lower_limits();
@@ -342,12 +349,15 @@ void KrcEmulator::Run() {
   const auto& f = cfg_.faults;
   while (!stop_.load(std::memory_order_relaxed) && MonotonicNs() < end_ns) {
     SleepUntil(deadline);
+    time_ = static_cast<double>(step_) * cfg_.cycle;
+    if (f.late_send > 0 && Draw(f.late_send_rate)) {
+      SleepUntil(deadline + static_cast<std::int64_t>(std::llround(f.late_send * 1e9)));
+    }
     const std::int64_t now = MonotonicNs();
     if (now - deadline > cycle_ns) {  // stalled: resynchronise, no burst of catch-up cycles
       ++stats_.overruns;
       deadline = now;
     }
-    time_ = static_cast<double>(step_) * cfg_.cycle;
     if (f.force_monitor_at >= 0 && !stats_.forced_monitor && time_ >= f.force_monitor_at) {
       link_.ForceMonitor(MonitorReason::kExternal);
       stats_.forced_monitor = true;
@@ -358,7 +368,13 @@ void KrcEmulator::Run() {
       SendMeasurement(now);
     }
     const bool was_cmd = link_.state() == InterfaceState::kCommand;
-    const std::int64_t next = deadline + cycle_ns;
+    // A real KRC sends on time; this one, on a host without real time, sometimes wakes late.
+    // Its lateness is not the PC's: the PC has at least 3/4 of a cycle from the actual send to
+    // answer. The cycle after a late one then starts late by a quarter cycle less, so the
+    // schedule catches up with the grid d_k instead of drifting from it.
+    const std::int64_t next =
+        std::max(deadline + cycle_ns, now + cycle_ns - cycle_ns / kLateSendCatchUp);
+    if (next > deadline + cycle_ns) ++stats_.late_sends;
     ReceiveUntil(next);
     link_.EndCycle();
     const bool cmd = link_.state() == InterfaceState::kCommand;
@@ -414,7 +430,7 @@ void KrcEmulator::Run() {
     }
     Integrate();
     ++step_;
-    deadline = next;
+    deadline += cycle_ns;
   }
   stats_.state = link_.state();
   stats_.quality = link_.quality();

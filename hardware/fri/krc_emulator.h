@@ -13,8 +13,11 @@
 ///      estExtJntTrq (0: nothing touches the emulated robot), robot.power/temperature;
 ///      KrcLink writes header, KRL status and intf (intf.timestamp is set to t_k, the KRC's clock);
 ///      encode and send it to the PC, through the fault injector;
-///   3. until d_{k+1}: every wait bounded by the deadline (or the release time of a delayed
-///      packet), decode each command (rejected ones counted per DecodeErrorCode),
+///   3. until d_{k+1}, or 3/4 of a cycle after the actual send if that is later (a real KRC
+///      sends on time; this host may wake late, and its lateness must not cost the PC its
+///      answer: a late send is counted, and the next cycle starts late by a quarter cycle less,
+///      back onto the grid d_k): every wait bounded by that deadline (or the release time of a
+///      delayed packet), decode each command (rejected ones counted per DecodeErrorCode),
 ///      KrcLink::OnCommand;
 ///   4. KrcLink::EndCycle (quality, handshake, MON ⇄ CMD); check limits (joint position and
 ///      velocity limits of the URDF → ForceMonitor(kLimitExceeded)); --force-mon-at;
@@ -38,6 +41,8 @@
 ///                   state (FRI has no checksum: a random bit flip in a float cannot be detected,
 ///                   so the emulator corrupts what a receiver can and must check)
 ///   wrong_size_rate the datagram is 16 bytes short or 16 bytes long (alternating)
+///   late_send, late_send_rate  the cycle's measurement leaves `late_send` s after its deadline,
+///                   as when this host wakes late (step 3 gives the PC its answer window anyway)
 ///   force_monitor_at  once, at the first cycle with t ≥ this, the KRC drops CMD (or a pending
 ///                   start) to MON by itself (KrcLink::ForceMonitor; a no-op if it is idle in MON)
 ///
@@ -69,6 +74,8 @@ struct KrcFaultInjection {
   double reorder_rate = 0;
   double corrupt_rate = 0;
   double wrong_size_rate = 0;
+  double late_send = 0;          ///< s past the deadline (0..cycle): a host that wakes late
+  double late_send_rate = 0;     ///< fraction of cycles sent `late_send` late
   double force_monitor_at = -1;  ///< s of KRC time; < 0 never
   double start = 0;              ///< s of KRC time: the rates apply from then on
   std::uint64_t seed = 1;
@@ -102,6 +109,7 @@ struct KrcEmulatorStats {
   std::uint64_t commanded_cycles = 0;     ///< physics cycles driven by a PC command
   std::uint64_t extrapolated_cycles = 0;  ///< of those, reusing an older command (a miss bridged)
   std::uint64_t overruns = 0;             ///< deadlines missed by more than a cycle (resync)
+  std::uint64_t late_sends = 0;           ///< sent > 1/4 cycle late: answer window extended
   std::uint64_t commands_timely = 0, commands_late = 0, commands_duplicate = 0;
   std::array<std::uint64_t, 5> commands_rejected{};  ///< per fri::DecodeErrorCode
   std::uint64_t foreign = 0;

@@ -109,6 +109,12 @@ TEST_F(KrcEmulatorTest, ConfigRejectsBadValuesNamingThem) {
   b.faults.delay = -1;
   expect(b, "delay");
   b = c;
+  b.faults.late_send = 2 * c.cycle;
+  expect(b, "late_send");
+  b = c;
+  b.faults.late_send_rate = -0.1;
+  expect(b, "late_send_rate");
+  b = c;
   b.initial_positions = Vec7({0, 3.0, 0, 0, 0, 0, 0});
   expect(b, "initial_positions[1]");
   b = c;
@@ -219,6 +225,36 @@ TEST_F(KrcEmulatorTest, TorqueAboveTheKrcLimitForcesMonitor) {
   EXPECT_EQ(krc.stats().monitor_reason, MonitorReason::kLimitExceeded);
   EXPECT_EQ(krc.stats().commanded_cycles, 0u);  // the command was refused before it acted
   EXPECT_EQ((krc.positions() - kQ0).cwiseAbs().maxCoeff(), 0.0);
+}
+
+TEST_F(KrcEmulatorTest, ALateSendDoesNotCostThePcItsAnswer) {
+  // The emulator's host wakes late at 10 % of the cycles, by 60 % of a cycle, and the PC takes
+  // half a cycle to answer. A real KRC never sends late, so those cycles must not count as the
+  // PC's misses. (When the answer window ended at the grid deadline, each of them was one: the
+  // ≤ 40 % of a cycle left is less than the PC's half.) A 4 ms cycle keeps this host's own wake-up
+  // noise (≈ 0.1 ms, sometimes 1 ms) small beside the fractions.
+  constexpr double kSlowCycle = 0.004;
+  FriPcSessionConfig pc_cfg = SessionConfig(false);
+  pc_cfg.client.cycle_time = kSlowCycle;
+  FriPcSession pc(pc_cfg);
+  KrcEmulatorConfig c = EmulatorConfig(pc, 3.0);
+  c.cycle = kSlowCycle;
+  c.faults.late_send = 0.6 * kSlowCycle;
+  c.faults.late_send_rate = 0.1;
+  c.faults.seed = 3;
+  KrcEmulator krc(model_, c);
+  const auto r = Exchange(krc, pc, [](const fri::MeasurementPacket&) {
+    std::this_thread::sleep_for(std::chrono::microseconds(2000));  // half a cycle of compute
+    return std::array<double, 7>{};
+  });
+  const auto& s = krc.stats();
+  const double cycles = static_cast<double>(s.cycles);
+  ASSERT_GT(r.answered, 100);
+  EXPECT_GE(static_cast<double>(s.late_sends), 0.07 * cycles);  // the injected ones (and more)
+  EXPECT_LT(static_cast<double>(s.interface_stats.miss_counter), 0.05 * cycles)
+      << s.late_sends << " late sends, " << s.overruns << " overruns in " << s.cycles << " cycles";
+  // The schedule catches up with the grid rather than drifting from it.
+  EXPECT_GT(cycles, 0.9 * c.duration / kSlowCycle);
 }
 
 TEST_F(KrcEmulatorTest, StopsAfterItsDurationAndOnStop) {
