@@ -7,7 +7,8 @@
 #
 #   examples/lwr_deploy/run_on_one_machine.sh [OUT_DIR] [DURATION_S] [-- extra dac_lwr_deploy options]
 #
-# Defaults: OUT_DIR = out/lwr_deploy, DURATION_S = 15. Binaries from $DAC_BIN (default
+# Defaults: OUT_DIR = out/lwr_deploy, DURATION_S = 15, FRI cycle $CYCLE_MS = 1 (ms; 2, 5 or 10
+# on a host that stalls for milliseconds). Binaries from $DAC_BIN (default
 # build/release/bin). Ports: FRI 127.0.0.1:$FRI_PORT (49938), markers $MARKER_PORT (49950).
 # Extra emulator faults: EMULATOR_ARGS="--drop-rate 0.02" (see dac_krc_emulator --help); extra
 # sender options: SENDER_ARGS="--drop-after 8". Leaves in OUT_DIR: lwr_deploy.{csv,safety.csv,
@@ -44,7 +45,7 @@ trap cleanup EXIT INT TERM
 #    timeout of 200 cycles (TIMEOUT_CYCLES) instead of the real KRC's 3 keeps such a stall from
 #    ending the run (the stalls still show in the FRI statistics).
 "$bin/dac_lwr_deploy" --fri-port "$fri_port" --marker-port "$marker_port" \
-  --duration "$duration" --out "$out" --startup-timeout 10 --timeout-cycles "${TIMEOUT_CYCLES:-200}" "$@" > "$out/lwr_deploy.log" 2>&1 &
+  --duration "$duration" --out "$out" --cycle-ms "${CYCLE_MS:-1}" --startup-timeout 10 --timeout-cycles "${TIMEOUT_CYCLES:-200}" "$@" > "$out/lwr_deploy.log" 2>&1 &
 deploy=$!
 pids+=("$deploy")
 sleep 1
@@ -54,7 +55,7 @@ sleep 1
   > "$out/marker_sender.log" 2>&1 &
 pids+=("$!")
 # 3. The KRC: the LWR with its rotor inertia estimate, as the simulated experiments model it.
-"$bin/dac_krc_emulator" --remote "127.0.0.1:$fri_port" --cycle-ms 1 --duration "$tail_s" \
+"$bin/dac_krc_emulator" --remote "127.0.0.1:$fri_port" --cycle-ms "${CYCLE_MS:-1}" --duration "$tail_s" \
   --q0 "$q0" --armature-estimate ${EMULATOR_ARGS:-} > "$out/krc_emulator.log" 2>&1 &
 pids+=("$!")
 

@@ -12,6 +12,14 @@
 //   dac_lwr_deploy --inject-nan-torque-at, a test hook):
 //     MarkerStreamStopsSafeHold, DroppedKrcPacketsAreCountedAndHandledAsDocumented,
 //     KrcFallsToMonitorLatchesAFault, NanTorqueNeverReachesTheRobot
+//
+// The FRI cycle of these runs is DAC_HIL_CYCLE_MS (default 5 ms; the deploy's own default, and
+// the robot's, is 1 ms). This CI host is a 2-core VM without real time: it stalls a process for
+// up to 16 ms a few times in 10 s (measured: the executor's longest period 10-16 ms, the
+// hypervisor's steal time). At 1 ms such a stall is 16 missed answers, which the KRC's quality
+// counter (+1 per answer, −5 per miss) cannot absorb: the run ends in a quality fault that
+// says nothing about the code. At 5 ms it is 3. On a real-time host, DAC_HIL_CYCLE_MS=1
+// ctest -L hil runs them at the robot's rate.
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -24,9 +32,11 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -54,6 +64,20 @@ using nlohmann::json;
 constexpr double kX0 = -0.5640705413095696;
 constexpr const char* kQ0 = "0,0.5,0,-1.4,0,1.2,0";
 constexpr double kRise = 0.06, kRiseStart = 1.0, kRiseTime = 3.0;
+
+/// The FRI cycle of the runs, ms (DAC_HIL_CYCLE_MS, default 5; see the top of the file).
+int HilCycleMs() {
+  const char* env = std::getenv("DAC_HIL_CYCLE_MS");
+  if (env == nullptr || *env == '\0') return 5;
+  const int ms = std::atoi(env);
+  if (ms < 1 || ms > 100 || 10 % ms != 0) {
+    throw std::invalid_argument(std::string("DAC_HIL_CYCLE_MS=") + env +
+                                ": expected 1, 2, 5 or 10 (a divisor of the markers' 10 ms)");
+  }
+  return ms;
+}
+const int kCycleMs = HilCycleMs();
+const double kCycle = 1e-3 * kCycleMs;
 
 std::string Exe(const std::string& name) { return std::string(DAC_BINARY_DIR) + "/bin/" + name; }
 
@@ -128,6 +152,8 @@ DeployRun RunDeploy(const std::string& test, const Scenario& s) {
                                      std::to_string(s.marker_port),
                                      "--duration",
                                      std::to_string(s.duration),
+                                     "--cycle-ms",
+                                     std::to_string(kCycleMs),
                                      "--out",
                                      out.string(),
                                      "--startup-timeout",
@@ -165,7 +191,7 @@ DeployRun RunDeploy(const std::string& test, const Scenario& s) {
                                        "--bind",
                                        "127.0.0.1:0",
                                        "--cycle-ms",
-                                       "1",
+                                       std::to_string(kCycleMs),
                                        "--duration",
                                        tail,
                                        "--q0",
@@ -206,9 +232,11 @@ double Median(std::vector<double> v) {
 }
 
 /// The simulated twin: the deploy diagram with the simulated plant (at the emulator's q0) and
-/// the sender's marker motion replayed as a trajectory for `duration` s, shifted by `latency` s.
+/// the sender's marker motion replayed as a trajectory for `duration` s, shifted by `latency` s,
+/// every block at the runs' FRI cycle.
 diagrams::LwrPhantomDeployDiagram MakeTwin(double duration, double latency) {
   diagrams::LwrPhantomDeployConfig c = diagrams::LwrPhantomDeployConfig::Default();
+  c.fri.cycle = kCycle;
   c.arm.initial_positions.resize(7);
   c.arm.initial_positions << 0.0, 0.5, 0.0, -1.4, 0.0, 1.2, 0.0;
   hardware::PhantomMarkerMotion motion;
@@ -367,7 +395,7 @@ TEST(LwrDeploy, HardwareInTheLoopMatchesSimulation) {
   s.duration = 10;
   const DeployRun hil = RunDeploy("hil", s);
   ASSERT_EQ(hil.exit_code, 0) << hil.output << hil.emulator_output;
-  ASSERT_GT(hil.log.num_rows(), 9000) << hil.output;
+  ASSERT_GT(hil.log.num_rows(), 0.9 * s.duration / kCycle) << hil.output;
   const json& sum = hil.summary;
   EXPECT_EQ(sum["log"]["dropped"].get<std::uint64_t>(), 0u);
   EXPECT_EQ(sum["fri"]["fault_code"].get<int>(), 0) << hil.output;
@@ -452,8 +480,8 @@ TEST(LwrDeploy, MarkerStreamStopsSafeHold) {
     }
     EXPECT_EQ(fault[i], 0.0);
   }
-  EXPECT_GT(ok_before, 1000);
-  EXPECT_GT(after, 500);
+  EXPECT_GT(ok_before, 1.0 / kCycle);  // of 1.5 s
+  EXPECT_GT(after, 0.4 / kCycle);      // of 1.2 s
   EXPECT_EQ(hold_after, after);
   EXPECT_EQ(r.summary["safety"]["final_mode"].get<int>(), 1);
   EXPECT_NE(r.output.find("ok -> safe hold (stale cloud"), std::string::npos) << r.output;
@@ -466,17 +494,18 @@ TEST(LwrDeploy, DroppedKrcPacketsAreCountedAndHandledAsDocumented) {
   s.duration = 6;
   s.emulator_extra = {"--drop-rate", "0.02", "--faults-from", "1", "--seed", "7"};
   const DeployRun r = RunDeploy("krc_drops", s);
-  // The lost packets are counted. Whether the run goes on is the KRC's call: its quality
-  // counter (+1 per timely answer, −5 per miss) stays above OK at 2 % random loss, but on a
-  // loaded machine late answers add misses; a quality below OK is a latched safety fault, and
-  // below BAD the KRC itself drops to MON (FriRobot's unrequested-MON fault). Each outcome is
-  // documented and passes; anything else fails.
+  // The lost packets are counted (2 % of the cycles from t = 1 s). Whether the run goes on is
+  // the KRC's call: its quality counter (+1 per timely answer, −5 per miss) stays above OK at
+  // 2 % random loss, but on a loaded machine late answers add misses; a quality below OK is a
+  // latched safety fault, and below BAD the KRC itself drops to MON (FriRobot's unrequested-MON
+  // fault). Each outcome is documented and passes; anything else fails.
   const int fri_fault = r.summary["fri"]["fault_code"].get<int>();
   const auto gaps = r.summary["fri"]["gaps"].get<std::uint64_t>();
   if (r.exit_code == 0) {
     EXPECT_EQ(fri_fault, 0) << r.output;
-    EXPECT_GT(gaps, 30u) << r.output;  // ≈ 2 % of ≈ 5000 cycles
-    EXPECT_LT(gaps, 300u) << r.output;
+    const double expected = 0.02 * (s.duration - 1.0) / kCycle;
+    EXPECT_GT(static_cast<double>(gaps), 0.4 * expected) << r.output;
+    EXPECT_LT(static_cast<double>(gaps), 3.0 * expected) << r.output;
     EXPECT_GE(r.summary["engage_times_s"].size(), 1u);  // the constraint still engaged
   } else {
     ASSERT_EQ(r.exit_code, 3) << r.output << r.emulator_output;
