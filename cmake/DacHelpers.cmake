@@ -28,14 +28,32 @@ endfunction()
 
 # Marks sources that include Simbody: C++17 and without NDEBUG (DESIGN §4: Simbody 3.7 headers
 # break under C++20, and Debian's Simbody is built without NDEBUG, which changes class layout).
+# They also skip the tests' precompiled header, which is C++20 with NDEBUG.
 function(dac_simbody_sources)
-  set_source_files_properties(${ARGN} PROPERTIES COMPILE_OPTIONS "-std=c++17;-UNDEBUG")
+  set_source_files_properties(${ARGN} PROPERTIES COMPILE_OPTIONS "-std=c++17;-UNDEBUG"
+                                                 SKIP_PRECOMPILE_HEADERS ON)
 endfunction()
 
 # Every executable links SUNDIALS before anything that may pull in Simbody (DESIGN §4).
 function(dac_link_executable target)
   target_link_libraries(${target} PRIVATE ${DAC_SUNDIALS_TARGETS} ${ARGN})
   dac_set_warnings(${target})
+endfunction()
+
+# The test code's own compile settings (tests/CMakeLists.txt): in optimised builds it is compiled
+# at DAC_TEST_OPTIMIZATION, and every test binary reuses one precompiled header of gtest, gmock,
+# rapidcheck and Eigen. The libraries under test keep the build type's flags (-O3 in Release).
+# GCC 12 at -O1 warns "may be used uninitialized" inside Eigen's storage of matrices filled by
+# the comma initializer, and array-bounds / stringop-overflow inside std::string's moves and
+# copies (GCC bugs 105651, 106199): false positives of its -O1 flow analysis (the asan preset
+# meets the first too), off for the test code only.
+set(DAC_TEST_GCC12_O1_FALSE_POSITIVES -Wno-maybe-uninitialized -Wno-array-bounds
+                                      -Wno-stringop-overflow)
+function(dac_test_compile_settings target)
+  set(optimised $<CONFIG:Release,RelWithDebInfo,MinSizeRel>)
+  target_compile_options(
+    ${target} PRIVATE
+    "$<${optimised}:${DAC_TEST_OPTIMIZATION};${DAC_TEST_GCC12_O1_FALSE_POSITIVES}>")
 endfunction()
 
 # dac_add_test(<name> SOURCES ... [LIBS ...] [LABELS ...] [TIMEOUT s] [SERIAL])
@@ -45,6 +63,8 @@ function(dac_add_test name)
   cmake_parse_arguments(ARG "SERIAL" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   dac_link_executable(${name} ${ARG_LIBS} GTest::gtest GTest::gmock GTest::gtest_main rapidcheck_gtest rapidcheck)
+  dac_test_compile_settings(${name})
+  target_precompile_headers(${name} REUSE_FROM dac_test_pch)
   target_compile_definitions(${name} PRIVATE DAC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              DAC_BINARY_DIR="${PROJECT_BINARY_DIR}")
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # "support/..."
