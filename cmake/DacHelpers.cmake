@@ -34,9 +34,21 @@ function(dac_simbody_sources)
                                                  SKIP_PRECOMPILE_HEADERS ON)
 endfunction()
 
-# Every executable links SUNDIALS before anything that may pull in Simbody (DESIGN §4).
+# Every executable loads SUNDIALS before Simbody (DESIGN §4: libSimTKmath exports old copies of
+# SUNDIALS' N_V* symbols, and the library loaded first wins). Listing SUNDIALS first in
+# target_link_libraries is not enough: CMake orders the link line by dependency, so Simbody
+# (needed by dac_multibody) lands before SUNDIALS (needed by dac_analysis). Release builds got
+# away with it because --as-needed dropped the direct libSimTKmath entry; under the asan preset
+# it stayed, and CVODE's N_VScale jumped into Simbody's copy (SEGV in the planar examples). So
+# the SUNDIALS libraries are also named ahead of every object, kept by --no-as-needed.
 function(dac_link_executable target)
   target_link_libraries(${target} PRIVATE ${DAC_SUNDIALS_TARGETS} ${ARGN})
+  set(first)
+  foreach(sundials ${DAC_SUNDIALS_TARGETS})
+    list(APPEND first $<TARGET_LINKER_FILE:${sundials}_shared>)  # SUNDIALS::x wraps x_shared
+  endforeach()
+  target_link_options(${target} BEFORE PRIVATE "LINKER:--push-state,--no-as-needed" ${first}
+                      "LINKER:--pop-state")
   dac_set_warnings(${target})
 endfunction()
 
