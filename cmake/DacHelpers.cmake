@@ -57,7 +57,7 @@ endfunction()
 # rapidcheck and Eigen. The libraries under test keep the build type's flags (-O3 in Release).
 # GCC 12 at -O1 warns "may be used uninitialized" inside Eigen's storage of matrices filled by
 # the comma initializer, and array-bounds / stringop-overflow inside std::string's moves and
-# copies (GCC bugs 105651, 106199): false positives of its -O1 flow analysis (the asan preset
+# copies: false positives of its -O1 flow analysis, known GCC 12 regressions (the asan preset
 # meets the first too), off for the test code only.
 set(DAC_TEST_GCC12_O1_FALSE_POSITIVES -Wno-maybe-uninitialized -Wno-array-bounds
                                       -Wno-stringop-overflow)
