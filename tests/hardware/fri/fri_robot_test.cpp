@@ -236,7 +236,9 @@ TEST_F(FriRobotTest, KrcThatStopsSendingLatchesTimeoutAndTheSafeState) {
   EXPECT_EQ(res.last.status.fault, FriRobotFault::kTimeout);
   EXPECT_EQ(res.last.status.phase, FriClient::Phase::kFault);
   EXPECT_FALSE(res.last.status.commanding);
-  EXPECT_GE(res.last.stats.missed_cycles, 2u);  // 50 ms waits until 100 ms had passed
+  // 50 ms waits until 100 ms had passed: two of them, or one when a host stall stretched it
+  // past 100 ms (seen once in a clean-clone CI run on this VM).
+  EXPECT_GE(res.last.stats.missed_cycles, 1u);
   EXPECT_LT(res.last.stats.missed_cycles, 10u);
   EXPECT_GT(res.krc.commanded_cycles, 0u);
 }
