@@ -15,13 +15,9 @@
 #include <limits>
 #include <sstream>
 
-#include "dac/systems/framework/leaf_system.h"
-
 namespace dac::hardware {
 
 namespace {
-
-using systems::EventAction;
 
 std::int64_t Now() {
   timespec ts{};
@@ -48,18 +44,6 @@ std::string FormatSeconds(double t) {
   os.precision(9);
   os << t;
   return os.str();
-}
-
-const char* ActionName(EventAction action) {
-  switch (action) {
-    case EventAction::kPublish:
-      return "publish";
-    case EventAction::kDiscreteUpdate:
-      return "discrete update";
-    case EventAction::kUnrestrictedUpdate:
-      return "unrestricted update";
-  }
-  return "event";
 }
 
 bool IsWholeMultiple(double value, double unit) {
@@ -215,12 +199,12 @@ RealtimeExecutor::RealtimeExecutor(const systems::System& system,
                                 context_->system().get_name() + "', not a root context of '" +
                                 system_.get_name() + "'");
   }
-  dispatcher_ = std::make_unique<systems::EventDispatcher>(system_, context_.get());
+  engine_ = std::make_unique<systems::EventEngine>(system_, context_.get());
 
-  const auto continuous = dispatcher_->LeavesWithContinuousState();
+  const auto continuous = engine_->LeavesWithContinuousState();
   if (!continuous.empty()) {
     std::string names;
-    for (const systems::LeafSystem* leaf : continuous) {
+    for (const systems::System* leaf : continuous) {
       if (!names.empty()) names += ", ";
       names += "'" + leaf->get_name() + "' (" + std::to_string(leaf->num_continuous_states()) +
                " continuous state" + (leaf->num_continuous_states() == 1 ? "" : "s") + ")";
@@ -230,28 +214,28 @@ RealtimeExecutor::RealtimeExecutor(const systems::System& system,
         ", which cannot be integrated in real time: run a discrete diagram (replace the simulated "
         "plant by the hardware block, e.g. FriRobot) or simulate it with the Simulator");
   }
-  if (dispatcher_->has_witnesses()) {
+  const auto witnesses = engine_->LeavesWithWitnesses();
+  if (!witnesses.empty()) {
     std::string names;
-    for (int i = 0; i < dispatcher_->num_leaves(); ++i) {
-      if (dispatcher_->leaf(i).witnesses().empty()) continue;
+    for (const systems::System* leaf : witnesses) {
       if (!names.empty()) names += ", ";
-      names += "'" + dispatcher_->leaf(i).get_name() + "'";
+      names += "'" + leaf->get_name() + "'";
     }
     throw std::invalid_argument("RealtimeExecutor: '" + system_.get_name() +
                                 "' declares witness functions in " + names +
                                 ", which need an integrator: use the Simulator");
   }
   const double tick = static_cast<double>(config_.period.count()) * 1e-9;
-  for (const auto& pe : dispatcher_->periodic_events()) {
+  for (const auto& pe : engine_->periodic_events()) {
     const double period = pe.event->period;
     const double offset = pe.event->offset;
     if (!IsWholeMultiple(period, tick) || std::round(period / tick) < 1 ||
         !IsWholeMultiple(offset, tick)) {
       throw std::invalid_argument(
-          "RealtimeExecutor: a periodic " + std::string(ActionName(pe.event->action)) + " of '" +
-          pe.leaf->get_name() + "' has period " + FormatSeconds(period) + " s and offset " +
-          FormatSeconds(offset) + " s, not whole numbers of the executor's tick of " +
-          FormatSeconds(tick) + " s");
+          "RealtimeExecutor: a periodic " + std::string(systems::ToString(pe.event->action())) +
+          " of '" + engine_->leaf(pe.leaf).get_name() + "' has period " + FormatSeconds(period) +
+          " s and offset " + FormatSeconds(offset) +
+          " s, not whole numbers of the executor's tick of " + FormatSeconds(tick) + " s");
     }
   }
   t0_ = context_->get_time();
@@ -272,13 +256,18 @@ void RealtimeExecutor::ResetStatistics() {
 }
 
 void RealtimeExecutor::Initialize() {
-  dispatcher_->CheckInputsHaveValues();
-  context_->SetTime(t0_);
-  dispatcher_->ResetPeriodicSchedule();
   try {
-    dispatcher_->RunInitializationEvents();
+    system_.ThrowIfAnyInputMissing(*context_);
+  } catch (const std::logic_error& e) {
+    throw std::logic_error(std::string("RealtimeExecutor::Initialize: ") + e.what());
+  }
+  context_->SetTime(t0_);
+  engine_->ResetPeriodicSchedule();
+  system_.OpenResources(context_.get());
+  try {
+    engine_->RunInitializationEvents();
+    engine_->RunPerStepPublishes();
   } catch (...) {
-    const systems::LeafSystem* leaf = dispatcher_->active_leaf();
     std::string what = "unknown exception";
     try {
       throw;
@@ -286,19 +275,16 @@ void RealtimeExecutor::Initialize() {
       what = e.what();
     } catch (...) {
     }
-    std::throw_with_nested(
-        RealtimeExecutorError("RealtimeExecutor: initialization " +
-                              std::string(ActionName(dispatcher_->active_action())) + " of '" +
-                              (leaf != nullptr ? leaf->get_name() : std::string("?")) + "' (in '" +
-                              system_.get_name() + "') threw: " + what));
+    std::throw_with_nested(RealtimeExecutorError(
+        "RealtimeExecutor: initialization: " + engine_->DescribeActiveEvent() + " threw: " + what));
   }
   next_tick_ = 0;
+  ticked_since_initialize_ = false;
   initialized_ = true;
 }
 
 void RealtimeExecutor::ThrowTickError(std::int64_t k, bool in_monitor) {
   // Called from a catch block: the current exception is the one a tick threw.
-  const systems::LeafSystem* leaf = in_monitor ? nullptr : dispatcher_->active_leaf();
   std::string what = "unknown exception";
   try {
     throw;
@@ -306,10 +292,8 @@ void RealtimeExecutor::ThrowTickError(std::int64_t k, bool in_monitor) {
     what = e.what();
   } catch (...) {
   }
-  const std::string where =
-      leaf != nullptr ? "the " + std::string(ActionName(dispatcher_->active_action())) + " of '" +
-                            leaf->get_name() + "' (in '" + system_.get_name() + "')"
-                      : "the monitor of '" + system_.get_name() + "'";
+  const std::string event = in_monitor ? "" : engine_->DescribeActiveEvent();
+  const std::string where = !event.empty() ? event : "the monitor of '" + system_.get_name() + "'";
   std::throw_with_nested(RealtimeExecutorError("RealtimeExecutor: tick " + std::to_string(k) +
                                                " at t = " + FormatSeconds(context_->get_time()) +
                                                " s: " + where + " threw: " + what));
@@ -319,9 +303,12 @@ void RealtimeExecutor::RunTick(std::int64_t k) {
   context_->SetTime(t0_ +
                     static_cast<double>(k) * (static_cast<double>(config_.period.count()) * 1e-9));
   try {
-    dispatcher_->RunPeriodicEventsDue();
-    dispatcher_->RunPerStepUpdates();
-    dispatcher_->RunPerStepPublishes();
+    // The per-step publishes close the previous tick (as the Simulator's close a step); the
+    // first tick's were run by Initialize.
+    if (ticked_since_initialize_) engine_->RunPerStepPublishes();
+    ticked_since_initialize_ = true;
+    engine_->RunPeriodicEventsDue();
+    engine_->RunPerStepUpdates();
   } catch (...) {
     next_tick_ = k + 1;
     ThrowTickError(k, false);

@@ -3,12 +3,17 @@
 /// block in place of the simulated plant) and its Context in real time, one tick at a time.
 ///
 ///   tick k   context time t_k = t_0 + k·period (t_0 = the context's time at construction);
-///            then, through systems::EventDispatcher (the Simulator's event semantics):
-///              1. the periodic events due at t_k: unrestricted updates, commit; discrete
+///            then, through systems::EventEngine (the one engine the Simulator uses too):
+///              1. the per-step publishes, which close the previous tick as the Simulator's close
+///                 a step (Initialize ran them before the first tick)
+///              2. the periodic events due at t_k: unrestricted updates, commit; discrete
 ///                 updates, commit; publishes
-///              2. per-step updates (unrestricted, commit, discrete, commit), per-step publishes
-///              3. the monitor, if set (below)
-///            Every event period and offset must be a whole number of ticks (checked).
+///              3. the per-step updates (unrestricted, commit, discrete, commit)
+///              4. the monitor, if set (below)
+///            Every event period and offset must be a whole number of ticks (checked). A tick is
+///            the executor's step: on a discrete diagram with an event due every tick, the
+///            Simulator stops at the same times and runs the same callbacks in the same order
+///            (tests/hardware/realtime/event_semantics_equivalence_test.cpp checks it).
 ///
 /// Tick sources (RealtimeExecutorConfig::tick_source):
 ///   kClock     the executor sleeps with clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME) until
@@ -24,8 +29,8 @@
 /// is counted (overruns) and the executor skips to the first deadline still ahead: the deadlines
 /// in between are counted (skipped_deadlines) and never run, and time jumps with them (t stays
 /// k·period with the deadline's k, so it tracks the wall clock). A periodic event whose due times
-/// were jumped over runs once at the next tick (EventDispatcher::skipped_event_times counts the
-/// rest). The tick after an overrun is not run early to catch up.
+/// were jumped over runs once at the next tick (EventEngine statistics().skipped_event_times
+/// counts the rest). The tick after an overrun is not run early to catch up.
 ///
 /// Exception in a tick: the executor stops, the updates of the failing phase are discarded (the
 /// context holds the state from before it), the thread's scheduling is restored, and Run throws
@@ -77,7 +82,7 @@
 #include <vector>
 
 #include "dac/systems/framework/context.h"
-#include "dac/systems/framework/event_dispatcher.h"
+#include "dac/systems/framework/event_engine.h"
 #include "dac/systems/framework/system.h"
 
 namespace dac::hardware {
@@ -194,8 +199,10 @@ class RealtimeExecutor {
   RealtimeExecutor(const RealtimeExecutor&) = delete;
   RealtimeExecutor& operator=(const RealtimeExecutor&) = delete;
 
-  /// Checks the inputs, runs the initialization events (FriRobot binds its socket here).
-  /// Called by the first Run if not before. May allocate.
+  /// Checks the inputs, opens the blocks' resources (System::OpenResources: FriRobot binds its
+  /// socket here; a failure throws ResourceError naming the block, before any tick), runs the
+  /// initialization events and the per-step publishes. Called by the first Run if not before.
+  /// May allocate.
   void Initialize();
   /// Runs ticks for `duration` seconds of deadlines (+∞: until stopped). See the header comment.
   ExecutorStatus Run(double duration);
@@ -213,7 +220,7 @@ class RealtimeExecutor {
   const systems::System& get_system() const { return system_; }
   const systems::Context& get_context() const { return *context_; }
   systems::Context& get_mutable_context() { return *context_; }
-  const systems::EventDispatcher& dispatcher() const { return *dispatcher_; }
+  const systems::EventEngine& engine() const { return *engine_; }
   /// The next tick's k.
   std::int64_t next_tick() const { return next_tick_; }
   bool is_initialized() const { return initialized_; }
@@ -226,13 +233,14 @@ class RealtimeExecutor {
   const systems::System& system_;
   std::unique_ptr<systems::Context> context_;
   RealtimeExecutorConfig config_;
-  std::unique_ptr<systems::EventDispatcher> dispatcher_;
+  std::unique_ptr<systems::EventEngine> engine_;
   std::function<TickAction(const TickInfo&, const systems::Context&)> monitor_;
   RealtimeStatistics stats_;
   RealtimeSetupStatus setup_;
   std::atomic<bool> stop_requested_{false};
   bool warned_ = false;
   bool initialized_ = false;
+  bool ticked_since_initialize_ = false;
   double t0_ = 0;
   std::int64_t next_tick_ = 0;
 };

@@ -20,9 +20,7 @@
 #include <thread>
 #include <vector>
 
-#include "dac/systems/framework/diagram.h"
-#include "dac/systems/framework/leaf_system.h"
-#include "dac/systems/framework/state.h"
+#include "dac/systems/framework/event_engine.h"
 
 namespace dac::systems {
 
@@ -39,49 +37,6 @@ std::string FormatTime(double t) {
   os.precision(9);
   os << t;
   return os.str();
-}
-
-// One leaf of the simulated system, with the buffers its update events write into.
-struct LeafRecord {
-  const LeafSystem* system = nullptr;
-  Context* context = nullptr;
-  DiscreteValues next_discrete;
-  State next_state;
-  bool discrete_pending = false;
-  bool state_pending = false;
-};
-
-struct PeriodicEvent {
-  int leaf = 0;
-  const EventDeclaration* event = nullptr;
-  int64_t next_tick = 0;
-  double next_time() const {
-    return event->offset + static_cast<double>(next_tick) * event->period;
-  }
-};
-
-struct SimpleEvent {
-  int leaf = 0;
-  const EventDeclaration* event = nullptr;
-};
-
-struct Witness {
-  int leaf = 0;
-  const WitnessDeclaration* witness = nullptr;
-};
-
-void CollectLeaves(const System& system, Context* context, std::vector<LeafRecord>* out) {
-  if (!system.is_diagram()) {
-    LeafRecord record;
-    record.system = static_cast<const LeafSystem*>(&system);
-    record.context = context;
-    out->push_back(std::move(record));
-    return;
-  }
-  const auto& diagram = static_cast<const Diagram&>(system);
-  for (int i = 0; i < diagram.num_subsystems(); ++i) {
-    CollectLeaves(diagram.get_subsystem(i), &context->get_mutable_subcontext(i), out);
-  }
 }
 
 }  // namespace
@@ -291,19 +246,13 @@ class OdeSolver {
 };
 
 struct Simulator::Impl {
-  Simulator* owner = nullptr;
   Context* root = nullptr;
-  std::vector<LeafRecord> leaves;
-  std::vector<int> continuous_leaves;
-  std::vector<PeriodicEvent> periodic;
-  std::vector<SimpleEvent> per_step_updates;
-  std::vector<SimpleEvent> per_step_publishes;
-  std::vector<Witness> witnesses;
-  std::vector<int> due;  // preallocated scratch: indices into `periodic`
-  std::vector<int> touched;
+  const System* system = nullptr;
+  std::unique_ptr<EventEngine> engine;
   std::unique_ptr<OdeSolver> solver;
   std::function<MonitorResult(const Context&)> monitor;
   SimulatorStatistics stats;
+  std::vector<int> witness_directions;
   bool initialized = false;
   bool needs_reinit = true;
   int num_continuous = 0;
@@ -322,22 +271,18 @@ struct Simulator::Impl {
     ++self->stats.rhs_evaluations;
     try {
       self->LoadState(t, N_VGetArrayPointer(y));
-      double* out = N_VGetArrayPointer(ydot);
-      for (int index : self->continuous_leaves) {
-        const LeafRecord& leaf = self->leaves[static_cast<size_t>(index)];
-        const int start = leaf.context->continuous_state_offset();
-        const int size = leaf.context->num_continuous_states();
-        Eigen::Map<Eigen::VectorXd> derivatives(out + start, size);
-        leaf.system->CalcTimeDerivatives(*leaf.context, derivatives);
-        if (!derivatives.allFinite()) {
-          int bad = 0;
-          while (bad < size && std::isfinite(derivatives[bad])) ++bad;
-          std::ostringstream os;
-          os << "system '" << leaf.system->get_name() << "' returned a non-finite time derivative"
-             << " (xdot[" << bad << "] = " << derivatives[bad] << ") at t = " << FormatTime(t);
-          self->solver->callback_error = os.str();
-          return -1;
-        }
+      Eigen::Map<Eigen::VectorXd> derivatives(N_VGetArrayPointer(ydot), self->num_continuous);
+      self->system->CalcTimeDerivatives(*self->root, derivatives);
+      if (!derivatives.allFinite()) {
+        int bad = 0;
+        while (bad < self->num_continuous && std::isfinite(derivatives[bad])) ++bad;
+        const System* leaf = self->engine->LeafOfContinuousState(bad);
+        std::ostringstream os;
+        os << "system '" << (leaf != nullptr ? leaf->get_name() : self->system->get_name())
+           << "' returned a non-finite time derivative (xdot[" << bad << "] = " << derivatives[bad]
+           << ") at t = " << FormatTime(t);
+        self->solver->callback_error = os.str();
+        return -1;
       }
     } catch (...) {
       self->solver->callback_exception = std::current_exception();
@@ -350,10 +295,8 @@ struct Simulator::Impl {
     auto* self = static_cast<Impl*>(data);
     try {
       self->LoadState(t, N_VGetArrayPointer(y));
-      for (size_t k = 0; k < self->witnesses.size(); ++k) {
-        const Witness& w = self->witnesses[k];
-        g[k] = w.witness->function(*self->leaves[static_cast<size_t>(w.leaf)].context);
-      }
+      for (int k = 0; k < self->engine->num_witnesses(); ++k)
+        g[k] = self->engine->EvaluateWitness(k);
     } catch (...) {
       self->solver->callback_exception = std::current_exception();
       return -1;
@@ -361,131 +304,26 @@ struct Simulator::Impl {
     return 0;
   }
 
-  // --- events ------------------------------------------------------------------------------------
-  void RunUnrestricted(int leaf_index, const EventDeclaration& event) {
-    LeafRecord& leaf = leaves[static_cast<size_t>(leaf_index)];
-    if (!leaf.state_pending) {
-      leaf.context->CopyStateTo(&leaf.next_state);
-      leaf.state_pending = true;
-      touched.push_back(leaf_index);
-    }
-    event.unrestricted_update(*leaf.context, &leaf.next_state);
-    ++stats.unrestricted_updates;
-  }
-
-  void RunDiscrete(int leaf_index, const EventDeclaration& event) {
-    LeafRecord& leaf = leaves[static_cast<size_t>(leaf_index)];
-    if (!leaf.discrete_pending) {
-      auto& groups = leaf.next_discrete.groups();
-      for (int g = 0; g < leaf.context->num_discrete_state_groups(); ++g) {
-        groups[static_cast<size_t>(g)] = leaf.context->get_discrete_state(g);
+  /// Runs one of the engine's phases; an exception from a callback becomes a SimulationError
+  /// naming the event (the original nested), with the context at the state from before it.
+  template <class Phase>
+  void RunEvents(Phase phase) {
+    try {
+      phase();
+    } catch (...) {
+      const std::string where = engine->DescribeActiveEvent();
+      if (where.empty()) throw;  // not from a callback
+      std::string what = "unknown exception";
+      try {
+        throw;
+      } catch (const std::exception& e) {
+        what = e.what();
+      } catch (...) {
       }
-      leaf.discrete_pending = true;
-      touched.push_back(leaf_index);
+      std::throw_with_nested(SimulationError("Simulator: at t = " + FormatTime(root->get_time()) +
+                                             " s, " + where + " threw: " + what));
     }
-    event.discrete_update(*leaf.context, &leaf.next_discrete);
-    ++stats.discrete_updates;
-  }
-
-  void RunPublish(int leaf_index, const EventDeclaration& event) {
-    event.publish(*leaves[static_cast<size_t>(leaf_index)].context);
-    ++stats.publishes;
-  }
-
-  /// Applies the pending updates of every touched leaf. Returns true if anything changed.
-  bool Commit() {
-    const bool any = !touched.empty();
-    for (int index : touched) {
-      LeafRecord& leaf = leaves[static_cast<size_t>(index)];
-      if (leaf.state_pending) {
-        leaf.context->SetStateFrom(leaf.next_state);
-        leaf.state_pending = false;
-      }
-      if (leaf.discrete_pending) {
-        const auto& groups = leaf.next_discrete.groups();
-        for (int g = 0; g < leaf.context->num_discrete_state_groups(); ++g) {
-          leaf.context->get_mutable_discrete_state(g) = groups[static_cast<size_t>(g)];
-        }
-        leaf.discrete_pending = false;
-      }
-    }
-    touched.clear();
-    return any;
-  }
-
-  /// Runs the periodic events due at the current time.
-  void HandleEventsNow() {
-    const double t = root->get_time();
-    const double tolerance = 1e-12 * std::max(1.0, std::abs(t));
-    due.clear();
-    for (size_t k = 0; k < periodic.size(); ++k) {
-      if (periodic[k].next_time() <= t + tolerance) due.push_back(static_cast<int>(k));
-    }
-    for (int k : due) {
-      const PeriodicEvent& e = periodic[static_cast<size_t>(k)];
-      if (e.event->action == EventAction::kUnrestrictedUpdate) RunUnrestricted(e.leaf, *e.event);
-    }
-    if (Commit()) needs_reinit = true;
-    for (int k : due) {
-      const PeriodicEvent& e = periodic[static_cast<size_t>(k)];
-      if (e.event->action == EventAction::kDiscreteUpdate) RunDiscrete(e.leaf, *e.event);
-    }
-    if (Commit()) needs_reinit = true;
-    for (int k : due) {
-      const PeriodicEvent& e = periodic[static_cast<size_t>(k)];
-      if (e.event->action == EventAction::kPublish) RunPublish(e.leaf, *e.event);
-    }
-    for (int k : due) ++periodic[static_cast<size_t>(k)].next_tick;
-  }
-
-  /// Per-step updates, at the start of every step: unrestricted, then discrete.
-  void RunPerStepUpdates() {
-    if (per_step_updates.empty()) return;
-    for (const SimpleEvent& e : per_step_updates) {
-      if (e.event->action == EventAction::kUnrestrictedUpdate) RunUnrestricted(e.leaf, *e.event);
-    }
-    if (Commit()) needs_reinit = true;
-    for (const SimpleEvent& e : per_step_updates) {
-      if (e.event->action == EventAction::kDiscreteUpdate) RunDiscrete(e.leaf, *e.event);
-    }
-    if (Commit()) needs_reinit = true;
-  }
-
-  double NextEventTime() const {
-    double next = std::numeric_limits<double>::infinity();
-    for (const PeriodicEvent& e : periodic) next = std::min(next, e.next_time());
-    return next;
-  }
-
-  void RunPerStepPublishes() {
-    for (const SimpleEvent& e : per_step_publishes) RunPublish(e.leaf, *e.event);
-  }
-
-  void HandleWitnesses() {
-    const int* info = solver->RootInfo();
-    for (size_t k = 0; k < witnesses.size(); ++k) {
-      if (info[k] == 0) continue;
-      ++stats.root_crossings;
-      const Witness& w = witnesses[k];
-      const EventDeclaration& event = w.witness->event;
-      switch (event.action) {
-        case EventAction::kUnrestrictedUpdate:
-          RunUnrestricted(w.leaf, event);
-          break;
-        case EventAction::kDiscreteUpdate:
-          RunDiscrete(w.leaf, event);
-          break;
-        case EventAction::kPublish:
-          break;
-      }
-    }
-    Commit();
-    for (size_t k = 0; k < witnesses.size(); ++k) {
-      const EventDeclaration& event = witnesses[k].witness->event;
-      if (info[k] != 0 && event.action == EventAction::kPublish)
-        RunPublish(witnesses[k].leaf, event);
-    }
-    needs_reinit = true;  // the integrator stopped at the root; restart past it
+    if (engine->TakeStateChanged()) needs_reinit = true;
   }
 };
 
@@ -500,8 +338,8 @@ Simulator::Simulator(const System& system, std::unique_ptr<Context> context, Sim
                                 "'");
   }
   config_.Validate();
-  impl_->owner = this;
   impl_->root = context_.get();
+  impl_->system = &system_;
 }
 
 Simulator::~Simulator() = default;
@@ -518,7 +356,15 @@ void Simulator::set_config(const SimulatorConfig& config) {
   config_ = config;
 }
 
-const SimulatorStatistics& Simulator::get_statistics() const { return impl_->stats; }
+const SimulatorStatistics& Simulator::get_statistics() const {
+  if (impl_->engine) {
+    const EventStatistics& events = impl_->engine->statistics();
+    impl_->stats.unrestricted_updates = events.unrestricted_updates;
+    impl_->stats.discrete_updates = events.discrete_updates;
+    impl_->stats.publishes = events.publishes;
+  }
+  return impl_->stats;
+}
 bool Simulator::is_initialized() const { return impl_->initialized; }
 
 void Simulator::Initialize() {
@@ -527,104 +373,39 @@ void Simulator::Initialize() {
   auto monitor = std::move(s.monitor);
   s = Impl{};
   s.monitor = std::move(monitor);
-  s.owner = this;
   s.root = context_.get();
-  CollectLeaves(system_, context_.get(), &s.leaves);
-
-  for (size_t i = 0; i < s.leaves.size(); ++i) {
-    LeafRecord& leaf = s.leaves[i];
-    const int leaf_index = static_cast<int>(i);
-    for (int p = 0; p < leaf.system->num_input_ports(); ++p) {
-      if (!leaf.context->has_input_value(p)) {
-        const InputPort& port = leaf.system->get_input_port(p);
-        throw std::logic_error("Simulator::Initialize: " + port.description() + " (" +
-                               port.type_description() +
-                               ") has no value: fix the diagram input that feeds it");
-      }
-    }
-    if (leaf.system->num_continuous_states() > 0) s.continuous_leaves.push_back(leaf_index);
-    leaf.next_discrete.groups().resize(
-        static_cast<size_t>(leaf.context->num_discrete_state_groups()));
-    for (int g = 0; g < leaf.context->num_discrete_state_groups(); ++g) {
-      leaf.next_discrete.groups()[static_cast<size_t>(g)] = leaf.context->get_discrete_state(g);
-    }
-    leaf.context->CopyStateTo(&leaf.next_state);  // allocate the buffers once
-    const double t0 = context_->get_time();
-    for (const EventDeclaration& e : leaf.system->events()) {
-      switch (e.trigger) {
-        case EventTrigger::kPeriodic: {
-          PeriodicEvent pe{leaf_index, &e, 0};
-          if (e.offset < t0) {
-            pe.next_tick = static_cast<int64_t>(std::ceil((t0 - e.offset) / e.period - 1e-9));
-          }
-          while (pe.next_time() < t0 - 1e-12 * std::max(1.0, std::abs(t0))) ++pe.next_tick;
-          s.periodic.push_back(pe);
-          break;
-        }
-        case EventTrigger::kPerStep:
-          (e.action == EventAction::kPublish ? s.per_step_publishes : s.per_step_updates)
-              .push_back({leaf_index, &e});
-          break;
-        case EventTrigger::kInitialization:
-        case EventTrigger::kWitness:
-          break;
-      }
-    }
-    for (const WitnessDeclaration& w : leaf.system->witnesses())
-      s.witnesses.push_back({leaf_index, &w});
+  s.system = &system_;
+  try {
+    system_.ThrowIfAnyInputMissing(*context_);
+  } catch (const std::logic_error& e) {
+    throw std::logic_error(std::string("Simulator::Initialize: ") + e.what());
   }
-  s.due.reserve(s.periodic.size());
-  s.touched.reserve(2 * s.leaves.size() + 1);
+  s.engine = std::make_unique<EventEngine>(system_, context_.get());
   s.num_continuous = context_->num_continuous_states();
-
-  // Initialization events: unrestricted, then discrete, then publish.
-  for (size_t i = 0; i < s.leaves.size(); ++i) {
-    for (const EventDeclaration& e : s.leaves[i].system->events()) {
-      if (e.trigger == EventTrigger::kInitialization &&
-          e.action == EventAction::kUnrestrictedUpdate) {
-        s.RunUnrestricted(static_cast<int>(i), e);
-      }
-    }
-  }
-  s.Commit();
-  for (size_t i = 0; i < s.leaves.size(); ++i) {
-    for (const EventDeclaration& e : s.leaves[i].system->events()) {
-      if (e.trigger == EventTrigger::kInitialization && e.action == EventAction::kDiscreteUpdate) {
-        s.RunDiscrete(static_cast<int>(i), e);
-      }
-    }
-  }
-  s.Commit();
-  for (size_t i = 0; i < s.leaves.size(); ++i) {
-    for (const EventDeclaration& e : s.leaves[i].system->events()) {
-      if (e.trigger == EventTrigger::kInitialization && e.action == EventAction::kPublish) {
-        s.RunPublish(static_cast<int>(i), e);
-      }
-    }
-  }
+  system_.OpenResources(context_.get());
+  s.RunEvents([&] { s.engine->RunInitializationEvents(); });
 
   if (s.num_continuous > 0) {
-    s.solver =
-        std::make_unique<OdeSolver>(config_, s.num_continuous, static_cast<int>(s.witnesses.size()),
-                                    &s, &Impl::Rhs, &Impl::Roots, system_.get_name());
-    std::vector<int> directions;
-    for (const Witness& w : s.witnesses) {
-      switch (w.witness->direction) {
+    const int num_witnesses = s.engine->num_witnesses();
+    s.solver = std::make_unique<OdeSolver>(config_, s.num_continuous, num_witnesses, &s, &Impl::Rhs,
+                                           &Impl::Roots, system_.get_name());
+    for (int k = 0; k < num_witnesses; ++k) {
+      switch (s.engine->witness(k).direction) {
         case WitnessDirection::kPositiveThenNonPositive:
-          directions.push_back(-1);
+          s.witness_directions.push_back(-1);
           break;
         case WitnessDirection::kNegativeThenNonNegative:
-          directions.push_back(1);
+          s.witness_directions.push_back(1);
           break;
         case WitnessDirection::kCrossesZero:
-          directions.push_back(0);
+          s.witness_directions.push_back(0);
           break;
       }
     }
-    s.solver->SetRootDirections(&directions);
+    s.solver->SetRootDirections(&s.witness_directions);
   }
   s.needs_reinit = true;
-  s.RunPerStepPublishes();
+  s.RunEvents([&] { s.engine->RunPerStepPublishes(); });
   s.initialized = true;
   s.stats.wall_time_s += std::chrono::duration<double>(Clock::now() - wall_start).count();
 }
@@ -646,12 +427,13 @@ SimulatorStatus Simulator::AdvanceTo(double boundary_time) {
   SimulatorStatus status = SimulatorStatus::kReachedBoundaryTime;
   long steps_to_stop = 0;
 
+  EventEngine& engine = *s.engine;
   while (true) {
-    s.HandleEventsNow();
+    s.RunEvents([&] { engine.RunPeriodicEventsDue(); });
     const double t = context.get_time();
     if (t >= boundary_time) break;
-    s.RunPerStepUpdates();
-    const double stop = std::min(s.NextEventTime(), boundary_time);
+    s.RunEvents([&] { engine.RunPerStepUpdates(); });
+    const double stop = std::min(engine.NextPeriodicEventTime(), boundary_time);
 
     if (s.solver) {
       if (s.needs_reinit) {
@@ -675,13 +457,19 @@ SimulatorStatus Simulator::AdvanceTo(double boundary_time) {
       }
       s.LoadState(reached, s.solver->state());
       ++s.stats.steps;
-      if (result == OdeSolver::StepResult::kRoot) s.HandleWitnesses();
+      if (result == OdeSolver::StepResult::kRoot) {
+        const int* triggered = s.solver->RootInfo();
+        for (int k = 0; k < engine.num_witnesses(); ++k)
+          s.stats.root_crossings += triggered[k] != 0;
+        s.RunEvents([&] { engine.RunWitnessEvents(triggered); });
+        s.needs_reinit = true;  // the integrator stopped at the root; restart past it
+      }
     } else {
       context.SetTime(stop);
       ++s.stats.steps;
     }
 
-    s.RunPerStepPublishes();
+    s.RunEvents([&] { engine.RunPerStepPublishes(); });
     if (s.monitor && s.monitor(context) == MonitorResult::kTerminate) {
       status = SimulatorStatus::kReachedTermination;
       break;

@@ -2,14 +2,23 @@
 /// Simulator — advances a system's context through time.
 ///
 /// Continuous state is integrated with SUNDIALS (CVODE BDF or Adams, or ARKODE explicit RK).
-/// The simulator stops exactly at every periodic event time (computed as offset + k·period from
-/// integer tick counts, so there is no drift), applies the updates at that time in the order
-/// unrestricted → discrete → publish, re-initialises the integrator when state changed, and
-/// locates witness-function crossings with the integrator's root finding. Per-step events run
-/// at every step (updates before it, publishes after it); initialization events in Initialize().
+/// Events run through the framework's EventEngine (systems/framework/event_engine.h), the same
+/// engine, with the same semantics, as the real-time executor's:
+///   Initialize   opens the blocks' resources (System::OpenResources), runs the initialization
+///                events, then the per-step publishes
+///   each stop t  the periodic events due at t (unrestricted, commit; discrete, commit; publish);
+///                then, unless t is the boundary time, the per-step updates, one integrator step
+///                (never past the next event time, computed as offset + k·period from integer
+///                tick counts, so there is no drift), the per-step publishes, the monitor
+///   witnesses    crossings located by the integrator's root finding run their events there
+/// Without continuous state a step jumps to the next event time. The integrator restarts after
+/// any commit that changed state.
 ///
 /// Errors: an integrator failure or a non-finite derivative throws SimulationError with the
-/// time, the system's name and the integrator's flag name.
+/// time, the system's name and the integrator's flag name. An exception from an event callback
+/// becomes a SimulationError naming the time and the event ("the periodic discrete update of
+/// 'hold' (in 'loop')"), the original nested; the context keeps the state from before that
+/// event's phase. An input without a value throws std::logic_error from Initialize.
 
 #include <functional>
 #include <memory>

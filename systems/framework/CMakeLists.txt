@@ -4,7 +4,8 @@ dac_add_library(framework
     dependency_ticket.cpp
     diagram.cpp
     diagram_builder.cpp
-    event_dispatcher.cpp
+    event.cpp
+    event_engine.cpp
     input_port.cpp
     internal/context_builder.cpp
     leaf_system.cpp

@@ -101,6 +101,8 @@ class Context {
   void SetStateFrom(const State& state);
   /// Copies time, state, parameters and fixed inputs from a context of the same system.
   void SetTimeStateAndParametersFrom(const Context& other);
+  /// A new context with this one's time, state, parameters and fixed inputs; its scratch starts
+  /// from the blocks' models and its resources are closed (a driver opens its own).
   std::unique_ptr<Context> Clone() const;
 
   // --- diagram contexts -----------------------------------------------------------------------
@@ -217,6 +219,9 @@ class Context {
   std::vector<bool*> xd_dependents_;
   std::vector<bool*> xa_dependents_;
   std::vector<bool*> parameter_dependents_;
+  /// Resources (LeafSystem::DeclareResource), null while closed; declared last so that they are
+  /// closed first when the context is destroyed.
+  std::vector<std::shared_ptr<void>> resources_;
 };
 
 namespace internal {

@@ -1,5 +1,7 @@
 #include "dac/systems/framework/diagram.h"
 
+#include <algorithm>
+#include <limits>
 #include <set>
 #include <stdexcept>
 
@@ -74,6 +76,70 @@ int Diagram::num_continuous_states() const {
   int n = 0;
   for (const auto& s : subsystems_) n += s->num_continuous_states();
   return n;
+}
+
+void Diagram::CheckOwnContext(const Context& context, const char* function) const {
+  if (&context.system() != this) {
+    throw std::logic_error(std::string("Diagram::") + function + ": the context given is of '" +
+                           context.system().get_name() + "', not of diagram '" + get_name() + "'");
+  }
+}
+
+void Diagram::CalcTimeDerivatives(const Context& context,
+                                  Eigen::Ref<Eigen::VectorXd> derivatives) const {
+  CheckOwnContext(context, "CalcTimeDerivatives");
+  if (derivatives.size() != context.num_continuous_states()) {
+    throw std::logic_error("Diagram::CalcTimeDerivatives: '" + get_name() + "' has " +
+                           std::to_string(context.num_continuous_states()) +
+                           " continuous states, the derivative vector " +
+                           std::to_string(derivatives.size()));
+  }
+  const int start = context.continuous_state_offset();
+  for (size_t i = 0; i < subsystems_.size(); ++i) {
+    const Context& sub = context.get_subcontext(static_cast<int>(i));
+    const int n = sub.num_continuous_states();
+    if (n == 0) continue;
+    subsystems_[i]->CalcTimeDerivatives(
+        sub, derivatives.segment(sub.continuous_state_offset() - start, n));
+  }
+}
+
+void Diagram::GetEvents(Context* context, EventCollection* events) const {
+  CheckOwnContext(*context, "GetEvents");
+  for (size_t i = 0; i < subsystems_.size(); ++i) {
+    subsystems_[i]->GetEvents(&context->get_mutable_subcontext(static_cast<int>(i)), events);
+  }
+}
+
+double Diagram::CalcNextUpdateTime(const Context& context) const {
+  CheckOwnContext(context, "CalcNextUpdateTime");
+  double next = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < subsystems_.size(); ++i) {
+    next = std::min(
+        next, subsystems_[i]->CalcNextUpdateTime(context.get_subcontext(static_cast<int>(i))));
+  }
+  return next;
+}
+
+void Diagram::ThrowIfAnyInputMissing(const Context& context) const {
+  CheckOwnContext(context, "ThrowIfAnyInputMissing");
+  for (size_t i = 0; i < subsystems_.size(); ++i) {
+    subsystems_[i]->ThrowIfAnyInputMissing(context.get_subcontext(static_cast<int>(i)));
+  }
+}
+
+void Diagram::DoOpenResources(Context* context,
+                              std::vector<std::pair<Context*, int>>* opened) const {
+  for (size_t i = 0; i < subsystems_.size(); ++i) {
+    subsystems_[i]->DoOpenResources(&context->get_mutable_subcontext(static_cast<int>(i)), opened);
+  }
+}
+
+void Diagram::CloseResources(Context* context) const {
+  CheckOwnContext(*context, "CloseResources");
+  for (size_t i = subsystems_.size(); i-- > 0;) {
+    subsystems_[i]->CloseResources(&context->get_mutable_subcontext(static_cast<int>(i)));
+  }
 }
 
 bool Diagram::HasDirectFeedthrough(int input, int output) const {

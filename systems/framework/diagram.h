@@ -35,6 +35,14 @@ class Diagram final : public System {
   bool HasDirectFeedthrough(int input, int output) const final;
   bool is_diagram() const final { return true; }
 
+  // Each asks the subsystems in order, with their subcontexts of `context`.
+  void CalcTimeDerivatives(const Context& context,
+                           Eigen::Ref<Eigen::VectorXd> derivatives) const final;
+  void GetEvents(Context* context, EventCollection* events) const final;
+  double CalcNextUpdateTime(const Context& context) const final;
+  void ThrowIfAnyInputMissing(const Context& context) const final;
+  void CloseResources(Context* context) const final;
+
   struct Connection {
     int source_subsystem;
     int source_output;
@@ -58,6 +66,8 @@ class Diagram final : public System {
   std::unique_ptr<Context> AllocateContext(const std::shared_ptr<internal::ContextTree>& tree,
                                            Context* parent, int* next_continuous_index) const final;
   void WriteDotBody(std::string* out, const std::string& prefix) const final;
+  void DoOpenResources(Context* context, std::vector<std::pair<Context*, int>>* opened) const final;
+  void CheckOwnContext(const Context& context, const char* function) const;
   void CollectLeaves(std::vector<const LeafSystem*>* leaves) const;
   /// Path of subsystem indices from this diagram down to `subsystem`; empty if not a descendant.
   bool FindPath(const System& subsystem, std::vector<int>* path) const;

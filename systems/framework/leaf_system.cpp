@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
+#include <limits>
 #include <stdexcept>
+#include <variant>
 
 #include "dac/systems/framework/internal/context_builder.h"
 
@@ -124,83 +127,56 @@ void LeafSystem::AddEvent(EventDeclaration event) {
                                   std::to_string(event.offset));
     }
   }
+  const bool empty = std::visit([](const auto& f) { return !f; }, event.callback);
+  if (empty) {
+    throw std::invalid_argument("LeafSystem '" + get_name() + "': a " + ToString(event.trigger) +
+                                " " + ToString(event.action()) + " event has no callback");
+  }
   events_.push_back(std::move(event));
 }
 
-namespace {
-EventDeclaration Make(EventTrigger trigger, double period, double offset) {
-  EventDeclaration e;
-  e.trigger = trigger;
-  e.period = period;
-  e.offset = offset;
-  return e;
+void LeafSystem::AddEvent(EventTrigger trigger, double period, double offset,
+                          EventCallback callback) {
+  AddEvent(EventDeclaration{trigger, period, offset, std::move(callback)});
 }
-}  // namespace
 
 void LeafSystem::DeclarePeriodicDiscreteUpdateEvent(double period, double offset,
                                                     DiscreteUpdateCallback update) {
-  EventDeclaration e = Make(EventTrigger::kPeriodic, period, offset);
-  e.action = EventAction::kDiscreteUpdate;
-  e.discrete_update = std::move(update);
-  AddEvent(std::move(e));
+  AddEvent(EventTrigger::kPeriodic, period, offset, std::move(update));
 }
 
 void LeafSystem::DeclarePeriodicUnrestrictedUpdateEvent(double period, double offset,
                                                         UnrestrictedUpdateCallback update) {
-  EventDeclaration e = Make(EventTrigger::kPeriodic, period, offset);
-  e.action = EventAction::kUnrestrictedUpdate;
-  e.unrestricted_update = std::move(update);
-  AddEvent(std::move(e));
+  AddEvent(EventTrigger::kPeriodic, period, offset, std::move(update));
 }
 
 void LeafSystem::DeclarePeriodicPublishEvent(double period, double offset,
                                              PublishCallback publish) {
-  EventDeclaration e = Make(EventTrigger::kPeriodic, period, offset);
-  e.action = EventAction::kPublish;
-  e.publish = std::move(publish);
-  AddEvent(std::move(e));
+  AddEvent(EventTrigger::kPeriodic, period, offset, std::move(publish));
 }
 
 void LeafSystem::DeclarePerStepDiscreteUpdateEvent(DiscreteUpdateCallback update) {
-  EventDeclaration e = Make(EventTrigger::kPerStep, 0, 0);
-  e.action = EventAction::kDiscreteUpdate;
-  e.discrete_update = std::move(update);
-  AddEvent(std::move(e));
+  AddEvent(EventTrigger::kPerStep, 0, 0, std::move(update));
 }
 
 void LeafSystem::DeclarePerStepUnrestrictedUpdateEvent(UnrestrictedUpdateCallback update) {
-  EventDeclaration e = Make(EventTrigger::kPerStep, 0, 0);
-  e.action = EventAction::kUnrestrictedUpdate;
-  e.unrestricted_update = std::move(update);
-  AddEvent(std::move(e));
+  AddEvent(EventTrigger::kPerStep, 0, 0, std::move(update));
 }
 
 void LeafSystem::DeclarePerStepPublishEvent(PublishCallback publish) {
-  EventDeclaration e = Make(EventTrigger::kPerStep, 0, 0);
-  e.action = EventAction::kPublish;
-  e.publish = std::move(publish);
-  AddEvent(std::move(e));
+  AddEvent(EventTrigger::kPerStep, 0, 0, std::move(publish));
 }
 
 void LeafSystem::DeclareInitializationDiscreteUpdateEvent(DiscreteUpdateCallback update) {
-  EventDeclaration e = Make(EventTrigger::kInitialization, 0, 0);
-  e.action = EventAction::kDiscreteUpdate;
-  e.discrete_update = std::move(update);
-  AddEvent(std::move(e));
+  AddEvent(EventTrigger::kInitialization, 0, 0, std::move(update));
 }
 
 void LeafSystem::DeclareInitializationUnrestrictedUpdateEvent(UnrestrictedUpdateCallback update) {
-  EventDeclaration e = Make(EventTrigger::kInitialization, 0, 0);
-  e.action = EventAction::kUnrestrictedUpdate;
-  e.unrestricted_update = std::move(update);
-  AddEvent(std::move(e));
+  AddEvent(EventTrigger::kInitialization, 0, 0, std::move(update));
 }
 
 void LeafSystem::DeclareInitializationPublishEvent(PublishCallback publish) {
-  EventDeclaration e = Make(EventTrigger::kInitialization, 0, 0);
-  e.action = EventAction::kPublish;
-  e.publish = std::move(publish);
-  AddEvent(std::move(e));
+  AddEvent(EventTrigger::kInitialization, 0, 0, std::move(publish));
 }
 
 void LeafSystem::DeclareWitnessFunction(std::string name, WitnessDirection direction,
@@ -220,17 +196,98 @@ void LeafSystem::DeclareWitnessFunction(std::string name, WitnessDirection direc
 }
 
 EventDeclaration LeafSystem::UnrestrictedUpdate(UnrestrictedUpdateCallback update) {
-  EventDeclaration e = Make(EventTrigger::kWitness, 0, 0);
-  e.action = EventAction::kUnrestrictedUpdate;
-  e.unrestricted_update = std::move(update);
-  return e;
+  return EventDeclaration{EventTrigger::kWitness, 0, 0, std::move(update)};
 }
 
 EventDeclaration LeafSystem::Publish(PublishCallback publish) {
-  EventDeclaration e = Make(EventTrigger::kWitness, 0, 0);
-  e.action = EventAction::kPublish;
-  e.publish = std::move(publish);
-  return e;
+  return EventDeclaration{EventTrigger::kWitness, 0, 0, std::move(publish)};
+}
+
+// --- what drivers use ---------------------------------------------------------------------------
+
+void LeafSystem::GetEvents(Context* context, EventCollection* events) const {
+  const int leaf = static_cast<int>(events->leaves.size());
+  events->leaves.push_back({this, context});
+  for (const EventDeclaration& e : events_) events->events.push_back({leaf, &e});
+  for (const WitnessDeclaration& w : witnesses_) events->witnesses.push_back({leaf, &w});
+}
+
+double LeafSystem::CalcNextUpdateTime(const Context& context) const {
+  const double t = context.get_time();
+  double next = std::numeric_limits<double>::infinity();
+  for (const EventDeclaration& e : events_) {
+    if (e.trigger != EventTrigger::kPeriodic) continue;
+    double k = e.offset > t ? 0.0 : std::floor((t - e.offset) / e.period) + 1.0;
+    while (k > 0 && e.offset + (k - 1) * e.period > t) k -= 1;  // rounding of the division
+    while (e.offset + k * e.period <= t) k += 1;
+    next = std::min(next, e.offset + k * e.period);
+  }
+  return next;
+}
+
+void LeafSystem::ThrowIfAnyInputMissing(const Context& context) const {
+  for (int p = 0; p < num_input_ports(); ++p) {
+    if (!context.has_input_value(p)) {
+      const InputPort& port = get_input_port(p);
+      throw std::logic_error(port.description() + " (" + port.type_description() +
+                             ") has no value: connect it, or fix it (InputPort::FixValue)");
+    }
+  }
+}
+
+int LeafSystem::AddResource(std::string name,
+                            std::function<std::shared_ptr<void>(const Context&)> open) {
+  if (!open) {
+    throw std::invalid_argument("LeafSystem '" + get_name() + "': resource '" + name +
+                                "' has no open function");
+  }
+  resources_.push_back({std::move(name), std::move(open)});
+  return num_resources() - 1;
+}
+
+bool LeafSystem::IsResourceOpen(const Context& context, int index) const {
+  if (&context.system() != this) {
+    throw std::logic_error(GetTypeName() + " '" + get_name() + "': the context given is of '" +
+                           context.system().get_name() + "', not this block's");
+  }
+  if (index < 0 || index >= num_resources()) {
+    throw std::out_of_range(GetTypeName() + " '" + get_name() + "' has no resource " +
+                            std::to_string(index));
+  }
+  return context.resources_[static_cast<size_t>(index)] != nullptr;
+}
+
+void LeafSystem::ThrowResourceNotOpen(const Context& context, int index) const {
+  IsResourceOpen(context, index);  // throws for a wrong context or index
+  throw std::logic_error(GetTypeName() + " '" + get_name() + "': resource '" +
+                         resource_name(index) +
+                         "' is not open: a driver opens it in Initialize (Simulator, "
+                         "RealtimeExecutor), or call System::OpenResources(context)");
+}
+
+void LeafSystem::DoOpenResources(Context* context,
+                                 std::vector<std::pair<Context*, int>>* opened) const {
+  for (int i = 0; i < num_resources(); ++i) {
+    std::shared_ptr<void>& slot = context->resources_[static_cast<size_t>(i)];
+    if (slot) continue;
+    try {
+      slot = resources_[static_cast<size_t>(i)].open(*context);
+    } catch (const std::exception& e) {
+      std::throw_with_nested(ResourceError(GetTypeName() + " '" + get_name() +
+                                           "': could not open resource '" + resource_name(i) +
+                                           "': " + e.what()));
+    }
+    if (!slot) {
+      throw ResourceError(GetTypeName() + " '" + get_name() + "': opening resource '" +
+                          resource_name(i) + "' returned nothing");
+    }
+    opened->emplace_back(context, i);
+  }
+}
+
+void LeafSystem::CloseResources(Context* context) const {
+  // Last declared, first closed.
+  for (auto it = context->resources_.rbegin(); it != context->resources_.rend(); ++it) it->reset();
 }
 
 std::unique_ptr<Context> LeafSystem::AllocateContext(
@@ -245,6 +302,7 @@ std::unique_ptr<Context> LeafSystem::AllocateContext(
   node->numeric_parameters_ = numeric_parameter_model_;
   for (const auto& v : abstract_parameter_model_) node->abstract_parameters_.push_back(v->Clone());
   for (const auto& v : scratch_model_) node->scratch_.push_back(v->Clone());
+  node->resources_.resize(resources_.size());  // closed: OpenResources opens them
   node->cache_.resize(cache_entries_.size());
   for (size_t i = 0; i < cache_entries_.size(); ++i) {
     node->cache_[i].value = cache_entries_[i]->model->Clone();

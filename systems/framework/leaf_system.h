@@ -21,6 +21,12 @@
 
 namespace dac::systems {
 
+/// Handle of a resource a LeafSystem declared (LeafSystem::DeclareResource).
+template <class T>
+struct ResourceIndex {
+  int index = -1;
+};
+
 /// A declared cache entry: its model value, how to compute it, and what it depends on.
 /// A vector output declared with a member function also keeps that member (converted to one of
 /// LeafSystem) and its object, so that an evaluation calls the block's code directly instead of
@@ -42,9 +48,14 @@ class LeafSystem : public System {
   bool HasDirectFeedthrough(int input, int output) const final;
 
   /// ẋ for this system's continuous state, written into `derivatives` (size num_continuous_states).
-  void CalcTimeDerivatives(const Context& context, Eigen::Ref<Eigen::VectorXd> derivatives) const {
+  void CalcTimeDerivatives(const Context& context,
+                           Eigen::Ref<Eigen::VectorXd> derivatives) const final {
     DoCalcTimeDerivatives(context, derivatives);
   }
+  void GetEvents(Context* context, EventCollection* events) const final;
+  double CalcNextUpdateTime(const Context& context) const final;
+  void ThrowIfAnyInputMissing(const Context& context) const final;
+  void CloseResources(Context* context) const final;
 
   int num_discrete_state_groups() const { return static_cast<int>(discrete_model_.size()); }
   int num_abstract_states() const { return static_cast<int>(abstract_model_.size()); }
@@ -52,6 +63,21 @@ class LeafSystem : public System {
   const CacheEntryDeclaration& cache_entry(int index) const { return *cache_entries_.at(index); }
   const std::vector<EventDeclaration>& events() const { return events_; }
   const std::vector<WitnessDeclaration>& witnesses() const { return witnesses_; }
+
+  // --- resources ---------------------------------------------------------------------------
+  int num_resources() const { return static_cast<int>(resources_.size()); }
+  const std::string& resource_name(int index) const { return resources_.at(index).name; }
+  bool IsResourceOpen(const Context& context, int index) const;
+  /// The open resource in `context` (this block's context). Throws std::logic_error naming the
+  /// block and the resource when it is not open: drivers open resources in their Initialize
+  /// (System::OpenResources); nothing opens one on first use.
+  template <class T>
+  T& GetResource(const Context& context, ResourceIndex<T> index) const {
+    if (&context.system() != this || !IsResourceOpen(context, index.index)) {
+      ThrowResourceNotOpen(context, index.index);
+    }
+    return *static_cast<T*>(context.resources_[static_cast<size_t>(index.index)].get());
+  }
 
  protected:
   LeafSystem() = default;
@@ -76,7 +102,22 @@ class LeafSystem : public System {
   int DeclareAbstractParameter(const T& default_value) {
     return DeclareAbstractParameter(MakeValue<T>(default_value));
   }
-  /// Per-context workspace: mutable through a const Context, never invalidates anything.
+  /// An OS resource (socket, file, device) this block holds per context. `open` makes it from
+  /// the block's context when a driver starts (System::OpenResources: Simulator::Initialize and
+  /// RealtimeExecutor::Initialize call it before the initialization events); it is closed by
+  /// System::CloseResources or with the context. A cloned context starts with it closed, and
+  /// opening it there makes a new one (which fails, naming the block, where the resource is
+  /// exclusive, e.g. a fixed UDP port the original still holds). `name` appears in errors.
+  template <class T>
+  ResourceIndex<T> DeclareResource(std::string name,
+                                   std::function<std::unique_ptr<T>(const Context&)> open) {
+    return ResourceIndex<T>{AddResource(
+        std::move(name), [open = std::move(open)](const Context& context) -> std::shared_ptr<void> {
+          return std::shared_ptr<T>(open(context));
+        })};
+  }
+  /// Per-context workspace: mutable through a const Context, never invalidates anything; a
+  /// cloned context starts from the declared model value.
   template <class T>
   int DeclareScratch(const T& model) {
     scratch_model_.push_back(MakeValue<T>(model));
@@ -209,6 +250,10 @@ class LeafSystem : public System {
                     std::function<void(const Context&, AbstractValue*)> calc,
                     Prerequisites prerequisites);
   void AddEvent(EventDeclaration event);
+  void AddEvent(EventTrigger trigger, double period, double offset, EventCallback callback);
+  int AddResource(std::string name, std::function<std::shared_ptr<void>(const Context&)> open);
+  [[noreturn]] void ThrowResourceNotOpen(const Context& context, int index) const;
+  void DoOpenResources(Context* context, std::vector<std::pair<Context*, int>>* opened) const final;
   const Eigen::VectorXd& EvalVectorInputSlow(const Context& context, int index) const;
   bool CacheEntryDependsOnInput(int cache_index, int input, int depth) const;
 
@@ -225,6 +270,11 @@ class LeafSystem : public System {
   std::vector<std::unique_ptr<CacheEntryDeclaration>> cache_entries_;
   std::vector<EventDeclaration> events_;
   std::vector<WitnessDeclaration> witnesses_;
+  struct ResourceDeclaration {
+    std::string name;
+    std::function<std::shared_ptr<void>(const Context&)> open;
+  };
+  std::vector<ResourceDeclaration> resources_;
 };
 
 }  // namespace dac::systems

@@ -17,6 +17,22 @@ void System::set_name(std::string name) {
   name_ = std::move(name);
 }
 
+void System::OpenResources(Context* context) const {
+  if (context == nullptr || &context->system() != this) {
+    throw std::logic_error("System::OpenResources: the context given is not one of '" + name_ +
+                           "'");
+  }
+  std::vector<std::pair<Context*, int>> opened;
+  try {
+    DoOpenResources(context, &opened);
+  } catch (...) {
+    for (auto it = opened.rbegin(); it != opened.rend(); ++it) {
+      it->first->resources_[static_cast<size_t>(it->second)].reset();
+    }
+    throw;
+  }
+}
+
 void System::ThrowNoInputPort(int index) const {
   throw std::out_of_range("System '" + name_ + "' has no input port " + std::to_string(index) +
                           " (it has " + std::to_string(num_input_ports()) + ")");

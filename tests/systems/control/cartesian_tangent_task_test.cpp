@@ -77,7 +77,7 @@ TEST(CartesianTangentTask, PortsStateAndEventsAreAsDocumented) {
   EXPECT_EQ(block.frame_update_period(), 1e-3);
   ASSERT_EQ(block.events().size(), 1u);
   EXPECT_EQ(block.events()[0].trigger, systems::EventTrigger::kPeriodic);
-  EXPECT_EQ(block.events()[0].action, systems::EventAction::kUnrestrictedUpdate);
+  EXPECT_EQ(block.events()[0].action(), systems::EventAction::kUnrestrictedUpdate);
   EXPECT_EQ(block.events()[0].period, 1e-3);
   // frame_update_period = 0: no event, the stored frame is the initial one for good.
   EXPECT_TRUE(CartesianTangentTask(7, CartesianTangentTaskLaw::Parameters{}, 0.0).events().empty());

@@ -76,7 +76,7 @@ TEST(HandsOnController, PortsStateWitnessesAndEventsAreAsDocumented) {
     if (e.trigger == systems::EventTrigger::kPeriodic) {
       ++periodic;
       EXPECT_EQ(e.period, 1e-3);
-      EXPECT_EQ(e.action, systems::EventAction::kUnrestrictedUpdate);
+      EXPECT_EQ(e.action(), systems::EventAction::kUnrestrictedUpdate);
     }
   }
   EXPECT_EQ(initialization, 1);

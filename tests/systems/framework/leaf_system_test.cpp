@@ -2,8 +2,11 @@
 
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
+#include <memory>
+#include <stdexcept>
 #include <string>
 
+#include "dac/systems/framework/diagram_builder.h"
 #include "test_systems.h"
 
 namespace dac::systems {
@@ -186,6 +189,114 @@ TEST(LeafSystem, DuplicatePortNamesAreRejected) {
     }
   };
   EXPECT_THROW(Dup(), std::logic_error);
+}
+
+// --- resources
+// ------------------------------------------------------------------------------------
+
+/// A stand-in for an OS resource: counts how many are open; "exclusive" refuses a second one, as
+/// a fixed UDP port does.
+struct Handle {
+  static inline int open = 0;
+  static inline bool exclusive = false;
+  int serial = 0;
+  explicit Handle(int s) : serial(s) {
+    if (exclusive && open > 0) throw std::runtime_error("address in use: 127.0.0.1:49938");
+    ++open;
+  }
+  ~Handle() { --open; }
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+};
+
+class Holder final : public LeafSystem {
+ public:
+  explicit Holder(bool fails = false) {
+    handle_ = DeclareResource<Handle>("handle", [this, fails](const Context&) {
+      if (fails) throw std::runtime_error("no such device");
+      return std::make_unique<Handle>(++opened);
+    });
+  }
+  Handle& Get(const Context& context) const { return GetResource(context, handle_); }
+  mutable int opened = 0;
+
+ private:
+  ResourceIndex<Handle> handle_;
+};
+
+TEST(LeafSystemResources, AreClosedUntilOpenedAndClosedWithTheContext) {
+  Handle::exclusive = false;
+  Holder holder;
+  holder.set_name("holder");
+  {
+    auto context = holder.CreateDefaultContext();
+    EXPECT_FALSE(holder.IsResourceOpen(*context, 0));
+    try {
+      holder.Get(*context);
+      FAIL() << "expected std::logic_error";
+    } catch (const std::logic_error& e) {
+      EXPECT_NE(std::string(e.what()).find("'holder': resource 'handle' is not open"),
+                std::string::npos)
+          << e.what();
+    }
+    holder.OpenResources(context.get());
+    EXPECT_EQ(Handle::open, 1);
+    EXPECT_EQ(holder.Get(*context).serial, 1);
+    holder.OpenResources(context.get());  // already open: kept
+    EXPECT_EQ(holder.opened, 1);
+    // A clone starts closed and opens its own.
+    auto clone = context->Clone();
+    EXPECT_FALSE(holder.IsResourceOpen(*clone, 0));
+    holder.OpenResources(clone.get());
+    EXPECT_EQ(holder.Get(*clone).serial, 2);
+    EXPECT_EQ(Handle::open, 2);
+    holder.CloseResources(clone.get());
+    EXPECT_EQ(Handle::open, 1);
+  }
+  EXPECT_EQ(Handle::open, 0);  // destroyed with the context
+}
+
+TEST(LeafSystemResources, AnExclusiveResourceRefusesAClonesOpenNamingTheBlock) {
+  Handle::exclusive = true;
+  Holder holder;
+  holder.set_name("robot");
+  auto context = holder.CreateDefaultContext();
+  holder.OpenResources(context.get());
+  auto clone = context->Clone();
+  try {
+    holder.OpenResources(clone.get());
+    FAIL() << "expected ResourceError";
+  } catch (const ResourceError& e) {
+    EXPECT_NE(std::string(e.what()).find("'robot': could not open resource 'handle': address in "
+                                         "use: 127.0.0.1:49938"),
+              std::string::npos)
+        << e.what();
+  }
+  context.reset();  // frees it: the clone can open now
+  holder.OpenResources(clone.get());
+  EXPECT_EQ(Handle::open, 1);
+  clone.reset();
+  Handle::exclusive = false;
+}
+
+TEST(LeafSystemResources, AFailedOpenClosesWhatTheSameCallOpened) {
+  Handle::exclusive = false;
+  DiagramBuilder builder;
+  auto* good = builder.AddNamedSystem<Holder>("good");
+  builder.AddNamedSystem<Holder>("bad", true);
+  auto diagram = builder.Build("d");
+  auto context = diagram->CreateDefaultContext();
+  try {
+    diagram->OpenResources(context.get());
+    FAIL() << "expected ResourceError";
+  } catch (const ResourceError& e) {
+    EXPECT_NE(std::string(e.what()).find("'bad': could not open resource 'handle': no such device"),
+              std::string::npos)
+        << e.what();
+    EXPECT_THROW(std::rethrow_if_nested(e), std::runtime_error);  // the cause, nested
+  }
+  EXPECT_EQ(Handle::open, 0);
+  EXPECT_FALSE(good->IsResourceOpen(context->get_subcontext(0), 0));
 }
 
 }  // namespace

@@ -107,7 +107,7 @@ RC_GTEST_PROP(VectorLogger, CsvRoundTripsEverySampleExactly, ()) {
   for (int k = 0; k < samples; ++k) {
     context->SetTime(expected.sample_times()[k]);
     logger.get_input_port().FixValue(context.get(), Eigen::VectorXd(expected.data().col(k)));
-    logger.events().front().publish(*context);
+    std::get<PublishCallback>(logger.events().front().callback)(*context);
   }
   std::vector<std::string> names;
   for (int i = 0; i < n; ++i) names.push_back("x" + std::to_string(i));
