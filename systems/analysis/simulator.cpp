@@ -88,7 +88,7 @@ class OdeSolver {
           throw SimulationError(
               "Simulator: SUNLinSol_Dense returned NULL. If the program also links Simbody, "
               "its libSimTKmath's copies of SUNDIALS' N_V* symbols were bound first: link "
-              "SUNDIALS before Simbody (DESIGN §4)");
+              "SUNDIALS before Simbody (systems/README.md)");
         }
         Check(CVodeSetLinearSolver(mem_, linear_solver_, matrix_), "CVodeSetLinearSolver", 0.0);
       } else {
@@ -433,7 +433,12 @@ SimulatorStatus Simulator::AdvanceTo(double boundary_time) {
     const double t = context.get_time();
     if (t >= boundary_time) break;
     s.RunEvents([&] { engine.RunPerStepUpdates(); });
-    const double stop = std::min(engine.NextPeriodicEventTime(), boundary_time);
+    // An event time that is the boundary up to rounding (offset + k·period can land an ulp
+    // below it) is the boundary: its events then run there, and no extra tiny step is taken.
+    const double next_event = engine.NextPeriodicEventTime();
+    const double stop = next_event < boundary_time - 1e-12 * std::max(1.0, std::abs(boundary_time))
+                            ? next_event
+                            : boundary_time;
 
     if (s.solver) {
       if (s.needs_reinit) {

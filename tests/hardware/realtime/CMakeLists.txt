@@ -14,3 +14,6 @@ if(TARGET dac_hardware)
                LIBS dac::analysis dac::realtime dac::hardware)
   target_include_directories(test_realtime_executor_fri PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../fri)
 endif()
+# The Simulator and the executor give the same event semantics (random diagrams, rapidcheck).
+dac_add_test(test_event_semantics_equivalence SOURCES event_semantics_equivalence_test.cpp
+             LIBS dac::analysis dac::realtime dac::primitives)
