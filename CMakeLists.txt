@@ -37,7 +37,7 @@ foreach(dir diagrams hardware)
 endforeach()
 
 # dac::dac — everything. SUNDIALS comes first on purpose: Simbody's libSimTKmath exports its own
-# old copies of SUNDIALS' N_V* symbols, and the library loaded first wins (DESIGN §4).
+# old copies of SUNDIALS' N_V* symbols, and the library loaded first wins (systems/README.md).
 get_property(DAC_COMPONENTS GLOBAL PROPERTY DAC_COMPONENTS)
 add_library(dac INTERFACE)
 add_library(dac::dac ALIAS dac)

@@ -26,7 +26,7 @@ function(dac_add_library name)
   set_property(GLOBAL APPEND PROPERTY DAC_COMPONENTS ${target})
 endfunction()
 
-# Marks sources that include Simbody: C++17 and without NDEBUG (DESIGN §4: Simbody 3.7 headers
+# Marks sources that include Simbody: C++17 and without NDEBUG (systems/README.md: Simbody 3.7 headers
 # break under C++20, and Debian's Simbody is built without NDEBUG, which changes class layout).
 # They also skip the tests' precompiled header, which is C++20 with NDEBUG.
 function(dac_simbody_sources)
@@ -34,7 +34,7 @@ function(dac_simbody_sources)
                                                  SKIP_PRECOMPILE_HEADERS ON)
 endfunction()
 
-# Every executable loads SUNDIALS before Simbody (DESIGN §4: libSimTKmath exports old copies of
+# Every executable loads SUNDIALS before Simbody (systems/README.md: libSimTKmath exports old copies of
 # SUNDIALS' N_V* symbols, and the library loaded first wins). Listing SUNDIALS first in
 # target_link_libraries is not enough: CMake orders the link line by dependency, so Simbody
 # (needed by dac_multibody) lands before SUNDIALS (needed by dac_analysis). Release builds got

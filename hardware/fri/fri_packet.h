@@ -4,7 +4,7 @@
 ///   MeasurementPacket  KRC → PC, 916 bytes, datagram id 0x2006, one per cycle
 ///   CommandPacket      PC → KRC, 376 bytes, datagram id 0x1005, one answer per measurement
 ///
-/// Wire facts: shared/reference/fri-1.x.md. Little-endian, IEEE-754 binary32, 7 joints.
+/// Wire facts: hardware/fri/README.md. Little-endian, IEEE-754 binary32, 7 joints.
 ///
 /// The byte layout lives in ONE place: ForEachField() below lists every field with its name and
 /// byte offset, in wire order. Encode, decode, the error messages, the compile-time layout checks
@@ -345,7 +345,7 @@ DecodeResult<MeasurementPacket> DecodeMeasurement(std::span<const std::uint8_t> 
 DecodeResult<CommandPacket> DecodeCommand(std::span<const std::uint8_t> bytes);
 
 // ---------------------------------------------------------------------------------------------
-// Compile-time layout checks against the reference table (shared/reference/fri-1.x.md).
+// Compile-time layout checks against the table in hardware/fri/README.md.
 
 static_assert(LayoutIsContiguous<MeasurementPacket>(), "measurement layout must tile 916 bytes");
 static_assert(LayoutIsContiguous<CommandPacket>(), "command layout must tile 376 bytes");

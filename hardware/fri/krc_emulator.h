@@ -3,6 +3,11 @@
 /// dynamics (a dac::multibody::RobotModel), the KRC's FRI interface (KrcLink, the KRL handshake
 /// of krl_handshake.h) and fault injection, run in real time at the FRI cycle.
 ///
+/// It is not a diagram and has no event semantics of its own: it stands for the robot's own
+/// controller on the far side of the wire, so it keeps a plain clock loop (below) with a fixed
+/// RK4 step, and dac's drivers (Simulator, RealtimeExecutor) never run it. Diagrams talk to it
+/// only through FriRobot, over UDP, as they would to the real KRC.
+///
 /// One cycle k (physics time t_k = k·cycle; wall deadlines d_k by clock_nanosleep on
 /// CLOCK_MONOTONIC with absolute times):
 ///   1. sleep until d_k; a deadline missed by more than one cycle (the host stalled) is counted

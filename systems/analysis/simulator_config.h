@@ -43,7 +43,8 @@ struct SimulatorConfig {
   void Validate() const;
 };
 
-/// Simple presets: stiff (BDF + Newton) and the non-stiff path multibody plants need (DESIGN §4).
+/// Simple presets: stiff (BDF + Newton) and the non-stiff path multibody plants need
+/// (systems/README.md).
 SimulatorConfig StiffConfig();
 SimulatorConfig NonStiffConfig();
 

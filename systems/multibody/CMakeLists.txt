@@ -1,6 +1,6 @@
 # dac::multibody — URDF (urdfdom) → Simbody robot model; shipped models in models/; the
 # MultibodyPlant and RobotDynamicsEvaluator blocks on top of it (no Simbody in their sources).
-# robot_model.cpp includes Simbody: C++17 and without NDEBUG (DESIGN §4). Without NDEBUG Eigen's
+# robot_model.cpp includes Simbody: C++17 and without NDEBUG (systems/README.md). Without NDEBUG Eigen's
 # asserts would be on in that file too; EIGEN_NO_DEBUG turns them off again outside Debug builds
 # (Eigen's class layout does not depend on it).
 dac_simbody_sources(${CMAKE_CURRENT_SOURCE_DIR}/robot_model.cpp)

@@ -1,7 +1,7 @@
 // RobotModel: URDF → Simbody tree (the reference the tests compare with), and the kinematics
 // (poses, velocities, Coriolis accelerations), A, b, g and the Jacobians by own recursions in
 // world coordinates. This translation unit includes Simbody: it is compiled as C++17 without NDEBUG
-// (dac_simbody_sources, DESIGN §4). Never `using namespace SimTK` here (it breaks Eigen).
+// (dac_simbody_sources, systems/README.md). Never `using namespace SimTK` here (it breaks Eigen).
 #include "dac/systems/multibody/robot_model.h"
 
 #include <Simbody.h>

@@ -25,9 +25,9 @@
 ///    is [torque; force] in the same order.
 ///  - Units SI; angles in rad.
 ///
-/// Simbody stays behind a pimpl (DESIGN §2): this header has only Eigen and std types. The URDF
-/// becomes a Simbody tree, the reference the tests compare with; the computations themselves are
-/// own recursions in world coordinates — forward kinematics (body poses, velocities, Coriolis
+/// Simbody stays behind a pimpl (systems/README.md): this header has only Eigen and std types. The
+/// URDF becomes a Simbody tree, the reference the tests compare with; the computations themselves
+/// are own recursions in world coordinates — forward kinematics (body poses, velocities, Coriolis
 /// accelerations), composite-body A, Newton–Euler b and g, the Jacobians — formed in place,
 /// because Simbody's realize and its matrix operators cost more than the arithmetic for a 3- to
 /// 7-joint chain (and the operators allocate). Tests check every quantity against Simbody's

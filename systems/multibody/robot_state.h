@@ -1,6 +1,6 @@
 #pragma once
-/// Plain-Eigen value types through which the rest of dac sees a robot (DESIGN §2: no Simbody in
-/// public headers; systems/control sees robots only through these).
+/// Plain-Eigen value types through which the rest of dac sees a robot (systems/README.md: no
+/// Simbody in public headers; systems/control sees robots only through these).
 
 #include <Eigen/Core>
 

@@ -11,7 +11,7 @@
 // Every benchmark cycles through the same 64 random (q, q̇), so that nothing can be cached
 // between iterations, and checks at set-up that its numbers agree with RobotModel's.
 //
-// This translation unit includes Simbody: compiled as C++17 without NDEBUG (DESIGN §4).
+// This translation unit includes Simbody: compiled as C++17 without NDEBUG (systems/README.md).
 #include <Simbody.h>
 #include <benchmark/benchmark.h>
 

@@ -4,7 +4,7 @@
 # cyclictest does by itself). The two never run at once (on 2 cores they would disturb each
 # other); they alternate in rounds of --round seconds, so both see the same background load, and
 # each tool's rounds are summed into one histogram. Compare the ratio, never the absolute numbers
-# (DESIGN §5: a shared VM without a real-time kernel).
+# (tests/README.md: a shared VM without a real-time kernel).
 #
 #   tests/benchmarks/realtime_latency.sh [--seconds N] [--round R] [--priority P] [--bin PATH]
 #

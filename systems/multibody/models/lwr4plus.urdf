@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!--
-  KUKA LWR 4+ (7 DOF), written for dac from /work/shared/reference/lwr4plus.md.
+  KUKA LWR 4+ (7 DOF), written for dac from the public figures below.
 
   Conventions
   - World z up; gravity is NOT part of URDF: load with gravity (0, 0, -9.81) (dac's default).
@@ -9,7 +9,7 @@
   - Joints carry KUKA's names A1 A2 E1 A3 A4 A5 A6 (DH joints 1..7).
   - Inertias are about each link's centre of mass, in link-frame axes (URDF <inertial>).
 
-  Sources (S1..S3 as listed in lwr4plus.md)
+  Sources
   - S1 "DH": standard DH table of robotics toolboxes, d = [0.31, 0, 0.40, 0, 0.39, 0, 0] m,
     alpha = [pi/2, -pi/2, -pi/2, pi/2, pi/2, -pi/2, 0], flange 0.078 m past joint 7.
   - S2 "ROS chain": public ROS descriptions: base->A1 0.11, ->A2 0.2005, ->E1 0.20, ->A3 0.20,

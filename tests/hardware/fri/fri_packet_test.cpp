@@ -28,7 +28,7 @@ std::vector<std::pair<std::string, std::size_t>> Layout() {
   return out;
 }
 
-// The rows of shared/reference/fri-1.x.md, written out independently of the codec's table.
+// The rows of the table in hardware/fri/README.md, written out independently of the codec's table.
 TEST(FriCodec, MeasurementOffsetsMatchReferenceTable) {
   const std::vector<std::pair<std::string, std::size_t>> reference = {
       {"header.sendSeqCount", 0},

@@ -75,8 +75,8 @@ TEST(FriPcSession, OneSecondLoopbackExchangeReachesCommandWithReflectedCounters)
   cfg.bind = Endpoint::Loopback(0);
   cfg.krc = Endpoint::Loopback(0);  // the KRC's address, any port
   cfg.client.request_command = true;
-  // A shared 2-core VM under load stalls threads for tens of ms (DESIGN §5): this test checks the
-  // protocol over real sockets, not the machine's timing, so neither side may fault on a stall
+  // A shared 2-core VM under load stalls threads for tens of ms (tests/README.md): this test checks
+  // the protocol over real sockets, not the machine's timing, so neither side may fault on a stall
   // (the timing-driven drops are tested deterministically in krc_link_test / fri_client_test).
   cfg.client.timeout_cycles = 1000;
   FriPcSession pc(cfg);

@@ -76,7 +76,7 @@ TEST(UdpSocket, SendsAndReceivesOnLoopback) {
 TEST(UdpSocket, ReceiveTimeoutIsBounded) {
   UdpSocket rx(Endpoint::Loopback(0));
   std::array<std::uint8_t, 64> buf{};
-  // Bound: 3 × timeout plus 50 ms of slack for scheduler stalls on a shared VM (DESIGN §5
+  // Bound: 3 × timeout plus 50 ms of slack for scheduler stalls on a shared VM (tests/README.md
   // measured 6 ms worst case with cyclictest; stalls of ~30 ms were seen while others compiled).
   for (auto timeout : {0ms, 5ms, 100ms}) {
     const auto t0 = Clock::now();

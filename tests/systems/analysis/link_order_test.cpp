@@ -1,5 +1,5 @@
-// The link-order guard (DESIGN §4): this binary links Simbody's libSimTKmath, which exports its
-// own old copies of SUNDIALS' N_V* symbols. If Simbody is bound first, SUNLinSol_Dense returns
+// The link-order guard (systems/README.md): this binary links Simbody's libSimTKmath, which exports
+// its own old copies of SUNDIALS' N_V* symbols. If Simbody is bound first, SUNLinSol_Dense returns
 // NULL and CVODE runs without its linear solver. This test fails loudly if that happens.
 // Compiled as C++17 without NDEBUG (it includes Simbody).
 #include <Simbody.h>

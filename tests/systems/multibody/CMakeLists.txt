@@ -9,7 +9,7 @@ if(TARGET dac_inspect_model)
   add_dependencies(test_inspect_model dac_inspect_model)
 endif()
 # dac::analysis (and so SUNDIALS) before dac::multibody (and so Simbody) on the link line: the
-# first of SUNDIALS / libSimTKmath to be loaded provides the N_V* symbols (DESIGN §4).
+# first of SUNDIALS / libSimTKmath to be loaded provides the N_V* symbols (systems/README.md).
 dac_add_test(test_multibody_plant SOURCES multibody_plant_test.cpp
              LIBS dac::analysis dac::primitives dac::multibody)
 dac_add_test(test_robot_dynamics_evaluator SOURCES robot_dynamics_evaluator_test.cpp

@@ -94,8 +94,8 @@ double Energy(const MultibodyPlant& plant, const Context& root) {
 }
 
 // This binary links Simbody (whose libSimTKmath exports old copies of SUNDIALS' N_V* symbols)
-// and the CVODE simulator: the N_Vector operations must be SUNDIALS' own (DESIGN §4), else CVODE
-// crashes inside N_VScaleAddMulti.
+// and the CVODE simulator: the N_Vector operations must be SUNDIALS' own (systems/README.md), else
+// CVODE crashes inside N_VScaleAddMulti.
 TEST(MultibodyPlant, LinkOrderGivesSundialsItsOwnNVectorSymbols) {
   Dl_info info;
   ASSERT_NE(dladdr(reinterpret_cast<void*>(&N_VLinearSum_Serial), &info), 0);
