@@ -12,11 +12,10 @@ namespace dac::hardware {
 
 namespace internal {
 
-/// Per-context runtime: the FRI session and the model's workspaces.
-struct FriRobotRuntime {
-  std::unique_ptr<FriPcSession> session;
-  std::unique_ptr<multibody::RobotWorkspace> ws;         ///< for the publish (gravity subtraction)
-  std::unique_ptr<multibody::RobotWorkspace> output_ws;  ///< for the outputs' cache entry
+/// The resource "fri_session": the FRI session of one context and the counters that live with it.
+struct FriRobotSession {
+  explicit FriRobotSession(const FriPcSessionConfig& config) : session(config) {}
+  FriPcSession session;           ///< binds its socket when made; closes it when destroyed
   bool no_krc = false;            ///< latched: no first measurement within startup_timeout
   bool waited_for_start = false;  ///< the startup wait has happened
   std::uint64_t missed_cycles = 0;
@@ -24,16 +23,42 @@ struct FriRobotRuntime {
   std::uint64_t sent = 0;
   std::uint64_t send_failures = 0;
   double max_wait = 0;
+};
+
+/// Per-context scratch: the model's workspaces and the send buffers. A copy (a new or a cloned
+/// context) makes fresh workspaces for the same model instead of sharing them; assignment keeps
+/// the target's own.
+class FriRobotScratch {
+ public:
+  explicit FriRobotScratch(const multibody::RobotModel* model)
+      : model_(model),
+        ws_(std::make_unique<multibody::RobotWorkspace>(model->MakeWorkspace())),
+        output_ws_(std::make_unique<multibody::RobotWorkspace>(model->MakeWorkspace())) {}
+  FriRobotScratch(const FriRobotScratch& other) : FriRobotScratch(other.model_) {}
+  FriRobotScratch& operator=(const FriRobotScratch& /*other*/) { return *this; }
+  FriRobotScratch(FriRobotScratch&&) noexcept = default;
+  FriRobotScratch& operator=(FriRobotScratch&&) noexcept = default;
+  ~FriRobotScratch() = default;
+
+  multibody::RobotWorkspace& ws() { return *ws_; }                ///< for the send (gravity)
+  multibody::RobotWorkspace& output_ws() { return *output_ws_; }  ///< for the outputs' cache
+
+ private:
+  const multibody::RobotModel* model_;  ///< the block's (a context never outlives its system)
+  std::unique_ptr<multibody::RobotWorkspace> ws_;
+  std::unique_ptr<multibody::RobotWorkspace> output_ws_;
+
+ public:
   Eigen::VectorXd torque = Eigen::VectorXd::Zero(fri::kNumJoints);
   Eigen::VectorXd gravity = Eigen::VectorXd::Zero(fri::kNumJoints);
 };
 
 }  // namespace internal
 
-using internal::FriRobotRuntime;
+using internal::FriRobotScratch;
+using internal::FriRobotSession;
 using systems::Context;
 using systems::DependencyTicket;
-using RuntimePtr = std::shared_ptr<FriRobotRuntime>;
 
 const char* ToString(FriRobotFault f) {
   switch (f) {
@@ -112,16 +137,15 @@ FriRobot::FriRobot(multibody::RobotModel model, const FriRobotConfig& config)
 
   DeclareVectorInputPort("tool_force", 3);  // ignored: see the header
   state_index_ = DeclareAbstractState(FriRobotMeasurement{});
-  runtime_scratch_ = DeclareScratch(RuntimePtr{});
+  session_ = DeclareResource<FriRobotSession>("fri_session",
+                                              [this](const Context&) { return OpenSession(); });
+  scratch_ = DeclareScratch(FriRobotScratch(&model_));
   dynamics_cache_ = DeclareCacheEntry(
       "model_dynamics", multibody::RobotDynamics(fri::kNumJoints),
       [this](const Context& context, multibody::RobotDynamics* out) {
         const auto& s = context.get_abstract_state<FriRobotMeasurement>(state_index_);
-        auto& rt = Runtime(context);
-        if (!rt.output_ws) {
-          rt.output_ws = std::make_unique<multibody::RobotWorkspace>(model_.MakeWorkspace());
-        }
-        model_.ComputeDynamics(*rt.output_ws, s.q, s.v, *out);
+        auto& scratch = context.get_mutable_scratch<FriRobotScratch>(scratch_);
+        model_.ComputeDynamics(scratch.output_ws(), s.q, s.v, *out);
       },
       {DependencyTicket::xa()});
 
@@ -205,8 +229,6 @@ FriRobot::FriRobot(multibody::RobotModel model, const FriRobotConfig& config)
                           [](const Context&, Eigen::VectorXd* out) { (*out)[0] = 1.0; },
                           {DependencyTicket::nothing()});
 
-  DeclareInitializationUnrestrictedUpdateEvent(
-      [this](const Context& context, systems::State*) { Runtime(context); });
   DeclarePeriodicUnrestrictedUpdateEvent(
       cfg_.cycle, 0.0,
       [this](const Context& context, systems::State* next) { Receive(context, next); });
@@ -222,25 +244,20 @@ const FriRobotMeasurement& FriRobot::GetMeasurement(const Context& context) cons
 }
 
 FriPcSession& FriRobot::GetSession(const Context& context) const {
-  return *Runtime(MyContext(context)).session;
+  return GetResource(MyContext(context), session_).session;
 }
 
-FriRobotRuntime& FriRobot::Runtime(const Context& context) const {
-  auto& ptr = context.get_mutable_scratch<RuntimePtr>(runtime_scratch_);
-  if (!ptr) {
-    auto rt = std::make_shared<FriRobotRuntime>();
-    FriPcSessionConfig sc;
-    sc.bind = cfg_.bind;
-    sc.krc = cfg_.krc;
-    sc.client.cycle_time = cfg_.cycle;
-    sc.client.timeout_cycles = cfg_.timeout_cycles;
-    sc.client.request_command = cfg_.request_command;
-    sc.client.torque_limit = torque_limit_;
-    rt->session = std::make_unique<FriPcSession>(sc);  // binds; throws std::system_error
-    rt->ws = std::make_unique<multibody::RobotWorkspace>(model_.MakeWorkspace());
-    ptr = std::move(rt);
-  }
-  return *ptr;
+std::unique_ptr<FriRobotSession> FriRobot::OpenSession() const {
+  FriPcSessionConfig sc;
+  sc.bind = cfg_.bind;
+  sc.krc = cfg_.krc;
+  sc.client.cycle_time = cfg_.cycle;
+  sc.client.timeout_cycles = cfg_.timeout_cycles;
+  sc.client.request_command = cfg_.request_command;
+  sc.client.torque_limit = torque_limit_;
+  // Binds: a failure throws std::system_error "UdpSocket: bind <address>:<port>: <reason>", which
+  // OpenResources wraps in a ResourceError naming this block.
+  return std::make_unique<FriRobotSession>(sc);
 }
 
 const multibody::RobotDynamics& FriRobot::ModelDynamics(const Context& context) const {
@@ -249,8 +266,8 @@ const multibody::RobotDynamics& FriRobot::ModelDynamics(const Context& context) 
 
 void FriRobot::Receive(const Context& context, systems::State* next) const {
   using Clock = std::chrono::steady_clock;
-  FriRobotRuntime& rt = Runtime(context);
-  FriPcSession& session = *rt.session;
+  FriRobotSession& rt = GetResource(context, session_);
+  FriPcSession& session = rt.session;
   auto& s = next->get_mutable_abstract_state<FriRobotMeasurement>(state_index_);
 
   const bool startup = !session.client().has_measurement() && !rt.waited_for_start;
@@ -317,8 +334,8 @@ void FriRobot::Receive(const Context& context, systems::State* next) const {
   FillStatus(rt, s);
 }
 
-void FriRobot::FillStatus(FriRobotRuntime& rt, FriRobotMeasurement& s) const {
-  const FriPcSession& session = *rt.session;
+void FriRobot::FillStatus(const FriRobotSession& rt, FriRobotMeasurement& s) const {
+  const FriPcSession& session = rt.session;
   const FriClient& client = session.client();
   FriInterfaceStatus& st = s.status;
   st.krc_state = s.valid ? s.packet.intf.state : fri::InterfaceState::kOff;
@@ -356,17 +373,18 @@ void FriRobot::FillStatus(FriRobotRuntime& rt, FriRobotMeasurement& s) const {
 }
 
 void FriRobot::Send(const Context& context) const {
-  FriRobotRuntime& rt = Runtime(context);
+  FriRobotSession& rt = GetResource(context, session_);
   const auto& s = context.get_abstract_state<FriRobotMeasurement>(state_index_);
   if (!s.status.fresh) return;  // one answer per measurement
-  rt.torque = torque_input_.Eval(context);
+  FriRobotScratch& scratch = context.get_mutable_scratch<FriRobotScratch>(scratch_);
+  scratch.torque = torque_input_.Eval(context);
   if (cfg_.gravity == GravityHandling::kSubtractFromCommand) {
-    model_.Gravity(*rt.ws, s.q, rt.gravity);
-    rt.torque -= rt.gravity;
+    model_.Gravity(scratch.ws(), s.q, scratch.gravity);
+    scratch.torque -= scratch.gravity;
   }
   std::array<double, fri::kNumJoints> tau{};
-  for (int i = 0; i < fri::kNumJoints; ++i) tau[static_cast<std::size_t>(i)] = rt.torque[i];
-  if (rt.session->Answer(tau)) {
+  for (int i = 0; i < fri::kNumJoints; ++i) tau[static_cast<std::size_t>(i)] = scratch.torque[i];
+  if (rt.session.Answer(tau)) {
     ++rt.sent;
   } else {
     ++rt.send_failures;

@@ -78,12 +78,22 @@
 /// A fault never throws: the outputs keep the last measurement and the status says why. Stop the
 /// Simulator with a monitor that watches "interface_state" if the diagram must end on a fault.
 ///
-/// The FRI session (socket, FriClient) lives in the context's scratch space (shared_ptr), made by
-/// an initialization event (Simulator::Initialize binds the socket; a bind failure throws
-/// std::system_error from there), or lazily by the first cycle. A cloned context shares it. The
-/// RobotWorkspace of the model lives in the scratch space too. Written to allocate nothing after
-/// the first cycle (buffers keep their sizes; not yet verified by counting operator new). One
-/// thread.
+/// Lifecycle of the FRI session. The session (UDP socket, FriClient) and the counters that live
+/// with it (missed cycles, superseded measurements, commands sent and failed, the longest wait, the
+/// startup wait and its kNoKrc verdict) are one resource of the context, "fri_session" (see
+/// LeafSystem::DeclareResource). It is opened — the socket bound to config.bind — by
+/// System::OpenResources(context), which Simulator::Initialize and RealtimeExecutor::Initialize
+/// call before the initialization events, so a port in use fails before the first cycle with
+/// systems::ResourceError "FriRobot '<name>': could not open resource 'fri_session': UdpSocket:
+/// bind <address>:<port>: <errno text>" (the std::system_error nested). It is closed (the socket
+/// released, the port free again) by System::CloseResources(context) or when the context is
+/// destroyed. Nothing opens it implicitly: GetSession and the cycle's events on a context whose
+/// session is not open throw std::logic_error naming the block. A cloned context starts with the
+/// session closed; OpenResources on the clone binds a socket of its own (a fixed port the original
+/// still holds fails there, naming the block and the port) and its counters start from zero.
+/// The model's workspaces and the torque buffers are per-context scratch values: a clone gets its
+/// own. Written to allocate nothing after the first cycle (buffers keep their sizes; not yet
+/// verified by counting operator new). One thread.
 
 #include <array>
 #include <chrono>
@@ -180,7 +190,7 @@ struct FriRobotMeasurement {
 };
 
 namespace internal {
-struct FriRobotRuntime;
+struct FriRobotSession;
 }
 
 class FriRobot final : public systems::LeafSystem {
@@ -234,15 +244,17 @@ class FriRobot final : public systems::LeafSystem {
   // ---- context helpers: this block's context or a root context containing it ----
   /// The newest measurement and status.
   const FriRobotMeasurement& GetMeasurement(const systems::Context& context) const;
-  /// The session, made on first use (binds the socket). Use local() for the bound port.
+  /// The open session of `context` (use local() for the bound port). It never opens one: before a
+  /// driver's Initialize (or System::OpenResources), or after CloseResources, it throws
+  /// std::logic_error naming the block and the resource "fri_session".
   FriPcSession& GetSession(const systems::Context& context) const;
 
  private:
   const systems::Context& MyContext(const systems::Context& context) const;
-  internal::FriRobotRuntime& Runtime(const systems::Context& context) const;
+  std::unique_ptr<internal::FriRobotSession> OpenSession() const;
   void Receive(const systems::Context& context, systems::State* next) const;
   void Send(const systems::Context& context) const;
-  void FillStatus(internal::FriRobotRuntime& rt, FriRobotMeasurement& s) const;
+  void FillStatus(const internal::FriRobotSession& rt, FriRobotMeasurement& s) const;
   const multibody::RobotDynamics& ModelDynamics(const systems::Context& context) const;
 
   multibody::RobotModel model_;
@@ -251,7 +263,8 @@ class FriRobot final : public systems::LeafSystem {
   std::chrono::nanoseconds receive_timeout_{};
   systems::InputPortOf<Eigen::VectorXd> torque_input_;
   int state_index_ = -1;
-  int runtime_scratch_ = -1;
+  systems::ResourceIndex<internal::FriRobotSession> session_;
+  int scratch_ = -1;
   int dynamics_cache_ = -1;
 };
 

@@ -12,10 +12,10 @@ namespace dac::hardware {
 
 namespace internal {
 
-/// Per-context runtime: the socket and the buffers of one update.
-struct MarkerReceiverRuntime {
-  explicit MarkerReceiverRuntime(Endpoint bind) : socket(bind), buffer(65536) {}
-  UdpSocket socket;
+/// The resource "marker_socket": the socket and the buffers of one update.
+struct MarkerReceiverSocket {
+  explicit MarkerReceiverSocket(Endpoint bind) : socket(bind), buffer(65536) {}
+  UdpSocket socket;                  ///< bound when made; closed when destroyed
   std::vector<std::uint8_t> buffer;  ///< the largest UDP datagram, so nothing is truncated
   MarkerPacket decoded;
   MarkerDecodeError error;
@@ -23,10 +23,9 @@ struct MarkerReceiverRuntime {
 
 }  // namespace internal
 
-using internal::MarkerReceiverRuntime;
+using internal::MarkerReceiverSocket;
 using systems::Context;
 using systems::DependencyTicket;
-using RuntimePtr = std::shared_ptr<MarkerReceiverRuntime>;
 
 namespace {
 void Fail(const std::string& what) { throw std::invalid_argument("MarkerReceiver: " + what); }
@@ -49,7 +48,13 @@ MarkerReceiver::MarkerReceiver(const MarkerReceiverConfig& config) : cfg_(config
   }
 
   state_index_ = DeclareAbstractState(MarkerReceiverState{});
-  runtime_scratch_ = DeclareScratch(RuntimePtr{});
+  socket_ = DeclareResource<MarkerReceiverSocket>("marker_socket", [this](const Context&) {
+    // Binds: a failure throws std::system_error "UdpSocket: bind <address>:<port>: <reason>",
+    // which OpenResources wraps in a ResourceError naming this block.
+    auto opened = std::make_unique<MarkerReceiverSocket>(cfg_.bind);
+    opened->socket.SetPeerFilter(cfg_.sender);
+    return opened;
+  });
 
   DeclareAbstractOutputPort<constraints::PointCloud>(
       "cloud", constraints::PointCloud{},
@@ -70,8 +75,6 @@ MarkerReceiver::MarkerReceiver(const MarkerReceiverConfig& config) : cfg_(config
       },
       {DependencyTicket::xa()});
 
-  DeclareInitializationUnrestrictedUpdateEvent(
-      [this](const Context& context, systems::State*) { Runtime(context); });
   DeclarePeriodicUnrestrictedUpdateEvent(
       cfg_.period, 0.0,
       [this](const Context& context, systems::State* next) { Drain(context, next); });
@@ -86,21 +89,11 @@ const MarkerReceiverState& MarkerReceiver::GetState(const Context& context) cons
 }
 
 UdpSocket& MarkerReceiver::GetSocket(const Context& context) const {
-  return Runtime(MyContext(context)).socket;
-}
-
-MarkerReceiverRuntime& MarkerReceiver::Runtime(const Context& context) const {
-  auto& ptr = context.get_mutable_scratch<RuntimePtr>(runtime_scratch_);
-  if (!ptr) {
-    auto rt = std::make_shared<MarkerReceiverRuntime>(cfg_.bind);  // binds; may throw
-    rt->socket.SetPeerFilter(cfg_.sender);
-    ptr = std::move(rt);
-  }
-  return *ptr;
+  return GetResource(MyContext(context), socket_).socket;
 }
 
 void MarkerReceiver::Drain(const Context& context, systems::State* next) const {
-  MarkerReceiverRuntime& rt = Runtime(context);
+  MarkerReceiverSocket& rt = GetResource(context, socket_);
   auto& s = next->get_mutable_abstract_state<MarkerReceiverState>(state_index_);
   MarkerStreamStatus& st = s.status;
   MarkerStreamStats& stats = st.stats;

@@ -37,11 +37,19 @@
 /// The receive time of a frame is the context time of the update that read it, so the age
 /// resolution is one period, and the time between arrival and use is at most one period.
 ///
-/// The socket (bound to config.bind) lives in the context's scratch space (shared_ptr), made by
-/// an initialization event (Simulator::Initialize binds; a bind failure throws std::system_error
-/// naming the address) or lazily by the first update. A cloned context shares it. The receive
-/// buffer (64 KiB, the largest UDP datagram) and the decode buffer are allocated with it; an
-/// update allocates nothing after the first frame of a given visible count. One thread.
+/// Lifecycle of the socket. The UDP socket (bound to config.bind, with the sender filter) and the
+/// update's buffers (receive: 64 KiB, the largest UDP datagram; decode) are one resource of the
+/// context, "marker_socket" (LeafSystem::DeclareResource). It is opened by
+/// System::OpenResources(context), which Simulator::Initialize and RealtimeExecutor::Initialize
+/// call before the initialization events, so a port in use fails before the first update with
+/// systems::ResourceError "MarkerReceiver '<name>': could not open resource 'marker_socket':
+/// UdpSocket: bind <address>:<port>: <errno text>" (the std::system_error nested). It is closed
+/// (the port free again) by System::CloseResources(context) or when the context is destroyed.
+/// Nothing opens it implicitly: GetSocket and the update on a context whose socket is not open
+/// throw std::logic_error naming the block. A cloned context starts with it closed;
+/// OpenResources on the clone binds a socket of its own (a fixed port the original still holds
+/// fails there, naming the block and the port). An update allocates nothing after the first
+/// frame of a given visible count. One thread.
 ///
 /// Errors (std::invalid_argument naming the option): period ≤ 0 or not finite, max_markers 0 or
 /// above kMaxMarkers, max_datagrams_per_update < 1, restart_after < 0 or NaN.
@@ -123,7 +131,7 @@ struct MarkerReceiverState {
 };
 
 namespace internal {
-struct MarkerReceiverRuntime;
+struct MarkerReceiverSocket;
 }
 
 class MarkerReceiver final : public systems::LeafSystem {
@@ -143,18 +151,19 @@ class MarkerReceiver final : public systems::LeafSystem {
 
   // ---- context helpers: this block's context or a root context containing it ----
   const MarkerReceiverState& GetState(const systems::Context& context) const;
-  /// The socket, made (bound) on first use; local() gives the bound port.
+  /// The open socket of `context`; local() gives the bound port. It never opens one: before a
+  /// driver's Initialize (or System::OpenResources), or after CloseResources, it throws
+  /// std::logic_error naming the block and the resource "marker_socket".
   UdpSocket& GetSocket(const systems::Context& context) const;
 
  private:
   const systems::Context& MyContext(const systems::Context& context) const;
-  internal::MarkerReceiverRuntime& Runtime(const systems::Context& context) const;
   void Drain(const systems::Context& context, systems::State* next) const;
   void CalcCloud(const systems::Context& context, constraints::PointCloud* cloud) const;
 
   MarkerReceiverConfig cfg_;
   int state_index_ = -1;
-  int runtime_scratch_ = -1;
+  systems::ResourceIndex<internal::MarkerReceiverSocket> socket_;
 };
 
 }  // namespace dac::hardware

@@ -88,10 +88,8 @@ HandsOnController::HandsOnController(int num_joints, const HandsOnControllerOpti
 
   scratch_ = DeclareScratch(Scratch{.cartesian = cartesian_law_.MakeTaskSpec(),
                                     .tangent = tangent_law_.MakeTaskSpec(),
-                                    .implicit_function = implicit_function_law_.MakeTaskSpec(),
                                     .posture = posture_law_.MakeTaskSpec(),
                                     .frame = options_.initial_frame,
-                                    .if_state = {},
                                     .free_workspace = free_solver_.MakeWorkspace(),
                                     .constrained_workspace = constrained_solver_.MakeWorkspace()});
 
@@ -103,6 +101,20 @@ HandsOnController::HandsOnController(int num_joints, const HandsOnControllerOpti
                                         dynamics.tool_position, out);
                         },
                         {DependencyTicket::input(0), DependencyTicket::input(2)});
+  // The IF task from the field sample and the dynamics (the law writes into the task's buffers).
+  implicit_function_cache_ = DeclareCacheEntry(
+      "implicit_function",
+      ImplicitFunctionTask{.task = implicit_function_law_.MakeTaskSpec(), .state = {}},
+      [this](const Context& context, ImplicitFunctionTask* out) {
+        const ImplicitFieldSample& sample = EvalCache<FieldAtTool>(context, sample_cache_).sample;
+        out->state = implicit_function_law_.Compute(
+            sample, dynamics_->Eval<multibody::RobotDynamics>(context), &out->task);
+      },
+      {DependencyTicket::cache_entry(sample_cache_), DependencyTicket::input(0)});
+  // The constrained torque reads "implicit_function" (EvalCache). It is not listed here: what it
+  // depends on (the sample, input 0) the torque lists itself, so it is never stale while the
+  // torque is valid; and a listed entry is brought up to date before every recomputation, which
+  // would run the IF law in free mode too.
   torque_cache_ = DeclareCacheEntry(
       "torque", Eigen::VectorXd(Eigen::VectorXd::Zero(n_)),
       [this](const Context& context, Eigen::VectorXd* out) { CalcTorque(context, out); },
@@ -211,10 +223,11 @@ void HandsOnController::CalcTorque(const Context& context, Eigen::VectorXd* torq
     return;
   }
   const ImplicitFieldSample& sample = EvalCache<FieldAtTool>(context, sample_cache_).sample;
-  s.if_state = implicit_function_law_.Compute(sample, dynamics, &s.implicit_function);
+  const ImplicitFunctionTask& implicit_function =
+      EvalCache<ImplicitFunctionTask>(context, implicit_function_cache_);
   s.frame = context.get_abstract_state<TangentFrame>(kFrameState);
   tangent_law_.Compute(sample, dynamics, target, &s.frame, &s.tangent);
-  const TaskSpec* tasks[3] = {&s.implicit_function, &s.tangent, &s.posture};
+  const TaskSpec* tasks[3] = {&implicit_function.task, &s.tangent, &s.posture};
   constrained_solver_.Solve(dynamics, std::span<const TaskSpec* const>(tasks, 3),
                             &s.constrained_workspace);  // eq. (20)
   *torque = s.constrained_workspace.torque;
@@ -276,7 +289,7 @@ const FieldAtTool& HandsOnController::EvalFieldAtTool(const Context& context) co
 const ImplicitFunctionTaskState& HandsOnController::GetImplicitFunctionState(
     const Context& context) const {
   internal::CheckOwnContext(*this, context, "HandsOnController::GetImplicitFunctionState");
-  return context.get_mutable_scratch<Scratch>(scratch_).if_state;
+  return EvalCache<ImplicitFunctionTask>(context, implicit_function_cache_).state;
 }
 
 }  // namespace dac::control

@@ -12,6 +12,9 @@
 ///                             before the first; depends on the state only)
 ///   state:   discrete group 0, vector[4]: [mode, switches, t of last switch, f at last switch]
 ///            abstract 0: TangentFrame of the tangent task (see CartesianTangentTask)
+///   cache:   "field_at_tool" (EvalFieldAtTool), "implicit_function" (the IF task and its
+///            ImplicitFunctionTaskState, GetImplicitFunctionState), "torque": computed from the
+///            context; the scratch space holds only the other tasks' and the solvers' buffers
 ///
 ///   free        Γ = J_ptᵀ F_pt + J_{p|pt}ᵀ F_{p|pt}                             eq. (21)
 ///               Cartesian task (3 DOF, target (x, 0, 0): zero gains leave the tool free) over
@@ -118,15 +121,22 @@ class HandsOnController final : public systems::LeafSystem {
   void UpdateModeAt(systems::Context* context) const;
   /// The field sample at the tool point (cached).
   const FieldAtTool& EvalFieldAtTool(const systems::Context& context) const;
-  /// The IF law's quantities of the last torque evaluation in constrained mode (scratch).
+  /// The IF law's quantities at the current inputs (ImplicitFunctionTaskLaw::Compute on the field
+  /// sample at the tool point and the dynamics input): the cache entry the constrained torque
+  /// uses, computed from the context if stale. Valid in either mode and whether or not the torque
+  /// was evaluated; needs the dynamics and field inputs.
   const ImplicitFunctionTaskState& GetImplicitFunctionState(const systems::Context& context) const;
 
  private:
   struct Scratch {
-    TaskSpec cartesian, tangent, implicit_function, posture;
+    TaskSpec cartesian, tangent, posture;
     TangentFrame frame;
-    ImplicitFunctionTaskState if_state;
     TaskHierarchyWorkspace free_workspace, constrained_workspace;
+  };
+  /// The cache entry "implicit_function": the IF task and the law's quantities (eq. 9–17).
+  struct ImplicitFunctionTask {
+    TaskSpec task;
+    ImplicitFunctionTaskState state;
   };
 
   void CalcTorque(const systems::Context& context, Eigen::VectorXd* torque) const;
@@ -150,6 +160,7 @@ class HandsOnController final : public systems::LeafSystem {
   const systems::InputPort* field_ = nullptr;
   int scratch_ = -1;
   int sample_cache_ = -1;
+  int implicit_function_cache_ = -1;
   int torque_cache_ = -1;
 };
 

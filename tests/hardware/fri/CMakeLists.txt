@@ -3,7 +3,8 @@ dac_add_test(test_sequence_tracker SOURCES sequence_tracker_test.cpp LIBS dac::h
 dac_add_test(test_krc_link SOURCES krc_link_test.cpp LIBS dac::hardware)
 dac_add_test(test_fri_client SOURCES fri_client_test.cpp LIBS dac::hardware)
 dac_add_test(test_fri_pc_session SOURCES fri_pc_session_test.cpp LIBS dac::hardware)
-dac_add_test(test_fri_robot SOURCES fri_robot_test.cpp LIBS dac::hardware dac::analysis)
+dac_add_test(test_fri_robot SOURCES fri_robot_test.cpp
+             LIBS dac::hardware dac::analysis dac::realtime)
 if(TARGET dac_krc_emulator)
   add_dependencies(test_fri_robot dac_krc_emulator)
 endif()

@@ -1,6 +1,10 @@
 // FriRobot on real loopback UDP: the diagram [FriRobot → joint PD → FriRobot.torque] run by the
 // Simulator against a KrcEmulator in a thread (and once against the dac_krc_emulator process).
 //
+// The session's lifecycle (a resource of the context): opened by the drivers' Initialize, never
+// by a getter; a clone opens its own or fails naming the block and the port; closing or
+// destroying the context frees the port; a port in use fails Initialize before any cycle.
+//
 // Reference for the trajectory comparison: MultibodyPlant is not on main yet, so the simulated
 // side is the same sampled PD controller (1 kHz, torque held per cycle, Γ = PD + g(q_k)) applied
 // to RobotModel::ForwardDynamics integrated with RK4 (10 substeps per cycle) in this test. When
@@ -17,11 +21,15 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <string>
+#include <system_error>
 
+#include "dac/hardware/realtime/realtime_executor.h"
 #include "loopback_harness.h"
 
 extern char** environ;
@@ -30,6 +38,7 @@ namespace dac::hardware {
 namespace {
 
 using fri::InterfaceState;
+using ::testing::HasSubstr;
 using testing::LoadLwr;
 using testing::RunLoopback;
 using testing::TolerantLink;
@@ -90,6 +99,212 @@ TEST_F(FriRobotTest, HasThePlantsPortsAndNoFeedthrough) {
   for (int i = 0; i < robot.num_input_ports(); ++i) {
     for (int o = 0; o < robot.num_output_ports(); ++o)
       EXPECT_FALSE(robot.HasDirectFeedthrough(i, o));
+  }
+  // One FRI cycle: "receive" (unrestricted update) and "send" (publish), both periodic at the
+  // cycle; no initialization event (the session is a resource the driver opens).
+  ASSERT_EQ(robot.events().size(), 2u);
+  for (const auto& e : robot.events()) {
+    EXPECT_EQ(e.trigger, systems::EventTrigger::kPeriodic);
+    EXPECT_EQ(e.period, kCycle);
+    EXPECT_EQ(e.offset, 0.0);
+  }
+  EXPECT_EQ(robot.events()[0].action(), systems::EventAction::kUnrestrictedUpdate);
+  EXPECT_EQ(robot.events()[1].action(), systems::EventAction::kPublish);
+  ASSERT_EQ(robot.num_resources(), 1);
+  EXPECT_EQ(robot.resource_name(0), "fri_session");
+}
+
+// ---- the session's lifecycle ----
+
+/// [FriRobot "robot"] alone, its inputs fixed: the session is the diagram's only resource.
+struct Alone {
+  std::unique_ptr<systems::Diagram> diagram;
+  const FriRobot* robot = nullptr;
+};
+
+Alone BuildAlone(const multibody::RobotModel& model, const FriRobotConfig& cfg) {
+  systems::DiagramBuilder b;
+  auto* robot = b.AddNamedSystem<FriRobot>("robot", model, cfg);
+  b.FixInput(robot->get_torque_input_port(), Eigen::VectorXd(Eigen::VectorXd::Zero(7)));
+  b.FixInput(robot->get_tool_force_input_port(), Eigen::VectorXd(Eigen::Vector3d::Zero()));
+  Alone a;
+  a.robot = robot;
+  a.diagram = b.Build("alone");
+  return a;
+}
+
+/// A loopback port that was free a moment ago (bound to port 0, then released).
+std::uint16_t FreeLoopbackPort() { return UdpSocket(Endpoint::Loopback(0)).local().port; }
+
+bool CanBind(std::uint16_t port) {
+  try {
+    UdpSocket probe(Endpoint::Loopback(port));
+    return true;
+  } catch (const std::system_error&) {
+    return false;
+  }
+}
+
+/// The message of `e` and of every exception nested in it.
+std::string AllMessages(const std::exception& e) {
+  std::string out = e.what();
+  try {
+    std::rethrow_if_nested(e);
+  } catch (const std::exception& inner) {
+    out += " <- " + AllMessages(inner);
+  } catch (...) {
+  }
+  return out;
+}
+
+/// `open` must throw systems::ResourceError naming the block, the resource and the address with
+/// its port, with the bind's std::system_error (EADDRINUSE) nested.
+template <class Open>
+void ExpectPortInUse(Open open, std::uint16_t port) {
+  try {
+    open();
+    ADD_FAILURE() << "opened a session on port " << port << ", which is in use";
+  } catch (const systems::ResourceError& e) {
+    std::printf("[ port in use ] %s\n", e.what());
+    EXPECT_THAT(e.what(), HasSubstr("FriRobot 'robot'"));
+    EXPECT_THAT(e.what(), HasSubstr("fri_session"));
+    EXPECT_THAT(e.what(), HasSubstr("127.0.0.1:" + std::to_string(port)));
+    try {
+      std::rethrow_if_nested(e);
+      ADD_FAILURE() << "no nested cause in: " << e.what();
+    } catch (const std::system_error& cause) {
+      EXPECT_EQ(cause.code().value(), EADDRINUSE) << cause.what();
+    }
+  }
+}
+
+void ExpectNotOpen(const FriRobot& robot, const systems::Context& root) {
+  EXPECT_THAT([&] { robot.GetSession(root); },
+              ::testing::ThrowsMessage<std::logic_error>(::testing::AllOf(
+                  HasSubstr("FriRobot 'robot'"), HasSubstr("fri_session"), HasSubstr("not open"))));
+}
+
+TEST_F(FriRobotTest, GetSessionBeforeAnyDriverOpenedItThrowsNamingTheBlock) {
+  const Alone a = BuildAlone(model_, testing::LoopbackRobotConfig(kCycle));
+  const auto context = a.diagram->CreateDefaultContext();
+  ExpectNotOpen(*a.robot, *context);
+  ExpectNotOpen(*a.robot, *context);  // the getter did not open it either
+  systems::Simulator sim(*a.diagram);
+  ExpectNotOpen(*a.robot, sim.get_context());  // made, not initialized
+}
+
+TEST_F(FriRobotTest, SimulatorInitializeOpensTheSessionAndACloneOpensItsOwn) {
+  const Alone a = BuildAlone(model_, testing::LoopbackRobotConfig(kCycle));
+  systems::Simulator sim(*a.diagram);
+  sim.Initialize();
+  const FriPcSession& session = a.robot->GetSession(sim.get_context());
+  const std::uint16_t port = session.local().port;
+  EXPECT_NE(port, 0);
+  EXPECT_EQ(&a.robot->GetSession(sim.get_context()), &session);  // the same session each time
+
+  const auto clone = sim.get_context().Clone();
+  ExpectNotOpen(*a.robot, *clone);  // a clone starts closed
+  a.diagram->OpenResources(clone.get());
+  const FriPcSession& own = a.robot->GetSession(*clone);
+  EXPECT_NE(&own, &session);
+  EXPECT_NE(own.local().port, 0);
+  EXPECT_NE(own.local().port, port);                                     // a socket of its own
+  EXPECT_EQ(a.robot->GetSession(sim.get_context()).local().port, port);  // the original's kept
+  a.diagram->CloseResources(clone.get());
+  ExpectNotOpen(*a.robot, *clone);
+  EXPECT_EQ(a.robot->GetSession(sim.get_context()).local().port, port);
+}
+
+TEST_F(FriRobotTest, RealtimeExecutorInitializeOpensTheSession) {
+  const Alone a = BuildAlone(model_, testing::LoopbackRobotConfig(kCycle));
+  RealtimeExecutorConfig config;
+  config.tick_source = TickSource::kExternal;
+  config.period = std::chrono::nanoseconds(static_cast<std::int64_t>(kCycle * 1e9));
+  config.realtime = RealtimeConfig::kIgnore;
+  RealtimeExecutor executor(*a.diagram, nullptr, config);
+  ExpectNotOpen(*a.robot, executor.get_context());
+  executor.Initialize();
+  EXPECT_NE(a.robot->GetSession(executor.get_context()).local().port, 0);
+}
+
+TEST_F(FriRobotTest, AFixedPortTheOriginalHoldsMakesOpeningACloneFailNamingTheBlockAndThePort) {
+  auto cfg = testing::LoopbackRobotConfig(kCycle);
+  cfg.bind = Endpoint::Loopback(FreeLoopbackPort());
+  const Alone a = BuildAlone(model_, cfg);
+  systems::Simulator sim(*a.diagram);
+  sim.Initialize();
+  ASSERT_EQ(a.robot->GetSession(sim.get_context()).local().port, cfg.bind.port);
+  const auto clone = sim.get_context().Clone();
+  ExpectPortInUse([&] { a.diagram->OpenResources(clone.get()); }, cfg.bind.port);
+  ExpectNotOpen(*a.robot, *clone);  // the failed open left nothing behind
+  EXPECT_EQ(a.robot->GetSession(sim.get_context()).local().port, cfg.bind.port);
+}
+
+TEST_F(FriRobotTest, ClosingOrDestroyingTheContextFreesTheFixedPort) {
+  auto cfg = testing::LoopbackRobotConfig(kCycle);
+  cfg.bind = Endpoint::Loopback(FreeLoopbackPort());
+  const Alone a = BuildAlone(model_, cfg);
+  auto sim = std::make_unique<systems::Simulator>(*a.diagram);
+  sim->Initialize();
+  EXPECT_FALSE(CanBind(cfg.bind.port));  // the session holds it
+  a.diagram->CloseResources(&sim->get_mutable_context());
+  ExpectNotOpen(*a.robot, sim->get_context());
+  EXPECT_TRUE(CanBind(cfg.bind.port));  // free right after closing
+  // The cycle does not reopen it behind the caller's back: it fails, naming the block.
+  try {
+    sim->AdvanceTo(kCycle);
+    ADD_FAILURE() << "a cycle ran on a closed session";
+  } catch (const std::exception& e) {
+    EXPECT_THAT(AllMessages(e), HasSubstr("FriRobot 'robot'"));
+    EXPECT_THAT(AllMessages(e), HasSubstr("not open"));
+  }
+  EXPECT_TRUE(CanBind(cfg.bind.port));
+  a.diagram->OpenResources(&sim->get_mutable_context());  // and it opens again
+  EXPECT_EQ(a.robot->GetSession(sim->get_context()).local().port, cfg.bind.port);
+  EXPECT_FALSE(CanBind(cfg.bind.port));
+  sim.reset();  // destroys the simulator's context
+  EXPECT_TRUE(CanBind(cfg.bind.port));
+}
+
+TEST_F(FriRobotTest, APortInUseFailsTheDriversInitializeNamingTheBlockAndThePortBeforeAnyCycle) {
+  const UdpSocket holder(Endpoint::Loopback(0));  // someone else has the port
+  auto cfg = testing::LoopbackRobotConfig(kCycle);
+  cfg.bind = holder.local();
+  const Alone a = BuildAlone(model_, cfg);
+  {
+    SCOPED_TRACE("Simulator");
+    systems::Simulator sim(*a.diagram);
+    int monitored = 0;
+    sim.set_monitor([&](const systems::Context&) {
+      ++monitored;
+      return systems::MonitorResult::kContinue;
+    });
+    ExpectPortInUse([&] { sim.Initialize(); }, cfg.bind.port);
+    EXPECT_EQ(monitored, 0);
+    EXPECT_FALSE(sim.is_initialized());
+    const FriRobotMeasurement& m = a.robot->GetMeasurement(sim.get_context());
+    EXPECT_FALSE(m.valid);
+    EXPECT_EQ(m.stats.missed_cycles, 0u);  // no cycle ran
+    ExpectNotOpen(*a.robot, sim.get_context());
+  }
+  {
+    SCOPED_TRACE("RealtimeExecutor");
+    RealtimeExecutorConfig config;
+    config.tick_source = TickSource::kExternal;
+    config.period = std::chrono::nanoseconds(static_cast<std::int64_t>(kCycle * 1e9));
+    config.realtime = RealtimeConfig::kIgnore;
+    RealtimeExecutor executor(*a.diagram, nullptr, config);
+    int monitored = 0;
+    executor.set_monitor([&](const TickInfo&, const systems::Context&) {
+      ++monitored;
+      return TickAction::kContinue;
+    });
+    ExpectPortInUse([&] { executor.Initialize(); }, cfg.bind.port);
+    ExpectPortInUse([&] { executor.Run(10 * kCycle); }, cfg.bind.port);  // Run initializes
+    EXPECT_EQ(monitored, 0);
+    EXPECT_EQ(executor.statistics().ticks, 0);
+    EXPECT_FALSE(executor.is_initialized());
+    EXPECT_EQ(a.robot->GetMeasurement(executor.get_context()).stats.missed_cycles, 0u);
   }
 }
 

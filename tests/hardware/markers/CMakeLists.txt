@@ -1,5 +1,6 @@
 dac_add_test(test_marker_packet SOURCES marker_packet_test.cpp LIBS dac::hardware)
-dac_add_test(test_marker_receiver SOURCES marker_receiver_test.cpp LIBS dac::hardware dac::analysis)
+dac_add_test(test_marker_receiver SOURCES marker_receiver_test.cpp
+             LIBS dac::hardware dac::analysis dac::realtime)
 if(TARGET dac_marker_sender)
   add_dependencies(test_marker_receiver dac_marker_sender)
 endif()

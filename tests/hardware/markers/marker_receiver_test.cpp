@@ -1,26 +1,36 @@
 // MarkerReceiver on real loopback UDP: frames become the cloud, the age grows when the stream
-// stops, garbage is counted and ignored, frame order is enforced; and against the
+// stops, garbage is counted and ignored, frame order is enforced; the socket's lifecycle (a
+// resource of the context: opened by the drivers' Initialize, never by a getter, a clone opens
+// its own, closing frees the port, a port in use fails Initialize); and against the
 // dac_marker_sender process (phantom motion, --drop-after, a CSV file).
 #include "dac/hardware/markers/marker_receiver.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <poll.h>
+#include <rapidcheck/gtest.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <memory>
+#include <set>
 #include <string>
+#include <system_error>
 #include <thread>
 #include <vector>
 
+#include "dac/hardware/realtime/realtime_executor.h"
 #include "dac/systems/analysis/simulator.h"
 
 extern char** environ;
@@ -28,6 +38,7 @@ extern char** environ;
 namespace dac::hardware {
 namespace {
 
+using ::testing::HasSubstr;
 using Code = MarkerDecodeErrorCode;
 constexpr double kPeriod = 0.001;
 
@@ -314,6 +325,269 @@ TEST_F(MarkerReceiverTest, SenderFilterDropsOtherSenders) {
   EXPECT_EQ(stats().foreign, 1u);
   EXPECT_EQ(stats().accepted, 1u);
   EXPECT_EQ(state().status.frame, 2u);
+}
+
+// ---- the socket's lifecycle ----
+
+/// A MarkerReceiver "markers" on 127.0.0.1:`port` (0: ephemeral).
+std::unique_ptr<MarkerReceiver> Receiver(std::uint16_t port) {
+  MarkerReceiverConfig cfg;
+  cfg.bind = Endpoint::Loopback(port);
+  cfg.period = kPeriod;
+  auto rx = std::make_unique<MarkerReceiver>(cfg);
+  rx->set_name("markers");
+  return rx;
+}
+
+/// A loopback port that was free a moment ago (bound to port 0, then released).
+std::uint16_t FreeLoopbackPort() { return UdpSocket(Endpoint::Loopback(0)).local().port; }
+
+bool CanBind(std::uint16_t port) {
+  try {
+    UdpSocket probe(Endpoint::Loopback(port));
+    return true;
+  } catch (const std::system_error&) {
+    return false;
+  }
+}
+
+/// The message of `e` and of every exception nested in it.
+std::string AllMessages(const std::exception& e) {
+  std::string out = e.what();
+  try {
+    std::rethrow_if_nested(e);
+  } catch (const std::exception& inner) {
+    out += " <- " + AllMessages(inner);
+  } catch (...) {
+  }
+  return out;
+}
+
+/// `open` must throw systems::ResourceError naming the block, the resource and the address with
+/// its port, with the bind's std::system_error (EADDRINUSE) nested.
+template <class Open>
+void ExpectPortInUse(Open open, std::uint16_t port) {
+  try {
+    open();
+    ADD_FAILURE() << "opened a socket on port " << port << ", which is in use";
+  } catch (const systems::ResourceError& e) {
+    std::printf("[ port in use ] %s\n", e.what());
+    EXPECT_THAT(e.what(), HasSubstr("MarkerReceiver 'markers'"));
+    EXPECT_THAT(e.what(), HasSubstr("marker_socket"));
+    EXPECT_THAT(e.what(), HasSubstr("127.0.0.1:" + std::to_string(port)));
+    try {
+      std::rethrow_if_nested(e);
+      ADD_FAILURE() << "no nested cause in: " << e.what();
+    } catch (const std::system_error& cause) {
+      EXPECT_EQ(cause.code().value(), EADDRINUSE) << cause.what();
+    }
+  }
+}
+
+void ExpectNotOpen(const MarkerReceiver& rx, const systems::Context& context) {
+  EXPECT_THAT([&] { rx.GetSocket(context); },
+              ::testing::ThrowsMessage<std::logic_error>(
+                  ::testing::AllOf(HasSubstr("MarkerReceiver 'markers'"),
+                                   HasSubstr("marker_socket"), HasSubstr("not open"))));
+}
+
+TEST(MarkerReceiverResource, DeclaredOnceWithNoInitializationEvent) {
+  const auto rx = Receiver(0);
+  ASSERT_EQ(rx->num_resources(), 1);
+  EXPECT_EQ(rx->resource_name(0), "marker_socket");
+  ASSERT_EQ(rx->events().size(), 1u);  // the draining update only
+  EXPECT_EQ(rx->events()[0].trigger, systems::EventTrigger::kPeriodic);
+  EXPECT_EQ(rx->events()[0].action(), systems::EventAction::kUnrestrictedUpdate);
+  EXPECT_EQ(rx->events()[0].period, kPeriod);
+}
+
+TEST(MarkerReceiverResource, GetSocketBeforeAnyDriverOpenedItThrowsNamingTheBlock) {
+  const auto rx = Receiver(0);
+  const auto context = rx->CreateDefaultContext();
+  ExpectNotOpen(*rx, *context);
+  ExpectNotOpen(*rx, *context);  // the getter did not open it either
+  systems::Simulator sim(*rx);
+  ExpectNotOpen(*rx, sim.get_context());  // made, not initialized
+}
+
+TEST(MarkerReceiverResource, SimulatorInitializeOpensItAndACloneOpensItsOwn) {
+  const auto rx = Receiver(0);
+  systems::Simulator sim(*rx);
+  sim.Initialize();
+  const UdpSocket& socket = rx->GetSocket(sim.get_context());
+  const std::uint16_t port = socket.local().port;
+  EXPECT_NE(port, 0);
+  EXPECT_EQ(&rx->GetSocket(sim.get_context()), &socket);
+
+  const auto clone = sim.get_context().Clone();
+  ExpectNotOpen(*rx, *clone);
+  rx->OpenResources(clone.get());
+  const UdpSocket& own = rx->GetSocket(*clone);
+  EXPECT_NE(own.local().port, 0);
+  EXPECT_NE(own.local().port, port);
+  EXPECT_NE(own.native_handle(), socket.native_handle());
+  EXPECT_EQ(rx->GetSocket(sim.get_context()).local().port, port);
+
+  // Each socket receives its own datagrams: a frame sent to the clone's port reaches only it.
+  systems::Simulator clone_sim(*rx, sim.get_context().Clone());
+  clone_sim.Initialize();
+  const Endpoint clone_at = rx->GetSocket(clone_sim.get_context()).local();
+  UdpSocket tx(Endpoint::Loopback(0));
+  MarkerPacket p;
+  p.frame = 7;
+  p.Add(1.0f, 2.0f, 3.0f, true);
+  ASSERT_TRUE(tx.Send(Encode(p), clone_at));
+  pollfd pfd{rx->GetSocket(clone_sim.get_context()).native_handle(), POLLIN, 0};
+  poll(&pfd, 1, 2000);
+  clone_sim.AdvanceTo(kPeriod);
+  sim.AdvanceTo(kPeriod);
+  EXPECT_EQ(rx->GetState(clone_sim.get_context()).status.frame, 7u);
+  EXPECT_FALSE(rx->GetState(sim.get_context()).status.has_frame);
+}
+
+TEST(MarkerReceiverResource, RealtimeExecutorInitializeOpensIt) {
+  const auto rx = Receiver(0);
+  RealtimeExecutorConfig config;
+  config.tick_source = TickSource::kExternal;
+  config.period = std::chrono::nanoseconds(static_cast<std::int64_t>(kPeriod * 1e9));
+  config.realtime = RealtimeConfig::kIgnore;
+  RealtimeExecutor executor(*rx, nullptr, config);
+  ExpectNotOpen(*rx, executor.get_context());
+  executor.Initialize();
+  EXPECT_NE(rx->GetSocket(executor.get_context()).local().port, 0);
+  EXPECT_EQ(executor.Run(5 * kPeriod), ExecutorStatus::kReachedDuration);  // it drains
+  EXPECT_GT(rx->GetState(executor.get_context()).status.stats.updates, 0u);
+}
+
+TEST(MarkerReceiverResource, AFixedPortTheOriginalHoldsMakesOpeningACloneFail) {
+  const std::uint16_t port = FreeLoopbackPort();
+  const auto rx = Receiver(port);
+  systems::Simulator sim(*rx);
+  sim.Initialize();
+  ASSERT_EQ(rx->GetSocket(sim.get_context()).local().port, port);
+  const auto clone = sim.get_context().Clone();
+  ExpectPortInUse([&] { rx->OpenResources(clone.get()); }, port);
+  ExpectNotOpen(*rx, *clone);
+  EXPECT_EQ(rx->GetSocket(sim.get_context()).local().port, port);
+}
+
+TEST(MarkerReceiverResource, ClosingOrDestroyingTheContextFreesTheFixedPort) {
+  const std::uint16_t port = FreeLoopbackPort();
+  const auto rx = Receiver(port);
+  auto sim = std::make_unique<systems::Simulator>(*rx);
+  sim->Initialize();
+  EXPECT_FALSE(CanBind(port));
+  rx->CloseResources(&sim->get_mutable_context());
+  ExpectNotOpen(*rx, sim->get_context());
+  EXPECT_TRUE(CanBind(port));
+  // The update does not reopen it behind the caller's back: it fails, naming the block.
+  try {
+    sim->AdvanceTo(kPeriod);
+    ADD_FAILURE() << "an update ran on a closed socket";
+  } catch (const std::exception& e) {
+    EXPECT_THAT(AllMessages(e), HasSubstr("MarkerReceiver 'markers'"));
+    EXPECT_THAT(AllMessages(e), HasSubstr("not open"));
+  }
+  EXPECT_TRUE(CanBind(port));
+  rx->OpenResources(&sim->get_mutable_context());
+  EXPECT_EQ(rx->GetSocket(sim->get_context()).local().port, port);
+  EXPECT_FALSE(CanBind(port));
+  sim.reset();  // destroys the simulator's context
+  EXPECT_TRUE(CanBind(port));
+}
+
+TEST(MarkerReceiverResource, APortInUseFailsTheDriversInitializeNamingTheBlockAndThePort) {
+  const UdpSocket holder(Endpoint::Loopback(0));
+  const auto rx = Receiver(holder.local().port);
+  {
+    SCOPED_TRACE("Simulator");
+    systems::Simulator sim(*rx);
+    int monitored = 0;
+    sim.set_monitor([&](const systems::Context&) {
+      ++monitored;
+      return systems::MonitorResult::kContinue;
+    });
+    ExpectPortInUse([&] { sim.Initialize(); }, holder.local().port);
+    EXPECT_EQ(monitored, 0);
+    EXPECT_FALSE(sim.is_initialized());
+    EXPECT_EQ(rx->GetState(sim.get_context()).status.stats.updates, 0u);  // no update ran
+    ExpectNotOpen(*rx, sim.get_context());
+  }
+  {
+    SCOPED_TRACE("RealtimeExecutor");
+    RealtimeExecutorConfig config;
+    config.tick_source = TickSource::kExternal;
+    config.period = std::chrono::nanoseconds(static_cast<std::int64_t>(kPeriod * 1e9));
+    config.realtime = RealtimeConfig::kIgnore;
+    RealtimeExecutor executor(*rx, nullptr, config);
+    int monitored = 0;
+    executor.set_monitor([&](const TickInfo&, const systems::Context&) {
+      ++monitored;
+      return TickAction::kContinue;
+    });
+    ExpectPortInUse([&] { executor.Initialize(); }, holder.local().port);
+    ExpectPortInUse([&] { executor.Run(5 * kPeriod); }, holder.local().port);
+    EXPECT_EQ(monitored, 0);
+    EXPECT_EQ(executor.statistics().ticks, 0);
+    EXPECT_EQ(rx->GetState(executor.get_context()).status.stats.updates, 0u);
+  }
+}
+
+// Any sequence of open, close, clone and destroy on a few contexts: a context's socket is there
+// exactly when it was opened and not closed since (a clone starts closed, opening twice keeps
+// the socket), and the open sockets are distinct (distinct ephemeral ports).
+RC_GTEST_PROP(MarkerReceiverResource, EachContextHasItsOwnSocketExactlyWhileOpen, ()) {
+  const auto rx = Receiver(0);
+  std::vector<std::unique_ptr<systems::Context>> contexts;
+  contexts.push_back(rx->CreateDefaultContext());
+  std::vector<bool> open{false};
+  enum Op { kOpen, kClose, kClone, kDestroy };
+  std::size_t most_open = 0;
+  bool cloned_open = false;
+  const auto ops = *rc::gen::container<std::vector<std::pair<int, int>>>(
+      rc::gen::pair(rc::gen::inRange(0, 4), rc::gen::inRange(0, 6)));
+  for (const auto& [op, which] : ops) {
+    const std::size_t i = static_cast<std::size_t>(which) % contexts.size();
+    switch (op) {
+      case kOpen: {
+        const int before = open[i] ? rx->GetSocket(*contexts[i]).native_handle() : -1;
+        rx->OpenResources(contexts[i].get());
+        if (before >= 0) RC_ASSERT(rx->GetSocket(*contexts[i]).native_handle() == before);
+        open[i] = true;
+        break;
+      }
+      case kClose:
+        rx->CloseResources(contexts[i].get());
+        open[i] = false;
+        break;
+      case kClone:
+        if (contexts.size() < 5) {
+          cloned_open = cloned_open || open[i];
+          contexts.push_back(contexts[i]->Clone());
+          open.push_back(false);
+        }
+        break;
+      case kDestroy:
+        if (contexts.size() > 1) {
+          contexts.erase(contexts.begin() + static_cast<std::ptrdiff_t>(i));
+          open.erase(open.begin() + static_cast<std::ptrdiff_t>(i));
+        }
+        break;
+    }
+    std::set<std::uint16_t> ports;
+    for (std::size_t k = 0; k < contexts.size(); ++k) {
+      if (open[k]) {
+        const std::uint16_t port = rx->GetSocket(*contexts[k]).local().port;
+        RC_ASSERT(port != 0);
+        RC_ASSERT(ports.insert(port).second);
+      } else {
+        RC_ASSERT_THROWS_AS(rx->GetSocket(*contexts[k]), std::logic_error);
+      }
+    }
+    most_open = std::max(most_open, ports.size());
+  }
+  RC_CLASSIFY(most_open >= 2, "several sockets open at once");
+  RC_CLASSIFY(cloned_open, "an open context cloned");
 }
 
 // ---- the dac_marker_sender process ----

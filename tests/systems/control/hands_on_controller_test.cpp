@@ -3,7 +3,9 @@
 // called directly on the laws (random LWR configurations and clouds); the mode follows the
 // hysteresis automaton on random level sequences (no chatter between f_engage and f_disengage);
 // in a Simulator run the witnesses put the switches at the analytic crossing times of a scripted
-// level, and without witnesses the switch comes at the next periodic mode update; a full tick
+// level, and without witnesses the switch comes at the next periodic mode update;
+// GetImplicitFunctionState is the IF law's result for the context's inputs in either mode,
+// without evaluating the torque (a cache entry, not what an earlier evaluation left); a full tick
 // [RobotDynamicsEvaluator + MetaballField (10³ points) → HandsOnController] allocates nothing;
 // bad options and missing or ill-sized inputs name what is at fault.
 #include "dac/systems/control/hands_on_controller.h"
@@ -157,6 +159,60 @@ void ExpectSameTorque(const Eigen::VectorXd& got, const Eigen::VectorXd& expecte
   RC_ASSERT((got - expected).norm() <= 1e-9 * (1.0 + expected.norm()));
 }
 
+void AssertSameImplicitFunctionState(const ImplicitFunctionTaskState& got,
+                                     const ImplicitFunctionTaskState& expected) {
+  RC_ASSERT(got.active == expected.active);
+  RC_ASSERT(got.feed_forward == expected.feed_forward);
+  RC_ASSERT(got.level == expected.level);
+  RC_ASSERT(got.jacobian_norm == expected.jacobian_norm);
+  RC_ASSERT(got.jacobian_norm_rate == expected.jacobian_norm_rate);
+  RC_ASSERT(got.velocity == expected.velocity);
+  RC_ASSERT(got.desired_velocity == expected.desired_velocity);
+  RC_ASSERT(got.desired_acceleration == expected.desired_acceleration);
+  RC_ASSERT(got.bias_acceleration == expected.bias_acceleration);
+  RC_ASSERT(got.reference_acceleration == expected.reference_acceleration);
+}
+
+/// What ImplicitFunctionTaskLaw::Compute gives for `scene` (the block's IF law with options `o`).
+ImplicitFunctionTaskState LawsImplicitFunctionState(const LwrScene& scene,
+                                                    const HandsOnControllerOptions& o) {
+  FieldAtTool at;
+  SampleFieldAt(scene.field, scene.dynamics.tool_position, &at);
+  const ImplicitFunctionTaskLaw law(7, o.implicit_function);
+  TaskSpec task = law.MakeTaskSpec();
+  return law.Compute(at.sample, scene.dynamics, &task);
+}
+
+// GetImplicitFunctionState is a cache entry computed from the context: the law's result for the
+// current inputs in either mode, without evaluating the torque, and current after an input
+// changes (nothing left over from an earlier evaluation).
+RC_GTEST_PROP(HandsOnController, ImplicitFunctionStateIsTheLawsForTheContextInEitherMode, ()) {
+  const HandsOnControllerOptions o = RandomOptions();
+  HandsOnController block(7, o);
+  auto context = block.CreateDefaultContext();
+  const ConstraintMode mode =
+      *rc::gen::arbitrary<bool>() ? ConstraintMode::kConstrained : ConstraintMode::kFree;
+  block.SetMode(context.get(), mode);
+  const int torque_entry = block.get_torque_output_port().cache_index();
+  int active = 0;
+  for (int k = 0; k < 3; ++k) {
+    const LwrScene scene = MakeLwrScene();
+    block.get_dynamics_input_port().FixValue(context.get(), scene.dynamics);
+    block.get_robot_state_input_port().FixValue(context.get(), scene.state);
+    block.get_field_input_port().FixValue(context.get(), scene.field);
+    const ImplicitFunctionTaskState expected = LawsImplicitFunctionState(scene, o);
+    active += expected.active ? 1 : 0;
+    AssertSameImplicitFunctionState(block.GetImplicitFunctionState(*context), expected);
+    RC_ASSERT(!context->is_cache_entry_valid(torque_entry));  // the torque was not evaluated
+    if (*rc::gen::arbitrary<bool>()) {  // evaluating the torque changes nothing
+      block.get_torque_output_port().Eval(*context);
+      AssertSameImplicitFunctionState(block.GetImplicitFunctionState(*context), expected);
+    }
+  }
+  RC_CLASSIFY(mode == ConstraintMode::kConstrained, "constrained");
+  RC_CLASSIFY(active > 0, "IF task active in a scene");
+}
+
 RC_GTEST_PROP(HandsOnController, FreeModeIsEq21, ()) {
   const LwrScene scene = MakeLwrScene();
   const HandsOnControllerOptions o = RandomOptions();
@@ -194,6 +250,8 @@ RC_GTEST_PROP(HandsOnController, ConstrainedModeIsEq20, ()) {
   block.get_robot_state_input_port().FixValue(context.get(), scene.state);
   block.get_field_input_port().FixValue(context.get(), scene.field);
   block.SetMode(context.get(), ConstraintMode::kConstrained);
+  // The IF law's quantities are the block's own cache entry: readable before any torque.
+  const ImplicitFunctionTaskState before_torque = block.GetImplicitFunctionState(*context);
   const Eigen::VectorXd torque = block.get_torque_output_port().Eval(*context);
 
   // eq. (20): IF task over the tangent task over the posture task, solved directly.
@@ -217,11 +275,8 @@ RC_GTEST_PROP(HandsOnController, ConstrainedModeIsEq20, ()) {
   solver.Solve(scene.dynamics, std::span<const TaskSpec* const>(tasks, 3), &ws);
   RC_CLASSIFY(if_state.active, "IF task active");
   ExpectSameTorque(torque, ws.torque);
-  const ImplicitFunctionTaskState& got = block.GetImplicitFunctionState(*context);
-  RC_ASSERT(got.active == if_state.active);
-  RC_ASSERT(got.feed_forward == if_state.feed_forward);
-  RC_ASSERT(got.level == if_state.level);
-  RC_ASSERT(got.reference_acceleration == if_state.reference_acceleration);
+  AssertSameImplicitFunctionState(before_torque, if_state);
+  AssertSameImplicitFunctionState(block.GetImplicitFunctionState(*context), if_state);
   // The two modes differ whenever the IF task pulls (a sanity check that both were computed).
   if (if_state.active && std::abs(if_state.reference_acceleration) > 1e-3) {
     block.SetMode(context.get(), ConstraintMode::kFree);
