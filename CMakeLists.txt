@@ -19,11 +19,12 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(GNUInstallDirs)
 include(DacDependencies)
 include(DacHelpers)
+include(DacLayout)
 
-# In the source tree, headers are included as <dac/systems/...>: the build tree's include/dac
-# points at the source root, and the install puts the headers under include/dac.
-file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/include)
-file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/include/dac SYMBOLIC)
+# Headers are included as <dac/systems/...>, <dac/diagrams/...>, <dac/hardware/...>: the build
+# tree's include/dac links those three folders only (cmake/DacLayout.cmake), and the install puts
+# their public headers under include/dac.
+dac_create_include_tree(${PROJECT_BINARY_DIR}/include ${PROJECT_SOURCE_DIR})
 
 if(DAC_BUILD_TESTS)
   enable_testing()
@@ -42,6 +43,7 @@ get_property(DAC_COMPONENTS GLOBAL PROPERTY DAC_COMPONENTS)
 add_library(dac INTERFACE)
 add_library(dac::dac ALIAS dac)
 target_link_libraries(dac INTERFACE ${DAC_SUNDIALS_TARGETS} ${DAC_COMPONENTS})
+target_compile_features(dac INTERFACE cxx_std_20)  # the headers are C++20
 set_property(GLOBAL APPEND PROPERTY DAC_EXPORTED_TARGETS dac)
 
 if(DAC_BUILD_EXAMPLES)

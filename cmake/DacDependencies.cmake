@@ -1,7 +1,12 @@
 # Finds dac's dependencies (all from Debian 12; see cmake/install-deps.sh).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(SUNDIALS 6.4 REQUIRED)
-find_package(Simbody REQUIRED)
+# Simbody is needed by dac::simbody only (the Simbody plant, and the reference the multibody tests
+# compare with); the core libraries build without it.
+option(DAC_WITH_SIMBODY "Build dac::simbody (the Simbody plant) and the tests that compare with it" ON)
+if(DAC_WITH_SIMBODY)
+  find_package(Simbody REQUIRED)
+endif()
 find_package(urdfdom REQUIRED)
 find_package(Threads REQUIRED)
 

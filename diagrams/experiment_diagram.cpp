@@ -25,16 +25,16 @@ void CheckSize(const Eigen::VectorXd& v, int n, const std::string& key, bool may
                               " entries, the robot has " + std::to_string(n) + " joints");
 }
 
-systems::System* AddRobot(systems::DiagramBuilder* builder, const RobotChoice& choice,
-                          const multibody::RobotModel& model,
-                          const Eigen::VectorXd& initial_positions) {
+multibody::RobotSystem* AddRobot(systems::DiagramBuilder* builder, const RobotChoice& choice,
+                                 const multibody::RobotModel& model,
+                                 const Eigen::VectorXd& initial_positions) {
   if (!choice.make)
     throw std::invalid_argument("RobotChoice '" + choice.description + "' is empty");
-  std::unique_ptr<systems::System> robot = choice.make(model, initial_positions);
+  std::unique_ptr<multibody::RobotSystem> robot = choice.make(model, initial_positions);
   if (!robot) {
     throw std::invalid_argument("RobotChoice '" + choice.description + "' made no block");
   }
-  CheckRobotPorts(*robot, model.num_joints(), choice.description);
+  CheckRobotJoints(*robot, model.num_joints(), choice.description);
   robot->set_name("robot");
   return builder->AddSystem(std::move(robot));
 }

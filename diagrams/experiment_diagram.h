@@ -90,10 +90,11 @@ multibody::RobotModel LoadArm(const ArmConfig& arm, const std::string& scenario)
 /// std::invalid_argument naming `key`.
 void CheckSize(const Eigen::VectorXd& v, int n, const std::string& key, bool may_be_empty);
 
-/// Adds the robot block (named "robot") made by `choice`, checking its ports.
-systems::System* AddRobot(systems::DiagramBuilder* builder, const RobotChoice& choice,
-                          const multibody::RobotModel& model,
-                          const Eigen::VectorXd& initial_positions);
+/// Adds the robot block (named "robot") made by `choice`, checking its joint count against the
+/// model's.
+multibody::RobotSystem* AddRobot(systems::DiagramBuilder* builder, const RobotChoice& choice,
+                                 const multibody::RobotModel& model,
+                                 const Eigen::VectorXd& initial_positions);
 
 /// The repository's robot models folder (systems/multibody/models).
 std::string ModelsDir();

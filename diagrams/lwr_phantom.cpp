@@ -87,7 +87,7 @@ ExperimentDiagram BuildLwrPhantom(const LwrPhantomConfig& c, const RobotChoice& 
   const double two_pi = 2.0 * std::numbers::pi;
 
   DiagramBuilder b;
-  systems::System* robot = AddRobot(&b, robot_choice, model, c.arm.initial_positions);
+  multibody::RobotSystem* robot = AddRobot(&b, robot_choice, model, c.arm.initial_positions);
 
   // The phantom and its true surface (same dynamics and actuator, finer points).
   auto* actuator = b.AddNamedSystem<systems::Sine>("actuator", c.actuator.amplitude,
@@ -128,12 +128,12 @@ ExperimentDiagram BuildLwrPhantom(const LwrPhantomConfig& c, const RobotChoice& 
   controller_options.implicit_function.use_feed_forward = c.predicted;
   auto* controller =
       b.AddNamedSystem<control::HandsOnController>("controller", n, controller_options);
-  b.Connect(robot->GetOutputPort("dynamics"), controller->get_dynamics_input_port());
-  b.Connect(robot->GetOutputPort("robot_state"), controller->get_robot_state_input_port());
+  b.Connect(robot->get_dynamics_output_port(), controller->get_dynamics_input_port());
+  b.Connect(robot->get_robot_state_output_port(), controller->get_robot_state_input_port());
   b.Connect(field->get_field_output_port(), controller->get_field_input_port());
   auto* hold = b.AddNamedSystem<systems::ZeroOrderHold>("torque_hold", c.controller_period, n);
   b.Connect(controller->get_torque_output_port(), hold->get_input_port());
-  b.Connect(hold->get_output_port(), robot->GetInputPort("torque"));
+  b.Connect(hold->get_output_port(), robot->get_torque_input_port());
 
   // The operator's hand.
   auto* hand_path = b.AddNamedSystem<systems::TrajectorySource>(
@@ -142,16 +142,16 @@ ExperimentDiagram BuildLwrPhantom(const LwrPhantomConfig& c, const RobotChoice& 
                    : systems::TrajectoryInterpolation::kPiecewiseLinear);
   auto* hand_target =
       b.AddNamedSystem<systems::Multiplexer>("hand_target", std::vector<int>{3, 3, 3});
-  for (int i = 0; i < 3; ++i) {
-    b.Connect(hand_path->get_output_port(i), hand_target->get_input_port(i));
-  }
+  b.Connect(hand_path->get_value_output_port(), hand_target->get_input_port(0));
+  b.Connect(hand_path->get_first_derivative_output_port(), hand_target->get_input_port(1));
+  b.Connect(hand_path->get_second_derivative_output_port(), hand_target->get_input_port(2));
   auto* hand = b.AddNamedSystem<control::OperatorHand>("hand", c.hand.spring, 9);
-  b.Connect(robot->GetOutputPort("dynamics"), hand->get_dynamics_input_port());
-  b.Connect(hand_target->get_output_port(0), hand->get_hand_target_input_port());
-  b.Connect(hand->get_force_output_port(), robot->GetInputPort("tool_force"));
+  b.Connect(robot->get_dynamics_output_port(), hand->get_dynamics_input_port());
+  b.Connect(hand_target->get_output_port(), hand->get_hand_target_input_port());
+  b.Connect(hand->get_force_output_port(), robot->get_tool_force_input_port());
 
-  b.ExportOutput(robot->GetOutputPort("tool_position"), "tool_position");
-  b.ExportOutput(hand_path->get_output_port(0), "target_position");
+  b.ExportOutput(robot->get_tool_position_output_port(), "tool_position");
+  b.ExportOutput(hand_path->get_value_output_port(), "target_position");
   b.ExportOutput(hand->get_force_output_port(), "user_force");
   b.ExportOutput(controller->get_mode_output_port(), "engaged");
   b.ExportOutput(controller->get_level_set_output_port(), "level_set");
@@ -159,7 +159,7 @@ ExperimentDiagram BuildLwrPhantom(const LwrPhantomConfig& c, const RobotChoice& 
   b.ExportOutput(hold->get_output_port(), "torque");
   b.ExportOutput(true_field->get_field_output_port(), "true_field");
   b.ExportOutput(field->get_field_output_port(), "field");
-  b.ExportOutput(robot->GetOutputPort("robot_state"), "robot_state");
+  b.ExportOutput(robot->get_robot_state_output_port(), "robot_state");
 
   const double threshold = constraints::ImplicitField(c.field).threshold();
   return ExperimentDiagram{b.Build(c.predicted ? "lwr_phantom_predicted" : "lwr_phantom"),

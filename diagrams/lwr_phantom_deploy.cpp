@@ -44,7 +44,7 @@ RobotChoice FriRobotChoice(const hardware::FriRobotConfig& config) {
   RobotChoice choice;
   choice.description = "KUKA LWR 4+ over FRI (FriRobot)";
   choice.make = [config](const multibody::RobotModel& model, const Eigen::VectorXd&) {
-    return std::unique_ptr<systems::System>(std::make_unique<hardware::FriRobot>(model, config));
+    return std::make_unique<hardware::FriRobot>(model, config);
   };
   return choice;
 }
@@ -71,11 +71,11 @@ LwrPhantomDeployDiagram BuildLwrPhantomDeploy(const LwrPhantomDeployConfig& c,
   const RobotChoice& choice = robot_choice != nullptr ? *robot_choice : fri_choice;
   Eigen::VectorXd q0 = c.arm.initial_positions;
   if (q0.size() == 0) q0 = Eigen::VectorXd::Zero(n);
-  systems::System* robot = AddRobot(&b, choice, model, q0);
+  multibody::RobotSystem* robot = AddRobot(&b, choice, model, q0);
   out.fri_robot = dynamic_cast<const hardware::FriRobot*>(robot);
   auto* no_force =
       b.AddNamedSystem<systems::ConstantVectorSource>("no_tool_force", Eigen::Vector3d::Zero());
-  b.Connect(no_force->get_output_port(0), robot->GetInputPort("tool_force"));
+  b.Connect(no_force->get_output_port(), robot->get_tool_force_input_port());
 
   // The markers, and the phantom's rest surface moved with them.
   const systems::OutputPort* markers = nullptr;
@@ -95,7 +95,7 @@ LwrPhantomDeployDiagram BuildLwrPhantomDeploy(const LwrPhantomDeployConfig& c,
     markers = named ? &source->GetOutputPort("markers") : &source->get_output_port(0);
     auto* fresh = b.AddNamedSystem<systems::ConstantVectorSource>("cloud_always_fresh",
                                                                   Eigen::VectorXd::Zero(1));
-    cloud_age = &fresh->get_output_port(0);
+    cloud_age = &fresh->get_output_port().port();
   } else {
     hardware::MarkerReceiverConfig mc = c.marker_stream;
     mc.period = cycle;
@@ -103,8 +103,8 @@ LwrPhantomDeployDiagram BuildLwrPhantomDeploy(const LwrPhantomDeployConfig& c,
     out.receiver = receiver;
     auto* positions = b.AddNamedSystem<hardware::MarkerPositions>("marker_positions", m);
     b.Connect(receiver->get_cloud_output_port(), positions->get_cloud_input_port());
-    markers = &positions->get_markers_output_port();
-    cloud_age = &receiver->get_age_output_port();
+    markers = &positions->get_markers_output_port().port();
+    cloud_age = &receiver->get_age_output_port().port();
   }
   const constraints::PhantomDynamics phantom(c.phantom);  // the template's geometry only
   Eigen::Matrix3Xd reference(3, m);
@@ -132,8 +132,8 @@ LwrPhantomDeployDiagram BuildLwrPhantomDeploy(const LwrPhantomDeployConfig& c,
   co.mode_update_period = cycle;
   auto* controller = b.AddNamedSystem<control::HandsOnController>("controller", n, co);
   out.controller = controller;
-  b.Connect(robot->GetOutputPort("dynamics"), controller->get_dynamics_input_port());
-  b.Connect(robot->GetOutputPort("robot_state"), controller->get_robot_state_input_port());
+  b.Connect(robot->get_dynamics_output_port(), controller->get_dynamics_input_port());
+  b.Connect(robot->get_robot_state_output_port(), controller->get_robot_state_input_port());
   b.Connect(field->get_field_output_port(), controller->get_field_input_port());
 
   // The safety monitor between the controller and the robot.
@@ -145,41 +145,43 @@ LwrPhantomDeployDiagram BuildLwrPhantomDeploy(const LwrPhantomDeployConfig& c,
   sc.on_transition = c.on_safety_transition;
   auto* safety = b.AddNamedSystem<hardware::SafetyMonitor>("safety", sc);
   out.safety = safety;
-  const systems::OutputPort* command = &controller->get_torque_output_port();
+  const systems::OutputPort& controller_torque = controller->get_torque_output_port();
+  const systems::OutputPort* command = &controller_torque;
   if (c.torque_offset_input) {
     auto* injection = b.AddNamedSystem<systems::Adder>("torque_injection", 2, n);
     b.Connect(*command, injection->get_input_port(0));
     b.ExportInput(injection->get_input_port(1), "torque_offset");
-    command = &injection->get_output_port();
+    command = &injection->get_output_port().port();
   }
   b.Connect(*command, safety->get_torque_input_port());
-  b.Connect(robot->GetOutputPort("q"), safety->get_q_input_port());
-  b.Connect(robot->GetOutputPort("v"), safety->get_v_input_port());
+  b.Connect(robot->get_positions_output_port(), safety->get_q_input_port());
+  b.Connect(robot->get_velocities_output_port(), safety->get_v_input_port());
   auto* no_reset =
       b.AddNamedSystem<systems::ConstantVectorSource>("no_reset", Eigen::VectorXd::Zero(1));
-  b.Connect(no_reset->get_output_port(0), safety->get_reset_input_port());
+  b.Connect(no_reset->get_output_port(), safety->get_reset_input_port());
   b.Connect(*cloud_age, safety->get_cloud_age_input_port());
   if (out.fri_robot != nullptr) {
-    b.Connect(robot->GetOutputPort("interface_state"), safety->get_interface_state_input_port());
-    b.Connect(robot->GetOutputPort("quality"), safety->get_quality_input_port());
+    b.Connect(out.fri_robot->get_interface_state_output_port(),
+              safety->get_interface_state_input_port());
+    b.Connect(out.fri_robot->get_quality_output_port(), safety->get_quality_input_port());
   }
   if (robot->num_continuous_states() > 0) {
     // A simulated stand-in: hold each command for one cycle, as the FRI link does.
     auto* hold = b.AddNamedSystem<systems::ZeroOrderHold>("torque_hold", cycle, n);
     b.Connect(safety->get_safe_torque_output_port(), hold->get_input_port());
-    b.Connect(hold->get_output_port(), robot->GetInputPort("torque"));
+    b.Connect(hold->get_output_port(), robot->get_torque_input_port());
     b.ExportOutput(hold->get_output_port(), "torque");
   } else {
-    b.Connect(safety->get_safe_torque_output_port(), robot->GetInputPort("torque"));
+    b.Connect(safety->get_safe_torque_output_port(), robot->get_torque_input_port());
     b.ExportOutput(safety->get_safe_torque_output_port(), "torque");
   }
 
-  b.ExportOutput(robot->GetOutputPort("tool_position"), "tool_position");
+  b.ExportOutput(robot->get_tool_position_output_port(), "tool_position");
   b.ExportOutput(controller->get_mode_output_port(), "engaged");
   b.ExportOutput(controller->get_level_set_output_port(), "level_set");
   b.ExportOutput(controller->get_last_switch_output_port(), "last_switch");
   b.ExportOutput(*command, "command");
-  b.ExportOutput(robot->GetOutputPort("robot_state"), "robot_state");
+  b.ExportOutput(robot->get_robot_state_output_port(), "robot_state");
   b.ExportOutput(field->get_field_output_port(), "field");
   b.ExportOutput(safety->get_mode_output_port(), "safety_mode");
   b.ExportOutput(*cloud_age, "cloud_age");

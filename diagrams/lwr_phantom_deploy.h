@@ -16,8 +16,8 @@
 ///   markers.age → safety.cloud_age;  robot.interface_state, robot.quality → safety (FriRobot)
 ///   zero (ConstantVectorSource) → robot.tool_force (ignored by FriRobot);  0 → safety.reset
 ///
-/// The robot: FriRobot by default (FriRobotChoice), or any block with the ports of
-/// MultibodyPlant (RobotChoice). A block with continuous state (the simulated plant, for
+/// The robot: FriRobot by default (FriRobotChoice), or any other multibody::RobotSystem
+/// (RobotChoice). A block with continuous state (the simulated plant, for
 /// comparing a hardware run with simulation under the Simulator) gets a ZeroOrderHold of one FRI
 /// cycle between the safety monitor and its torque input, as the FRI link holds each command for
 /// a cycle. The markers: the network (MarkerReceiver → MarkerPositions) by default, or a given

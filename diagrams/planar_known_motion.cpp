@@ -6,6 +6,7 @@
 #include "dac/systems/constraints/metaball_field.h"
 #include "dac/systems/constraints/point_cloud_io.h"
 #include "dac/systems/control/cartesian_task.h"
+#include "dac/systems/control/field_at_tool_sampler.h"
 #include "dac/systems/control/implicit_function_task.h"
 #include "dac/systems/control/posture_task.h"
 #include "dac/systems/control/task_hierarchy.h"
@@ -55,7 +56,7 @@ ExperimentDiagram BuildPlanarKnownMotion(const PlanarKnownMotionConfig& c,
   }
 
   DiagramBuilder b;
-  systems::System* robot = AddRobot(&b, robot_choice, model, c.arm.initial_positions);
+  multibody::RobotSystem* robot = AddRobot(&b, robot_choice, model, c.arm.initial_positions);
 
   // The known motion: one marker on sinusoids, moving the template (with point velocities and
   // accelerations, for eqs. 15-16).
@@ -85,8 +86,11 @@ ExperimentDiagram BuildPlanarKnownMotion(const PlanarKnownMotionConfig& c,
   if_parameters.use_feed_forward = true;
   auto* if_task =
       b.AddNamedSystem<control::ImplicitFunctionTask>("implicit_function_task", n, if_parameters);
-  b.Connect(robot->GetOutputPort("dynamics"), if_task->get_dynamics_input_port());
-  b.Connect(field->get_field_output_port(), if_task->get_field_input_port());
+  auto* sampler = b.AddNamedSystem<control::FieldAtToolSampler>("sampler", n);
+  b.Connect(robot->get_dynamics_output_port(), sampler->get_dynamics_input_port());
+  b.Connect(field->get_field_output_port(), sampler->get_field_input_port());
+  b.Connect(robot->get_dynamics_output_port(), if_task->get_dynamics_input_port());
+  b.Connect(sampler->get_field_at_tool_output_port(), if_task->get_field_at_tool_input_port());
 
   const XTaskConfig& x = c.x_task;
   auto* x_reference = b.AddNamedSystem<systems::Sine>(
@@ -94,14 +98,14 @@ ExperimentDiagram BuildPlanarKnownMotion(const PlanarKnownMotionConfig& c,
       Eigen::Vector3d::Constant(two_pi * x.frequency_hz), Eigen::Vector3d::Constant(x.phase),
       Eigen::Vector3d(x.centre, 0.0, 0.0));
   auto* x_target = b.AddNamedSystem<systems::Multiplexer>("x_target", std::vector<int>{3, 3, 3});
-  for (int i = 0; i < 3; ++i) {
-    b.Connect(x_reference->get_output_port(i), x_target->get_input_port(i));
-  }
+  b.Connect(x_reference->get_value_output_port(), x_target->get_input_port(0));
+  b.Connect(x_reference->get_first_derivative_output_port(), x_target->get_input_port(1));
+  b.Connect(x_reference->get_second_derivative_output_port(), x_target->get_input_port(2));
   auto* x_task = b.AddNamedSystem<control::CartesianTask>(
       "x_task", n,
       control::CartesianTaskLaw::Parameters{.kp = x.kp, .kd = x.kd, .axes = {true, false, false}});
-  b.Connect(robot->GetOutputPort("dynamics"), x_task->get_dynamics_input_port());
-  b.Connect(x_target->get_output_port(0), x_task->get_target_input_port());
+  b.Connect(robot->get_dynamics_output_port(), x_task->get_dynamics_input_port());
+  b.Connect(x_target->get_output_port(), x_task->get_target_input_port());
 
   const Eigen::VectorXd q_des =
       c.posture.target.size() == n ? c.posture.target : Eigen::VectorXd::Zero(n);
@@ -109,38 +113,38 @@ ExperimentDiagram BuildPlanarKnownMotion(const PlanarKnownMotionConfig& c,
   auto* posture = b.AddNamedSystem<control::PostureTask>(
       "posture_task", n,
       control::PostureTaskLaw::Parameters{.kp = c.posture.kp, .kd = c.posture.kd});
-  b.Connect(robot->GetOutputPort("robot_state"), posture->get_robot_state_input_port());
-  b.Connect(posture_target->get_output_port(0), posture->get_q_desired_input_port());
+  b.Connect(robot->get_robot_state_output_port(), posture->get_robot_state_input_port());
+  b.Connect(posture_target->get_output_port(), posture->get_q_desired_input_port());
 
   auto* hierarchy = b.AddNamedSystem<control::TaskHierarchy>(
       "task_hierarchy", n, std::vector<int>{1, 1, n}, c.hierarchy);
-  b.Connect(robot->GetOutputPort("dynamics"), hierarchy->get_dynamics_input_port());
+  b.Connect(robot->get_dynamics_output_port(), hierarchy->get_dynamics_input_port());
   b.Connect(if_task->get_task_output_port(), hierarchy->get_task_input_port(0));
   b.Connect(x_task->get_task_output_port(), hierarchy->get_task_input_port(1));
   b.Connect(posture->get_task_output_port(), hierarchy->get_task_input_port(2));
 
   auto* hold = b.AddNamedSystem<systems::ZeroOrderHold>("torque_hold", c.controller_period, n);
   b.Connect(hierarchy->get_torque_output_port(), hold->get_input_port());
-  b.Connect(hold->get_output_port(), robot->GetInputPort("torque"));
+  b.Connect(hold->get_output_port(), robot->get_torque_input_port());
   auto* no_hand =
       b.AddNamedSystem<systems::ConstantVectorSource>("no_hand", Eigen::Vector3d::Zero());
-  b.Connect(no_hand->get_output_port(0), robot->GetInputPort("tool_force"));
+  b.Connect(no_hand->get_output_port(), robot->get_tool_force_input_port());
 
   auto* if_state = b.AddNamedSystem<systems::Demultiplexer>(
       "if_state", std::vector<int>{control::ImplicitFunctionTask::kActive, 1,
                                    control::ImplicitFunctionTask::kStateSize -
                                        control::ImplicitFunctionTask::kActive - 1});
-  b.Connect(if_task->get_state_output_port(), if_state->get_input_port(0));
+  b.Connect(if_task->get_state_output_port(), if_state->get_input_port());
 
-  b.ExportOutput(robot->GetOutputPort("tool_position"), "tool_position");
+  b.ExportOutput(robot->get_tool_position_output_port(), "tool_position");
   b.ExportOutput(x_reference->get_value_output_port(), "target_position");
-  b.ExportOutput(no_hand->get_output_port(0), "user_force");
+  b.ExportOutput(no_hand->get_output_port(), "user_force");
   b.ExportOutput(if_state->get_output_port(1), "engaged");
-  b.ExportOutput(if_task->get_level_set_output_port(), "level_set");
+  b.ExportOutput(sampler->get_level_set_output_port(), "level_set");
   b.ExportOutput(hold->get_output_port(), "torque");
   b.ExportOutput(field->get_field_output_port(), "true_field");
   b.ExportOutput(field->get_field_output_port(), "field");
-  b.ExportOutput(robot->GetOutputPort("robot_state"), "robot_state");
+  b.ExportOutput(robot->get_robot_state_output_port(), "robot_state");
 
   const double threshold = constraints::ImplicitField(c.field).threshold();
   return ExperimentDiagram{b.Build("planar_known_motion"), std::move(model), threshold};

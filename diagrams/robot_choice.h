@@ -1,13 +1,14 @@
 #pragma once
-/// RobotChoice — what stands for the robot in an experiment diagram: the simulated
-/// MultibodyPlant, or any block with the same ports (the FRI hardware block):
+/// RobotChoice — what stands for the robot in an experiment diagram: a multibody::RobotSystem,
+/// i.e. the simulated MultibodyPlant or any other block with the robot's ports (the FRI hardware
+/// block FriRobot):
 ///
 ///   inputs   "torque" vector[n], "tool_force" vector[3]
 ///   outputs  "state" vector[2n], "q", "v" vector[n], "tool_position" vector[3],
 ///            "robot_state" (RobotState), "dynamics" (RobotDynamics)
 ///
-/// The diagram builders look the ports up by these names, so a block that is not a
-/// MultibodyPlant plugs in unchanged. The factory gets the loaded model and the initial joint
+/// The diagram builders wire it through RobotSystem's accessors, so a block without these ports
+/// does not compile as a choice. The factory gets the loaded model and the initial joint
 /// positions of the scenario.
 
 #include <functional>
@@ -16,9 +17,9 @@
 
 #include <Eigen/Core>
 
-#include "dac/systems/framework/system.h"
 #include "dac/systems/multibody/multibody_plant.h"
 #include "dac/systems/multibody/robot_model.h"
+#include "dac/systems/multibody/robot_system.h"
 
 namespace dac::diagrams {
 
@@ -26,8 +27,8 @@ struct RobotChoice {
   /// Shown in messages and the diagram (e.g. "simulated plant").
   std::string description;
   /// Makes the robot block. The builder names it "robot".
-  std::function<std::unique_ptr<systems::System>(const multibody::RobotModel& model,
-                                                 const Eigen::VectorXd& initial_positions)>
+  std::function<std::unique_ptr<multibody::RobotSystem>(const multibody::RobotModel& model,
+                                                        const Eigen::VectorXd& initial_positions)>
       make;
 
   /// The simulated plant (MultibodyPlant) starting at rest at the scenario's initial positions.
@@ -35,8 +36,9 @@ struct RobotChoice {
   static RobotChoice SimulatedPlant(multibody::MultibodyPlantOptions options = {});
 };
 
-/// Checks that `robot` has every port above with the right size for `num_joints`; throws
-/// std::invalid_argument naming the missing or mis-sized port and the robot's description.
-void CheckRobotPorts(const systems::System& robot, int num_joints, const std::string& description);
+/// Checks that `robot` drives `num_joints` joints (the scenario's model); throws
+/// std::invalid_argument naming the robot's description and both joint counts.
+void CheckRobotJoints(const multibody::RobotSystem& robot, int num_joints,
+                      const std::string& description);
 
 }  // namespace dac::diagrams

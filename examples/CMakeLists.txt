@@ -1,3 +1,11 @@
+# The examples include their shared code as "examples/common/...": their include path
+# (DAC_EXAMPLES_INCLUDE_DIR, added by the libraries of common/) holds that one link, so the rest
+# of the repository is not includable from them.
+set(DAC_EXAMPLES_INCLUDE_DIR ${CMAKE_CURRENT_BINARY_DIR}/include)
+file(MAKE_DIRECTORY ${DAC_EXAMPLES_INCLUDE_DIR}/examples)
+file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/common ${DAC_EXAMPLES_INCLUDE_DIR}/examples/common
+     SYMBOLIC)
+
 # Shared helpers first, then every example folder with a CMakeLists.txt.
 add_subdirectory(common)
 file(GLOB _example_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)

@@ -12,7 +12,7 @@ endforeach()
 
 add_library(dac_example_common STATIC output_files.cpp)
 target_link_libraries(dac_example_common PUBLIC dac::framework)
-target_include_directories(dac_example_common PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(dac_example_common PUBLIC ${DAC_EXAMPLES_INCLUDE_DIR})
 target_compile_definitions(dac_example_common PRIVATE
   DAC_PLOT_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/examples/plots"
   DAC_PYTHON_EXECUTABLE="${DAC_PYTHON_EXECUTABLE}")
@@ -28,7 +28,7 @@ add_library(dac_experiment_io STATIC config_io.cpp run_log.cpp run_summary.cpp c
 target_link_libraries(dac_experiment_io
   PUBLIC Eigen3::Eigen CLI11::CLI11 nlohmann_json::nlohmann_json
   PRIVATE yaml-cpp)
-target_include_directories(dac_experiment_io PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(dac_experiment_io PUBLIC ${DAC_EXAMPLES_INCLUDE_DIR})
 dac_set_warnings(dac_experiment_io)
 
 add_library(dac_experiment_common STATIC run_recorder.cpp experiment_configs.cpp

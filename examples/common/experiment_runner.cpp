@@ -111,16 +111,24 @@ ExperimentResult RunExperiment(ExperimentRun run, const CommonOptions& options) 
   const bool with_switch_record = experiment.HasOutputPort("last_switch");
   auto* recorder =
       builder.AddNamedSystem<RunRecorder>("recorder", n, run.run.log_period, with_switch_record);
-  for (const char* port : diagrams::kExperimentOutputs) {
-    if (std::string(port) == "field") continue;
-    builder.Connect(experiment.GetOutputPort(port), recorder->GetInputPort(port));
-  }
+  // The diagram's exported outputs (diagrams::kExperimentOutputs, by name) to the recorder.
+  builder.Connect(experiment.GetOutputPort("tool_position"),
+                  recorder->get_tool_position_input_port());
+  builder.Connect(experiment.GetOutputPort("target_position"),
+                  recorder->get_target_position_input_port());
+  builder.Connect(experiment.GetOutputPort("user_force"), recorder->get_user_force_input_port());
+  builder.Connect(experiment.GetOutputPort("engaged"), recorder->get_engaged_input_port());
+  builder.Connect(experiment.GetOutputPort("level_set"), recorder->get_level_set_input_port());
+  builder.Connect(experiment.GetOutputPort("torque"), recorder->get_torque_input_port());
+  builder.Connect(experiment.GetOutputPort("true_field"), recorder->get_true_field_input_port());
+  builder.Connect(experiment.GetOutputPort("robot_state"), recorder->get_robot_state_input_port());
   if (with_switch_record) {  // a HandsOnController's switch record
-    builder.Connect(experiment.GetOutputPort("last_switch"), recorder->GetInputPort("last_switch"));
+    builder.Connect(experiment.GetOutputPort("last_switch"),
+                    recorder->get_last_switch_input_port());
   } else {
     auto* none = builder.AddNamedSystem<systems::ConstantVectorSource>(  // count 0: none
         "no_switch_record", Eigen::Vector3d::Zero());
-    builder.Connect(none->get_output_port(0), recorder->GetInputPort("last_switch"));
+    builder.Connect(none->get_output_port(), recorder->get_last_switch_input_port());
   }
   const std::unique_ptr<systems::Diagram> diagram = builder.Build("dac_" + run.name);
 

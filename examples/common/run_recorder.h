@@ -3,17 +3,17 @@
 /// exports (diagrams/experiment_ports.h) into a RunLog, and records every mode switch at the
 /// instant it happens.
 ///
-///   inputs:  0 "tool_position"    vector[3]   tool (end-effector) point (m)
-///            1 "target_position"  vector[3]   commanded tool position (planar: x task target;
-///                                             LWR: the operator's hand)
-///            2 "user_force"       vector[3]   force of the hand on the tool (N)
-///            3 "engaged"          vector[1]   1 when the constraint task is on
-///            4 "level_set"        vector[1]   f at the tool point, as the controller sees it
-///            5 "torque"           vector[n]   joint torque applied to the robot (N m)
-///            6 "true_field"       ImplicitField over the phantom's TRUE surface points
-///            7 "robot_state"      RobotState
-///            8 "last_switch"      vector[3]   [count, t, f] of the controller's last mode switch
-///                                             (HandsOnController); count 0 if none
+///   inputs:  "tool_position"    vector[3]   tool (end-effector) point (m)
+///            "target_position"  vector[3]   commanded tool position (planar: x task target;
+///                                           LWR: the operator's hand)
+///            "user_force"       vector[3]   force of the hand on the tool (N)
+///            "engaged"          vector[1]   1 when the constraint task is on
+///            "level_set"        vector[1]   f at the tool point, as the controller sees it
+///            "torque"           vector[n]   joint torque applied to the robot (N m)
+///            "true_field"       ImplicitField over the phantom's TRUE surface points
+///            "robot_state"      RobotState
+///            "last_switch"      vector[3]   [count, t, f] of the controller's last mode switch
+///                                           (HandsOnController); count 0 if none
 ///   outputs: none
 ///   scratch: the RunLog, the list of mode switches
 ///
@@ -48,6 +48,21 @@ class RunRecorder final : public systems::LeafSystem {
   const std::vector<ModeSwitchEvent>& GetSwitches(const systems::Context& context) const;
   int num_joints() const { return n_; }
 
+  using VectorInput = systems::InputPortOf<Eigen::VectorXd>;
+  const VectorInput& get_tool_position_input_port() const { return tool_position_; }
+  const VectorInput& get_target_position_input_port() const { return target_position_; }
+  const VectorInput& get_user_force_input_port() const { return user_force_; }
+  const VectorInput& get_engaged_input_port() const { return engaged_; }
+  const VectorInput& get_level_set_input_port() const { return level_set_; }
+  const VectorInput& get_torque_input_port() const { return torque_; }
+  const systems::InputPortOf<constraints::ImplicitField>& get_true_field_input_port() const {
+    return true_field_;
+  }
+  const systems::InputPortOf<multibody::RobotState>& get_robot_state_input_port() const {
+    return robot_state_;
+  }
+  const VectorInput& get_last_switch_input_port() const { return last_switch_; }
+
  private:
   struct Record {
     RunLog log;
@@ -62,6 +77,15 @@ class RunRecorder final : public systems::LeafSystem {
   Record& Mutable(const systems::Context& context) const;
 
   int n_;
+  VectorInput tool_position_;
+  VectorInput target_position_;
+  VectorInput user_force_;
+  VectorInput engaged_;
+  VectorInput level_set_;
+  VectorInput torque_;
+  systems::InputPortOf<constraints::ImplicitField> true_field_;
+  systems::InputPortOf<multibody::RobotState> robot_state_;
+  VectorInput last_switch_;
   int scratch_ = -1;
 };
 

@@ -32,14 +32,14 @@ std::unique_ptr<Diagram> MassSpring(double mass, double stiffness, double dampin
   auto* acceleration = builder.AddNamedSystem<Gain>("acceleration", row);
   auto* velocity = builder.AddNamedSystem<Integrator>("velocity", 1);
   auto* position = builder.AddNamedSystem<Integrator>("position", 1);
-  builder.Connect(forces->get_output_port(0), acceleration->get_input_port(0));
-  builder.Connect(acceleration->get_output_port(0), velocity->get_input_port(0));
-  builder.Connect(velocity->get_output_port(0), position->get_input_port(0));
-  builder.Connect(position->get_output_port(0), forces->get_input_port(1));
-  builder.Connect(velocity->get_output_port(0), forces->get_input_port(2));
+  builder.Connect(forces->get_output_port(), acceleration->get_input_port());
+  builder.Connect(acceleration->get_output_port(), velocity->get_input_port());
+  builder.Connect(velocity->get_output_port(), position->get_input_port());
+  builder.Connect(position->get_output_port(), forces->get_input_port(1));
+  builder.Connect(velocity->get_output_port(), forces->get_input_port(2));
   builder.ExportInput(forces->get_input_port(0), "force");
-  builder.ExportOutput(position->get_output_port(0), "x");
-  builder.ExportOutput(velocity->get_output_port(0), "v");
+  builder.ExportOutput(position->get_output_port(), "x");
+  builder.ExportOutput(velocity->get_output_port(), "v");
   return builder.Build("mass_spring");
 }
 
@@ -67,17 +67,17 @@ int main(int argc, char** argv) {
     auto* controller = builder.AddNamedSystem<Gain>("pd_controller", pd);
     auto* logged = builder.AddNamedSystem<Multiplexer>("logged", 4);
     auto* logger = builder.AddNamedSystem<VectorLogger>("logger", 4, 0.001);
-    builder.Connect(reference->get_output_port(0), measured->get_input_port(0));
+    builder.Connect(reference->get_value_output_port(), measured->get_input_port(0));
     builder.Connect(plant->GetOutputPort("x"), measured->get_input_port(1));
     builder.Connect(plant->GetOutputPort("v"), measured->get_input_port(2));
-    builder.Connect(measured->get_output_port(0), sampler->get_input_port(0));
-    builder.Connect(sampler->get_output_port(0), controller->get_input_port(0));
-    builder.Connect(controller->get_output_port(0), plant->GetInputPort("force"));
-    builder.Connect(reference->get_output_port(0), logged->get_input_port(0));
+    builder.Connect(measured->get_output_port(), sampler->get_input_port());
+    builder.Connect(sampler->get_output_port(), controller->get_input_port());
+    builder.Connect(controller->get_output_port(), plant->GetInputPort("force"));
+    builder.Connect(reference->get_value_output_port(), logged->get_input_port(0));
     builder.Connect(plant->GetOutputPort("x"), logged->get_input_port(1));
     builder.Connect(plant->GetOutputPort("v"), logged->get_input_port(2));
-    builder.Connect(controller->get_output_port(0), logged->get_input_port(3));
-    builder.Connect(logged->get_output_port(0), logger->get_input_port(0));
+    builder.Connect(controller->get_output_port(), logged->get_input_port(3));
+    builder.Connect(logged->get_output_port(), logger->get_input_port());
     auto diagram = builder.Build("mass_spring_pd");
 
     Simulator simulator(*diagram, nullptr, NonStiffConfig());

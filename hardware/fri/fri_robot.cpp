@@ -94,12 +94,47 @@ FriRobotFault FromClient(FriFault f) {
 
 void Fail(const std::string& what) { throw std::invalid_argument("FriRobot: " + what); }
 
+template <class T, std::size_t N>
+void CopyArray(const std::array<T, N>& a, Eigen::VectorXd* out) {
+  for (std::size_t i = 0; i < N; ++i) (*out)[static_cast<Eigen::Index>(i)] = a[i];
+}
+
 }  // namespace
 
+FriRobot::OutputPrerequisites FriRobot::RobotOutputPrerequisites() {
+  // Everything follows the measurement (the abstract state): no direct feedthrough.
+  const systems::Prerequisites xa{DependencyTicket::xa()};
+  OutputPrerequisites p;
+  p.state = p.positions = p.velocities = p.robot_state = xa;
+  p.tool_position = {DependencyTicket::xa(), model_dynamics_ticket()};
+  p.dynamics = {model_dynamics_ticket()};
+  p.model_dynamics = xa;
+  return p;
+}
+
 FriRobot::FriRobot(multibody::RobotModel model, const FriRobotConfig& config)
-    : model_(std::move(model)),
+    : RobotSystem(fri::kNumJoints, RobotOutputPrerequisites()),
+      model_(std::move(model)),
       cfg_(config),
-      torque_input_(DeclareVectorInputPort("torque", fri::kNumJoints)) {
+      krc_mass_matrix_output_(
+          DeclareVectorOutputPort("krc_mass_matrix", fri::kNumJoints * fri::kNumJoints,
+                                  &FriRobot::CalcKrcMassMatrix, {DependencyTicket::xa()})),
+      krc_gravity_output_(DeclareVectorOutputPort(
+          "krc_gravity", fri::kNumJoints, &FriRobot::CalcKrcGravity, {DependencyTicket::xa()})),
+      external_torque_output_(DeclareVectorOutputPort("external_torque", fri::kNumJoints,
+                                                      &FriRobot::CalcExternalTorque,
+                                                      {DependencyTicket::xa()})),
+      interface_state_output_(DeclareAbstractOutputPort<FriInterfaceStatus>(
+          "interface_state", FriInterfaceStatus{}, &FriRobot::CalcInterfaceState,
+          {DependencyTicket::xa()})),
+      quality_output_(DeclareAbstractOutputPort<fri::Quality>(
+          "quality", fri::Quality::kInvalid, &FriRobot::CalcQuality, {DependencyTicket::xa()})),
+      link_stats_output_(DeclareAbstractOutputPort<FriLinkStats>(
+          "link_stats", FriLinkStats{}, &FriRobot::CalcLinkStats, {DependencyTicket::xa()})),
+      gravity_compensated_output_(
+          DeclareVectorOutputPort("gravity_compensated_by_robot", 1,
+                                  [](const Context&, Eigen::VectorXd* out) { (*out)[0] = 1.0; },
+                                  {DependencyTicket::nothing()})) {
   if (model_.num_joints() != fri::kNumJoints) {
     Fail("the model '" + model_.name() + "' has " + std::to_string(model_.num_joints()) +
          " joints; FRI 1.x drives 7");
@@ -135,99 +170,10 @@ FriRobot::FriRobot(multibody::RobotModel model, const FriRobotConfig& config)
       cfg_.receive_timeout > 0 ? cfg_.receive_timeout : cfg_.timeout_cycles * cfg_.cycle;
   receive_timeout_ = std::chrono::nanoseconds(static_cast<std::int64_t>(wait * 1e9));
 
-  DeclareVectorInputPort("tool_force", 3);  // ignored: see the header
   state_index_ = DeclareAbstractState(FriRobotMeasurement{});
   session_ = DeclareResource<FriRobotSession>("fri_session",
                                               [this](const Context&) { return OpenSession(); });
   scratch_ = DeclareScratch(FriRobotScratch(&model_));
-  dynamics_cache_ = DeclareCacheEntry(
-      "model_dynamics", multibody::RobotDynamics(fri::kNumJoints),
-      [this](const Context& context, multibody::RobotDynamics* out) {
-        const auto& s = context.get_abstract_state<FriRobotMeasurement>(state_index_);
-        auto& scratch = context.get_mutable_scratch<FriRobotScratch>(scratch_);
-        model_.ComputeDynamics(scratch.output_ws(), s.q, s.v, *out);
-      },
-      {DependencyTicket::xa()});
-
-  const systems::Prerequisites xa{DependencyTicket::xa()};
-  auto meas = [this](const Context& c) -> const FriRobotMeasurement& {
-    return c.get_abstract_state<FriRobotMeasurement>(state_index_);
-  };
-  DeclareVectorOutputPort(
-      "state", 2 * fri::kNumJoints,
-      [meas](const Context& c, Eigen::VectorXd* out) {
-        out->head(fri::kNumJoints) = meas(c).q;
-        out->tail(fri::kNumJoints) = meas(c).v;
-      },
-      xa);
-  DeclareVectorOutputPort(
-      "q", fri::kNumJoints, [meas](const Context& c, Eigen::VectorXd* out) { *out = meas(c).q; },
-      xa);
-  DeclareVectorOutputPort(
-      "v", fri::kNumJoints, [meas](const Context& c, Eigen::VectorXd* out) { *out = meas(c).v; },
-      xa);
-  DeclareVectorOutputPort("tool_position", 3,
-                          [this, meas](const Context& c, Eigen::VectorXd* out) {
-                            if (cfg_.tool_position_from_krc) {
-                              const auto& f = meas(c).packet.data.msr_cart_pos;
-                              *out << f[3], f[7], f[11];
-                            } else {
-                              *out = ModelDynamics(c).tool_position;
-                            }
-                          },
-                          {DependencyTicket::xa(), DependencyTicket::cache_entry(dynamics_cache_)});
-  DeclareAbstractOutputPort<multibody::RobotState>(
-      "robot_state",
-      multibody::RobotState{Eigen::VectorXd::Zero(fri::kNumJoints),
-                            Eigen::VectorXd::Zero(fri::kNumJoints)},
-      [meas](const Context& c, multibody::RobotState* out) {
-        out->q = meas(c).q;
-        out->v = meas(c).v;
-      },
-      xa);
-  DeclareAbstractOutputPort<multibody::RobotDynamics>(
-      "dynamics", multibody::RobotDynamics(fri::kNumJoints),
-      [this](const Context& c, multibody::RobotDynamics* out) {
-        *out = ModelDynamics(c);
-        if (cfg_.gravity == GravityHandling::kKrcCompensates) out->gravity.setZero();
-      },
-      {DependencyTicket::cache_entry(dynamics_cache_)});
-  DeclareVectorOutputPort(
-      "krc_mass_matrix", fri::kNumJoints * fri::kNumJoints,
-      [meas](const Context& c, Eigen::VectorXd* out) {
-        const auto& a = meas(c).packet.data.mass_matrix;
-        for (std::size_t i = 0; i < a.size(); ++i) (*out)[static_cast<Eigen::Index>(i)] = a[i];
-      },
-      xa);
-  DeclareVectorOutputPort(
-      "krc_gravity", fri::kNumJoints,
-      [meas](const Context& c, Eigen::VectorXd* out) {
-        const auto& a = meas(c).packet.data.gravity;
-        for (std::size_t i = 0; i < a.size(); ++i) (*out)[static_cast<Eigen::Index>(i)] = a[i];
-      },
-      xa);
-  DeclareVectorOutputPort(
-      "external_torque", fri::kNumJoints,
-      [meas](const Context& c, Eigen::VectorXd* out) {
-        const auto& a = meas(c).packet.data.est_ext_jnt_trq;
-        for (std::size_t i = 0; i < a.size(); ++i) (*out)[static_cast<Eigen::Index>(i)] = a[i];
-      },
-      xa);
-  DeclareAbstractOutputPort<FriInterfaceStatus>(
-      "interface_state", FriInterfaceStatus{},
-      [meas](const Context& c, FriInterfaceStatus* out) { *out = meas(c).status; }, xa);
-  DeclareAbstractOutputPort<fri::Quality>(
-      "quality", fri::Quality::kInvalid,
-      [meas](const Context& c, fri::Quality* out) {
-        *out = meas(c).valid ? meas(c).packet.intf.quality : fri::Quality::kInvalid;
-      },
-      xa);
-  DeclareAbstractOutputPort<FriLinkStats>(
-      "link_stats", FriLinkStats{},
-      [meas](const Context& c, FriLinkStats* out) { *out = meas(c).stats; }, xa);
-  DeclareVectorOutputPort("gravity_compensated_by_robot", 1,
-                          [](const Context&, Eigen::VectorXd* out) { (*out)[0] = 1.0; },
-                          {DependencyTicket::nothing()});
 
   DeclarePeriodicUnrestrictedUpdateEvent(
       cfg_.cycle, 0.0,
@@ -260,8 +206,69 @@ std::unique_ptr<FriRobotSession> FriRobot::OpenSession() const {
   return std::make_unique<FriRobotSession>(sc);
 }
 
-const multibody::RobotDynamics& FriRobot::ModelDynamics(const Context& context) const {
-  return EvalCache<multibody::RobotDynamics>(context, dynamics_cache_);
+void FriRobot::CalcModelDynamics(const Context& context, multibody::RobotDynamics* out) const {
+  const FriRobotMeasurement& s = Measurement(context);
+  auto& scratch = context.get_mutable_scratch<FriRobotScratch>(scratch_);
+  model_.ComputeDynamics(scratch.output_ws(), s.q, s.v, *out);
+}
+
+void FriRobot::CalcState(const Context& context, Eigen::VectorXd* out) const {
+  const FriRobotMeasurement& s = Measurement(context);
+  out->head(fri::kNumJoints) = s.q;
+  out->tail(fri::kNumJoints) = s.v;
+}
+
+void FriRobot::CalcPositions(const Context& context, Eigen::VectorXd* out) const {
+  *out = Measurement(context).q;
+}
+
+void FriRobot::CalcVelocities(const Context& context, Eigen::VectorXd* out) const {
+  *out = Measurement(context).v;
+}
+
+void FriRobot::CalcToolPosition(const Context& context, Eigen::VectorXd* out) const {
+  if (cfg_.tool_position_from_krc) {
+    const auto& f = Measurement(context).packet.data.msr_cart_pos;
+    *out << f[3], f[7], f[11];
+  } else {
+    *out = EvalModelDynamics(context).tool_position;
+  }
+}
+
+void FriRobot::CalcRobotState(const Context& context, multibody::RobotState* out) const {
+  const FriRobotMeasurement& s = Measurement(context);
+  out->q = s.q;
+  out->v = s.v;
+}
+
+void FriRobot::CalcDynamics(const Context& context, multibody::RobotDynamics* out) const {
+  *out = EvalModelDynamics(context);
+  if (cfg_.gravity == GravityHandling::kKrcCompensates) out->gravity.setZero();
+}
+
+void FriRobot::CalcKrcMassMatrix(const Context& context, Eigen::VectorXd* out) const {
+  CopyArray(Measurement(context).packet.data.mass_matrix, out);
+}
+
+void FriRobot::CalcKrcGravity(const Context& context, Eigen::VectorXd* out) const {
+  CopyArray(Measurement(context).packet.data.gravity, out);
+}
+
+void FriRobot::CalcExternalTorque(const Context& context, Eigen::VectorXd* out) const {
+  CopyArray(Measurement(context).packet.data.est_ext_jnt_trq, out);
+}
+
+void FriRobot::CalcInterfaceState(const Context& context, FriInterfaceStatus* out) const {
+  *out = Measurement(context).status;
+}
+
+void FriRobot::CalcQuality(const Context& context, fri::Quality* out) const {
+  const FriRobotMeasurement& s = Measurement(context);
+  *out = s.valid ? s.packet.intf.quality : fri::Quality::kInvalid;
+}
+
+void FriRobot::CalcLinkStats(const Context& context, FriLinkStats* out) const {
+  *out = Measurement(context).stats;
 }
 
 void FriRobot::Receive(const Context& context, systems::State* next) const {
@@ -377,7 +384,7 @@ void FriRobot::Send(const Context& context) const {
   const auto& s = context.get_abstract_state<FriRobotMeasurement>(state_index_);
   if (!s.status.fresh) return;  // one answer per measurement
   FriRobotScratch& scratch = context.get_mutable_scratch<FriRobotScratch>(scratch_);
-  scratch.torque = torque_input_.Eval(context);
+  scratch.torque = get_torque_input_port().Eval(context);
   if (cfg_.gravity == GravityHandling::kSubtractFromCommand) {
     model_.Gravity(scratch.ws(), s.q, scratch.gravity);
     scratch.torque -= scratch.gravity;

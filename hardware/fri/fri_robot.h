@@ -1,31 +1,35 @@
 #pragma once
-/// FriRobot — the real KUKA LWR 4+ behind FRI 1.x as a block, with the same ports (names and
-/// indices) as the simulated dac::multibody::MultibodyPlant, so a diagram swaps one for the other.
+/// FriRobot — the real KUKA LWR 4+ behind FRI 1.x as a block: a multibody::RobotSystem, with the
+/// ports of the simulated dac::multibody::MultibodyPlant, so a diagram swaps one for the other.
 /// Torque control as in the paper (§III.D, "axis-specific impedance with stiffness and damping
 /// zero"): the torque input goes to the KRC as addJntTrq (FriClient builds the command).
 ///
-///   inputs   0 "torque"       vector[7]  joint torques Γ (N m), sent as addJntTrq
-///            1 "tool_force"   vector[3]  IGNORED on the real robot (the operator's hand pushes
-///                                        the robot itself); present only so diagrams swap. The
-///                                        Simulator needs a value on every input: fix it to 0.
-///   outputs  0 "state"          vector[14]  (q, q̇): measured msrJntPos, estimated q̇
-///            1 "q"              vector[7]   msrJntPos (rad)
-///            2 "v"              vector[7]   q̇ estimate (rad/s), see below
-///            3 "tool_position"  vector[3]   tool point from the model's forward kinematics at
-///                                           the measured q (default), or msrCartPos' translation
-///            4 "robot_state"    RobotState {q, v}
-///            5 "dynamics"       RobotDynamics from the RobotModel at (q, q̇) (eq. 12), gravity
-///                               per FriRobotConfig::gravity (below)
-///            6 "krc_mass_matrix"  vector[49]  the KRC's massMatrix, row-major
-///            7 "krc_gravity"      vector[7]   the KRC's gravity torques (it applies them itself)
-///            8 "external_torque"  vector[7]   estExtJntTrq (N m)
-///            9 "interface_state"  FriInterfaceStatus (KRC state, client phase, latched fault)
-///           10 "quality"          fri::Quality of the newest measurement (kInvalid before one)
-///           11 "link_stats"       FriLinkStats: the KRC's answer rate, latency, jitter, miss rate
-///                                 and the PC side's counters (gaps, stale, rejected, timeouts)
-///           12 "gravity_compensated_by_robot"  vector[1] = 1: the KRC adds g(q) itself
+///   inputs   "torque"       vector[7]  joint torques Γ (N m), sent as addJntTrq
+///            "tool_force"   vector[3]  IGNORED on the real robot (the operator's hand pushes
+///                                      the robot itself); present only so diagrams swap. The
+///                                      Simulator needs a value on every input: fix it to 0.
+///   outputs  RobotSystem's, in its order:
+///            "state"          vector[14]  (q, q̇): measured msrJntPos, estimated q̇
+///            "q"              vector[7]   msrJntPos (rad)
+///            "v"              vector[7]   q̇ estimate (rad/s), see below
+///            "tool_position"  vector[3]   tool point from the model's forward kinematics at
+///                                         the measured q (default), or msrCartPos' translation
+///            "robot_state"    RobotState {q, v}
+///            "dynamics"       RobotDynamics from the RobotModel at (q, q̇) (eq. 12), gravity
+///                             per FriRobotConfig::gravity (below)
+///            then FriRobot's own:
+///            "krc_mass_matrix"  vector[49]  the KRC's massMatrix, row-major
+///            "krc_gravity"      vector[7]   the KRC's gravity torques (it applies them itself)
+///            "external_torque"  vector[7]   estExtJntTrq (N m)
+///            "interface_state"  FriInterfaceStatus (KRC state, client phase, latched fault)
+///            "quality"          fri::Quality of the newest measurement (kInvalid before one)
+///            "link_stats"       FriLinkStats: the KRC's answer rate, latency, jitter, miss rate
+///                               and the PC side's counters (gaps, stale, rejected, timeouts)
+///            "gravity_compensated_by_robot"  vector[1] = 1: the KRC adds g(q) itself
 ///   state    one abstract state FriRobotMeasurement (the newest measurement, q, q̇ estimate,
-///            status); no continuous state. Every output depends on it only (no feedthrough).
+///            status); no continuous state. Every output depends on it only (no feedthrough);
+///            "tool_position" and "dynamics" through the cache entry "model_dynamics" (the
+///            model's dynamics at the measured state, RobotSystem's shared entry).
 ///
 /// Gravity. The KRC compensates gravity itself (τ_motor = addJntTrq + g_KRC(q) in joint-impedance
 /// mode with zero stiffness and damping). A controller written for the simulated plant adds g(q)
@@ -110,6 +114,7 @@
 #include "dac/systems/framework/leaf_system.h"
 #include "dac/systems/multibody/robot_model.h"
 #include "dac/systems/multibody/robot_state.h"
+#include "dac/systems/multibody/robot_system.h"
 
 namespace dac::hardware {
 
@@ -193,52 +198,38 @@ namespace internal {
 struct FriRobotSession;
 }
 
-class FriRobot final : public systems::LeafSystem {
+class FriRobot final : public multibody::RobotSystem {
  public:
-  static constexpr int kTorqueInput = 0;
-  static constexpr int kToolForceInput = 1;
-  static constexpr int kStateOutput = 0;
-  static constexpr int kPositionsOutput = 1;
-  static constexpr int kVelocitiesOutput = 2;
-  static constexpr int kToolPositionOutput = 3;
-  static constexpr int kRobotStateOutput = 4;
-  static constexpr int kDynamicsOutput = 5;
-  static constexpr int kKrcMassMatrixOutput = 6;
-  static constexpr int kKrcGravityOutput = 7;
-  static constexpr int kExternalTorqueOutput = 8;
-  static constexpr int kInterfaceStateOutput = 9;
-  static constexpr int kQualityOutput = 10;
-  static constexpr int kLinkStatsOutput = 11;
-  static constexpr int kGravityCompensatedOutput = 12;
-
   /// `model` must have 7 joints (the LWR). Throws std::invalid_argument naming the bad option.
   FriRobot(multibody::RobotModel model, const FriRobotConfig& config);
 
   const multibody::RobotModel& model() const { return model_; }
   const FriRobotConfig& config() const { return cfg_; }
-  int num_joints() const { return fri::kNumJoints; }
-  bool gravity_compensated_by_robot() const { return true; }
+  /// True: the KRC adds g(q) itself (see Gravity above).
+  bool gravity_compensated_by_robot() const final { return true; }
   std::chrono::nanoseconds receive_timeout() const { return receive_timeout_; }
 
-  const systems::InputPort& get_torque_input_port() const { return get_input_port(kTorqueInput); }
-  const systems::InputPort& get_tool_force_input_port() const {
-    return get_input_port(kToolForceInput);
+  // RobotSystem's ports (get_torque_input_port() … get_dynamics_output_port()), then these:
+  const systems::OutputPortOf<Eigen::VectorXd>& get_krc_mass_matrix_output_port() const {
+    return krc_mass_matrix_output_;
   }
-  const systems::OutputPort& get_state_output_port() const { return get_output_port(kStateOutput); }
-  const systems::OutputPort& get_positions_output_port() const {
-    return get_output_port(kPositionsOutput);
+  const systems::OutputPortOf<Eigen::VectorXd>& get_krc_gravity_output_port() const {
+    return krc_gravity_output_;
   }
-  const systems::OutputPort& get_velocities_output_port() const {
-    return get_output_port(kVelocitiesOutput);
+  const systems::OutputPortOf<Eigen::VectorXd>& get_external_torque_output_port() const {
+    return external_torque_output_;
   }
-  const systems::OutputPort& get_tool_position_output_port() const {
-    return get_output_port(kToolPositionOutput);
+  const systems::OutputPortOf<FriInterfaceStatus>& get_interface_state_output_port() const {
+    return interface_state_output_;
   }
-  const systems::OutputPort& get_robot_state_output_port() const {
-    return get_output_port(kRobotStateOutput);
+  const systems::OutputPortOf<fri::Quality>& get_quality_output_port() const {
+    return quality_output_;
   }
-  const systems::OutputPort& get_dynamics_output_port() const {
-    return get_output_port(kDynamicsOutput);
+  const systems::OutputPortOf<FriLinkStats>& get_link_stats_output_port() const {
+    return link_stats_output_;
+  }
+  const systems::OutputPortOf<Eigen::VectorXd>& get_gravity_compensated_output_port() const {
+    return gravity_compensated_output_;
   }
 
   // ---- context helpers: this block's context or a root context containing it ----
@@ -250,22 +241,46 @@ class FriRobot final : public systems::LeafSystem {
   FriPcSession& GetSession(const systems::Context& context) const;
 
  private:
+  void CalcState(const systems::Context& context, Eigen::VectorXd* out) const final;
+  void CalcPositions(const systems::Context& context, Eigen::VectorXd* out) const final;
+  void CalcVelocities(const systems::Context& context, Eigen::VectorXd* out) const final;
+  void CalcToolPosition(const systems::Context& context, Eigen::VectorXd* out) const final;
+  void CalcRobotState(const systems::Context& context, multibody::RobotState* out) const final;
+  void CalcDynamics(const systems::Context& context, multibody::RobotDynamics* out) const final;
+  void CalcModelDynamics(const systems::Context& context,
+                         multibody::RobotDynamics* out) const final;
+  void CalcKrcMassMatrix(const systems::Context& context, Eigen::VectorXd* out) const;
+  void CalcKrcGravity(const systems::Context& context, Eigen::VectorXd* out) const;
+  void CalcExternalTorque(const systems::Context& context, Eigen::VectorXd* out) const;
+  void CalcInterfaceState(const systems::Context& context, FriInterfaceStatus* out) const;
+  void CalcQuality(const systems::Context& context, fri::Quality* out) const;
+  void CalcLinkStats(const systems::Context& context, FriLinkStats* out) const;
+  /// What each of RobotSystem's outputs depends on.
+  static OutputPrerequisites RobotOutputPrerequisites();
+
+  const FriRobotMeasurement& Measurement(const systems::Context& context) const {
+    return context.get_abstract_state<FriRobotMeasurement>(state_index_);
+  }
   const systems::Context& MyContext(const systems::Context& context) const;
   std::unique_ptr<internal::FriRobotSession> OpenSession() const;
   void Receive(const systems::Context& context, systems::State* next) const;
   void Send(const systems::Context& context) const;
   void FillStatus(const internal::FriRobotSession& rt, FriRobotMeasurement& s) const;
-  const multibody::RobotDynamics& ModelDynamics(const systems::Context& context) const;
 
   multibody::RobotModel model_;
   FriRobotConfig cfg_;
   std::array<double, fri::kNumJoints> torque_limit_{};
   std::chrono::nanoseconds receive_timeout_{};
-  systems::InputPortOf<Eigen::VectorXd> torque_input_;
   int state_index_ = -1;
   systems::ResourceIndex<internal::FriRobotSession> session_;
   int scratch_ = -1;
-  int dynamics_cache_ = -1;
+  systems::OutputPortOf<Eigen::VectorXd> krc_mass_matrix_output_;
+  systems::OutputPortOf<Eigen::VectorXd> krc_gravity_output_;
+  systems::OutputPortOf<Eigen::VectorXd> external_torque_output_;
+  systems::OutputPortOf<FriInterfaceStatus> interface_state_output_;
+  systems::OutputPortOf<fri::Quality> quality_output_;
+  systems::OutputPortOf<FriLinkStats> link_stats_output_;
+  systems::OutputPortOf<Eigen::VectorXd> gravity_compensated_output_;
 };
 
 }  // namespace dac::hardware

@@ -18,11 +18,9 @@ int CheckCount(int m) {
 
 MarkerPositions::MarkerPositions(int num_markers)
     : m_(CheckCount(num_markers)),
-      cloud_(DeclareAbstractInputPort("cloud", constraints::PointCloud{})) {
-  DeclareVectorOutputPort("markers", 3 * m_,
-                          [this](const systems::Context& c, Eigen::VectorXd* out) { Calc(c, out); },
-                          {systems::DependencyTicket::input(0)});
-}
+      cloud_(DeclareAbstractInputPort("cloud", constraints::PointCloud{})),
+      markers_(DeclareVectorOutputPort("markers", 3 * m_, &MarkerPositions::Calc,
+                                       {systems::DependencyTicket::input(cloud_)})) {}
 
 void MarkerPositions::Calc(const systems::Context& context, Eigen::VectorXd* out) const {
   const constraints::PointCloud& cloud = cloud_.Eval(context);

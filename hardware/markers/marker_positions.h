@@ -3,9 +3,9 @@
 /// constraints::MarkerTemplateSource takes (the paper's two Optotrak markers moving the
 /// CT-registered phantom surface, §III.A, §III.D).
 ///
-///   input    0 "cloud"    PointCloud: the visible markers of the newest frame, in packet order
-///                         (MarkerReceiver's output 0)
-///   output   0 "markers"  vector[3M]: [x₀ y₀ z₀ x₁ …] (m) when the cloud holds exactly M points,
+///   input    "cloud"    PointCloud: the visible markers of the newest frame, in packet order
+///                       (MarkerReceiver's "cloud")
+///   output   "markers"  vector[3M]: [x₀ y₀ z₀ x₁ …] (m) when the cloud holds exactly M points,
 ///                         else every entry NaN
 ///   state    none; direct feedthrough from the cloud.
 ///
@@ -28,14 +28,17 @@ class MarkerPositions final : public systems::LeafSystem {
   explicit MarkerPositions(int num_markers);
 
   int num_markers() const { return m_; }
-  const systems::InputPort& get_cloud_input_port() const { return get_input_port(0); }
-  const systems::OutputPort& get_markers_output_port() const { return get_output_port(0); }
+  const systems::InputPortOf<constraints::PointCloud>& get_cloud_input_port() const {
+    return cloud_;
+  }
+  const systems::OutputPortOf<Eigen::VectorXd>& get_markers_output_port() const { return markers_; }
 
  private:
   void Calc(const systems::Context& context, Eigen::VectorXd* out) const;
 
   int m_ = 0;
   systems::InputPortOf<constraints::PointCloud> cloud_;
+  systems::OutputPortOf<Eigen::VectorXd> markers_;
 };
 
 }  // namespace dac::hardware

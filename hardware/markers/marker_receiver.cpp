@@ -31,7 +31,15 @@ namespace {
 void Fail(const std::string& what) { throw std::invalid_argument("MarkerReceiver: " + what); }
 }  // namespace
 
-MarkerReceiver::MarkerReceiver(const MarkerReceiverConfig& config) : cfg_(config) {
+MarkerReceiver::MarkerReceiver(const MarkerReceiverConfig& config)
+    : cfg_(config),
+      cloud_output_(DeclareAbstractOutputPort<constraints::PointCloud>(
+          "cloud", constraints::PointCloud{}, &MarkerReceiver::CalcCloud,
+          {DependencyTicket::xa()})),
+      age_output_(DeclareVectorOutputPort("age", 1, &MarkerReceiver::CalcAge,
+                                          {DependencyTicket::xa(), DependencyTicket::time()})),
+      status_output_(DeclareAbstractOutputPort<MarkerStreamStatus>(
+          "status", MarkerStreamStatus{}, &MarkerReceiver::CalcStatus, {DependencyTicket::xa()})) {
   if (!(cfg_.period > 0) || !std::isfinite(cfg_.period)) {
     Fail("period " + std::to_string(cfg_.period) + " s must be finite and > 0");
   }
@@ -55,25 +63,6 @@ MarkerReceiver::MarkerReceiver(const MarkerReceiverConfig& config) : cfg_(config
     opened->socket.SetPeerFilter(cfg_.sender);
     return opened;
   });
-
-  DeclareAbstractOutputPort<constraints::PointCloud>(
-      "cloud", constraints::PointCloud{},
-      [this](const Context& c, constraints::PointCloud* out) { CalcCloud(c, out); },
-      {DependencyTicket::xa()});
-  DeclareVectorOutputPort("age", 1,
-                          [this](const Context& c, Eigen::VectorXd* out) {
-                            const auto& s =
-                                c.get_abstract_state<MarkerReceiverState>(state_index_).status;
-                            (*out)[0] = s.has_frame ? std::max(0.0, c.get_time() - s.receive_time)
-                                                    : std::numeric_limits<double>::infinity();
-                          },
-                          {DependencyTicket::xa(), DependencyTicket::time()});
-  DeclareAbstractOutputPort<MarkerStreamStatus>(
-      "status", MarkerStreamStatus{},
-      [this](const Context& c, MarkerStreamStatus* out) {
-        *out = c.get_abstract_state<MarkerReceiverState>(state_index_).status;
-      },
-      {DependencyTicket::xa()});
 
   DeclarePeriodicUnrestrictedUpdateEvent(
       cfg_.period, 0.0,
@@ -150,6 +139,16 @@ void MarkerReceiver::Drain(const Context& context, systems::State* next) const {
     st.visible = rt.decoded.num_visible();
   }
   stats.foreign = rt.socket.stats().dropped_foreign;
+}
+
+void MarkerReceiver::CalcAge(const Context& context, Eigen::VectorXd* age) const {
+  const auto& s = context.get_abstract_state<MarkerReceiverState>(state_index_).status;
+  (*age)[0] = s.has_frame ? std::max(0.0, context.get_time() - s.receive_time)
+                          : std::numeric_limits<double>::infinity();
+}
+
+void MarkerReceiver::CalcStatus(const Context& context, MarkerStreamStatus* status) const {
+  *status = context.get_abstract_state<MarkerReceiverState>(state_index_).status;
 }
 
 void MarkerReceiver::CalcCloud(const Context& context, constraints::PointCloud* cloud) const {

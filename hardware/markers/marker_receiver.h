@@ -4,14 +4,14 @@
 /// (Petersen & Rodriguez y Baena, §III.A, §III.D).
 ///
 ///   inputs   none
-///   outputs  0 "cloud"   PointCloud: the visible markers of the newest frame, in packet order
+///   outputs  "cloud"     PointCloud: the visible markers of the newest frame, in packet order
 ///                        (invisible ones dropped), no velocities; frame = config.frame;
 ///                        timestamp = the context time at which the frame was received
 ///                        (MarkerTimestamp::kReceiveTime, default) or the packet's own timestamp
 ///                        on the sender's clock (kSenderTime)
-///            1 "age"     vector[1]: t − (context time at which the newest frame was received),
+///            "age"       vector[1]: t − (context time at which the newest frame was received),
 ///                        s, ≥ 0; +inf before the first frame
-///            2 "status"  MarkerStreamStatus: newest frame number, its times, counts, the last
+///            "status"    MarkerStreamStatus: newest frame number, its times, counts, the last
 ///                        decode error and the statistics (MarkerStreamStats)
 ///   state    one abstract MarkerReceiverState (the newest packet and the status); the cloud and
 ///            status depend on it only, the age on it and the time. No feedthrough (no inputs).
@@ -136,17 +136,15 @@ struct MarkerReceiverSocket;
 
 class MarkerReceiver final : public systems::LeafSystem {
  public:
-  static constexpr int kCloudOutput = 0;
-  static constexpr int kAgeOutput = 1;
-  static constexpr int kStatusOutput = 2;
-
   explicit MarkerReceiver(const MarkerReceiverConfig& config = {});
 
   const MarkerReceiverConfig& config() const { return cfg_; }
-  const systems::OutputPort& get_cloud_output_port() const { return get_output_port(kCloudOutput); }
-  const systems::OutputPort& get_age_output_port() const { return get_output_port(kAgeOutput); }
-  const systems::OutputPort& get_status_output_port() const {
-    return get_output_port(kStatusOutput);
+  const systems::OutputPortOf<constraints::PointCloud>& get_cloud_output_port() const {
+    return cloud_output_;
+  }
+  const systems::OutputPortOf<Eigen::VectorXd>& get_age_output_port() const { return age_output_; }
+  const systems::OutputPortOf<MarkerStreamStatus>& get_status_output_port() const {
+    return status_output_;
   }
 
   // ---- context helpers: this block's context or a root context containing it ----
@@ -160,10 +158,15 @@ class MarkerReceiver final : public systems::LeafSystem {
   const systems::Context& MyContext(const systems::Context& context) const;
   void Drain(const systems::Context& context, systems::State* next) const;
   void CalcCloud(const systems::Context& context, constraints::PointCloud* cloud) const;
+  void CalcAge(const systems::Context& context, Eigen::VectorXd* age) const;
+  void CalcStatus(const systems::Context& context, MarkerStreamStatus* status) const;
 
   MarkerReceiverConfig cfg_;
   int state_index_ = -1;
   systems::ResourceIndex<internal::MarkerReceiverSocket> socket_;
+  systems::OutputPortOf<constraints::PointCloud> cloud_output_;
+  systems::OutputPortOf<Eigen::VectorXd> age_output_;
+  systems::OutputPortOf<MarkerStreamStatus> status_output_;
 };
 
 }  // namespace dac::hardware

@@ -108,11 +108,35 @@ void CheckSize(const Eigen::VectorXd& v, int n, const char* name) {
 
 double ClampTo(double x, double limit) { return std::clamp(x, -limit, limit); }
 
+int NumJoints(const SafetyMonitorConfig& config) {
+  const int n = static_cast<int>(config.effort_limit.size());
+  if (n < 1) Fail("effort_limit is empty: give one limit per joint");
+  return n;
+}
+
 }  // namespace
 
-SafetyMonitor::SafetyMonitor(SafetyMonitorConfig config) : cfg_(std::move(config)) {
-  n_ = static_cast<int>(cfg_.effort_limit.size());
-  if (n_ < 1) Fail("effort_limit is empty: give one limit per joint");
+SafetyMonitor::SafetyMonitor(SafetyMonitorConfig config)
+    : cfg_(std::move(config)),
+      n_(NumJoints(cfg_)),
+      torque_input_(DeclareVectorInputPort("torque", n_)),
+      q_input_(DeclareVectorInputPort("q", n_)),
+      v_input_(DeclareVectorInputPort("v", n_)),
+      reset_input_(DeclareVectorInputPort("reset", 1)),
+      cloud_age_input_(DeclareCloudAgeInput()),
+      interface_state_input_(DeclareInterfaceStateInput()),
+      quality_input_(DeclareQualityInput()),
+      safe_torque_output_(
+          DeclareVectorOutputPort("safe_torque", n_, &SafetyMonitor::CalcSafeTorque,
+                                  {DependencyTicket::xa(), DependencyTicket::all_inputs()})),
+      mode_output_(
+          DeclareVectorOutputPort("mode", 1, &SafetyMonitor::CalcMode, {DependencyTicket::xa()})),
+      freeze_output_(DeclareVectorOutputPort("freeze_constraint", 1, &SafetyMonitor::CalcFreeze,
+                                             FreezePrerequisites())),
+      status_output_(DeclareAbstractOutputPort<SafetyStatus>(
+          "status", SafetyStatus{}, &SafetyMonitor::CalcStatus, {DependencyTicket::xa()})),
+      transitions_output_(DeclareAbstractOutputPort<SafetyLog>(
+          "transitions", SafetyLog{}, &SafetyMonitor::CalcTransitions, {DependencyTicket::xa()})) {
   if (cfg_.position_lower.size() == 0) {
     cfg_.position_lower = Eigen::VectorXd::Constant(n_, -std::numeric_limits<double>::infinity());
   }
@@ -165,82 +189,59 @@ SafetyMonitor::SafetyMonitor(SafetyMonitorConfig config) : cfg_(std::move(config
     velocity_max_[i] = cfg_.velocity_fraction * vl;
   }
 
-  DeclareVectorInputPort("torque", n_);
-  DeclareVectorInputPort("q", n_);
-  DeclareVectorInputPort("v", n_);
-  DeclareVectorInputPort("reset", 1);
-  if (cfg_.watch_cloud) {
-    cloud_age_input_ = DeclareVectorInputPort("cloud_age", 1).port().get_index();
-  }
-  if (cfg_.watch_fri) {
-    interface_state_input_ =
-        DeclareAbstractInputPort<FriInterfaceStatus>("interface_state", FriInterfaceStatus{})
-            .port()
-            .get_index();
-    quality_input_ = DeclareAbstractInputPort<fri::Quality>("quality", fri::Quality::kInvalid)
-                         .port()
-                         .get_index();
-  }
-
   SafetyMonitorState initial;
   state_index_ = DeclareAbstractState(initial);
   reported_scratch_ = DeclareScratch<std::uint64_t>(0);
-
-  const auto state_of = [this](const Context& c) -> const SafetyMonitorState& {
-    return c.get_abstract_state<SafetyMonitorState>(state_index_);
-  };
-  DeclareVectorOutputPort(
-      "safe_torque", n_, [this](const Context& c, Eigen::VectorXd* out) { CalcSafeTorque(c, out); },
-      {DependencyTicket::xa(), DependencyTicket::all_inputs()});
-  DeclareVectorOutputPort("mode", 1,
-                          [state_of](const Context& c, Eigen::VectorXd* out) {
-                            (*out)[0] =
-                                static_cast<double>(static_cast<int>(state_of(c).status.mode));
-                          },
-                          {DependencyTicket::xa()});
-  systems::Prerequisites freeze_deps{DependencyTicket::xa()};
-  if (cloud_age_input_ >= 0)
-    freeze_deps = {DependencyTicket::xa(), DependencyTicket::input(cloud_age_input_)};
-  DeclareVectorOutputPort(
-      "freeze_constraint", 1,
-      [this, state_of](const Context& c, Eigen::VectorXd* out) {
-        (*out)[0] = state_of(c).status.mode != SafetyMode::kOk || CloudStale(c) ? 1.0 : 0.0;
-      },
-      freeze_deps);
-  DeclareAbstractOutputPort<SafetyStatus>(
-      "status", SafetyStatus{},
-      [state_of](const Context& c, SafetyStatus* out) { *out = state_of(c).status; },
-      {DependencyTicket::xa()});
-  DeclareAbstractOutputPort<SafetyLog>(
-      "transitions", SafetyLog{},
-      [state_of](const Context& c, SafetyLog* out) { *out = state_of(c).log; },
-      {DependencyTicket::xa()});
 
   DeclarePeriodicUnrestrictedUpdateEvent(
       cfg_.period, 0.0, [this](const Context& c, systems::State* next) { Update(c, next); });
   DeclarePeriodicPublishEvent(cfg_.period, 0.0, [this](const Context& c) { Report(c); });
 }
 
-const systems::InputPort& SafetyMonitor::get_cloud_age_input_port() const {
-  if (cloud_age_input_ < 0) {
+std::optional<systems::InputPortOf<Eigen::VectorXd>> SafetyMonitor::DeclareCloudAgeInput() {
+  if (!cfg_.watch_cloud) return std::nullopt;
+  return DeclareVectorInputPort("cloud_age", 1);
+}
+
+std::optional<systems::InputPortOf<FriInterfaceStatus>>
+SafetyMonitor::DeclareInterfaceStateInput() {
+  if (!cfg_.watch_fri) return std::nullopt;
+  return DeclareAbstractInputPort<FriInterfaceStatus>("interface_state", FriInterfaceStatus{});
+}
+
+std::optional<systems::InputPortOf<fri::Quality>> SafetyMonitor::DeclareQualityInput() {
+  if (!cfg_.watch_fri) return std::nullopt;
+  return DeclareAbstractInputPort<fri::Quality>("quality", fri::Quality::kInvalid);
+}
+
+// "freeze_constraint" follows the state and the cloud's age only (no feedthrough from the
+// command), so it may feed a cloud hold upstream of the controller.
+systems::Prerequisites SafetyMonitor::FreezePrerequisites() const {
+  if (!cloud_age_input_) return {DependencyTicket::xa()};
+  return {DependencyTicket::xa(), DependencyTicket::input(*cloud_age_input_)};
+}
+
+const systems::InputPortOf<Eigen::VectorXd>& SafetyMonitor::get_cloud_age_input_port() const {
+  if (!cloud_age_input_) {
     throw std::logic_error("SafetyMonitor '" + get_name() +
                            "': no 'cloud_age' input (config.watch_cloud is off)");
   }
-  return get_input_port(cloud_age_input_);
+  return *cloud_age_input_;
 }
-const systems::InputPort& SafetyMonitor::get_interface_state_input_port() const {
-  if (interface_state_input_ < 0) {
+const systems::InputPortOf<FriInterfaceStatus>& SafetyMonitor::get_interface_state_input_port()
+    const {
+  if (!interface_state_input_) {
     throw std::logic_error("SafetyMonitor '" + get_name() +
                            "': no 'interface_state' input (config.watch_fri is off)");
   }
-  return get_input_port(interface_state_input_);
+  return *interface_state_input_;
 }
-const systems::InputPort& SafetyMonitor::get_quality_input_port() const {
-  if (quality_input_ < 0) {
+const systems::InputPortOf<fri::Quality>& SafetyMonitor::get_quality_input_port() const {
+  if (!quality_input_) {
     throw std::logic_error("SafetyMonitor '" + get_name() +
                            "': no 'quality' input (config.watch_fri is off)");
   }
-  return get_input_port(quality_input_);
+  return *quality_input_;
 }
 
 const Context& SafetyMonitor::MyContext(const Context& context) const {
@@ -252,14 +253,14 @@ const SafetyMonitorState& SafetyMonitor::GetState(const Context& context) const 
 }
 
 bool SafetyMonitor::CloudStale(const Context& context) const {
-  if (cloud_age_input_ < 0) return false;
-  const double age = get_input_port(cloud_age_input_).Eval(context)[0];
+  if (!cloud_age_input_) return false;
+  const double age = cloud_age_input_->Eval(context)[0];
   return !(age <= cfg_.max_cloud_age);  // NaN is stale
 }
 
 bool SafetyMonitor::FriArmedNow(const Context& context, bool armed_before) const {
-  if (interface_state_input_ < 0) return false;
-  const auto& st = get_input_port(interface_state_input_).Eval<FriInterfaceStatus>(context);
+  if (!interface_state_input_) return false;
+  const FriInterfaceStatus& st = interface_state_input_->Eval(context);
   if (st.phase == FriClient::Phase::kMonitor && st.fault == FriRobotFault::kNone) {
     return false;  // the PC withdrew its request: a requested stop
   }
@@ -272,9 +273,9 @@ SafetyMonitor::Finding SafetyMonitor::Inspect(const Context& context) const {
 }
 
 SafetyMonitor::Finding SafetyMonitor::InspectWith(const Context& context, bool fri_armed) const {
-  const Eigen::VectorXd& tau = get_input_port(0).Eval(context);
-  const Eigen::VectorXd& q = get_input_port(1).Eval(context);
-  const Eigen::VectorXd& v = get_input_port(2).Eval(context);
+  const Eigen::VectorXd& tau = torque_input_.Eval(context);
+  const Eigen::VectorXd& q = q_input_.Eval(context);
+  const Eigen::VectorXd& v = v_input_.Eval(context);
   for (int i = 0; i < n_; ++i) {
     if (!std::isfinite(q[i])) return {SafetyCause::kNonFiniteMeasurement, i, q[i]};
     if (!std::isfinite(v[i])) return {SafetyCause::kNonFiniteMeasurement, i, v[i]};
@@ -283,8 +284,8 @@ SafetyMonitor::Finding SafetyMonitor::InspectWith(const Context& context, bool f
     if (!std::isfinite(tau[i])) return {SafetyCause::kNonFiniteCommand, i, tau[i]};
   }
   if (FriArmedNow(context, fri_armed)) {
-    const auto& st = get_input_port(interface_state_input_).Eval<FriInterfaceStatus>(context);
-    const auto quality = get_input_port(quality_input_).Eval<fri::Quality>(context);
+    const FriInterfaceStatus& st = interface_state_input_->Eval(context);
+    const fri::Quality quality = quality_input_->Eval(context);
     if (st.fault == FriRobotFault::kUnrequestedMonitor) {
       return {SafetyCause::kFriLeftCommand, -1, static_cast<double>(st.fault)};
     }
@@ -307,7 +308,7 @@ SafetyMonitor::Finding SafetyMonitor::InspectWith(const Context& context, bool f
     if (std::abs(v[i]) > velocity_max_[i]) return {SafetyCause::kVelocityLimit, i, v[i]};
   }
   if (CloudStale(context)) {
-    return {SafetyCause::kStaleCloud, -1, get_input_port(cloud_age_input_).Eval(context)[0]};
+    return {SafetyCause::kStaleCloud, -1, cloud_age_input_->Eval(context)[0]};
   }
   return {};
 }
@@ -317,15 +318,31 @@ void SafetyMonitor::CalcSafeTorque(const Context& context, Eigen::VectorXd* out)
   const bool hold = s.status.mode != SafetyMode::kOk ||
                     InspectWith(context, s.status.fri_armed).cause != SafetyCause::kNone;
   if (hold) {
-    const Eigen::VectorXd& v = get_input_port(2).Eval(context);
+    const Eigen::VectorXd& v = v_input_.Eval(context);
     for (int i = 0; i < n_; ++i) {
       (*out)[i] =
           std::isfinite(v[i]) ? ClampTo(-cfg_.damping[i] * v[i], cfg_.effort_limit[i]) : 0.0;
     }
   } else {
-    const Eigen::VectorXd& tau = get_input_port(0).Eval(context);  // finite: inspected
+    const Eigen::VectorXd& tau = torque_input_.Eval(context);  // finite: inspected
     for (int i = 0; i < n_; ++i) (*out)[i] = ClampTo(tau[i], cfg_.effort_limit[i]);
   }
+}
+
+void SafetyMonitor::CalcMode(const Context& context, Eigen::VectorXd* out) const {
+  (*out)[0] = static_cast<double>(static_cast<int>(State(context).status.mode));
+}
+
+void SafetyMonitor::CalcFreeze(const Context& context, Eigen::VectorXd* out) const {
+  (*out)[0] = State(context).status.mode != SafetyMode::kOk || CloudStale(context) ? 1.0 : 0.0;
+}
+
+void SafetyMonitor::CalcStatus(const Context& context, SafetyStatus* out) const {
+  *out = State(context).status;
+}
+
+void SafetyMonitor::CalcTransitions(const Context& context, SafetyLog* out) const {
+  *out = State(context).log;
 }
 
 void SafetyMonitor::Update(const Context& context, systems::State* next) const {
@@ -352,7 +369,7 @@ void SafetyMonitor::Update(const Context& context, systems::State* next) const {
     st.value = f.value;
   };
 
-  const double reset = get_input_port(3).Eval(context)[0];
+  const double reset = reset_input_.Eval(context)[0];
   const bool reset_high = reset > 0.5;
   if (reset_high && !s.reset_high) {
     ++st.resets;
@@ -373,13 +390,12 @@ void SafetyMonitor::Update(const Context& context, systems::State* next) const {
     } else if (f.cause == SafetyCause::kStaleCloud) {
       if (st.mode != SafetyMode::kSafeHold) log(SafetyMode::kSafeHold, f);
     } else if (st.mode == SafetyMode::kSafeHold) {
-      const double age =
-          cloud_age_input_ >= 0 ? get_input_port(cloud_age_input_).Eval(context)[0] : 0.0;
+      const double age = cloud_age_input_ ? cloud_age_input_->Eval(context)[0] : 0.0;
       log(SafetyMode::kOk, {SafetyCause::kCloudFresh, -1, age});
     }
   }
   if (st.mode == SafetyMode::kOk) {
-    const Eigen::VectorXd& tau = get_input_port(0).Eval(context);
+    const Eigen::VectorXd& tau = torque_input_.Eval(context);
     for (int i = 0; i < n_; ++i) st.clamped += std::abs(tau[i]) > cfg_.effort_limit[i] ? 1 : 0;
   } else if (st.mode == SafetyMode::kSafeHold) {
     ++st.hold_updates;

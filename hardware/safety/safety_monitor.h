@@ -8,22 +8,22 @@
 /// operator move it by hand. (A simulated MultibodyPlant has no gravity compensation: under the
 /// hold it sinks slowly, braked.)
 ///
-///   inputs   0 "torque"           vector[n]  the controller's command Γ (N m)
-///            1 "q"                vector[n]  measured joint positions (rad)
-///            2 "v"                vector[n]  joint velocities q̇ (rad/s)
-///            3 "reset"            vector[1]  a rising edge through 0.5 clears a latched fault
-///            4 "cloud_age"        vector[1]  s, MarkerReceiver's "age" (only with watch_cloud)
-///            . "interface_state"  FriInterfaceStatus  FriRobot's output 9  } only with
-///            . "quality"          fri::Quality        FriRobot's output 10 } watch_fri
+///   inputs   "torque"           vector[n]  the controller's command Γ (N m)
+///            "q"                vector[n]  measured joint positions (rad)
+///            "v"                vector[n]  joint velocities q̇ (rad/s)
+///            "reset"            vector[1]  a rising edge through 0.5 clears a latched fault
+///            "cloud_age"        vector[1]  s, MarkerReceiver's "age" (only with watch_cloud)
+///            "interface_state"  FriInterfaceStatus  FriRobot's "interface_state" } only with
+///            "quality"          fri::Quality        FriRobot's "quality"         } watch_fri
 ///   (the diagram builder rejects unconnected inputs, so optional inputs exist only when their
-///   option is on; use the get_*_input_port() accessors, not fixed indices, for 4 and after)
-///   outputs  0 "safe_torque"        vector[n]  clamp(Γ) in kOk, Γ_hold otherwise (see below)
-///            1 "mode"               vector[1]  0 kOk, 1 kSafeHold, 2 kFault (the latched state)
-///            2 "freeze_constraint"  vector[1]  1 when the mode is not kOk or the cloud is stale
-///                                              now: hold the last cloud (SafeHold freezes it)
-///            3 "status"             SafetyStatus (mode, cause, since, the offending joint and
-///                                   value, FRI arming, counters)
-///            4 "transitions"        SafetyLog, the last kSafetyLogCapacity transitions
+///   option is on, and the accessor of an absent one throws)
+///   outputs  "safe_torque"        vector[n]  clamp(Γ) in kOk, Γ_hold otherwise (see below)
+///            "mode"               vector[1]  0 kOk, 1 kSafeHold, 2 kFault (the latched state)
+///            "freeze_constraint"  vector[1]  1 when the mode is not kOk or the cloud is stale
+///                                            now: hold the last cloud (SafeHold freezes it)
+///            "status"             SafetyStatus (mode, cause, since, the offending joint and
+///                                 value, FRI arming, counters)
+///            "transitions"        SafetyLog, the last kSafetyLogCapacity transitions
 ///   state    one abstract SafetyMonitorState (status, log, the reset input's last level),
 ///            changed only by the periodic unrestricted update (config.period, default 1 ms).
 ///
@@ -74,6 +74,7 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <optional>
 #include <string>
 
 #include <Eigen/Core>
@@ -180,37 +181,35 @@ struct SafetyMonitorConfig {
 
 class SafetyMonitor final : public systems::LeafSystem {
  public:
-  static constexpr int kSafeTorqueOutput = 0;
-  static constexpr int kModeOutput = 1;
-  static constexpr int kFreezeOutput = 2;
-  static constexpr int kStatusOutput = 3;
-  static constexpr int kTransitionsOutput = 4;
-
   explicit SafetyMonitor(SafetyMonitorConfig config);
 
   int num_joints() const { return n_; }
   const SafetyMonitorConfig& config() const { return cfg_; }
 
-  const systems::InputPort& get_torque_input_port() const { return get_input_port(0); }
-  const systems::InputPort& get_q_input_port() const { return get_input_port(1); }
-  const systems::InputPort& get_v_input_port() const { return get_input_port(2); }
-  const systems::InputPort& get_reset_input_port() const { return get_input_port(3); }
+  const systems::InputPortOf<Eigen::VectorXd>& get_torque_input_port() const {
+    return torque_input_;
+  }
+  const systems::InputPortOf<Eigen::VectorXd>& get_q_input_port() const { return q_input_; }
+  const systems::InputPortOf<Eigen::VectorXd>& get_v_input_port() const { return v_input_; }
+  const systems::InputPortOf<Eigen::VectorXd>& get_reset_input_port() const { return reset_input_; }
   /// Throw std::logic_error when the option that declares the port is off.
-  const systems::InputPort& get_cloud_age_input_port() const;
-  const systems::InputPort& get_interface_state_input_port() const;
-  const systems::InputPort& get_quality_input_port() const;
-  const systems::OutputPort& get_safe_torque_output_port() const {
-    return get_output_port(kSafeTorqueOutput);
+  const systems::InputPortOf<Eigen::VectorXd>& get_cloud_age_input_port() const;
+  const systems::InputPortOf<FriInterfaceStatus>& get_interface_state_input_port() const;
+  const systems::InputPortOf<fri::Quality>& get_quality_input_port() const;
+  const systems::OutputPortOf<Eigen::VectorXd>& get_safe_torque_output_port() const {
+    return safe_torque_output_;
   }
-  const systems::OutputPort& get_mode_output_port() const { return get_output_port(kModeOutput); }
-  const systems::OutputPort& get_freeze_output_port() const {
-    return get_output_port(kFreezeOutput);
+  const systems::OutputPortOf<Eigen::VectorXd>& get_mode_output_port() const {
+    return mode_output_;
   }
-  const systems::OutputPort& get_status_output_port() const {
-    return get_output_port(kStatusOutput);
+  const systems::OutputPortOf<Eigen::VectorXd>& get_freeze_output_port() const {
+    return freeze_output_;
   }
-  const systems::OutputPort& get_transitions_output_port() const {
-    return get_output_port(kTransitionsOutput);
+  const systems::OutputPortOf<SafetyStatus>& get_status_output_port() const {
+    return status_output_;
+  }
+  const systems::OutputPortOf<SafetyLog>& get_transitions_output_port() const {
+    return transitions_output_;
   }
 
   /// This block's state, from its context or a root context containing it.
@@ -231,14 +230,34 @@ class SafetyMonitor final : public systems::LeafSystem {
   void Update(const systems::Context& context, systems::State* next) const;
   void Report(const systems::Context& context) const;
   void CalcSafeTorque(const systems::Context& context, Eigen::VectorXd* out) const;
+  void CalcMode(const systems::Context& context, Eigen::VectorXd* out) const;
+  void CalcFreeze(const systems::Context& context, Eigen::VectorXd* out) const;
+  void CalcStatus(const systems::Context& context, SafetyStatus* out) const;
+  void CalcTransitions(const systems::Context& context, SafetyLog* out) const;
+  const SafetyMonitorState& State(const systems::Context& context) const {
+    return context.get_abstract_state<SafetyMonitorState>(state_index_);
+  }
   bool CloudStale(const systems::Context& context) const;
+  std::optional<systems::InputPortOf<Eigen::VectorXd>> DeclareCloudAgeInput();
+  std::optional<systems::InputPortOf<FriInterfaceStatus>> DeclareInterfaceStateInput();
+  std::optional<systems::InputPortOf<fri::Quality>> DeclareQualityInput();
+  systems::Prerequisites FreezePrerequisites() const;
 
   SafetyMonitorConfig cfg_;
   int n_ = 0;
+  systems::InputPortOf<Eigen::VectorXd> torque_input_;
+  systems::InputPortOf<Eigen::VectorXd> q_input_;
+  systems::InputPortOf<Eigen::VectorXd> v_input_;
+  systems::InputPortOf<Eigen::VectorXd> reset_input_;
+  std::optional<systems::InputPortOf<Eigen::VectorXd>> cloud_age_input_;           ///< watch_cloud
+  std::optional<systems::InputPortOf<FriInterfaceStatus>> interface_state_input_;  ///< watch_fri
+  std::optional<systems::InputPortOf<fri::Quality>> quality_input_;                ///< watch_fri
+  systems::OutputPortOf<Eigen::VectorXd> safe_torque_output_;
+  systems::OutputPortOf<Eigen::VectorXd> mode_output_;
+  systems::OutputPortOf<Eigen::VectorXd> freeze_output_;
+  systems::OutputPortOf<SafetyStatus> status_output_;
+  systems::OutputPortOf<SafetyLog> transitions_output_;
   Eigen::VectorXd soft_lower_, soft_upper_, velocity_max_;
-  int cloud_age_input_ = -1;
-  int interface_state_input_ = -1;
-  int quality_input_ = -1;
   int state_index_ = -1;
   int reported_scratch_ = -1;
 };

@@ -1,8 +1,10 @@
 #include "dac/systems/constraints/marker_template_source.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 #include <utility>
 
 #include <Eigen/Geometry>
@@ -36,47 +38,22 @@ Eigen::Matrix3Xd CheckedReference(Eigen::Matrix3Xd reference) {
   return reference;
 }
 
-}  // namespace
-
-MarkerTemplateSource::MarkerTemplateSource(PointCloud template_cloud,
-                                           Eigen::Matrix3Xd reference_markers,
-                                           const MarkerTemplateOptions& options)
-    : template_(std::move(template_cloud)),
-      reference_(CheckedReference(std::move(reference_markers))),
-      options_(options),
-      markers_(DeclareVectorInputPort("markers", static_cast<int>(3 * reference_.cols()))) {
-  if (options_.velocity_input) {
-    velocities_ =
-        &DeclareVectorInputPort("marker_velocities", static_cast<int>(3 * reference_.cols()))
-             .port();
-  }
-  const Eigen::Index m = reference_.cols();
-  if (options_.acceleration_input) {
-    if (!options_.velocity_input) Bad("options.acceleration_input needs options.velocity_input");
-    if (m == 2) {
-      Bad("options.acceleration_input is not offered for M = 2 markers (use 1, or 3 or more)");
-    }
-    accelerations_ =
-        &DeclareVectorInputPort("marker_accelerations", static_cast<int>(3 * m)).port();
-  }
-  if (!(std::isfinite(options_.hold_period) && options_.hold_period >= 0.0)) {
-    std::ostringstream msg;
-    msg << "options.hold_period = " << options_.hold_period << " must be finite and >= 0";
-    Bad(msg.str());
-  }
-  reference_centroid_ = reference_.rowwise().mean();
-  reference_axis_.setZero();
-  const double scale = (reference_.colwise() - reference_centroid_).norm() + 1e-300;
+// The reference's geometry: 2 markers must not coincide, 3 or more must not be collinear.
+// Returns the unit axis d_ref for M = 2 (zero otherwise).
+Eigen::Vector3d CheckedAxis(const Eigen::Matrix3Xd& reference, const Eigen::Vector3d& centroid) {
+  const Eigen::Index m = reference.cols();
+  const double scale = (reference.colwise() - centroid).norm() + 1e-300;
   if (m == 2) {
-    const Eigen::Vector3d d = reference_.col(1) - reference_.col(0);
-    if (d.norm() <= 1e-12 * std::max(1.0, reference_.cwiseAbs().maxCoeff())) {
+    const Eigen::Vector3d d = reference.col(1) - reference.col(0);
+    if (d.norm() <= 1e-12 * std::max(1.0, reference.cwiseAbs().maxCoeff())) {
       std::ostringstream msg;
       msg << "the 2 reference markers coincide (distance " << d.norm() << " m)";
       Bad(msg.str());
     }
-    reference_axis_ = d.normalized();
-  } else if (m >= 3) {
-    const Eigen::Matrix3Xd q = reference_.colwise() - reference_centroid_;
+    return d.normalized();
+  }
+  if (m >= 3) {
+    const Eigen::Matrix3Xd q = reference.colwise() - centroid;
     const Eigen::JacobiSVD<Eigen::Matrix3d> svd(q * q.transpose());
     const Eigen::Vector3d s = svd.singularValues();
     if (!(s[1] > 1e-12 * s[0]) || scale < 1e-12) {
@@ -86,38 +63,108 @@ MarkerTemplateSource::MarkerTemplateSource(PointCloud template_cloud,
       Bad(msg.str());
     }
   }
-  template_centred_ = template_.positions().colwise() - reference_centroid_;
+  return Eigen::Vector3d::Zero();
+}
 
-  DeclareAbstractState<MarkerTransform>(MarkerTransform{});
-  PointCloud model = template_;
+const MarkerTemplateOptions& CheckedOptions(const MarkerTemplateOptions& options, Eigen::Index m) {
+  if (options.acceleration_input) {
+    if (!options.velocity_input) Bad("options.acceleration_input needs options.velocity_input");
+    if (m == 2) {
+      Bad("options.acceleration_input is not offered for M = 2 markers (use 1, or 3 or more)");
+    }
+  }
+  if (!(std::isfinite(options.hold_period) && options.hold_period >= 0.0)) {
+    std::ostringstream msg;
+    msg << "options.hold_period = " << options.hold_period << " must be finite and >= 0";
+    Bad(msg.str());
+  }
+  return options;
+}
+
+// The "cloud" model: the template without its own motion.
+PointCloud MovingModel(PointCloud model) {
   model.ClearMotion();
-  // One fit per context, shared by the cloud and frame_motion outputs.
-  motion_cache_ = DeclareCacheEntry<FrameMotion>(
-      "frame_motion", FrameMotion{},
-      [this](const Context& context, FrameMotion* motion) { CalcFrameMotion(context, motion); },
-      {DependencyTicket::all_inputs(), DependencyTicket::xa(), DependencyTicket::time()});
-  DeclareAbstractOutputPort<PointCloud>(
-      "cloud", model, &MarkerTemplateSource::CalcCloud,
-      {DependencyTicket::cache_entry(motion_cache_), DependencyTicket::time()});
-  DeclareVectorOutputPort(
-      "status", 2, &MarkerTemplateSource::CalcStatus,
-      {DependencyTicket::all_inputs(), DependencyTicket::xa(), DependencyTicket::time()});
-  PointCloud centred(template_centred_);
-  centred.set_frame(template_.frame());
-  DeclareAbstractOutputPort<PointCloud>(
-      "template", centred, [centred](const Context&, PointCloud* out) { *out = centred; },
-      {DependencyTicket::nothing()});
-  DeclareAbstractOutputPort<FrameMotion>("frame_motion", FrameMotion{},
-                                         [this](const Context& context, FrameMotion* motion) {
-                                           *motion = EvalCache<FrameMotion>(context, motion_cache_);
-                                         },
-                                         {DependencyTicket::cache_entry(motion_cache_)});
+  return model;
+}
+
+PointCloud Centred(const Eigen::Matrix3Xd& points, const std::string& frame) {
+  PointCloud centred(points);
+  centred.set_frame(frame);
+  return centred;
+}
+
+}  // namespace
+
+MarkerTemplateSource::MarkerTemplateSource(PointCloud template_cloud,
+                                           Eigen::Matrix3Xd reference_markers,
+                                           const MarkerTemplateOptions& options)
+    : template_(std::move(template_cloud)),
+      reference_(CheckedReference(std::move(reference_markers))),
+      reference_centroid_(reference_.rowwise().mean()),
+      template_centred_(template_.positions().colwise() - reference_centroid_),
+      reference_axis_(CheckedAxis(reference_, reference_centroid_)),
+      options_(CheckedOptions(options, reference_.cols())),
+      markers_(DeclareVectorInputPort("markers", static_cast<int>(3 * reference_.cols()))),
+      velocities_(DeclareRateInput(options_.velocity_input, "marker_velocities")),
+      accelerations_(DeclareRateInput(options_.acceleration_input, "marker_accelerations")),
+      motion_cache_(DeclareMotionCache()),
+      cloud_output_(DeclareAbstractOutputPort<PointCloud>(
+          "cloud", MovingModel(template_), &MarkerTemplateSource::CalcCloud,
+          {DependencyTicket::cache_entry(motion_cache_), DependencyTicket::time()})),
+      status_output_(DeclareVectorOutputPort(
+          "status", 2, &MarkerTemplateSource::CalcStatus,
+          {DependencyTicket::all_inputs(), DependencyTicket::xa(), DependencyTicket::time()})),
+      template_output_(DeclareAbstractOutputPort<PointCloud>(
+          "template", Centred(template_centred_, template_.frame()),
+          [centred = Centred(template_centred_, template_.frame())](
+              const Context&, PointCloud* out) { *out = centred; },
+          {DependencyTicket::nothing()})),
+      frame_motion_output_(DeclareAbstractOutputPort<FrameMotion>(
+          "frame_motion", FrameMotion{},
+          [this](const Context& context, FrameMotion* motion) {
+            *motion = EvalCache<FrameMotion>(context, motion_cache_);
+          },
+          {DependencyTicket::cache_entry(motion_cache_)})) {
   auto latch = [this](const Context& context, State* next) { Latch(context, next); };
   if (options_.hold_period > 0.0) {
     DeclarePeriodicUnrestrictedUpdateEvent(options_.hold_period, 0.0, latch);
   } else {
     DeclarePerStepUnrestrictedUpdateEvent(latch);
   }
+}
+
+std::optional<systems::InputPortOf<Eigen::VectorXd>> MarkerTemplateSource::DeclareRateInput(
+    bool declare, const char* name) {
+  if (!declare) return std::nullopt;
+  return DeclareVectorInputPort(name, static_cast<int>(3 * reference_.cols()));
+}
+
+int MarkerTemplateSource::DeclareMotionCache() {
+  DeclareAbstractState<MarkerTransform>(MarkerTransform{});
+  // One fit per context, shared by the cloud and frame_motion outputs.
+  return DeclareCacheEntry<FrameMotion>(
+      "frame_motion", FrameMotion{},
+      [this](const Context& context, FrameMotion* motion) { CalcFrameMotion(context, motion); },
+      {DependencyTicket::all_inputs(), DependencyTicket::xa(), DependencyTicket::time()});
+}
+
+const systems::InputPortOf<Eigen::VectorXd>&
+MarkerTemplateSource::get_marker_velocities_input_port() const {
+  if (!velocities_) {
+    throw std::logic_error("MarkerTemplateSource '" + get_name() +
+                           "': no 'marker_velocities' input (options.velocity_input is off)");
+  }
+  return *velocities_;
+}
+
+const systems::InputPortOf<Eigen::VectorXd>&
+MarkerTemplateSource::get_marker_accelerations_input_port() const {
+  if (!accelerations_) {
+    throw std::logic_error("MarkerTemplateSource '" + get_name() +
+                           "': no 'marker_accelerations' input (options.acceleration_input is "
+                           "off)");
+  }
+  return *accelerations_;
 }
 
 bool MarkerTemplateSource::Fit(const Eigen::Ref<const Eigen::VectorXd>& markers,
@@ -239,10 +286,10 @@ bool MarkerTemplateSource::Fit(const Eigen::Ref<const Eigen::VectorXd>& markers,
 
 bool MarkerTemplateSource::FitNow(const Context& context, MarkerTransform* out) const {
   const Eigen::VectorXd& markers = markers_.Eval(context);
-  if (accelerations_ != nullptr) {
+  if (accelerations_) {
     return Fit(markers, velocities_->Eval(context), accelerations_->Eval(context), out);
   }
-  if (velocities_ != nullptr) return Fit(markers, velocities_->Eval(context), out);
+  if (velocities_) return Fit(markers, velocities_->Eval(context), out);
   return Fit(markers, Eigen::VectorXd(), out);
 }
 
@@ -256,8 +303,8 @@ void MarkerTemplateSource::Latch(const Context& context, State* next) const {
 
 void MarkerTemplateSource::CalcCloud(const Context& context, PointCloud* cloud) const {
   const FrameMotion& m = EvalCache<FrameMotion>(context, motion_cache_);
-  const bool with_v = velocities_ != nullptr;
-  const bool with_a = accelerations_ != nullptr;
+  const bool with_v = velocities_.has_value();
+  const bool with_a = accelerations_.has_value();
   cloud->Refill(template_centred_.cols(), with_v, with_a,
                 [&](Eigen::Matrix3Xd& p, Eigen::Matrix3Xd& v, Eigen::Matrix3Xd& a) {
                   for (Eigen::Index i = 0; i < p.cols(); ++i) {
@@ -280,11 +327,11 @@ void MarkerTemplateSource::CalcFrameMotion(const Context& context, FrameMotion* 
   // xᵢ = R (pᵢ − c_ref) + c = R qᵢ + c (the held transform frozen: zero rates).
   motion->rotation = tf.rotation;
   motion->translation = tf.valid ? tf.centroid : reference_centroid_;
-  motion->has_rates = velocities_ != nullptr;
-  const bool moving = tracking && velocities_ != nullptr;  // held: the cloud is frozen
+  motion->has_rates = velocities_.has_value();
+  const bool moving = tracking && velocities_.has_value();  // held: the cloud is frozen
   motion->rotation_rate = moving ? tf.rotation_rate : Eigen::Matrix3d::Zero();
   motion->translation_rate = moving ? tf.centroid_velocity : Eigen::Vector3d::Zero();
-  const bool accelerating = moving && accelerations_ != nullptr;
+  const bool accelerating = moving && accelerations_.has_value();
   motion->rotation_acceleration = accelerating ? tf.rotation_acceleration : Eigen::Matrix3d::Zero();
   motion->translation_acceleration =
       accelerating ? tf.centroid_acceleration : Eigen::Vector3d::Zero();

@@ -3,22 +3,22 @@
 /// rigidly by tracked markers, as in the paper's LWR experiment where two Optotrak markers on the
 /// phantom gave its motion (Petersen & Rodriguez y Baena, §III.A, §III.D).
 ///
-///   inputs:  markers (vector[3M]: measured marker positions mₖ, [x₀ y₀ z₀ x₁ …])        port 0
-///            marker_accelerations (vector[3M]: m̈ₖ; only with options.acceleration_input, port 2
-///                               which needs velocity_input; the cloud then has accelerations)
-///            marker_velocities (vector[3M]: ṁₖ; only with                               port 1
+///   inputs:  markers (vector[3M]: measured marker positions mₖ, [x₀ y₀ z₀ x₁ …])
+///            marker_velocities (vector[3M]: ṁₖ; only with
 ///                               options.velocity_input — the diagram builder rejects unconnected
 ///                               inputs, so without it the port does not exist and the cloud
 ///                               has no velocities)
-///   outputs: cloud (PointCloud: the moved template, timestamp = t)                    port 0
-///            status (vector[2]: [tracking, age]; tracking = 1 when every marker is     port 1
+///            marker_accelerations (vector[3M]: m̈ₖ; only with options.acceleration_input,
+///                               which needs velocity_input; the cloud then has accelerations)
+///   outputs: cloud (PointCloud: the moved template, timestamp = t)
+///            status (vector[2]: [tracking, age]; tracking = 1 when every marker is
 ///                    visible now, 0 when the cloud uses a held transform; age = t − time
 ///                    of the held transform (0 while tracking, +inf before any valid one))
-///            template (PointCloud: the points qᵢ = pᵢ − c_ref, constant)               port 2
-///            frame_motion (FrameMotion: R, c and their rates, so that cloud = R qᵢ + c   port 3
+///            template (PointCloud: the points qᵢ = pᵢ − c_ref, constant)
+///            frame_motion (FrameMotion: R, c and their rates, so that cloud = R qᵢ + c
 ///                    with the same velocities and accelerations). A MetaballField with
-///                    a frame_motion input fed by ports 2 and 3 gives the field of `cloud`
-///                    without rebuilding its index at each new transform.
+///                    a frame_motion input fed by "template" and "frame_motion" gives the
+///                    field of `cloud` without rebuilding its index at each new transform.
 ///   state:   abstract 0: the last valid transform, latched by a periodic unrestricted update
 ///            every options.hold_period (or at every step when hold_period = 0)
 ///
@@ -34,7 +34,7 @@
 ///     M = 2    Ṙ = d/dt of the Rodrigues formula above (exact for the minimal-rotation motion)
 ///     M ≥ 3    Ṙ = [ω]× R with ω the least-squares angular velocity:
 ///              (Σ ‖qₖ‖² I − qₖqₖᵀ) ω = Σ qₖ × (ṁₖ − ċ), qₖ = mₖ − c (exact for rigid motion)
-///   acceleration (only with options.acceleration_input, input 2 "marker_accelerations" m̈ₖ):
+///   acceleration (only with options.acceleration_input, input "marker_accelerations" m̈ₖ):
 ///              ẍᵢ = R̈ (pᵢ − c_ref) + c̈,   c̈ = mean m̈ₖ
 ///     M = 1    R̈ = 0
 ///     M ≥ 3    R̈ = ([α]× + [ω]×²) R with (Σ ‖qₖ‖² I − qₖqₖᵀ) α = Σ qₖ × (m̈ₖ − c̈ − ω × (ω × qₖ))
@@ -52,6 +52,7 @@
 /// hold_period < 0 or non-finite; an input of the wrong size at evaluation names both sizes.
 
 #include <limits>
+#include <optional>
 #include <string>
 
 #include <Eigen/Core>
@@ -64,8 +65,8 @@ namespace dac::constraints {
 
 struct MarkerTemplateOptions {
   double hold_period = 0.01;    ///< s; how often the last valid transform is latched (0: per step)
-  bool velocity_input = false;  ///< declare input 1 "marker_velocities" (cloud with velocities)
-  /// Declare input 2 "marker_accelerations" (cloud with accelerations: the known-motion law,
+  bool velocity_input = false;  ///< declare input "marker_velocities" (cloud with velocities)
+  /// Declare input "marker_accelerations" (cloud with accelerations: the known-motion law,
   /// eq. 15-16, needs ẍᵢ). Needs velocity_input, and M = 1 or M >= 3.
   bool acceleration_input = false;
 };
@@ -89,17 +90,21 @@ class MarkerTemplateSource final : public systems::LeafSystem {
   MarkerTemplateSource(PointCloud template_cloud, Eigen::Matrix3Xd reference_markers,
                        const MarkerTemplateOptions& options = {});
 
-  const systems::InputPort& get_markers_input_port() const { return get_input_port(0); }
-  /// Only with options.velocity_input.
-  const systems::InputPort& get_marker_velocities_input_port() const { return get_input_port(1); }
-  /// Only with options.acceleration_input.
-  const systems::InputPort& get_marker_accelerations_input_port() const {
-    return get_input_port(2);
+  const systems::InputPortOf<Eigen::VectorXd>& get_markers_input_port() const { return markers_; }
+  /// Only with options.velocity_input; otherwise throws std::logic_error naming the block.
+  const systems::InputPortOf<Eigen::VectorXd>& get_marker_velocities_input_port() const;
+  /// Only with options.acceleration_input; otherwise throws std::logic_error naming the block.
+  const systems::InputPortOf<Eigen::VectorXd>& get_marker_accelerations_input_port() const;
+  const systems::OutputPortOf<PointCloud>& get_cloud_output_port() const { return cloud_output_; }
+  const systems::OutputPortOf<Eigen::VectorXd>& get_status_output_port() const {
+    return status_output_;
   }
-  const systems::OutputPort& get_cloud_output_port() const { return get_output_port(0); }
-  const systems::OutputPort& get_status_output_port() const { return get_output_port(1); }
-  const systems::OutputPort& get_template_output_port() const { return get_output_port(2); }
-  const systems::OutputPort& get_frame_motion_output_port() const { return get_output_port(3); }
+  const systems::OutputPortOf<PointCloud>& get_template_output_port() const {
+    return template_output_;
+  }
+  const systems::OutputPortOf<FrameMotion>& get_frame_motion_output_port() const {
+    return frame_motion_output_;
+  }
 
   int num_markers() const { return static_cast<int>(reference_.cols()); }
   const PointCloud& template_cloud() const { return template_; }
@@ -120,6 +125,9 @@ class MarkerTemplateSource final : public systems::LeafSystem {
   void CalcCloud(const systems::Context& context, PointCloud* cloud) const;
   void CalcStatus(const systems::Context& context, Eigen::VectorXd* status) const;
   void CalcFrameMotion(const systems::Context& context, FrameMotion* motion) const;
+  std::optional<systems::InputPortOf<Eigen::VectorXd>> DeclareRateInput(bool declare,
+                                                                        const char* name);
+  int DeclareMotionCache();
 
   PointCloud template_;
   Eigen::Matrix3Xd reference_;
@@ -128,9 +136,13 @@ class MarkerTemplateSource final : public systems::LeafSystem {
   Eigen::Vector3d reference_axis_;     // M = 2: unit d_ref
   MarkerTemplateOptions options_;
   systems::InputPortOf<Eigen::VectorXd> markers_;
-  const systems::InputPort* velocities_ = nullptr;     // null without options.velocity_input
-  const systems::InputPort* accelerations_ = nullptr;  // null without acceleration_input
+  std::optional<systems::InputPortOf<Eigen::VectorXd>> velocities_;     // velocity_input
+  std::optional<systems::InputPortOf<Eigen::VectorXd>> accelerations_;  // acceleration_input
   int motion_cache_ = -1;  // the fitted (or held) FrameMotion, shared by cloud and frame_motion
+  systems::OutputPortOf<PointCloud> cloud_output_;
+  systems::OutputPortOf<Eigen::VectorXd> status_output_;
+  systems::OutputPortOf<PointCloud> template_output_;
+  systems::OutputPortOf<FrameMotion> frame_motion_output_;
 };
 
 }  // namespace dac::constraints

@@ -1,31 +1,50 @@
 #include "dac/systems/constraints/metaball_field.h"
 
+#include <stdexcept>
+
 namespace dac::constraints {
 
 using systems::Context;
 using systems::DependencyTicket;
 
 MetaballField::MetaballField(const ImplicitFieldOptions& options, bool with_frame_motion_input)
-    : options_(options), cloud_(DeclareAbstractInputPort<PointCloud>("cloud", PointCloud())) {
+    : options_(options),
+      cloud_(DeclareAbstractInputPort<PointCloud>("cloud", PointCloud())),
+      frame_motion_(DeclareFrameMotionInput(with_frame_motion_input)),
+      field_(DeclareFieldOutput()) {}
+
+std::optional<systems::InputPortOf<FrameMotion>> MetaballField::DeclareFrameMotionInput(
+    bool declare) {
+  if (!declare) return std::nullopt;
+  return DeclareAbstractInputPort<FrameMotion>("frame_motion", FrameMotion{});
+}
+
+systems::OutputPortOf<ImplicitField> MetaballField::DeclareFieldOutput() {
   // The model value validates the options (ImplicitField names the option and value).
-  const ImplicitField model(options);
+  const ImplicitField model(options_);
   rebuild_counter_ = DeclareScratch<std::int64_t>(0);
-  if (!with_frame_motion_input) {
+  if (!frame_motion_) {
     // Depends on the cloud only: rebuilt exactly when the cloud changes.
-    DeclareAbstractOutputPort<ImplicitField>("field", model, &MetaballField::CalcField,
-                                             {DependencyTicket::input(0)});
-    return;
+    return DeclareAbstractOutputPort<ImplicitField>("field", model, &MetaballField::CalcField,
+                                                    {DependencyTicket::input(cloud_)});
   }
-  DeclareAbstractInputPort<FrameMotion>("frame_motion", FrameMotion{});
   // A cache value persists between recomputations, so incrementing it counts them: the
   // framework recomputes this entry exactly when the cloud input changes.
   cloud_revision_ = DeclareCacheEntry<std::int64_t>(
       "cloud_revision", 0, [](const Context&, std::int64_t* revision) { ++*revision; },
-      {DependencyTicket::input(0)});
+      {DependencyTicket::input(cloud_)});
   built_revision_ = DeclareScratch<std::int64_t>(0);  // revisions start at 1: not built yet
-  DeclareAbstractOutputPort<ImplicitField>(
+  return DeclareAbstractOutputPort<ImplicitField>(
       "field", model, &MetaballField::CalcMovedField,
-      {DependencyTicket::cache_entry(cloud_revision_), DependencyTicket::input(1)});
+      {DependencyTicket::cache_entry(cloud_revision_), DependencyTicket::input(*frame_motion_)});
+}
+
+const systems::InputPortOf<FrameMotion>& MetaballField::get_frame_motion_input_port() const {
+  if (!frame_motion_) {
+    throw std::logic_error("MetaballField '" + get_name() +
+                           "': no 'frame_motion' input (made without with_frame_motion_input)");
+  }
+  return *frame_motion_;
 }
 
 void MetaballField::CalcField(const Context& context, ImplicitField* field) const {
@@ -41,7 +60,7 @@ void MetaballField::CalcMovedField(const Context& context, ImplicitField* field)
     built = revision;
   }
   // xᵢ = R qᵢ + c: the field's frame follows the body, the index stays.
-  field->SetFrameMotion(get_input_port(1).Eval<FrameMotion>(context));
+  field->SetFrameMotion(frame_motion_->Eval(context));
 }
 
 std::int64_t MetaballField::num_rebuilds(const Context& context) const {

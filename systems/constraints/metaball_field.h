@@ -4,12 +4,12 @@
 ///
 ///   f(x, t) = T − Σᵢ ψ(‖x − xᵢ(t)‖),   T = ψ(r_min),   ψ the Wendland kernel of radius R
 ///
-///   input:   cloud (PointCloud)                                   port 0
-///            frame_motion (FrameMotion; only with                 port 1
+///   input:   cloud (PointCloud)
+///            frame_motion (FrameMotion; only with
 ///                          with_frame_motion_input): the cloud is a body's template in its
 ///                          own frame, moved by this rigid motion (MarkerTemplateSource's
 ///                          template and frame_motion outputs)
-///   output:  field (ImplicitField)                                port 0
+///   output:  field (ImplicitField)
 ///   state:   none
 ///
 ///   The output value IS an ImplicitField (spatial index + cloud snapshot): the calc rebuilds it
@@ -30,6 +30,7 @@
 /// the option and its value.
 
 #include <cstdint>
+#include <optional>
 
 #include "dac/systems/constraints/implicit_field.h"
 #include "dac/systems/constraints/point_cloud.h"
@@ -42,10 +43,10 @@ class MetaballField final : public systems::LeafSystem {
   explicit MetaballField(const ImplicitFieldOptions& options = {},
                          bool with_frame_motion_input = false);
 
-  const systems::InputPort& get_cloud_input_port() const { return get_input_port(0); }
-  /// Only with with_frame_motion_input.
-  const systems::InputPort& get_frame_motion_input_port() const { return get_input_port(1); }
-  const systems::OutputPort& get_field_output_port() const { return get_output_port(0); }
+  const systems::InputPortOf<PointCloud>& get_cloud_input_port() const { return cloud_; }
+  /// Only with with_frame_motion_input; otherwise throws std::logic_error naming the block.
+  const systems::InputPortOf<FrameMotion>& get_frame_motion_input_port() const;
+  const systems::OutputPortOf<ImplicitField>& get_field_output_port() const { return field_; }
   const ImplicitFieldOptions& options() const { return options_; }
 
   /// How many times the field was (re)built in `context` (this block's context): a diagnostic
@@ -55,14 +56,18 @@ class MetaballField final : public systems::LeafSystem {
  private:
   void CalcField(const systems::Context& context, ImplicitField* field) const;
   void CalcMovedField(const systems::Context& context, ImplicitField* field) const;
+  std::optional<systems::InputPortOf<FrameMotion>> DeclareFrameMotionInput(bool declare);
+  systems::OutputPortOf<ImplicitField> DeclareFieldOutput();
 
   ImplicitFieldOptions options_;
   systems::InputPortOf<PointCloud> cloud_;
+  std::optional<systems::InputPortOf<FrameMotion>> frame_motion_;
   int rebuild_counter_ = -1;
   // With a frame_motion input: a cache entry that depends on the cloud only and counts its own
   // recomputations (the cloud's revision), and the revision the field was last built from.
   int cloud_revision_ = -1;
   int built_revision_ = -1;
+  systems::OutputPortOf<ImplicitField> field_;
 };
 
 }  // namespace dac::constraints

@@ -108,7 +108,19 @@ PhantomOptions Validated(const PhantomOptions& o) {
 }  // namespace
 
 PhantomDynamics::PhantomDynamics(const PhantomOptions& options)
-    : options_(Validated(options)), actuator_(DeclareVectorInputPort("actuator", 1)) {
+    : options_(Validated(options)),
+      actuator_(DeclareVectorInputPort("actuator", 1)),
+      cloud_output_(DeclareAbstractOutputPort<PointCloud>(
+          "cloud", BuildSurface(), &PhantomDynamics::CalcCloud,
+          {DependencyTicket::time(), DependencyTicket::xc(), DependencyTicket::input(actuator_)})),
+      markers_output_(DeclareVectorOutputPort(
+          "markers", 3 * num_markers(), &PhantomDynamics::CalcMarkers, {DependencyTicket::xc()})),
+      displacement_output_(DeclareVectorOutputPort(
+          "displacement", 2, &PhantomDynamics::CalcDisplacement, {DependencyTicket::xc()})) {
+  DeclareContinuousState(Eigen::Vector2d(options_.initial_displacement, options_.initial_velocity));
+}
+
+PointCloud PhantomDynamics::BuildSurface() {
   normal_ = options_.normal.normalized();
   // First tangent: the x axis (or y, if the normal is close to x) projected onto the plane.
   const Eigen::Vector3d e =
@@ -151,18 +163,10 @@ PhantomDynamics::PhantomDynamics(const PhantomOptions& options)
     marker_weights_[k] = Weight(p.x(), p.y());
   }
 
-  DeclareContinuousState(Eigen::Vector2d(options_.initial_displacement, options_.initial_velocity));
-
   // The model cloud has the output's final size, so evaluations never resize it.
   PointCloud model(rest_, Eigen::Matrix3Xd::Zero(3, n), Eigen::Matrix3Xd::Zero(3, n));
   model.set_frame(options_.frame);
-  DeclareAbstractOutputPort<PointCloud>(
-      "cloud", model, &PhantomDynamics::CalcCloud,
-      {DependencyTicket::time(), DependencyTicket::xc(), DependencyTicket::input(0)});
-  DeclareVectorOutputPort("markers", static_cast<int>(3 * m), &PhantomDynamics::CalcMarkers,
-                          {DependencyTicket::xc()});
-  DeclareVectorOutputPort("displacement", 2, &PhantomDynamics::CalcDisplacement,
-                          {DependencyTicket::xc()});
+  return model;
 }
 
 Eigen::Vector3d PhantomDynamics::RestPoint(double u, double v) const {

@@ -5,12 +5,12 @@
 /// points with their velocities and accelerations, which MetaballField turns into ∂f/∂t, ∂∇f/∂t
 /// and ∂²f/∂t² for the feed-forward of eqs. (15)–(16).
 ///
-///   input:   actuator (vector[1], actuator displacement u, m)            port 0
-///   outputs: cloud (PointCloud: N surface points, velocities,           port 0
+///   input:   actuator (vector[1], actuator displacement u, m)
+///   outputs: cloud (PointCloud: N surface points, velocities,
 ///                   accelerations; timestamp = t)
-///            markers (vector[3M]: M marker points on the surface,       port 1
+///            markers (vector[3M]: M marker points on the surface,
 ///                     [x₀ y₀ z₀ x₁ …], what the Optotrak tracked)
-///            displacement (vector[2]: z, ż)                              port 2
+///            displacement (vector[2]: z, ż)
 ///   state:   continuous x = (z, ż): displacement of the gel patch centre along the normal
 ///
 ///   gel dynamics   z̈ = ω²(u − z) − 2ζω ż                 (ω natural frequency, ζ damping ratio)
@@ -70,10 +70,14 @@ class PhantomDynamics final : public systems::LeafSystem {
  public:
   explicit PhantomDynamics(const PhantomOptions& options = {});
 
-  const systems::InputPort& get_actuator_input_port() const { return get_input_port(0); }
-  const systems::OutputPort& get_cloud_output_port() const { return get_output_port(0); }
-  const systems::OutputPort& get_markers_output_port() const { return get_output_port(1); }
-  const systems::OutputPort& get_displacement_output_port() const { return get_output_port(2); }
+  const systems::InputPortOf<Eigen::VectorXd>& get_actuator_input_port() const { return actuator_; }
+  const systems::OutputPortOf<PointCloud>& get_cloud_output_port() const { return cloud_output_; }
+  const systems::OutputPortOf<Eigen::VectorXd>& get_markers_output_port() const {
+    return markers_output_;
+  }
+  const systems::OutputPortOf<Eigen::VectorXd>& get_displacement_output_port() const {
+    return displacement_output_;
+  }
 
   const PhantomOptions& options() const { return options_; }
   int num_points() const { return static_cast<int>(rest_.cols()); }
@@ -97,6 +101,9 @@ class PhantomDynamics final : public systems::LeafSystem {
   void CalcCloud(const systems::Context& context, PointCloud* cloud) const;
   void CalcMarkers(const systems::Context& context, Eigen::VectorXd* markers) const;
   void CalcDisplacement(const systems::Context& context, Eigen::VectorXd* displacement) const;
+  /// Sets the patch frame, the rest surface and the markers from options_; returns the model
+  /// value of "cloud" (at rest, of its final size).
+  PointCloud BuildSurface();
 
   PhantomOptions options_;
   Eigen::Vector3d normal_, tangent_u_, tangent_v_;
@@ -105,6 +112,9 @@ class PhantomDynamics final : public systems::LeafSystem {
   Eigen::Matrix3Xd marker_rest_;
   Eigen::VectorXd marker_weights_;
   systems::InputPortOf<Eigen::VectorXd> actuator_;
+  systems::OutputPortOf<PointCloud> cloud_output_;
+  systems::OutputPortOf<Eigen::VectorXd> markers_output_;
+  systems::OutputPortOf<Eigen::VectorXd> displacement_output_;
 };
 
 }  // namespace dac::constraints

@@ -9,10 +9,10 @@ namespace dac::constraints {
 using systems::Context;
 using systems::DependencyTicket;
 
-PointCloudSource::PointCloudSource(PointCloud cloud) : cloud_(std::move(cloud)) {
-  DeclareAbstractOutputPort<PointCloud>("cloud", cloud_, &PointCloudSource::CalcCloud,
-                                        {DependencyTicket::nothing()});
-}
+PointCloudSource::PointCloudSource(PointCloud cloud)
+    : cloud_(std::move(cloud)),
+      cloud_output_(DeclareAbstractOutputPort<PointCloud>(
+          "cloud", cloud_, &PointCloudSource::CalcCloud, {DependencyTicket::nothing()})) {}
 
 PointCloudSource::PointCloudSource(const std::filesystem::path& file, NonFinitePolicy policy)
     : PointCloudSource(LoadPointCloud(file, policy)) {}

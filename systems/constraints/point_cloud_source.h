@@ -4,7 +4,7 @@
 /// as a value.
 ///
 ///   inputs:  none
-///   output:  cloud (PointCloud)                                   port 0
+///   output:  cloud (PointCloud)
 ///   state:   none
 ///
 ///   The output depends on nothing: it is computed once per context and every downstream cache
@@ -27,13 +27,14 @@ class PointCloudSource final : public systems::LeafSystem {
   explicit PointCloudSource(const std::filesystem::path& file,
                             NonFinitePolicy policy = NonFinitePolicy::kReject);
 
-  const systems::OutputPort& get_cloud_output_port() const { return get_output_port(0); }
+  const systems::OutputPortOf<PointCloud>& get_cloud_output_port() const { return cloud_output_; }
   const PointCloud& cloud() const { return cloud_; }
 
  private:
   void CalcCloud(const systems::Context& context, PointCloud* out) const;
 
   PointCloud cloud_;
+  systems::OutputPortOf<PointCloud> cloud_output_;
 };
 
 }  // namespace dac::constraints

@@ -85,14 +85,14 @@ std::pair<double, double> Normals(std::array<std::uint64_t, 4>& s) {
 
 SampledCloudSensor::SampledCloudSensor(const SampledCloudSensorOptions& options)
     : options_(Validated(options)),
-      cloud_(DeclareAbstractInputPort<PointCloud>("cloud", PointCloud())) {
+      cloud_(DeclareAbstractInputPort<PointCloud>("cloud", PointCloud())),
+      cloud_output_(DeclareAbstractOutputPort<PointCloud>(
+          "cloud", PointCloud(), &SampledCloudSensor::CalcCloud, {DependencyTicket::xa()})),
+      age_output_(DeclareVectorOutputPort("age", 1, &SampledCloudSensor::CalcAge,
+                                          {DependencyTicket::time(), DependencyTicket::xa()})) {
   SampledCloudSensorState initial;
   initial.rng = Seeded(options_.seed);
   DeclareAbstractState<SampledCloudSensorState>(initial);
-  DeclareAbstractOutputPort<PointCloud>("cloud", PointCloud(), &SampledCloudSensor::CalcCloud,
-                                        {DependencyTicket::xa()});
-  DeclareVectorOutputPort("age", 1, &SampledCloudSensor::CalcAge,
-                          {DependencyTicket::time(), DependencyTicket::xa()});
   const double period = 1.0 / options_.rate;
   DeclarePeriodicUnrestrictedUpdateEvent(
       period, options_.offset,

@@ -3,10 +3,10 @@
 /// the paper (Petersen & Rodriguez y Baena, §III.A and §IV.A: the surface is only known from
 /// samples, 40 Hz in the simulations), with the imperfections a real sensor adds.
 ///
-///   input:   cloud (PointCloud: the true surface)                               port 0
-///   outputs: cloud (PointCloud: the last released sample, positions only,       port 0
+///   input:   cloud (PointCloud: the true surface)
+///   outputs: cloud (PointCloud: the last released sample, positions only,
 ///                   timestamp = its sample time)
-///            age (vector[1]: t − timestamp of the held sample; +inf before the  port 1
+///            age (vector[1]: t − timestamp of the held sample; +inf before the
 ///                 first sample is released) — for a safety layer to detect stale clouds
 ///   state:   abstract 0: SampledCloudSensorState (held sample, queue of samples in flight,
 ///            RNG state, counters)
@@ -61,9 +61,9 @@ class SampledCloudSensor final : public systems::LeafSystem {
  public:
   explicit SampledCloudSensor(const SampledCloudSensorOptions& options = {});
 
-  const systems::InputPort& get_cloud_input_port() const { return get_input_port(0); }
-  const systems::OutputPort& get_cloud_output_port() const { return get_output_port(0); }
-  const systems::OutputPort& get_age_output_port() const { return get_output_port(1); }
+  const systems::InputPortOf<PointCloud>& get_cloud_input_port() const { return cloud_; }
+  const systems::OutputPortOf<PointCloud>& get_cloud_output_port() const { return cloud_output_; }
+  const systems::OutputPortOf<Eigen::VectorXd>& get_age_output_port() const { return age_output_; }
 
   const SampledCloudSensorOptions& options() const { return options_; }
   double period() const { return 1.0 / options_.rate; }
@@ -81,6 +81,8 @@ class SampledCloudSensor final : public systems::LeafSystem {
 
   SampledCloudSensorOptions options_;
   systems::InputPortOf<PointCloud> cloud_;
+  systems::OutputPortOf<PointCloud> cloud_output_;
+  systems::OutputPortOf<Eigen::VectorXd> age_output_;
 };
 
 }  // namespace dac::constraints

@@ -4,7 +4,6 @@
 #include <stdexcept>
 #include <string>
 
-#include "dac/systems/control/cartesian_target.h"
 #include "dac/systems/control/internal/block_checks.h"
 
 namespace dac::control {
@@ -14,8 +13,17 @@ using systems::DependencyTicket;
 using systems::State;
 
 namespace {
-constexpr int kFrameState = 0;
+
+double CheckedPeriod(double period) {
+  if (!(period >= 0.0) || !std::isfinite(period)) {
+    throw std::invalid_argument(
+        "CartesianTangentTask: frame_update_period must be finite and >= 0, got " +
+        std::to_string(period));
+  }
+  return period;
 }
+
+}  // namespace
 
 TangentFrame CartesianTangentTask::DefaultInitialFrame() {
   TangentFrame frame;
@@ -26,79 +34,88 @@ TangentFrame CartesianTangentTask::DefaultInitialFrame() {
 CartesianTangentTask::CartesianTangentTask(int num_joints,
                                            const CartesianTangentTaskLaw::Parameters& parameters,
                                            double frame_update_period,
-                                           const TangentFrame& initial_frame)
-    : law_(num_joints, parameters), period_(frame_update_period) {
-  if (!(frame_update_period >= 0.0) || !std::isfinite(frame_update_period)) {
-    throw std::invalid_argument(
-        "CartesianTangentTask: frame_update_period must be finite and >= 0, got " +
-        std::to_string(frame_update_period));
+                                           const TangentFrame& initial_frame,
+                                           CartesianTargetSource target_source)
+    : law_(num_joints, parameters),
+      period_(CheckedPeriod(frame_update_period)),
+      target_source_(target_source),
+      dynamics_(DeclareAbstractInputPort("dynamics", multibody::RobotDynamics(num_joints))),
+      field_at_tool_(DeclareAbstractInputPort("field_at_tool", FieldAtTool{})),
+      target_(target_source == CartesianTargetSource::kInput
+                  ? std::optional(DeclareVectorInputPort("target", kCartesianTargetSize))
+                  : std::nullopt),
+      frame_state_(DeclareAbstractState(initial_frame)),
+      // The minimal rotation of the stored frame onto the current normal.
+      frame_cache_(DeclareCacheEntry(
+          "frame", initial_frame,
+          [this](const Context& context, TangentFrame* out) {
+            *out = context.get_abstract_state<TangentFrame>(frame_state_);
+            CartesianTangentTaskLaw::UpdateFrame(field_at_tool_.Eval(context).sample.gradient,
+                                                 law_.parameters().min_gradient_norm, out);
+          },
+          {DependencyTicket::input(field_at_tool_), DependencyTicket::xa()})),
+      task_(DeclareAbstractOutputPort<TaskSpec>(
+          "task", law_.MakeTaskSpec(),
+          [this](const Context& context, TaskSpec* out) {
+            // J_pt of eq. (20), in the frame the law rotates from the stored one.
+            TangentFrame frame = context.get_abstract_state<TangentFrame>(frame_state_);
+            law_.Compute(field_at_tool_.Eval(context).sample, dynamics_.Eval(context),
+                         Target(context), &frame, out);
+          },
+          target_source == CartesianTargetSource::kInput
+              ? systems::Prerequisites{DependencyTicket::input(dynamics_),
+                                       DependencyTicket::input(field_at_tool_),
+                                       DependencyTicket::input(*target_), DependencyTicket::xa()}
+              : systems::Prerequisites{DependencyTicket::input(dynamics_),
+                                       DependencyTicket::input(field_at_tool_),
+                                       DependencyTicket::xa()})),
+      frame_(DeclareVectorOutputPort("frame", 9,
+                                     [this](const Context& context, Eigen::VectorXd* out) {
+                                       const TangentFrame& f =
+                                           EvalCache<TangentFrame>(context, frame_cache_);
+                                       out->segment<3>(0) = f.normal;
+                                       out->segment<3>(3) = f.tangent1;
+                                       out->segment<3>(6) = f.tangent2;
+                                     },
+                                     {DependencyTicket::cache_entry(frame_cache_)})) {
+  auto store = [this](const Context& context, State* next) {
+    next->get_mutable_abstract_state<TangentFrame>(frame_state_) =
+        EvalCache<TangentFrame>(context, frame_cache_);
+  };
+  DeclareInitializationUnrestrictedUpdateEvent(store);
+  if (period_ > 0.0) DeclarePeriodicUnrestrictedUpdateEvent(period_, 0.0, store);
+}
+
+const systems::InputPortOf<Eigen::VectorXd>& CartesianTangentTask::get_target_input_port() const {
+  if (!target_) {
+    throw std::logic_error("CartesianTangentTask '" + get_name() +
+                           "' has no target input: its target is the tool point "
+                           "(CartesianTargetSource::kToolPoint)");
   }
-  dynamics_ = &DeclareAbstractInputPort("dynamics", multibody::RobotDynamics(num_joints)).port();
-  field_ = &DeclareAbstractInputPort("field", MakeEmptyImplicitField()).port();
-  target_ = &DeclareVectorInputPort("target", kCartesianTargetSize).port();
-  DeclareAbstractState(initial_frame);
+  return *target_;
+}
 
-  sample_cache_ =
-      DeclareCacheEntry("field_at_tool", FieldAtTool{},
-                        [this](const Context& context, FieldAtTool* out) {
-                          const auto& dynamics = dynamics_->Eval<multibody::RobotDynamics>(context);
-                          SampleFieldAt(field_->Eval<constraints::ImplicitField>(context),
-                                        dynamics.tool_position, out);
-                        },
-                        {DependencyTicket::input(0), DependencyTicket::input(1)});
-
-  result_cache_ =
-      DeclareCacheEntry("law", Result{law_.MakeTaskSpec(), {}},
-                        [this](const Context& context, Result* out) {
-                          const auto& dynamics = dynamics_->Eval<multibody::RobotDynamics>(context);
-                          CartesianTarget target;
-                          CartesianTargetFromVector(target_->Eval(context), &target);
-                          out->frame = context.get_abstract_state<TangentFrame>(kFrameState);
-                          // J_pt of eq. (20), minimal rotation of the stored frame onto the current
-                          // normal.
-                          law_.Compute(EvalCache<FieldAtTool>(context, sample_cache_).sample,
-                                       dynamics, target, &out->frame, &out->task);
-                        },
-                        {DependencyTicket::cache_entry(sample_cache_), DependencyTicket::input(0),
-                         DependencyTicket::input(2), DependencyTicket::xa()});
-
-  DeclareAbstractOutputPort<TaskSpec>("task", law_.MakeTaskSpec(),
-                                      [this](const Context& context, TaskSpec* out) {
-                                        *out = EvalCache<Result>(context, result_cache_).task;
-                                      },
-                                      {DependencyTicket::cache_entry(result_cache_)});
-  DeclareVectorOutputPort("frame", 9,
-                          [this](const Context& context, Eigen::VectorXd* out) {
-                            const TangentFrame& f = EvalCache<Result>(context, result_cache_).frame;
-                            out->segment<3>(0) = f.normal;
-                            out->segment<3>(3) = f.tangent1;
-                            out->segment<3>(6) = f.tangent2;
-                          },
-                          {DependencyTicket::cache_entry(result_cache_)});
-
-  if (period_ > 0.0) {
-    DeclarePeriodicUnrestrictedUpdateEvent(
-        period_, 0.0, [this](const Context& context, State* next) {
-          next->get_mutable_abstract_state<TangentFrame>(kFrameState) =
-              EvalCache<Result>(context, result_cache_).frame;
-        });
-  }
+CartesianTarget CartesianTangentTask::Target(const Context& context) const {
+  if (!target_) return TargetAtToolPoint(dynamics_.Eval(context).tool_position);
+  CartesianTarget target;
+  CartesianTargetFromVector(target_->Eval(context), &target);
+  return target;
 }
 
 const TangentFrame& CartesianTangentTask::EvalFrame(const Context& context) const {
   internal::CheckOwnContext(*this, context, "CartesianTangentTask::EvalFrame");
-  return EvalCache<Result>(context, result_cache_).frame;
+  return EvalCache<TangentFrame>(context, frame_cache_);
 }
 
 const TangentFrame& CartesianTangentTask::GetStoredFrame(const Context& context) const {
   internal::CheckOwnContext(*this, context, "CartesianTangentTask::GetStoredFrame");
-  return context.get_abstract_state<TangentFrame>(kFrameState);
+  return context.get_abstract_state<TangentFrame>(frame_state_);
 }
 
 void CartesianTangentTask::UpdateFrameAt(Context* context) const {
   internal::CheckOwnContext(*this, *context, "CartesianTangentTask::UpdateFrameAt");
-  const TangentFrame frame = EvalCache<Result>(*context, result_cache_).frame;
-  context->get_mutable_abstract_state<TangentFrame>(kFrameState) = frame;
+  const TangentFrame frame = EvalCache<TangentFrame>(*context, frame_cache_);
+  context->get_mutable_abstract_state<TangentFrame>(frame_state_) = frame;
 }
 
 }  // namespace dac::control

@@ -13,6 +13,20 @@ struct CartesianTarget {
   Eigen::Vector3d acceleration = Eigen::Vector3d::Zero();  ///< ẍ_des (m/s²), feed-forward
 };
 
+/// Where a Cartesian task block takes its target from.
+enum class CartesianTargetSource {
+  kInput,      ///< its "target" input, vector[9]
+  kToolPoint,  ///< x_des = the tool point x, ẋ_des = ẍ_des = 0 (no input): Kp has no effect
+               ///< and Kd damps the tool, which zero gains leave free (the hands-on run, §IV.B)
+};
+
+/// The kToolPoint target for a tool at `tool_position`.
+inline CartesianTarget TargetAtToolPoint(const Eigen::Vector3d& tool_position) {
+  CartesianTarget target;
+  target.position = tool_position;
+  return target;
+}
+
 /// Size of a CartesianTarget as a vector port: position, velocity, acceleration.
 inline constexpr int kCartesianTargetSize = 9;
 

@@ -1,66 +1,53 @@
 #pragma once
-/// HandsOnController — the two-state hands-on controller of §IV.B, composed from the laws of this
-/// folder (no sub-diagram): free motion away from the constraint, the constraint hierarchy on it.
+/// HandsOnController — the two-state hands-on controller of §IV.B as a diagram of this folder's
+/// blocks: free motion away from the constraint, the constraint hierarchy on it.
 ///
-///   inputs:  0 "dynamics"     multibody::RobotDynamics (A, b, g, tool x, ẋ, J, J̇q̇)
-///            1 "robot_state"  multibody::RobotState (q, q̇)
-///            2 "field"        constraints::ImplicitField
-///   outputs: 0 "torque"       vector[n]: Γ of the current mode
-///            1 "mode"         vector[1]: 0 free, 1 constrained (depends on the state only)
-///            2 "level_set"    vector[1]: f(x, t) at the tool point
-///            3 "last_switch"  vector[3]: [number of switches, t and f of the last one] (NaN
-///                             before the first; depends on the state only)
-///   state:   discrete group 0, vector[4]: [mode, switches, t of last switch, f at last switch]
-///            abstract 0: TangentFrame of the tangent task (see CartesianTangentTask)
-///   cache:   "field_at_tool" (EvalFieldAtTool), "implicit_function" (the IF task and its
-///            ImplicitFunctionTaskState, GetImplicitFunctionState), "torque": computed from the
-///            context; the scratch space holds only the other tasks' and the solvers' buffers
+///   inputs:  "dynamics"     multibody::RobotDynamics (A, b, g, tool x, ẋ, J, J̇q̇)
+///            "robot_state"  multibody::RobotState (q, q̇)
+///            "field"        constraints::ImplicitField
+///   outputs: "torque"       vector[n]: Γ of the current mode
+///            "mode"         vector[1]: 0 free, 1 constrained (depends on the state only)
+///            "level_set"    vector[1]: f(x, t) at the tool point
+///            "last_switch"  vector[3]: [number of switches, t and f of the last one] (NaN
+///                           before the first; depends on the state only)
 ///
-///   free        Γ = J_ptᵀ F_pt + J_{p|pt}ᵀ F_{p|pt}                             eq. (21)
-///               Cartesian task (3 DOF, target (x, 0, 0): zero gains leave the tool free) over
-///               the posture task (damping Kd q̇, optional Kp towards posture_target)
-///   constrained Γ = J_IFᵀ F_IF + J_{pt|IF}ᵀ F_{pt|IF} + J_{p|pt|IF}ᵀ F_{p|pt|IF}      eq. (20)
-///               IF task (eq. 15 predicted / eq. 17 unpredicted, as ImplicitFunctionTask) over
-///               the tangent task (zero gains) over the posture task
+///   dynamics, field → sampler (FieldAtToolSampler) → field_at_tool ─┬→ implicit_function_task
+///                                                                   ├→ tangent_task
+///                                                 level_set ────────┴→ mode_switch.level
+///   dynamics → cartesian_task;  robot_state, posture_target → posture_task
+///   free_hierarchy        [cartesian_task, posture_task]                       eq. (21)
+///     Γ = J_ptᵀ F_pt + J_{p|pt}ᵀ F_{p|pt}
+///   constrained_hierarchy [implicit_function_task, tangent_task, posture_task]  eq. (20)
+///     Γ = J_IFᵀ F_IF + J_{pt|IF}ᵀ F_{pt|IF} + J_{p|pt|IF}ᵀ F_{p|pt|IF}
+///   mode_switch (ConstraintModeSwitch): the torque of the active mode; the other hierarchy is
+///     not computed (its input is read on demand)
 ///
-/// Mode switch (hysteresis, ModeSwitch): free → constrained when f falls below f_engage,
-/// constrained → free when f rises above f_disengage > f_engage. Two mechanisms, one state:
-///  - Witnesses (use_witnesses, for the Simulator with a continuous plant): "engage" = f − f_engage
-///    while free (a constant +1 while constrained), direction positive → non-positive; "disengage"
-///    = f − f_disengage while constrained (a constant −1 while free), direction negative →
-///    non-negative. CVODE locates the crossing, so the switch happens at f = f_engage (resp.
-///    f_disengage) to the root-finding tolerance. Switching the mode makes the witness that fired
-///    jump to its constant, away from zero, so it cannot fire again at once, and the other one
-///    starts on the far side of its own threshold (f_engage < f_disengage).
-///  - A periodic unrestricted update every mode_update_period (if > 0): mode ← ModeSwitch::Next(
-///    mode, f(t_k)) and the stored tangent frame ← the current one. This is all a discrete-time
-///    executor (no continuous state, no witnesses, e.g. the real-time loop) needs: the update at
-///    t_k runs before the outputs at t_k are evaluated, so Γ(t_k) already uses the mode decided by
-///    f(t_k) — the switch is quantised to the period (|Δf| ≤ |ḟ|·period) but never delayed by a
-///    tick. With witnesses as well, the update agrees with them (after a located switch f is on
-///    the near side of the other threshold) and only catches a crossing they missed.
-///  An initialization update applies the same rule once at the start (a witness needs a sign
-///  change, so a tool that starts below f_engage would otherwise stay free), and
-///  UpdateModeAt(context) does what the periodic update does, for callers stepping the block.
+/// The Cartesian and tangent tasks target the tool point itself (CartesianTargetSource::
+/// kToolPoint): with the LWR's zero gains they leave the tool free, Kd damping it. The IF task is
+/// eq. (15) predicted or eq. (17) unpredicted (ImplicitFunctionTaskLaw::Parameters). The mode
+/// switch's witnesses and periodic update, and the tangent frame's update every
+/// mode_update_period, are the blocks' own events (ConstraintModeSwitch, CartesianTangentTask).
 ///
-/// Errors: the constructor validates every option (std::invalid_argument naming it, e.g.
+/// The context helpers below take this controller's context (GetMyContextFromRoot inside a larger
+/// diagram). Errors: the constructor validates every option (std::invalid_argument naming it, e.g.
 /// f_disengage ≤ f_engage); evaluation errors are those of the laws and the solver.
 
-#include <vector>
+#include <optional>
 
 #include <Eigen/Core>
 
 #include "dac/systems/constraints/implicit_field.h"
-#include "dac/systems/control/cartesian_tangent_task_law.h"
-#include "dac/systems/control/cartesian_task_law.h"
+#include "dac/systems/control/cartesian_tangent_task.h"
+#include "dac/systems/control/cartesian_task.h"
+#include "dac/systems/control/constraint_mode_switch.h"
 #include "dac/systems/control/field_at_tool.h"
-#include "dac/systems/control/implicit_function_task_law.h"
+#include "dac/systems/control/field_at_tool_sampler.h"
+#include "dac/systems/control/implicit_function_task.h"
 #include "dac/systems/control/mode_switch.h"
-#include "dac/systems/control/posture_task_law.h"
+#include "dac/systems/control/posture_task.h"
 #include "dac/systems/control/tangent_frame.h"
-#include "dac/systems/control/task_hierarchy_solver.h"
-#include "dac/systems/control/task_spec.h"
-#include "dac/systems/framework/leaf_system.h"
+#include "dac/systems/control/task_hierarchy.h"
+#include "dac/systems/framework/diagram.h"
 #include "dac/systems/multibody/robot_state.h"
 
 namespace dac::control {
@@ -85,29 +72,45 @@ struct HandsOnControllerOptions {
   TangentFrame initial_frame{.valid = true};  ///< n = z, t₁ = x, t₂ = y
 };
 
-class HandsOnController final : public systems::LeafSystem {
+class HandsOnController final : public systems::Diagram {
  public:
-  /// Entries of discrete state group 0.
-  enum ModeEntry { kMode, kSwitchCount, kLastSwitchTime, kLastSwitchLevel, kModeStateSize };
-  const systems::OutputPort& get_last_switch_output_port() const { return get_output_port(3); }
-
   /// Throws std::invalid_argument naming the option at fault.
   HandsOnController(int num_joints, const HandsOnControllerOptions& options);
 
-  using System::get_input_port;
-  using System::get_output_port;
-  const systems::InputPort& get_dynamics_input_port() const { return get_input_port(0); }
-  const systems::InputPort& get_robot_state_input_port() const { return get_input_port(1); }
-  const systems::InputPort& get_field_input_port() const { return get_input_port(2); }
-  const systems::OutputPort& get_torque_output_port() const { return get_output_port(0); }
-  const systems::OutputPort& get_mode_output_port() const { return get_output_port(1); }
-  const systems::OutputPort& get_level_set_output_port() const { return get_output_port(2); }
+  const systems::InputPortOf<multibody::RobotDynamics>& get_dynamics_input_port() const {
+    return *dynamics_;
+  }
+  const systems::InputPortOf<multibody::RobotState>& get_robot_state_input_port() const {
+    return *robot_state_;
+  }
+  const systems::InputPortOf<constraints::ImplicitField>& get_field_input_port() const {
+    return *field_;
+  }
+  const systems::OutputPortOf<Eigen::VectorXd>& get_torque_output_port() const { return *torque_; }
+  const systems::OutputPortOf<Eigen::VectorXd>& get_mode_output_port() const { return *mode_; }
+  const systems::OutputPortOf<Eigen::VectorXd>& get_level_set_output_port() const {
+    return *level_set_;
+  }
+  const systems::OutputPortOf<Eigen::VectorXd>& get_last_switch_output_port() const {
+    return *last_switch_;
+  }
 
   int num_joints() const { return n_; }
   const HandsOnControllerOptions& options() const { return options_; }
-  const ModeSwitch& mode_switch() const { return switch_; }
+  /// The hysteresis law.
+  const ModeSwitch& mode_switch() const { return switch_block_->mode_switch(); }
 
-  /// The mode held in `context` (this block's context).
+  // The blocks it is made of.
+  const FieldAtToolSampler& sampler() const { return *sampler_; }
+  const ImplicitFunctionTask& implicit_function_task() const { return *implicit_function_; }
+  const CartesianTangentTask& tangent_task() const { return *tangent_; }
+  const CartesianTask& cartesian_task() const { return *cartesian_; }
+  const PostureTask& posture_task() const { return *posture_; }
+  const TaskHierarchy& free_hierarchy() const { return *free_hierarchy_; }
+  const TaskHierarchy& constrained_hierarchy() const { return *constrained_hierarchy_; }
+  const ConstraintModeSwitch& switcher() const { return *switch_block_; }
+
+  // Context helpers; `context` is this controller's.
   ConstraintMode GetMode(const systems::Context& context) const;
   /// Sets the mode (e.g. to start constrained); does not count as a switch.
   void SetMode(systems::Context* context, ConstraintMode mode) const;
@@ -115,53 +118,34 @@ class HandsOnController final : public systems::LeafSystem {
   int GetSwitchCount(const systems::Context& context) const;
   double GetLastSwitchTime(const systems::Context& context) const;
   double GetLastSwitchLevel(const systems::Context& context) const;
-  /// The mode ModeSwitch gives for the current level (what UpdateModeAt would store).
+  /// The mode the switch gives for the current level (what the periodic update would store).
   ConstraintMode NextMode(const systems::Context& context) const;
-  /// The periodic update, applied to `context` (this block's): mode ← NextMode, frame ← current.
+  /// What the periodic events do, for callers stepping the controller themselves: mode ←
+  /// NextMode, tangent frame ← the current one.
   void UpdateModeAt(systems::Context* context) const;
   /// The field sample at the tool point (cached).
   const FieldAtTool& EvalFieldAtTool(const systems::Context& context) const;
-  /// The IF law's quantities at the current inputs (ImplicitFunctionTaskLaw::Compute on the field
-  /// sample at the tool point and the dynamics input): the cache entry the constrained torque
-  /// uses, computed from the context if stale. Valid in either mode and whether or not the torque
-  /// was evaluated; needs the dynamics and field inputs.
+  /// The IF law's quantities at the context's inputs (cached), in either mode.
   const ImplicitFunctionTaskState& GetImplicitFunctionState(const systems::Context& context) const;
 
  private:
-  struct Scratch {
-    TaskSpec cartesian, tangent, posture;
-    TangentFrame frame;
-    TaskHierarchyWorkspace free_workspace, constrained_workspace;
-  };
-  /// The cache entry "implicit_function": the IF task and the law's quantities (eq. 9–17).
-  struct ImplicitFunctionTask {
-    TaskSpec task;
-    ImplicitFunctionTaskState state;
-  };
-
-  void CalcTorque(const systems::Context& context, Eigen::VectorXd* torque) const;
-  /// Writes the switch into the next discrete state if `mode` differs from the current one.
-  void RecordSwitch(const systems::Context& context, ConstraintMode mode,
-                    Eigen::VectorXd* next_mode_state) const;
-  void ComputeFrame(const systems::Context& context, TangentFrame* frame) const;
-  double Level(const systems::Context& context) const;
+  const systems::Context& Sub(const systems::System& block, const systems::Context& context) const;
+  systems::Context& MutableSub(const systems::System& block, systems::Context* context) const;
 
   int n_;
   HandsOnControllerOptions options_;
-  ModeSwitch switch_;
-  ImplicitFunctionTaskLaw implicit_function_law_;
-  CartesianTaskLaw cartesian_law_;
-  CartesianTangentTaskLaw tangent_law_;
-  PostureTaskLaw posture_law_;
-  TaskHierarchySolver free_solver_;         // eq. (21): Cartesian (3), posture (n)
-  TaskHierarchySolver constrained_solver_;  // eq. (20): IF (1), tangent (2), posture (n)
-  const systems::InputPort* dynamics_ = nullptr;
-  const systems::InputPort* robot_state_ = nullptr;
-  const systems::InputPort* field_ = nullptr;
-  int scratch_ = -1;
-  int sample_cache_ = -1;
-  int implicit_function_cache_ = -1;
-  int torque_cache_ = -1;
+  const FieldAtToolSampler* sampler_ = nullptr;
+  const ImplicitFunctionTask* implicit_function_ = nullptr;
+  const CartesianTangentTask* tangent_ = nullptr;
+  const CartesianTask* cartesian_ = nullptr;
+  const PostureTask* posture_ = nullptr;
+  const TaskHierarchy* free_hierarchy_ = nullptr;
+  const TaskHierarchy* constrained_hierarchy_ = nullptr;
+  const ConstraintModeSwitch* switch_block_ = nullptr;
+  std::optional<systems::InputPortOf<multibody::RobotDynamics>> dynamics_;
+  std::optional<systems::InputPortOf<multibody::RobotState>> robot_state_;
+  std::optional<systems::InputPortOf<constraints::ImplicitField>> field_;
+  std::optional<systems::OutputPortOf<Eigen::VectorXd>> torque_, mode_, level_set_, last_switch_;
 };
 
 }  // namespace dac::control

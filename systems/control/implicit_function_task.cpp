@@ -12,57 +12,36 @@ using systems::DependencyTicket;
 ImplicitFunctionTask::ImplicitFunctionTask(int num_joints,
                                            const ImplicitFunctionTaskLaw::Parameters& parameters,
                                            std::string task_name)
-    : law_(num_joints, parameters), task_name_(std::move(task_name)) {
-  dynamics_ = &DeclareAbstractInputPort("dynamics", multibody::RobotDynamics(num_joints)).port();
-  field_ = &DeclareAbstractInputPort("field", MakeEmptyImplicitField()).port();
-
-  sample_cache_ =
-      DeclareCacheEntry("field_at_tool", FieldAtTool{},
-                        [this](const Context& context, FieldAtTool* out) {
-                          const auto& dynamics = dynamics_->Eval<multibody::RobotDynamics>(context);
-                          SampleFieldAt(field_->Eval<constraints::ImplicitField>(context),
-                                        dynamics.tool_position, out);
-                        },
-                        {DependencyTicket::input(0), DependencyTicket::input(1)});
-
-  result_cache_ = DeclareCacheEntry(
-      "law", Result{law_.MakeTaskSpec(task_name_), {}},
-      [this](const Context& context, Result* out) {
-        const auto& dynamics = dynamics_->Eval<multibody::RobotDynamics>(context);
-        out->state = law_.Compute(EvalCache<FieldAtTool>(context, sample_cache_).sample, dynamics,
-                                  &out->task);  // eq. (9)–(11), (15)/(17)
-      },
-      {DependencyTicket::cache_entry(sample_cache_), DependencyTicket::input(0)});
-
-  DeclareAbstractOutputPort<TaskSpec>("task", law_.MakeTaskSpec(task_name_),
-                                      [this](const Context& context, TaskSpec* out) {
-                                        *out = EvalCache<Result>(context, result_cache_).task;
-                                      },
-                                      {DependencyTicket::cache_entry(result_cache_)});
-  DeclareVectorOutputPort("level_set", 1,
-                          [this](const Context& context, Eigen::VectorXd* out) {
-                            (*out)(0) = EvalCache<FieldAtTool>(context, sample_cache_).sample.value;
-                          },
-                          {DependencyTicket::cache_entry(sample_cache_)});
-  DeclareVectorOutputPort("state", kStateSize,
-                          [this](const Context& context, Eigen::VectorXd* out) {
-                            const ImplicitFunctionTaskState& s =
-                                EvalCache<Result>(context, result_cache_).state;
-                            (*out)(kLevel) = s.level;
-                            (*out)(kVelocity) = s.velocity;
-                            (*out)(kDesiredVelocity) = s.desired_velocity;
-                            (*out)(kDesiredAcceleration) = s.desired_acceleration;
-                            (*out)(kReferenceAcceleration) = s.reference_acceleration;
-                            (*out)(kActive) = s.active ? 1.0 : 0.0;
-                            (*out)(kFeedForward) = s.feed_forward ? 1.0 : 0.0;
-                          },
-                          {DependencyTicket::cache_entry(result_cache_)});
-}
-
-const FieldAtTool& ImplicitFunctionTask::EvalFieldAtTool(const Context& context) const {
-  internal::CheckOwnContext(*this, context, "ImplicitFunctionTask::EvalFieldAtTool");
-  return EvalCache<FieldAtTool>(context, sample_cache_);
-}
+    : law_(num_joints, parameters),
+      task_name_(std::move(task_name)),
+      dynamics_(DeclareAbstractInputPort("dynamics", multibody::RobotDynamics(num_joints))),
+      field_at_tool_(DeclareAbstractInputPort("field_at_tool", FieldAtTool{})),
+      result_cache_(DeclareCacheEntry(
+          "law", Result{law_.MakeTaskSpec(task_name_), {}},
+          [this](const Context& context, Result* out) {
+            out->state = law_.Compute(field_at_tool_.Eval(context).sample, dynamics_.Eval(context),
+                                      &out->task);  // eq. (9)–(11), (15)/(17)
+          },
+          {DependencyTicket::input(dynamics_), DependencyTicket::input(field_at_tool_)})),
+      task_(DeclareAbstractOutputPort<TaskSpec>(
+          "task", law_.MakeTaskSpec(task_name_),
+          [this](const Context& context, TaskSpec* out) {
+            *out = EvalCache<Result>(context, result_cache_).task;
+          },
+          {DependencyTicket::cache_entry(result_cache_)})),
+      state_(DeclareVectorOutputPort("state", kStateSize,
+                                     [this](const Context& context, Eigen::VectorXd* out) {
+                                       const ImplicitFunctionTaskState& s =
+                                           EvalCache<Result>(context, result_cache_).state;
+                                       (*out)(kLevel) = s.level;
+                                       (*out)(kVelocity) = s.velocity;
+                                       (*out)(kDesiredVelocity) = s.desired_velocity;
+                                       (*out)(kDesiredAcceleration) = s.desired_acceleration;
+                                       (*out)(kReferenceAcceleration) = s.reference_acceleration;
+                                       (*out)(kActive) = s.active ? 1.0 : 0.0;
+                                       (*out)(kFeedForward) = s.feed_forward ? 1.0 : 0.0;
+                                     },
+                                     {DependencyTicket::cache_entry(result_cache_)})) {}
 
 const ImplicitFunctionTaskState& ImplicitFunctionTask::EvalLawState(const Context& context) const {
   internal::CheckOwnContext(*this, context, "ImplicitFunctionTask::EvalLawState");

@@ -1,15 +1,13 @@
 #pragma once
-/// ImplicitFunctionTask — the constraint task of §III.B–C as a block: samples the implicit field
-/// at the tool point and turns it into the 1-DOF TaskSpec of the hierarchy
-/// (ImplicitFunctionTaskLaw).
+/// ImplicitFunctionTask — the constraint task of §III.B–C as a block: turns the implicit field
+/// sampled at the tool point into the 1-DOF TaskSpec of the hierarchy (ImplicitFunctionTaskLaw).
 ///
-///   inputs:  0 "dynamics"   multibody::RobotDynamics (tool x, ẋ = J q̇, J, J̇q̇)
-///            1 "field"      constraints::ImplicitField (f, ∇f, ∇²f and, with point velocities,
-///                           ∂f/∂t, ∂∇f/∂t, ∂²f/∂t² at x; eq. 2)
-///   outputs: 0 "task"       TaskSpec 1×n {J_IF, J̇_IF q̇, ẍ_ref}; inactive when ‖J_f J‖ ≈ 0
-///            1 "level_set"  vector[1]: f(x, t) at the tool point
-///            2 "state"      vector[7] (logging): [f, ẋ_IF, ẋ_IF^des, ẍ_IF^des, ẍ_ref, active,
-///                           feed_forward] (the last two 0/1)
+///   inputs:  "dynamics"       multibody::RobotDynamics (tool ẋ = J q̇, J, J̇q̇)
+///            "field_at_tool"  FieldAtTool (FieldAtToolSampler): f, ∇f, ∇²f and, with point
+///                             velocities, ∂f/∂t, ∂∇f/∂t, ∂²f/∂t² at x (eq. 2)
+///   outputs: "task"           TaskSpec 1×n {J_IF, J̇_IF q̇, ẍ_ref}; inactive when ‖J_f J‖ ≈ 0
+///            "state"          vector[7] (logging): [f, ẋ_IF, ẋ_IF^des, ẍ_IF^des, ẍ_ref, active,
+///                             feed_forward] (the last two 0/1)
 ///   state:   none; every output is direct feedthrough of both inputs.
 ///
 ///   J_IF     = J_f J / ‖J_f J‖                                  eq. (9)
@@ -27,7 +25,6 @@
 
 #include <string>
 
-#include "dac/systems/constraints/implicit_field.h"
 #include "dac/systems/control/field_at_tool.h"
 #include "dac/systems/control/implicit_function_task_law.h"
 #include "dac/systems/control/task_spec.h"
@@ -54,20 +51,19 @@ class ImplicitFunctionTask final : public systems::LeafSystem {
   ImplicitFunctionTask(int num_joints, const ImplicitFunctionTaskLaw::Parameters& parameters,
                        std::string task_name = "implicit_function");
 
-  using System::get_input_port;
-  using System::get_output_port;
-  const systems::InputPort& get_dynamics_input_port() const { return get_input_port(0); }
-  const systems::InputPort& get_field_input_port() const { return get_input_port(1); }
-  const systems::OutputPort& get_task_output_port() const { return get_output_port(0); }
-  const systems::OutputPort& get_level_set_output_port() const { return get_output_port(1); }
-  const systems::OutputPort& get_state_output_port() const { return get_output_port(2); }
+  const systems::InputPortOf<multibody::RobotDynamics>& get_dynamics_input_port() const {
+    return dynamics_;
+  }
+  const systems::InputPortOf<FieldAtTool>& get_field_at_tool_input_port() const {
+    return field_at_tool_;
+  }
+  const systems::OutputPortOf<TaskSpec>& get_task_output_port() const { return task_; }
+  const systems::OutputPortOf<Eigen::VectorXd>& get_state_output_port() const { return state_; }
 
   const ImplicitFunctionTaskLaw& law() const { return law_; }
   int num_joints() const { return law_.num_joints(); }
 
-  /// The field sample at the tool point and the law's intermediate quantities, from the
-  /// context's inputs (cached).
-  const FieldAtTool& EvalFieldAtTool(const systems::Context& context) const;
+  /// The law's intermediate quantities, from the context's inputs (cached).
   const ImplicitFunctionTaskState& EvalLawState(const systems::Context& context) const;
 
  private:
@@ -78,10 +74,11 @@ class ImplicitFunctionTask final : public systems::LeafSystem {
 
   ImplicitFunctionTaskLaw law_;
   std::string task_name_;
-  const systems::InputPort* dynamics_ = nullptr;
-  const systems::InputPort* field_ = nullptr;
-  int sample_cache_ = -1;
+  systems::InputPortOf<multibody::RobotDynamics> dynamics_;
+  systems::InputPortOf<FieldAtTool> field_at_tool_;
   int result_cache_ = -1;
+  systems::OutputPortOf<TaskSpec> task_;
+  systems::OutputPortOf<Eigen::VectorXd> state_;
 };
 
 }  // namespace dac::control

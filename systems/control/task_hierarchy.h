@@ -2,10 +2,10 @@
 /// TaskHierarchy — prioritised operational-space control (§III.C, eq. 19–21) as a block: N TaskSpec
 /// inputs in priority order → joint torque (TaskHierarchySolver).
 ///
-///   inputs:  0     "dynamics"     multibody::RobotDynamics (A, b, g)
-///            1+k   "task_k"       TaskSpec of level k (k = 0 highest), m_k×n, k = 0..N−1
-///   outputs: 0     "torque"       vector[n]: Γ = Σ_k J_{k|prec}ᵀ F_{k|prec}               eq. (19)
-///            1     "diagnostics"  TaskHierarchyDiagnostics: per level active / rank /
+///   inputs:  "dynamics"     multibody::RobotDynamics (A, b, g)
+///            "task_k"       TaskSpec of level k (k = 0 highest), m_k×n, k = 0..N−1
+///   outputs: "torque"       vector[n]: Γ = Σ_k J_{k|prec}ᵀ F_{k|prec}               eq. (19)
+///            "diagnostics"  TaskHierarchyDiagnostics: per level active / rank /
 ///                                 achieved acceleration / error, and the predicted q̈
 ///   state:   none; both outputs are direct feedthrough of every input.
 ///   scratch: the solver's workspace (one per context): an evaluation allocates nothing.
@@ -26,6 +26,7 @@
 #include "dac/systems/control/task_hierarchy_solver.h"
 #include "dac/systems/control/task_spec.h"
 #include "dac/systems/framework/leaf_system.h"
+#include "dac/systems/multibody/robot_state.h"
 
 namespace dac::control {
 
@@ -42,13 +43,15 @@ class TaskHierarchy final : public systems::LeafSystem {
   TaskHierarchy(int num_joints, std::vector<int> task_dimensions,
                 TaskHierarchyOptions options = {});
 
-  using System::get_input_port;
-  using System::get_output_port;
-  const systems::InputPort& get_dynamics_input_port() const { return get_input_port(0); }
+  const systems::InputPortOf<multibody::RobotDynamics>& get_dynamics_input_port() const {
+    return dynamics_;
+  }
   /// Level k (0 = highest priority); throws std::out_of_range naming k and N.
-  const systems::InputPort& get_task_input_port(int level) const;
-  const systems::OutputPort& get_torque_output_port() const { return get_output_port(0); }
-  const systems::OutputPort& get_diagnostics_output_port() const { return get_output_port(1); }
+  const systems::InputPortOf<TaskSpec>& get_task_input_port(int level) const;
+  const systems::OutputPortOf<Eigen::VectorXd>& get_torque_output_port() const { return torque_; }
+  const systems::OutputPortOf<TaskHierarchyDiagnostics>& get_diagnostics_output_port() const {
+    return diagnostics_;
+  }
 
   const TaskHierarchySolver& solver() const { return solver_; }
   int num_levels() const { return solver_.num_levels(); }
@@ -64,11 +67,16 @@ class TaskHierarchy final : public systems::LeafSystem {
     TaskHierarchyDiagnostics diagnostics;
   };
 
+  std::vector<systems::InputPortOf<TaskSpec>> DeclareTaskInputs();
+  Solution MakeSolutionModel() const;
+
   TaskHierarchySolver solver_;
-  const systems::InputPort* dynamics_ = nullptr;
-  std::vector<const systems::InputPort*> tasks_;
+  systems::InputPortOf<multibody::RobotDynamics> dynamics_;
+  std::vector<systems::InputPortOf<TaskSpec>> tasks_;
   int scratch_ = -1;
   int solution_cache_ = -1;
+  systems::OutputPortOf<Eigen::VectorXd> torque_;
+  systems::OutputPortOf<TaskHierarchyDiagnostics> diagnostics_;
 };
 
 }  // namespace dac::control

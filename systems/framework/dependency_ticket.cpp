@@ -2,7 +2,17 @@
 
 #include <algorithm>
 
+#include "dac/systems/framework/input_port.h"
+
 namespace dac::systems {
+
+DependencyTicket DependencyTicket::input(const InputPort& port) {
+  return {Kind::kInput, port.get_index()};
+}
+
+DependencyTicket DependencyTicket::input_on_demand(const InputPort& port) {
+  return {Kind::kInputOnDemand, port.get_index()};
+}
 
 Prerequisites::Prerequisites(std::initializer_list<DependencyTicket> tickets) {
   using Kind = DependencyTicket::Kind;
@@ -29,6 +39,10 @@ Prerequisites::Prerequisites(std::initializer_list<DependencyTicket> tickets) {
       case Kind::kInput:
         inputs.push_back(t.index);
         break;
+      case Kind::kInputOnDemand:
+        inputs.push_back(t.index);
+        on_demand_inputs.push_back(t.index);
+        break;
       case Kind::kAllInputs:
         all_inputs = true;
         break;
@@ -40,6 +54,10 @@ Prerequisites::Prerequisites(std::initializer_list<DependencyTicket> tickets) {
         break;
     }
   }
+}
+
+bool Prerequisites::ReadsInputOnDemand(int i) const {
+  return std::find(on_demand_inputs.begin(), on_demand_inputs.end(), i) != on_demand_inputs.end();
 }
 
 bool Prerequisites::DependsOnInput(int i) const {

@@ -8,6 +8,8 @@
 
 namespace dac::systems {
 
+class InputPort;
+
 struct DependencyTicket {
   enum class Kind {
     kNothing,  ///< a constant
@@ -17,6 +19,7 @@ struct DependencyTicket {
     kAbstractState,  ///< every abstract state value of the system
     kParameters,     ///< numeric and abstract parameters
     kInput,          ///< one input port (index)
+    kInputOnDemand,  ///< one input port, read only by some evaluations (see input_on_demand)
     kAllInputs,
     kCacheEntry,  ///< another cache entry of the same system (index)
     kAllSources,  ///< time, all state, parameters and all inputs (the default)
@@ -32,6 +35,12 @@ struct DependencyTicket {
   static DependencyTicket all_state() { return {Kind::kAbstractState, -2}; }
   static DependencyTicket parameters() { return {Kind::kParameters, -1}; }
   static DependencyTicket input(int i) { return {Kind::kInput, i}; }
+  /// The port's own index (an InputPortOf<T> handle converts).
+  static DependencyTicket input(const InputPort& port);
+  /// An input the calc reads only sometimes (a selector reads one of two): it invalidates the
+  /// entry like input(), but what feeds it is computed only when the calc evaluates it, not
+  /// brought up to date before every recomputation.
+  static DependencyTicket input_on_demand(const InputPort& port);
   static DependencyTicket all_inputs() { return {Kind::kAllInputs, -1}; }
   static DependencyTicket cache_entry(int i) { return {Kind::kCacheEntry, i}; }
   static DependencyTicket all_sources() { return {Kind::kAllSources, -1}; }
@@ -46,12 +55,14 @@ struct Prerequisites {
   bool parameters = false;
   bool all_inputs = false;
   std::vector<int> inputs;
+  std::vector<int> on_demand_inputs;  ///< a subset of `inputs`
   std::vector<int> cache_entries;
 
   Prerequisites() = default;
   Prerequisites(std::initializer_list<DependencyTicket> tickets);
   static Prerequisites AllSources() { return {DependencyTicket::all_sources()}; }
   bool DependsOnInput(int i) const;
+  bool ReadsInputOnDemand(int i) const;
 };
 
 }  // namespace dac::systems

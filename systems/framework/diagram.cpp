@@ -28,15 +28,6 @@ bool Diagram::HasSubsystemNamed(std::string_view name) const {
   return false;
 }
 
-bool Diagram::FindPath(const System& subsystem, std::vector<int>* path) const {
-  path->clear();
-  for (const System* s = &subsystem; s != this; s = s->get_parent()) {
-    if (s->get_parent() == nullptr) return false;
-    path->push_back(s->get_index_in_parent());
-  }
-  return true;
-}
-
 const Context& Diagram::GetSubsystemContext(const System& subsystem, const Context& context) const {
   return GetMutableSubsystemContext(subsystem, const_cast<Context*>(&context));
 }
@@ -46,14 +37,25 @@ Context& Diagram::GetMutableSubsystemContext(const System& subsystem, Context* c
     throw std::logic_error("Diagram::GetSubsystemContext: the context given is of '" +
                            context->system().get_name() + "', not of diagram '" + get_name() + "'");
   }
-  std::vector<int> path;
-  if (!FindPath(subsystem, &path)) {
+  bool inside = false;
+  for (const System* s = &subsystem; s != nullptr; s = s->get_parent()) {
+    if (s->get_parent() == this) {
+      inside = true;
+      break;
+    }
+  }
+  if (!inside) {
     throw std::logic_error("Diagram::GetSubsystemContext: '" + subsystem.get_name() +
                            "' is not a subsystem of '" + get_name() + "'");
   }
-  Context* node = context;
-  for (auto it = path.rbegin(); it != path.rend(); ++it) node = &node->get_mutable_subcontext(*it);
-  return *node;
+  return Descend(subsystem, context);
+}
+
+Context& Diagram::Descend(const System& subsystem, Context* context) const {
+  // Down the parent chain from this diagram, without building the path (no allocation).
+  const Diagram* parent = subsystem.get_parent();
+  Context& parent_context = parent == this ? *context : Descend(*parent, context);
+  return parent_context.get_mutable_subcontext(subsystem.get_index_in_parent());
 }
 
 void Diagram::CollectLeaves(std::vector<const LeafSystem*>* leaves) const {

@@ -1,7 +1,10 @@
 #pragma once
 /// Diagram — a system made of subsystems (leaves or other diagrams) whose ports are connected.
 /// Its input ports feed subsystem inputs; its output ports forward subsystem outputs. Built by
-/// DiagramBuilder, which validates every connection and the whole graph.
+/// DiagramBuilder, which validates every connection and the whole graph: Build() makes a plain
+/// Diagram; a class that is a diagram of its own (a controller composed of blocks) derives from
+/// Diagram and, in its constructor, fills itself with DiagramBuilder::BuildInto(this). The
+/// semantics (ports, events, derivatives) stay the framework's: the overrides are final.
 
 #include <memory>
 #include <string>
@@ -14,7 +17,7 @@
 
 namespace dac::systems {
 
-class Diagram final : public System {
+class Diagram : public System {
  public:
   ~Diagram() override;
 
@@ -51,11 +54,14 @@ class Diagram final : public System {
   };
   const std::vector<Connection>& connections() const { return connections_; }
 
+ protected:
+  /// An empty diagram, for a derived class to fill with DiagramBuilder::BuildInto(this).
+  Diagram() = default;
+
  private:
   friend class DiagramBuilder;
   friend class internal::ContextBuilder;
   friend class internal::Binder;
-  Diagram() = default;
 
   struct FixedInput {
     int subsystem;
@@ -69,8 +75,8 @@ class Diagram final : public System {
   void DoOpenResources(Context* context, std::vector<std::pair<Context*, int>>* opened) const final;
   void CheckOwnContext(const Context& context, const char* function) const;
   void CollectLeaves(std::vector<const LeafSystem*>* leaves) const;
-  /// Path of subsystem indices from this diagram down to `subsystem`; empty if not a descendant.
-  bool FindPath(const System& subsystem, std::vector<int>* path) const;
+  /// The context of `subsystem`, a descendant, inside this diagram's `context`.
+  Context& Descend(const System& subsystem, Context* context) const;
 
   std::vector<std::unique_ptr<System>> subsystems_;
   std::vector<Connection> connections_;

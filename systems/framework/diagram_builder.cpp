@@ -222,7 +222,20 @@ void DiagramBuilder::CheckNoAlgebraicLoop(const std::string& name) const {
 }
 
 std::unique_ptr<Diagram> DiagramBuilder::Build(std::string name) {
+  std::unique_ptr<Diagram> diagram(new Diagram());
+  diagram->set_name(std::move(name));
+  BuildInto(diagram.get());
+  return diagram;
+}
+
+void DiagramBuilder::BuildInto(Diagram* diagram) {
+  if (diagram == nullptr) throw std::invalid_argument("DiagramBuilder::BuildInto: null diagram");
+  const std::string name = diagram->get_name();
   const std::string fn = "DiagramBuilder::Build('" + name + "')";
+  if (diagram->num_subsystems() > 0 || diagram->num_input_ports() > 0 ||
+      diagram->num_output_ports() > 0) {
+    throw std::logic_error(fn + ": the diagram is already built");
+  }
   if (systems_.empty()) throw std::logic_error(fn + ": the builder has no systems");
   std::set<std::string> names;
   for (const auto& s : systems_) {
@@ -245,10 +258,8 @@ std::unique_ptr<Diagram> DiagramBuilder::Build(std::string name) {
   }
   CheckNoAlgebraicLoop(name);
 
-  std::unique_ptr<Diagram> diagram(new Diagram());
-  diagram->set_name(std::move(name));
   for (size_t i = 0; i < systems_.size(); ++i) {
-    systems_[i]->parent_ = diagram.get();
+    systems_[i]->parent_ = diagram;
     systems_[i]->index_in_parent_ = static_cast<int>(i);
   }
   diagram->subsystems_ = std::move(systems_);
@@ -262,7 +273,7 @@ std::unique_ptr<Diagram> DiagramBuilder::Build(std::string name) {
   for (auto& e : exported_outputs_) {
     const OutputPort& source =
         diagram->subsystems_[static_cast<size_t>(e.subsystem)]->get_output_port(e.output);
-    diagram->AddOutputPort(std::make_unique<OutputPort>(diagram.get(), diagram->num_output_ports(),
+    diagram->AddOutputPort(std::make_unique<OutputPort>(diagram, diagram->num_output_ports(),
                                                         e.name, source, e.subsystem));
     diagram->exported_outputs_.emplace_back(e.subsystem, e.output);
   }
@@ -274,7 +285,6 @@ std::unique_ptr<Diagram> DiagramBuilder::Build(std::string name) {
   exported_inputs_.clear();
   exported_outputs_.clear();
   fixed_.clear();
-  return diagram;
 }
 
 }  // namespace dac::systems

@@ -77,6 +77,9 @@ class DiagramBuilder {
 
   /// Validates and builds. The builder is empty afterwards.
   std::unique_ptr<Diagram> Build(std::string name = "diagram");
+  /// Validates and builds into `diagram`, an empty Diagram (a derived class's `this`, in its
+  /// constructor; its name is its own). The builder is empty afterwards.
+  void BuildInto(Diagram* diagram);
 
  private:
   void AddSystemImpl(std::unique_ptr<System> system);

@@ -87,7 +87,8 @@ void InputPort::FixValue(Context* context, const Eigen::VectorXd& value) const {
 
 void InputPort::ThrowWrongType(const std::string& asked) const {
   throw std::logic_error("InputPort::Eval: " + description() + " carries " + type_description() +
-                         ", was asked for a " + asked);
+                         ", was asked for a " + asked +
+                         " (use Eval<T> with its type, or the port's InputPortOf<T> handle)");
 }
 
 }  // namespace dac::systems

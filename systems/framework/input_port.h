@@ -4,6 +4,7 @@
 /// context. InputPortOf<T> is the same port with its type known at compile time.
 
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <type_traits>
 #include <typeinfo>
@@ -72,7 +73,12 @@ class InputPort final : public PortBase {
     }
     return EvalAbstractSlow(context);
   }
+  /// The value of a vector port; on an abstract port a std::logic_error naming the port and its
+  /// type (use Eval<T>, or the port's InputPortOf<T> handle).
   const Eigen::VectorXd& Eval(const Context& context) const {
+    if (get_data_type() != PortDataType::kVector) [[unlikely]] {
+      ThrowWrongType("Eigen::VectorXd");
+    }
     return EvalAbstract(context).get_value_unchecked<Eigen::VectorXd>();
   }
   template <class T>
@@ -103,17 +109,45 @@ class InputPort final : public PortBase {
   [[noreturn]] void ThrowWrongType(const std::string& asked) const;
 };
 
-/// An input port whose value type T is known at compile time (T = Eigen::VectorXd for vectors).
+/// An input port whose value type T is known at compile time (T = Eigen::VectorXd for vectors):
+/// the one handle a block declares, stores and hands out for each of its inputs. It converts to
+/// `const InputPort&` (DiagramBuilder::Connect, DependencyTicket::input). Made from a port of
+/// another type it throws std::logic_error, so its Eval needs no check.
 template <class T>
 class InputPortOf {
  public:
-  explicit InputPortOf(const InputPort& port) : port_(&port) {}
+  explicit InputPortOf(const InputPort& port) : port_(&port) {
+    if (port.type_info() != typeid(T)) {
+      throw std::logic_error("InputPortOf<" + NiceTypeName<T>() + ">: " + port.description() +
+                             " carries " + port.type_description());
+    }
+  }
   const InputPort& port() const { return *port_; }
   operator const InputPort&() const { return *port_; }  // NOLINT: intended conversion
+  const InputPort* operator->() const { return port_; }
+  int get_index() const { return port_->get_index(); }
+  const std::string& get_name() const { return port_->get_name(); }
+  int size() const { return port_->size(); }
   const T& Eval(const Context& context) const {
+    if constexpr (std::is_same_v<T, Eigen::VectorXd>) {
+      if (&context.system() == &port_->get_system()) [[likely]] {
+        if (const Eigen::VectorXd* value = context.TryEvalVectorInput(port_->get_index())) {
+          return *value;
+        }
+      }
+    }
     return port_->EvalAbstract(context).template get_value_unchecked<T>();
   }
+  bool HasValue(const Context& context) const { return port_->HasValue(context); }
   void FixValue(Context* context, const T& value) const { port_->FixValue(context, value); }
+  /// Any Eigen vector expression, for a vector port.
+  template <
+      class Derived, class U = T,
+      std::enable_if_t<
+          std::is_same_v<U, Eigen::VectorXd> && !std::is_same_v<Derived, Eigen::VectorXd>, int> = 0>
+  void FixValue(Context* context, const Eigen::MatrixBase<Derived>& value) const {
+    port_->FixValue(context, Eigen::VectorXd(value));
+  }
 
  private:
   const InputPort* port_;

@@ -210,6 +210,10 @@ class LeafSystem : public System {
   /// The value at vector input `index` — get_input_port(index).Eval(context) without reaching
   /// through the port object when `context` is this block's own (the usual case in a calc);
   /// otherwise, or when the input has no value, the port's checked path and its messages.
+  const Eigen::VectorXd& EvalVectorInput(const Context& context,
+                                         const InputPortOf<Eigen::VectorXd>& port) const {
+    return EvalVectorInput(context, port.get_index());
+  }
   const Eigen::VectorXd& EvalVectorInput(const Context& context, int index) const {
     if (&context.system() == this) [[likely]] {
       if (const Eigen::VectorXd* value = context.TryEvalVectorInput(index)) [[likely]] {

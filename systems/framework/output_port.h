@@ -4,6 +4,7 @@
 /// OutputPortOf<T> is the same port with its type known at compile time.
 
 #include <memory>
+#include <stdexcept>
 #include <string>
 
 #include <Eigen/Core>
@@ -27,7 +28,11 @@ class OutputPort final : public PortBase {
     CheckContext(context, "OutputPort::Eval");
     return EvalUnchecked(context);
   }
+  /// The value of a vector port; on an abstract port a std::logic_error naming the port.
   const Eigen::VectorXd& Eval(const Context& context) const {
+    if (get_data_type() != PortDataType::kVector) [[unlikely]] {
+      ThrowNotAVector();
+    }
     return EvalAbstract(context).get_value_unchecked<Eigen::VectorXd>();
   }
   template <class T>
@@ -47,17 +52,31 @@ class OutputPort final : public PortBase {
     return source_->EvalUnchecked(context.get_subcontext(subsystem_index_));
   }
 
+  [[noreturn]] void ThrowNotAVector() const;
+
   int cache_index_ = -1;
   const OutputPort* source_ = nullptr;
   int subsystem_index_ = -1;
 };
 
+/// An output port whose value type T is known at compile time: the one handle a block declares,
+/// stores and hands out for each output. It converts to `const OutputPort&`; made from a port of
+/// another type it throws std::logic_error.
 template <class T>
 class OutputPortOf {
  public:
-  explicit OutputPortOf(const OutputPort& port) : port_(&port) {}
+  explicit OutputPortOf(const OutputPort& port) : port_(&port) {
+    if (port.type_info() != typeid(T)) {
+      throw std::logic_error("OutputPortOf<" + NiceTypeName<T>() + ">: " + port.description() +
+                             " carries " + port.type_description());
+    }
+  }
   const OutputPort& port() const { return *port_; }
   operator const OutputPort&() const { return *port_; }  // NOLINT: intended conversion
+  const OutputPort* operator->() const { return port_; }
+  int get_index() const { return port_->get_index(); }
+  const std::string& get_name() const { return port_->get_name(); }
+  int size() const { return port_->size(); }
   const T& Eval(const Context& context) const {
     return port_->EvalAbstract(context).template get_value_unchecked<T>();
   }

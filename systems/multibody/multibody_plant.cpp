@@ -50,11 +50,25 @@ Eigen::VectorXd InitialState(const RobotModel& model, const MultibodyPlantOption
   return x;
 }
 
+int CheckedNumJoints(const RobotModel& model) {
+  if (model.num_joints() < 1) Fail("model '" + model.name() + "' has no movable joint");
+  return model.num_joints();
+}
+
+// Every output depends on the continuous state only: no direct feedthrough.
+RobotSystem::OutputPrerequisites StateOnly() {
+  const systems::Prerequisites xc{DependencyTicket::xc()};
+  RobotSystem::OutputPrerequisites p;
+  p.state = p.positions = p.velocities = p.tool_position = p.robot_state = p.dynamics = xc;
+  return p;
+}
+
 }  // namespace
 
 MultibodyPlant::MultibodyPlant(RobotModel model, const MultibodyPlantOptions& options)
-    : model_(std::move(model)), n_(model_.num_joints()) {
-  if (n_ < 1) Fail("model '" + model_.name() + "' has no movable joint");
+    : RobotSystem(CheckedNumJoints(model), StateOnly()),
+      model_(std::move(model)),
+      n_(model_.num_joints()) {
   CheckJointVector("options.joint_damping", options.joint_damping, n_, model_.name(), true, true);
   DeclareContinuousState(InitialState(model_, options));
   const int parameter = DeclareNumericParameter(
@@ -62,20 +76,6 @@ MultibodyPlant::MultibodyPlant(RobotModel model, const MultibodyPlantOptions& op
   if (parameter != kJointDampingParameter)
     throw std::logic_error("MultibodyPlant: parameter index");
   scratch_ = DeclareScratch(WorkspaceScratch(model_));
-
-  DeclareVectorInputPort("torque", n_);
-  DeclareVectorInputPort("tool_force", 3);
-
-  const systems::Prerequisites state_only{DependencyTicket::xc()};
-  DeclareVectorOutputPort("state", 2 * n_, &MultibodyPlant::CalcState, state_only);
-  DeclareVectorOutputPort("q", n_, &MultibodyPlant::CalcPositions, state_only);
-  DeclareVectorOutputPort("v", n_, &MultibodyPlant::CalcVelocities, state_only);
-  DeclareVectorOutputPort("tool_position", 3, &MultibodyPlant::CalcToolPosition, state_only);
-  RobotState state_model{Eigen::VectorXd::Zero(n_), Eigen::VectorXd::Zero(n_)};
-  DeclareAbstractOutputPort<RobotState>("robot_state", state_model, &MultibodyPlant::CalcRobotState,
-                                        state_only);
-  DeclareAbstractOutputPort<RobotDynamics>("dynamics", RobotDynamics(n_),
-                                           &MultibodyPlant::CalcDynamics, state_only);
 }
 
 void MultibodyPlant::SetPositions(Context* context,
@@ -126,9 +126,10 @@ void MultibodyPlant::DoCalcTimeDerivatives(const Context& context,
                                            Eigen::Ref<Eigen::VectorXd> derivatives) const {
   const auto x = context.get_continuous_state();
   const auto v = x.tail(n_);
-  const Eigen::VectorXd& tau = EvalVectorInput(context, kTorqueInput);
+  const Eigen::VectorXd& tau = EvalVectorInput(context, get_torque_input_port());
   Vector6d wrench = Vector6d::Zero();  // [torque; force] at the tool point, world frame
-  if (const systems::AbstractValue* f = context.EvalInput(kToolForceInput)) {
+  if (const systems::AbstractValue* f =
+          context.EvalInput(get_tool_force_input_port().get_index())) {
     wrench.tail<3>() = f->get_value_unchecked<Eigen::VectorXd>();
   }
   derivatives.head(n_) = v;  // q̇
@@ -140,7 +141,7 @@ void MultibodyPlant::DoCalcTimeDerivatives(const Context& context,
   // From the cached "dynamics" output (A, b, g, J at this state), which the operator's hand and
   // the controller evaluate anyway: one kinematics pass per state instead of two.
   // q̈ = A⁻¹ (Γ + Jᵀ f − b − g − D q̇), eq. (12)
-  const auto& dynamics = get_output_port(kDynamicsOutput).Eval<RobotDynamics>(context);
+  const auto& dynamics = get_dynamics_output_port().Eval(context);
   auto& scratch = context.get_mutable_scratch<WorkspaceScratch>(scratch_);
   const Eigen::VectorXd& damping = context.get_numeric_parameter(kJointDampingParameter);
   scratch.torque = tau - damping.cwiseProduct(v) - dynamics.coriolis - dynamics.gravity;

@@ -1,19 +1,19 @@
 #pragma once
 /// MultibodyPlant — a fixed-base robot (a RobotModel) as a continuous-time block: the simulated
-/// stand-in for the robot. The FRI hardware block exposes the same ports with the same names and
-/// indices, so a diagram can swap one for the other.
+/// stand-in for the robot. Its ports are RobotSystem's (the FRI hardware block has the same), so a
+/// diagram can swap one for the other.
 ///
-///   inputs   0 "torque"       vector[n]  joint torques Γ (N m; N for a prismatic joint)
-///            1 "tool_force"   vector[3]  world-frame force f at the tool point (N): the
-///                                        operator's hand. (In a diagram every input needs a
-///                                        source; a standalone context without one reads 0.)
-///   outputs  0 "state"          vector[2n]  x = (q, q̇)
-///            1 "q"              vector[n]   joint positions (rad)
-///            2 "v"              vector[n]   joint velocities q̇ (rad/s)
-///            3 "tool_position"  vector[3]   tool point, world frame (m)
-///            4 "robot_state"    RobotState {q, v}
-///            5 "dynamics"       RobotDynamics at (q, q̇): A, b, g, tool x, ẋ, J, J̇q̇
-///                               (RobotModel::ComputeDynamics)
+///   inputs   "torque"       vector[n]  joint torques Γ (N m; N for a prismatic joint)
+///            "tool_force"   vector[3]  world-frame force f at the tool point (N): the
+///                                      operator's hand. (In a diagram every input needs a
+///                                      source; a standalone context without one reads 0.)
+///   outputs  "state"          vector[2n]  x = (q, q̇)
+///            "q"              vector[n]   joint positions (rad)
+///            "v"              vector[n]   joint velocities q̇ (rad/s)
+///            "tool_position"  vector[3]   tool point, world frame (m)
+///            "robot_state"    RobotState {q, v}
+///            "dynamics"       RobotDynamics at (q, q̇): A, b, g, tool x, ẋ, J, J̇q̇
+///                             (RobotModel::ComputeDynamics)
 ///   state    x = (q, q̇), continuous, 2n
 ///   parameter 0  joint damping D (vector[n], N m s/rad, ≥ 0)
 ///
@@ -35,9 +35,9 @@
 
 #include <Eigen/Core>
 
-#include "dac/systems/framework/leaf_system.h"
 #include "dac/systems/multibody/robot_model.h"
 #include "dac/systems/multibody/robot_state.h"
+#include "dac/systems/multibody/robot_system.h"
 
 namespace dac::multibody {
 
@@ -51,44 +51,15 @@ struct MultibodyPlantOptions {
   Eigen::VectorXd initial_velocities;
 };
 
-class MultibodyPlant final : public systems::LeafSystem {
+class MultibodyPlant final : public RobotSystem {
  public:
-  // Port indices (shared with the FRI hardware block).
-  static constexpr int kTorqueInput = 0;
-  static constexpr int kToolForceInput = 1;
-  static constexpr int kStateOutput = 0;
-  static constexpr int kPositionsOutput = 1;
-  static constexpr int kVelocitiesOutput = 2;
-  static constexpr int kToolPositionOutput = 3;
-  static constexpr int kRobotStateOutput = 4;
-  static constexpr int kDynamicsOutput = 5;
   static constexpr int kJointDampingParameter = 0;
 
   explicit MultibodyPlant(RobotModel model, const MultibodyPlantOptions& options = {});
 
   const RobotModel& model() const { return model_; }
-  int num_joints() const { return n_; }
-
-  const systems::InputPort& get_torque_input_port() const { return get_input_port(kTorqueInput); }
-  const systems::InputPort& get_tool_force_input_port() const {
-    return get_input_port(kToolForceInput);
-  }
-  const systems::OutputPort& get_state_output_port() const { return get_output_port(kStateOutput); }
-  const systems::OutputPort& get_positions_output_port() const {
-    return get_output_port(kPositionsOutput);
-  }
-  const systems::OutputPort& get_velocities_output_port() const {
-    return get_output_port(kVelocitiesOutput);
-  }
-  const systems::OutputPort& get_tool_position_output_port() const {
-    return get_output_port(kToolPositionOutput);
-  }
-  const systems::OutputPort& get_robot_state_output_port() const {
-    return get_output_port(kRobotStateOutput);
-  }
-  const systems::OutputPort& get_dynamics_output_port() const {
-    return get_output_port(kDynamicsOutput);
-  }
+  /// False: the plant applies Γ as given; gravity is g(q) in eq. (12).
+  bool gravity_compensated_by_robot() const final { return false; }
 
   // ---- context helpers: `context` is this plant's context or a root context containing it ----
   /// Sets q (size n, finite; else std::invalid_argument).
@@ -112,12 +83,12 @@ class MultibodyPlant final : public systems::LeafSystem {
                              Eigen::Ref<Eigen::VectorXd> derivatives) const final;
 
  private:
-  void CalcState(const systems::Context& context, Eigen::VectorXd* out) const;
-  void CalcPositions(const systems::Context& context, Eigen::VectorXd* out) const;
-  void CalcVelocities(const systems::Context& context, Eigen::VectorXd* out) const;
-  void CalcToolPosition(const systems::Context& context, Eigen::VectorXd* out) const;
-  void CalcRobotState(const systems::Context& context, RobotState* out) const;
-  void CalcDynamics(const systems::Context& context, RobotDynamics* out) const;
+  void CalcState(const systems::Context& context, Eigen::VectorXd* out) const final;
+  void CalcPositions(const systems::Context& context, Eigen::VectorXd* out) const final;
+  void CalcVelocities(const systems::Context& context, Eigen::VectorXd* out) const final;
+  void CalcToolPosition(const systems::Context& context, Eigen::VectorXd* out) const final;
+  void CalcRobotState(const systems::Context& context, RobotState* out) const final;
+  void CalcDynamics(const systems::Context& context, RobotDynamics* out) const final;
 
   RobotModel model_;
   int n_;

@@ -13,23 +13,30 @@ using internal::WorkspaceScratch;
 using systems::Context;
 using systems::DependencyTicket;
 
-RobotDynamicsEvaluator::RobotDynamicsEvaluator(RobotModel model,
-                                               const RobotDynamicsEvaluatorOptions& options)
-    : model_(std::move(model)), options_(options), n_(model_.num_joints()) {
-  if (n_ < 1) {
-    throw std::invalid_argument("RobotDynamicsEvaluator: model '" + model_.name() +
+namespace {
+int CheckedNumJoints(const RobotModel& model) {
+  if (model.num_joints() < 1) {
+    throw std::invalid_argument("RobotDynamicsEvaluator: model '" + model.name() +
                                 "' has no movable joint");
   }
-  scratch_ = DeclareScratch(WorkspaceScratch(model_));
-  DeclareAbstractInputPort<RobotState>(
-      "robot_state", RobotState{Eigen::VectorXd::Zero(n_), Eigen::VectorXd::Zero(n_)});
-  DeclareAbstractOutputPort<RobotDynamics>("dynamics", RobotDynamics(n_),
-                                           &RobotDynamicsEvaluator::CalcDynamics,
-                                           {DependencyTicket::input(kRobotStateInput)});
+  return model.num_joints();
 }
+}  // namespace
+
+RobotDynamicsEvaluator::RobotDynamicsEvaluator(RobotModel model,
+                                               const RobotDynamicsEvaluatorOptions& options)
+    : model_(std::move(model)),
+      options_(options),
+      n_(CheckedNumJoints(model_)),
+      scratch_(DeclareScratch(WorkspaceScratch(model_))),
+      robot_state_input_(DeclareAbstractInputPort<RobotState>(
+          "robot_state", RobotState{Eigen::VectorXd::Zero(n_), Eigen::VectorXd::Zero(n_)})),
+      dynamics_output_(DeclareAbstractOutputPort<RobotDynamics>(
+          "dynamics", RobotDynamics(n_), &RobotDynamicsEvaluator::CalcDynamics,
+          {DependencyTicket::input(robot_state_input_)})) {}
 
 void RobotDynamicsEvaluator::CalcDynamics(const Context& context, RobotDynamics* out) const {
-  const RobotState& state = get_input_port(kRobotStateInput).Eval<RobotState>(context);
+  const RobotState& state = robot_state_input_.Eval(context);
   auto fail = [&](const std::string& what) {
     throw std::invalid_argument("RobotDynamicsEvaluator '" + get_name() + "': input robot_state " +
                                 what);

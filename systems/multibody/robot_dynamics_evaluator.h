@@ -3,9 +3,9 @@
 /// state: for the hardware case, where q, q̇ come from the robot (FRI) instead of a
 /// MultibodyPlant, whose "dynamics" output it reproduces.
 ///
-///   input   0 "robot_state"  RobotState {q, v} (size n each)
-///   output  0 "dynamics"     RobotDynamics at (q, q̇): A, b, g, tool x, ẋ, J, J̇q̇
-///                            (RobotModel::ComputeDynamics); depends on the input only
+///   input   "robot_state"  RobotState {q, v} (size n each)
+///   output  "dynamics"     RobotDynamics at (q, q̇): A, b, g, tool x, ẋ, J, J̇q̇
+///                          (RobotModel::ComputeDynamics); depends on the input only
 ///
 ///   A(q) q̈ + b(q, q̇) + g(q) = Γ                                        eq. (12)
 ///
@@ -30,20 +30,17 @@ struct RobotDynamicsEvaluatorOptions {
 
 class RobotDynamicsEvaluator final : public systems::LeafSystem {
  public:
-  static constexpr int kRobotStateInput = 0;
-  static constexpr int kDynamicsOutput = 0;
-
   explicit RobotDynamicsEvaluator(RobotModel model,
                                   const RobotDynamicsEvaluatorOptions& options = {});
 
   const RobotModel& model() const { return model_; }
   const RobotDynamicsEvaluatorOptions& options() const { return options_; }
   int num_joints() const { return n_; }
-  const systems::InputPort& get_robot_state_input_port() const {
-    return get_input_port(kRobotStateInput);
+  const systems::InputPortOf<RobotState>& get_robot_state_input_port() const {
+    return robot_state_input_;
   }
-  const systems::OutputPort& get_dynamics_output_port() const {
-    return get_output_port(kDynamicsOutput);
+  const systems::OutputPortOf<RobotDynamics>& get_dynamics_output_port() const {
+    return dynamics_output_;
   }
 
  private:
@@ -53,6 +50,8 @@ class RobotDynamicsEvaluator final : public systems::LeafSystem {
   RobotDynamicsEvaluatorOptions options_;
   int n_;
   int scratch_ = -1;
+  systems::InputPortOf<RobotState> robot_state_input_;
+  systems::OutputPortOf<RobotDynamics> dynamics_output_;
 };
 
 }  // namespace dac::multibody

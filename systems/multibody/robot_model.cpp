@@ -1,17 +1,15 @@
-// RobotModel: URDF → Simbody tree (the reference the tests compare with), and the kinematics
-// (poses, velocities, Coriolis accelerations), A, b, g and the Jacobians by own recursions in
-// world coordinates. This translation unit includes Simbody: it is compiled as C++17 without NDEBUG
-// (dac_simbody_sources, systems/README.md). Never `using namespace SimTK` here (it breaks Eigen).
+// RobotModel: URDF (internal/urdf_spec) → the model's body table, and the kinematics (poses,
+// velocities, Coriolis accelerations), A, b, g and the Jacobians by own recursions in world
+// coordinates. No Simbody here: the Simbody tree built from the same parsed URDF is dac::simbody's
+// (systems/multibody/simbody/).
 #include "dac/systems/multibody/robot_model.h"
-
-#include <Simbody.h>
 
 #include <Eigen/Cholesky>
 #include <cmath>
 #include <fstream>
 #include <sstream>
 
-#include "dac/systems/multibody/internal/simbody_reference.h"
+#include "dac/systems/multibody/internal/robot_model_access.h"
 #include "dac/systems/multibody/internal/urdf_spec.h"
 
 namespace dac::multibody {
@@ -20,32 +18,12 @@ namespace {
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
 
-SimTK::Vec3 ToSimTK(const Vector3d& v) { return SimTK::Vec3(v.x(), v.y(), v.z()); }
-Vector3d ToEigen(const SimTK::Vec3& v) { return Vector3d(v[0], v[1], v[2]); }
-
-SimTK::Rotation ToSimTK(const Matrix3d& r) {
-  SimTK::Mat33 m;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) m(i, j) = r(i, j);
-  return SimTK::Rotation(m, true);  // already orthonormal
-}
-
-SimTK::Transform ToSimTK(const Eigen::Isometry3d& x) {
-  return SimTK::Transform(ToSimTK(Matrix3d(x.linear())), ToSimTK(Vector3d(x.translation())));
-}
-
-// A rotation whose column `col` (0: x, 2: z) is the unit vector `axis`.
-Matrix3d AlignAxis(const Vector3d& axis, int col) {
-  const Vector3d from = col == 0 ? Vector3d::UnitX() : Vector3d::UnitZ();
-  return Eigen::Quaterniond::FromTwoVectors(from, axis).toRotationMatrix();
-}
-
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
 // The model (constant after construction).
 struct RobotModel::Impl {
-  // One per Simbody mobilized body; index = MobilizedBodyIndex = link index (0: Ground = root).
+  // One per link, in the depth-first link order of the URDF spec (0: the root, the world).
   struct Body {
     int parent = -1;
     int dof = -1;  ///< joint number of the mobilizer, -1 for Ground and welds
@@ -69,22 +47,16 @@ struct RobotModel::Impl {
   Vector3d gravity;
   Station tool;
   double total_mass = 0.0;
-
-  SimTK::MultibodySystem system;
-  SimTK::SimbodyMatterSubsystem matter{system};
-  SimTK::GeneralForceSubsystem forces{system};  // holds Force::Gravity, used by the reference only
-  SimTK::Force::Gravity gravity_force;
-  SimTK::State default_state;
+  internal::UrdfSpec spec;  ///< the parsed URDF the model was built from (dac::simbody reads it)
 
   int n() const { return static_cast<int>(joints.size()); }
   int nb() const { return static_cast<int>(bodies.size()); }
 };
 
 // ---------------------------------------------------------------------------------------------
-// The workspace: Simbody State plus every buffer the recursions write.
+// The workspace: every buffer the recursions write.
 struct RobotWorkspace::Impl {
   std::shared_ptr<const RobotModel::Impl> model;
-  SimTK::State state;
   Eigen::VectorXd q, v;
   bool kin_valid = false;  // world-frame body poses below match q
   bool vel_valid = false;  // body velocities and Coriolis accelerations match (q, v)
@@ -110,8 +82,7 @@ struct RobotWorkspace::Impl {
   Eigen::VectorXd bias, grav, rhs;
   Eigen::LLT<Eigen::MatrixXd> llt;
 
-  explicit Impl(std::shared_ptr<const RobotModel::Impl> m)
-      : model(std::move(m)), state(model->default_state), llt(model->n()) {
+  explicit Impl(std::shared_ptr<const RobotModel::Impl> m) : model(std::move(m)), llt(model->n()) {
     const int n = model->n(), nb = model->nb();
     q.setZero(n);
     v.setZero(n);
@@ -157,18 +128,16 @@ RobotModel RobotModel::FromUrdfFile(const std::string& path, const RobotModelOpt
 
 RobotModel RobotModel::FromUrdfString(const std::string& urdf_xml, const RobotModelOptions& options,
                                       const std::string& source_name) {
-  const internal::UrdfSpec spec = internal::ParseUrdf(urdf_xml, source_name);
   auto impl = std::make_shared<Impl>();
   Impl& m = *impl;
+  m.spec = internal::ParseUrdf(urdf_xml, source_name);
+  const internal::UrdfSpec& spec = m.spec;
   m.name = spec.name;
   if (!options.gravity.allFinite())
     throw std::invalid_argument("RobotModel: options.gravity is not finite");
   m.gravity = options.gravity;
 
-  // Bodies in link order: link i becomes MobilizedBody i (the root is Ground).
-  std::vector<SimTK::MobilizedBody> mobods;
-  mobods.reserve(spec.links.size());
-  mobods.push_back(m.matter.Ground());
+  // Bodies in link order (link i is body i; the root, body 0, is the world).
   m.bodies.resize(spec.links.size());
   for (std::size_t i = 0; i < spec.links.size(); ++i) {
     const internal::LinkSpec& l = spec.links[i];
@@ -184,51 +153,16 @@ RobotModel RobotModel::FromUrdfString(const std::string& urdf_xml, const RobotMo
       b.com_b = l.com;
       b.inertia_b = l.inertia;
     }
-    const Matrix3d i_bo = b.inertia_b + b.mass * (b.com_b.squaredNorm() * Matrix3d::Identity() -
-                                                  b.com_b * b.com_b.transpose());
-    const SimTK::Inertia inertia(SimTK::Vec3(i_bo(0, 0), i_bo(1, 1), i_bo(2, 2)),
-                                 SimTK::Vec3(i_bo(0, 1), i_bo(0, 2), i_bo(1, 2)));
-    const SimTK::Body::Rigid body(SimTK::MassProperties(b.mass, ToSimTK(b.com_b), inertia));
-    SimTK::MobilizedBody& parent = mobods[j.parent_link];
-    if (j.kind == internal::JointKind::kFixed) {
-      mobods.push_back(
-          SimTK::MobilizedBody::Weld(parent, ToSimTK(j.origin), body, SimTK::Transform()));
-    } else {
+    if (j.kind == internal::JointKind::kMovable) {
       b.dof = m.n();
       b.prismatic = j.info.type == JointType::kPrismatic;
       b.axis_b = j.info.axis;
-      // Pin turns about the z axes of its frames F (in the parent) and M (in the child), Slider
-      // moves along x: align that axis with the URDF axis. The child frame is the joint frame.
-      const Matrix3d r_bm = AlignAxis(j.info.axis, b.prismatic ? 0 : 2);
-      Eigen::Isometry3d x_pf = j.origin;
-      x_pf.linear() = j.origin.linear() * r_bm;
-      Eigen::Isometry3d x_bm = Eigen::Isometry3d::Identity();
-      x_bm.linear() = r_bm;
-      if (b.prismatic)
-        mobods.push_back(SimTK::MobilizedBody::Slider(parent, ToSimTK(x_pf), body, ToSimTK(x_bm)));
-      else
-        mobods.push_back(SimTK::MobilizedBody::Pin(parent, ToSimTK(x_pf), body, ToSimTK(x_bm)));
       m.joints.push_back(j.info);
       m.dof_body.push_back(static_cast<int>(i));
     }
     b.dofs = m.bodies[b.parent].dofs;
     if (b.dof >= 0) b.dofs.push_back(b.dof);
     m.total_mass += b.mass;
-  }
-  m.gravity_force = SimTK::Force::Gravity(m.forces, m.matter, ToSimTK(m.gravity));
-
-  // Topology once, here; workspaces copy the default state realized through Instance.
-  m.system.realizeTopology();
-  m.default_state = m.system.getDefaultState();
-  m.system.realizeModel(m.default_state);
-  m.system.realize(m.default_state, SimTK::Stage::Instance);
-  for (int k = 0; k < m.n(); ++k) {
-    const SimTK::MobilizedBody& mb =
-        m.matter.getMobilizedBody(SimTK::MobilizedBodyIndex(m.dof_body[k]));
-    if (int(mb.getFirstUIndex(m.default_state)) != k ||
-        int(mb.getFirstQIndex(m.default_state)) != k)
-      throw std::logic_error("RobotModel: Simbody numbered joint '" + m.joints[k].name +
-                             "' differently from the depth-first order");
   }
 
   const int n = m.n();
@@ -439,19 +373,6 @@ void SetVelocities(Ws& ws, const Eigen::Ref<const Eigen::VectorXd>& v) {
     ws.acc_bias.col(i) = acc;
   }
   ws.vel_valid = true;
-}
-
-// The Simbody state of the workspace at (q, q̇), realized through Velocity: for the reference
-// operators only (the computations above do not use Simbody).
-void SyncSimbody(Ws& ws) {
-  const Model& m = *ws.model;
-  SimTK::Vector& sq = ws.state.updQ();
-  SimTK::Vector& su = ws.state.updU();
-  for (int k = 0; k < m.n(); ++k) {
-    sq[k] = ws.q[k];
-    su[k] = ws.v[k];
-  }
-  m.system.realize(ws.state, SimTK::Stage::Velocity);
 }
 
 // Motion subspace of joint k about the world origin: s = (ω, v_O) per unit joint rate.
@@ -789,101 +710,9 @@ void RobotModel::ForwardDynamics(RobotWorkspace& ws_h, const Eigen::Ref<const Ei
 }
 
 // ---------------------------------------------------------------------------------------------
-// Simbody's own operators, for the tests.
 namespace internal {
 
-void RobotModelAccess::SimbodyDynamics(const RobotModel& model, RobotWorkspace& ws_h,
-                                       const Eigen::Ref<const Eigen::VectorXd>& q,
-                                       const Eigen::Ref<const Eigen::VectorXd>& v, const Station& s,
-                                       RobotDynamics& out) {
-  const Model& m = *model.impl_;
-  Ws& ws = Check("SimbodyDynamics", ws_h.impl_.get(), &m);
-  CheckVector("SimbodyDynamics", "q", q, m);
-  CheckVector("SimbodyDynamics", "v", v, m);
-  CheckStation("SimbodyDynamics", s, m);
-  SetPositions(ws, q);
-  SetVelocities(ws, v);
-  SyncSimbody(ws);
-  const int n = m.n();
-  out.Resize(n);
-  SimTK::Matrix mm;
-  m.matter.calcM(ws.state, mm);
-  SimTK::Vector b;
-  m.matter.calcResidualForceIgnoringConstraints(
-      ws.state, SimTK::Vector(), SimTK::Vector_<SimTK::SpatialVec>(), SimTK::Vector(), b);
-  // Gravity's body forces at the body origins, from Simbody's Force::Gravity, mapped by Jᵀ.
-  SimTK::Vector_<SimTK::SpatialVec> fg(m.matter.getNumBodies(),
-                                       SimTK::SpatialVec(SimTK::Vec3(0), SimTK::Vec3(0)));
-  for (int i = 1; i < m.nb(); ++i) {
-    const SimTK::MobilizedBody& mb = m.matter.getMobilizedBody(SimTK::MobilizedBodyIndex(i));
-    const SimTK::Vec3 f = mb.getBodyMass(ws.state) * ToSimTK(m.gravity);
-    const SimTK::Vec3 r = mb.getBodyRotation(ws.state) * mb.getBodyMassCenterStation(ws.state);
-    fg[i] = SimTK::SpatialVec(r % f, f);
-  }
-  SimTK::Vector g;
-  m.matter.multiplyBySystemJacobianTranspose(ws.state, fg, g);
-  const SimTK::MobilizedBodyIndex mbx(s.link);
-  SimTK::Matrix js;
-  m.matter.calcStationJacobian(ws.state, mbx, ToSimTK(s.point), js);
-  const SimTK::Vec3 bias = m.matter.calcBiasForStationJacobian(ws.state, mbx, ToSimTK(s.point));
-  const SimTK::MobilizedBody& mb = m.matter.getMobilizedBody(mbx);
-  for (int r = 0; r < n; ++r) {
-    for (int c = 0; c < n; ++c) out.mass_matrix(r, c) = mm(r, c);
-    out.coriolis[r] = b[r];
-    out.gravity[r] = -g[r];
-    for (int k = 0; k < 3; ++k) out.tool_jacobian(k, r) = js(k, r);
-  }
-  out.tool_position = ToEigen(mb.findStationLocationInGround(ws.state, ToSimTK(s.point)));
-  out.tool_velocity = ToEigen(mb.findStationVelocityInGround(ws.state, ToSimTK(s.point)));
-  out.tool_bias_acceleration = ToEigen(bias);
-}
-
-void RobotModelAccess::SimbodyForwardDynamics(const RobotModel& model, RobotWorkspace& ws_h,
-                                              const Eigen::Ref<const Eigen::VectorXd>& q,
-                                              const Eigen::Ref<const Eigen::VectorXd>& v,
-                                              const Eigen::Ref<const Eigen::VectorXd>& tau,
-                                              const Vector6d& tool_wrench,
-                                              Eigen::Ref<Eigen::VectorXd> qdd) {
-  const Model& m = *model.impl_;
-  Ws& ws = Check("SimbodyForwardDynamics", ws_h.impl_.get(), &m);
-  CheckVector("SimbodyForwardDynamics", "q", q, m);
-  CheckVector("SimbodyForwardDynamics", "v", v, m);
-  CheckVector("SimbodyForwardDynamics", "tau", tau, m);
-  SetPositions(ws, q);
-  SetVelocities(ws, v);
-  SyncSimbody(ws);
-  m.system.realize(ws.state, SimTK::Stage::Dynamics);
-  const int n = m.n();
-  SimTK::Vector mobility(n);
-  for (int k = 0; k < n; ++k) mobility[k] = tau[k] - m.damping[k] * v[k];
-  // Gravity from the Force::Gravity element, plus the tool wrench shifted to the body origin.
-  SimTK::Vector_<SimTK::SpatialVec> body_forces(m.matter.getNumBodies(),
-                                                SimTK::SpatialVec(SimTK::Vec3(0), SimTK::Vec3(0)));
-  const SimTK::Vector_<SimTK::SpatialVec>& gf = m.gravity_force.getBodyForces(ws.state);
-  for (int i = 0; i < m.matter.getNumBodies(); ++i) body_forces[i] = gf[i];
-  const SimTK::MobilizedBody& mb =
-      m.matter.getMobilizedBody(SimTK::MobilizedBodyIndex(m.tool.link));
-  const SimTK::Vec3 r = mb.getBodyRotation(ws.state) * ToSimTK(m.tool.point);
-  const SimTK::Vec3 f = ToSimTK(Vector3d(tool_wrench.tail<3>()));
-  const SimTK::Vec3 t = ToSimTK(Vector3d(tool_wrench.head<3>()));
-  body_forces[m.tool.link] += SimTK::SpatialVec(t + r % f, f);
-  SimTK::Vector udot;
-  SimTK::Vector_<SimTK::SpatialVec> a_gb;
-  m.matter.calcAccelerationIgnoringConstraints(ws.state, mobility, body_forces, udot, a_gb);
-  for (int k = 0; k < n; ++k) qdd[k] = udot[k];
-}
-
-double RobotModelAccess::SimbodyEnergy(const RobotModel& model, RobotWorkspace& ws_h,
-                                       const Eigen::Ref<const Eigen::VectorXd>& q,
-                                       const Eigen::Ref<const Eigen::VectorXd>& v) {
-  const Model& m = *model.impl_;
-  Ws& ws = Check("SimbodyEnergy", ws_h.impl_.get(), &m);
-  SetPositions(ws, q);
-  SetVelocities(ws, v);
-  SyncSimbody(ws);
-  m.system.realize(ws.state, SimTK::Stage::Dynamics);
-  return m.system.calcKineticEnergy(ws.state) + m.system.calcPotentialEnergy(ws.state);
-}
+const UrdfSpec& RobotModelAccess::Spec(const RobotModel& model) { return model.impl_->spec; }
 
 }  // namespace internal
 }  // namespace dac::multibody

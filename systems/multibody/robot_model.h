@@ -1,6 +1,6 @@
 #pragma once
-/// RobotModel — a fixed-base robot read from URDF into a Simbody MobilizedBody tree, and the
-/// quantities a controller needs of it at one (q, q̇) (paper eq. 12):
+/// RobotModel — a fixed-base robot read from URDF, and the quantities a controller needs of it at
+/// one (q, q̇) (paper eq. 12):
 ///
 ///   A(q) q̈ + b(q, q̇) + g(q) = Γ                                        eq. (12)
 ///
@@ -25,13 +25,12 @@
 ///    is [torque; force] in the same order.
 ///  - Units SI; angles in rad.
 ///
-/// Simbody stays behind a pimpl (systems/README.md): this header has only Eigen and std types. The
-/// URDF becomes a Simbody tree, the reference the tests compare with; the computations themselves
-/// are own recursions in world coordinates — forward kinematics (body poses, velocities, Coriolis
-/// accelerations), composite-body A, Newton–Euler b and g, the Jacobians — formed in place,
-/// because Simbody's realize and its matrix operators cost more than the arithmetic for a 3- to
-/// 7-joint chain (and the operators allocate). Tests check every quantity against Simbody's
-/// operators, closed forms and finite differences.
+/// The computations are own recursions in world coordinates — forward kinematics (body poses,
+/// velocities, Coriolis accelerations), composite-body A, Newton–Euler b and g, the Jacobians —
+/// formed in place, because a general multibody library's realize and matrix operators cost more
+/// than the arithmetic for a 3- to 7-joint chain (and they allocate). No Simbody here: dac::simbody
+/// (systems/multibody/simbody/) builds a Simbody tree from the same parsed URDF, and the tests
+/// check every quantity against Simbody's operators on it, closed forms and finite differences.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -104,10 +103,10 @@ inline Eigen::VectorXd Lwr4PlusArmatureEstimate() {
 
 class RobotModel;
 namespace internal {
-struct RobotModelAccess;  // internal/simbody_reference.h: Simbody's own operators, for tests
+struct RobotModelAccess;  // internal/robot_model_access.h: the parsed URDF, for dac::simbody
 }
 
-/// Every buffer the computations of one RobotModel write (Simbody State and scratch space).
+/// Every buffer the computations of one RobotModel write.
 /// Made by RobotModel::MakeWorkspace; movable, not copyable; one per thread.
 class RobotWorkspace {
  public:
@@ -117,11 +116,10 @@ class RobotWorkspace {
   RobotWorkspace& operator=(const RobotWorkspace&) = delete;
   ~RobotWorkspace();
 
-  struct Impl;  ///< defined in robot_model.cpp (Simbody)
+  struct Impl;  ///< defined in robot_model.cpp
 
  private:
   friend class RobotModel;
-  friend struct internal::RobotModelAccess;
   explicit RobotWorkspace(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
@@ -218,7 +216,7 @@ class RobotModel {
                        const Eigen::Ref<const Eigen::VectorXd>& tau, const Vector6d& tool_wrench,
                        Eigen::Ref<Eigen::VectorXd> qdd) const;
 
-  struct Impl;  ///< defined in robot_model.cpp (Simbody)
+  struct Impl;  ///< defined in robot_model.cpp
 
  private:
   friend struct internal::RobotModelAccess;

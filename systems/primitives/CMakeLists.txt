@@ -1,11 +1,11 @@
 dac_add_library(primitives
   SOURCES
     adder.cpp
+    argument_checks.cpp
     constant_vector_source.cpp
     demultiplexer.cpp
     gain.cpp
     integrator.cpp
-    internal/argument_checks.cpp
     multiplexer.cpp
     pass_through.cpp
     saturation.cpp

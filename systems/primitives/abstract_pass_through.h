@@ -1,8 +1,8 @@
 #pragma once
 /// AbstractPassThrough<T> — copies an abstract input of type T to its output.
 ///
-///   input:   u (T)                               port 0
-///   output:  y (T)                               port 0
+///   input:   u (T)
+///   output:  y (T)
 ///
 ///   y = u            direct feedthrough (copy-assigned, so y keeps its buffers between calls)
 
@@ -13,17 +13,18 @@ namespace dac::systems {
 template <class T>
 class AbstractPassThrough final : public LeafSystem {
  public:
-  explicit AbstractPassThrough(const T& model_value = T()) {
-    const InputPortOf<T> u = DeclareAbstractInputPort<T>("u", model_value);
-    DeclareAbstractOutputPort<T>("y", model_value,
-                                 [u](const Context& context, T* out) { *out = u.Eval(context); },
-                                 {DependencyTicket::input(0)});
-  }
+  explicit AbstractPassThrough(const T& model_value = T())
+      : u_(DeclareAbstractInputPort<T>("u", model_value)),
+        y_(DeclareAbstractOutputPort<T>(
+            "y", model_value, [u = u_](const Context& context, T* out) { *out = u.Eval(context); },
+            {DependencyTicket::input(u_)})) {}
 
-  using System::get_input_port;
-  using System::get_output_port;
-  const InputPort& get_input_port() const { return System::get_input_port(0); }
-  const OutputPort& get_output_port() const { return System::get_output_port(0); }
+  const InputPortOf<T>& get_input_port() const { return u_; }
+  const OutputPortOf<T>& get_output_port() const { return y_; }
+
+ private:
+  InputPortOf<T> u_;
+  OutputPortOf<T> y_;
 };
 
 }  // namespace dac::systems

@@ -1,8 +1,8 @@
 #pragma once
 /// AbstractZeroOrderHold<T> — samples an abstract input of type T periodically and holds it.
 ///
-///   input:   u (T)                               port 0
-///   output:  y (T)                               port 0
+///   input:   u (T)
+///   output:  y (T)
 ///   state:   x (abstract state 0, a T), initially `initial_value`
 ///
 ///   update:  x⁺ = u(t_k)     at t_k = offset + k·period (an unrestricted update)
@@ -13,7 +13,7 @@
 
 #include "dac/systems/framework/leaf_system.h"
 #include "dac/systems/framework/state.h"
-#include "dac/systems/primitives/internal/argument_checks.h"
+#include "dac/systems/primitives/argument_checks.h"
 
 namespace dac::systems {
 
@@ -21,25 +21,22 @@ template <class T>
 class AbstractZeroOrderHold final : public LeafSystem {
  public:
   AbstractZeroOrderHold(double period, const T& initial_value, double offset = 0.0)
-      : period_(period), offset_(offset) {
-    internal::CheckPeriod("AbstractZeroOrderHold", "period", period);
-    internal::CheckOffset("AbstractZeroOrderHold", "offset", offset);
+      : period_(CheckedPeriod(period, offset)),
+        offset_(offset),
+        u_(DeclareAbstractInputPort<T>("u", initial_value)),
+        y_(DeclareAbstractOutputPort<T>(
+            "y", initial_value,
+            [](const Context& context, T* out) { *out = context.get_abstract_state<T>(0); },
+            {DependencyTicket::xa()})) {
     DeclareAbstractState<T>(initial_value);
-    const InputPortOf<T> u = DeclareAbstractInputPort<T>("u", initial_value);
-    DeclareAbstractOutputPort<T>(
-        "y", initial_value,
-        [](const Context& context, T* out) { *out = context.get_abstract_state<T>(0); },
-        {DependencyTicket::xa()});
     DeclarePeriodicUnrestrictedUpdateEvent(
-        period, offset, [u](const Context& context, State* next) {
+        period, offset, [u = u_](const Context& context, State* next) {
           next->get_mutable_abstract_state<T>(0) = u.Eval(context);
         });
   }
 
-  using System::get_input_port;
-  using System::get_output_port;
-  const InputPort& get_input_port() const { return System::get_input_port(0); }
-  const OutputPort& get_output_port() const { return System::get_output_port(0); }
+  const InputPortOf<T>& get_input_port() const { return u_; }
+  const OutputPortOf<T>& get_output_port() const { return y_; }
   double period() const { return period_; }
   double offset() const { return offset_; }
 
@@ -49,8 +46,16 @@ class AbstractZeroOrderHold final : public LeafSystem {
   }
 
  private:
+  static double CheckedPeriod(double period, double offset) {
+    internal::CheckPeriod("AbstractZeroOrderHold", "period", period);
+    internal::CheckOffset("AbstractZeroOrderHold", "offset", offset);
+    return period;
+  }
+
   double period_;
   double offset_;
+  InputPortOf<T> u_;
+  OutputPortOf<T> y_;
 };
 
 }  // namespace dac::systems

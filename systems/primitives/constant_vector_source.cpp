@@ -1,20 +1,24 @@
 #include "dac/systems/primitives/constant_vector_source.h"
 
-#include "dac/systems/primitives/internal/argument_checks.h"
+#include "dac/systems/primitives/argument_checks.h"
 
 namespace dac::systems {
 
 namespace {
 const char* const kBlock = "ConstantVectorSource";
+
+int CheckedSize(const Eigen::VectorXd& value) {
+  internal::CheckPositiveSize(kBlock, "value.size()", static_cast<int>(value.size()));
+  internal::CheckFinite(kBlock, "value", value);
+  return static_cast<int>(value.size());
+}
 }  // namespace
 
 ConstantVectorSource::ConstantVectorSource(const Eigen::VectorXd& value)
-    : size_(static_cast<int>(value.size())) {
-  internal::CheckPositiveSize(kBlock, "value.size()", size_);
-  internal::CheckFinite(kBlock, "value", value);
+    : size_(CheckedSize(value)),
+      y_(DeclareVectorOutputPort("y", size_, &ConstantVectorSource::CalcOutput,
+                                 {DependencyTicket::parameters()})) {
   DeclareNumericParameter(value);
-  DeclareVectorOutputPort("y", size_, &ConstantVectorSource::CalcOutput,
-                          {DependencyTicket::parameters()});
 }
 
 const Eigen::VectorXd& ConstantVectorSource::get_source_value(const Context& context) const {

@@ -2,7 +2,7 @@
 /// ConstantVectorSource — a vector that does not change with time.
 ///
 ///   inputs:  none
-///   output:  y (vector[n])                       port 0
+///   output:  y (vector[n])
 ///   parameter: the value (numeric parameter 0, so each context may hold its own)
 ///
 ///   y = value
@@ -19,8 +19,7 @@ class ConstantVectorSource final : public LeafSystem {
  public:
   explicit ConstantVectorSource(const Eigen::VectorXd& value);
 
-  using System::get_output_port;
-  const OutputPort& get_output_port() const { return System::get_output_port(0); }
+  const OutputPortOf<Eigen::VectorXd>& get_output_port() const { return y_; }
 
   int size() const { return size_; }
   /// The value held in `context` (this source's context, or a root context containing it).
@@ -31,6 +30,7 @@ class ConstantVectorSource final : public LeafSystem {
  private:
   void CalcOutput(const Context& context, Eigen::VectorXd* y) const;
   int size_;
+  OutputPortOf<Eigen::VectorXd> y_;
 };
 
 }  // namespace dac::systems

@@ -1,8 +1,8 @@
 #pragma once
 /// Gain — multiplies its input by a constant matrix.
 ///
-///   input:   u (vector[m])                       port 0
-///   output:  y (vector[n])                       port 0
+///   input:   u (vector[m])
+///   output:  y (vector[n])
 ///
 ///   y = K u          K ∈ ℝ^{n×m}; the scalar form Gain(k, size) is K = k·I (n = m = size)
 ///                    direct feedthrough
@@ -22,15 +22,15 @@ class Gain final : public LeafSystem {
   /// y = K u: input size K.cols(), output size K.rows().
   explicit Gain(const Eigen::MatrixXd& K);
 
-  using System::get_input_port;
-  using System::get_output_port;
-  const InputPort& get_input_port() const { return System::get_input_port(0); }
-  const OutputPort& get_output_port() const { return System::get_output_port(0); }
+  const InputPortOf<Eigen::VectorXd>& get_input_port() const { return u_; }
+  const OutputPortOf<Eigen::VectorXd>& get_output_port() const { return y_; }
   const Eigen::MatrixXd& K() const { return K_; }
 
  private:
   void CalcOutput(const Context& context, Eigen::VectorXd* y) const;
   Eigen::MatrixXd K_;
+  InputPortOf<Eigen::VectorXd> u_;
+  OutputPortOf<Eigen::VectorXd> y_;
 };
 
 }  // namespace dac::systems

@@ -1,6 +1,6 @@
 #include "dac/systems/primitives/integrator.h"
 
-#include "dac/systems/primitives/internal/argument_checks.h"
+#include "dac/systems/primitives/argument_checks.h"
 
 namespace dac::systems {
 
@@ -11,17 +11,22 @@ Eigen::VectorXd Zeros(int size) {
   internal::CheckPositiveSize(kBlock, "size", size);
   return Eigen::VectorXd::Zero(size);
 }
+
+int CheckedSize(const Eigen::VectorXd& initial_value) {
+  internal::CheckPositiveSize(kBlock, "initial_value.size()",
+                              static_cast<int>(initial_value.size()));
+  internal::CheckFinite(kBlock, "initial_value", initial_value);
+  return static_cast<int>(initial_value.size());
+}
 }  // namespace
 
 Integrator::Integrator(int size) : Integrator(Zeros(size)) {}
 
 Integrator::Integrator(const Eigen::VectorXd& initial_value)
-    : size_(static_cast<int>(initial_value.size())) {
-  internal::CheckPositiveSize(kBlock, "initial_value.size()", size_);
-  internal::CheckFinite(kBlock, "initial_value", initial_value);
+    : size_(CheckedSize(initial_value)),
+      u_(DeclareVectorInputPort("u", size_)),
+      y_(DeclareVectorOutputPort("y", size_, &Integrator::CalcOutput, {DependencyTicket::xc()})) {
   DeclareContinuousState(initial_value);
-  DeclareVectorInputPort("u", size_);
-  DeclareVectorOutputPort("y", size_, &Integrator::CalcOutput, {DependencyTicket::xc()});
 }
 
 void Integrator::set_integral_value(Context* context, const Eigen::VectorXd& value) const {
@@ -31,7 +36,7 @@ void Integrator::set_integral_value(Context* context, const Eigen::VectorXd& val
 
 void Integrator::DoCalcTimeDerivatives(const Context& context,
                                        Eigen::Ref<Eigen::VectorXd> derivatives) const {
-  derivatives = EvalVectorInput(context, 0);  // ẋ = u
+  derivatives = EvalVectorInput(context, u_);  // ẋ = u
 }
 
 void Integrator::CalcOutput(const Context& context, Eigen::VectorXd* y) const {

@@ -1,8 +1,8 @@
 #pragma once
 /// Integrator — a continuous-time integrator of a vector input.
 ///
-///   input:   u (vector[n])                       port 0
-///   output:  y (vector[n])                       port 0
+///   input:   u (vector[n])
+///   output:  y (vector[n])
 ///   state:   x (continuous, vector[n]), initially `initial_value` (default 0)
 ///
 ///   ẋ = u
@@ -21,10 +21,8 @@ class Integrator final : public LeafSystem {
   explicit Integrator(int size);
   explicit Integrator(const Eigen::VectorXd& initial_value);
 
-  using System::get_input_port;
-  using System::get_output_port;
-  const InputPort& get_input_port() const { return System::get_input_port(0); }
-  const OutputPort& get_output_port() const { return System::get_output_port(0); }
+  const InputPortOf<Eigen::VectorXd>& get_input_port() const { return u_; }
+  const OutputPortOf<Eigen::VectorXd>& get_output_port() const { return y_; }
   int size() const { return size_; }
 
   /// Sets x in `context` (this integrator's context, or a root context containing it).
@@ -37,6 +35,8 @@ class Integrator final : public LeafSystem {
  private:
   void CalcOutput(const Context& context, Eigen::VectorXd* y) const;
   int size_;
+  InputPortOf<Eigen::VectorXd> u_;
+  OutputPortOf<Eigen::VectorXd> y_;
 };
 
 }  // namespace dac::systems

@@ -1,8 +1,8 @@
 #pragma once
 /// Multiplexer — stacks vector inputs into one vector.
 ///
-///   inputs:  u0 … u{k-1} (vector[n_i])           ports 0 … k-1
-///   output:  y (vector[Σ n_i])                   port 0
+///   inputs:  u0 … u{k-1} (vector[n_i])           get_input_port(i) is u_i
+///   output:  y (vector[Σ n_i])
 ///
 ///   y = [u0; u1; …; u{k-1}]                      direct feedthrough from every input
 ///
@@ -21,16 +21,20 @@ class Multiplexer final : public LeafSystem {
   /// `num_scalar_inputs` inputs of size 1.
   explicit Multiplexer(int num_scalar_inputs);
 
-  using System::get_output_port;
-  const OutputPort& get_output_port() const { return System::get_output_port(0); }
+  /// u_i; an index out of range throws std::out_of_range naming the block.
+  const InputPortOf<Eigen::VectorXd>& get_input_port(int i) const;
+  const OutputPortOf<Eigen::VectorXd>& get_output_port() const { return y_; }
   const std::vector<int>& input_sizes() const { return input_sizes_; }
   /// Where input i starts in y.
   int input_offset(int i) const { return offsets_.at(static_cast<size_t>(i)); }
 
  private:
   void CalcOutput(const Context& context, Eigen::VectorXd* y) const;
+  std::vector<InputPortOf<Eigen::VectorXd>> DeclareInputs();
   std::vector<int> input_sizes_;
   std::vector<int> offsets_;
+  std::vector<InputPortOf<Eigen::VectorXd>> inputs_;
+  OutputPortOf<Eigen::VectorXd> y_;
 };
 
 }  // namespace dac::systems

@@ -1,17 +1,24 @@
 #include "dac/systems/primitives/pass_through.h"
 
-#include "dac/systems/primitives/internal/argument_checks.h"
+#include "dac/systems/primitives/argument_checks.h"
 
 namespace dac::systems {
 
-PassThrough::PassThrough(int size) : size_(size) {
+namespace {
+int CheckedSize(int size) {
   internal::CheckPositiveSize("PassThrough", "size", size);
-  DeclareVectorInputPort("u", size);
-  DeclareVectorOutputPort("y", size, &PassThrough::CalcOutput, {DependencyTicket::input(0)});
+  return size;
 }
+}  // namespace
+
+PassThrough::PassThrough(int size)
+    : size_(CheckedSize(size)),
+      u_(DeclareVectorInputPort("u", size_)),
+      y_(DeclareVectorOutputPort("y", size_, &PassThrough::CalcOutput,
+                                 {DependencyTicket::input(u_)})) {}
 
 void PassThrough::CalcOutput(const Context& context, Eigen::VectorXd* y) const {
-  *y = EvalVectorInput(context, 0);
+  *y = EvalVectorInput(context, u_);
 }
 
 }  // namespace dac::systems

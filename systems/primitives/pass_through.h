@@ -1,8 +1,8 @@
 #pragma once
 /// PassThrough — copies its vector input to its output (a named junction in a diagram).
 ///
-///   input:   u (vector[n])                       port 0
-///   output:  y (vector[n])                       port 0
+///   input:   u (vector[n])
+///   output:  y (vector[n])
 ///
 ///   y = u            direct feedthrough
 ///
@@ -16,15 +16,15 @@ class PassThrough final : public LeafSystem {
  public:
   explicit PassThrough(int size);
 
-  using System::get_input_port;
-  using System::get_output_port;
-  const InputPort& get_input_port() const { return System::get_input_port(0); }
-  const OutputPort& get_output_port() const { return System::get_output_port(0); }
+  const InputPortOf<Eigen::VectorXd>& get_input_port() const { return u_; }
+  const OutputPortOf<Eigen::VectorXd>& get_output_port() const { return y_; }
   int size() const { return size_; }
 
  private:
   void CalcOutput(const Context& context, Eigen::VectorXd* y) const;
   int size_;
+  InputPortOf<Eigen::VectorXd> u_;
+  OutputPortOf<Eigen::VectorXd> y_;
 };
 
 }  // namespace dac::systems

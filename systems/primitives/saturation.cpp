@@ -2,7 +2,7 @@
 
 #include <string>
 
-#include "dac/systems/primitives/internal/argument_checks.h"
+#include "dac/systems/primitives/argument_checks.h"
 
 namespace dac::systems {
 
@@ -13,13 +13,9 @@ Eigen::VectorXd Constant(double value, int size) {
   internal::CheckPositiveSize(kBlock, "size", size);
   return Eigen::VectorXd::Constant(size, value);
 }
-}  // namespace
 
-Saturation::Saturation(double min, double max, int size)
-    : Saturation(Constant(min, size), Constant(max, size)) {}
-
-Saturation::Saturation(const Eigen::VectorXd& min, const Eigen::VectorXd& max)
-    : min_(min), max_(max) {
+// The limits' checks; returns max.
+const Eigen::VectorXd& CheckedMax(const Eigen::VectorXd& min, const Eigen::VectorXd& max) {
   internal::CheckPositiveSize(kBlock, "min.size()", static_cast<int>(min.size()));
   internal::CheckSize(kBlock, "max", max.size(), min.size(), "'min'");
   internal::CheckNotNan(kBlock, "min", min);
@@ -33,13 +29,22 @@ Saturation::Saturation(const Eigen::VectorXd& min, const Eigen::VectorXd& max)
                                   ") = " + internal::FormatNumber(max[i]));
     }
   }
-  const int n = static_cast<int>(min.size());
-  DeclareVectorInputPort("u", n);
-  DeclareVectorOutputPort("y", n, &Saturation::CalcOutput, {DependencyTicket::input(0)});
+  return max;
 }
+}  // namespace
+
+Saturation::Saturation(double min, double max, int size)
+    : Saturation(Constant(min, size), Constant(max, size)) {}
+
+Saturation::Saturation(const Eigen::VectorXd& min, const Eigen::VectorXd& max)
+    : min_(min),
+      max_(CheckedMax(min, max)),
+      u_(DeclareVectorInputPort("u", static_cast<int>(min_.size()))),
+      y_(DeclareVectorOutputPort("y", static_cast<int>(min_.size()), &Saturation::CalcOutput,
+                                 {DependencyTicket::input(u_)})) {}
 
 void Saturation::CalcOutput(const Context& context, Eigen::VectorXd* y) const {
-  const Eigen::VectorXd& u = EvalVectorInput(context, 0);
+  const Eigen::VectorXd& u = EvalVectorInput(context, u_);
   for (Eigen::Index i = 0; i < u.size(); ++i) {
     // Written with comparisons so that a NaN input stays NaN (both tests are false).
     const double v = u[i];

@@ -1,8 +1,8 @@
 #pragma once
 /// Saturation — clamps each element of its input between constant limits.
 ///
-///   input:   u (vector[n])                       port 0
-///   output:  y (vector[n])                       port 0
+///   input:   u (vector[n])
+///   output:  y (vector[n])
 ///
 ///   y_i = min(max(u_i, lo_i), hi_i)              direct feedthrough; a NaN u_i gives NaN y_i
 ///
@@ -21,10 +21,8 @@ class Saturation final : public LeafSystem {
   /// The same limits on every element of a vector of `size`.
   Saturation(double min, double max, int size);
 
-  using System::get_input_port;
-  using System::get_output_port;
-  const InputPort& get_input_port() const { return System::get_input_port(0); }
-  const OutputPort& get_output_port() const { return System::get_output_port(0); }
+  const InputPortOf<Eigen::VectorXd>& get_input_port() const { return u_; }
+  const OutputPortOf<Eigen::VectorXd>& get_output_port() const { return y_; }
   const Eigen::VectorXd& min() const { return min_; }
   const Eigen::VectorXd& max() const { return max_; }
 
@@ -32,6 +30,8 @@ class Saturation final : public LeafSystem {
   void CalcOutput(const Context& context, Eigen::VectorXd* y) const;
   Eigen::VectorXd min_;
   Eigen::VectorXd max_;
+  InputPortOf<Eigen::VectorXd> u_;
+  OutputPortOf<Eigen::VectorXd> y_;
 };
 
 }  // namespace dac::systems

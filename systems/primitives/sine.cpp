@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "dac/systems/primitives/internal/argument_checks.h"
+#include "dac/systems/primitives/argument_checks.h"
 
 namespace dac::systems {
 
@@ -24,19 +24,26 @@ Sine::Sine(const Eigen::VectorXd& amplitudes, const Eigen::VectorXd& frequencies
     : amplitudes_(amplitudes),
       frequencies_(frequencies),
       phases_(phases),
-      biases_(biases.size() == 0 ? Eigen::VectorXd::Zero(amplitudes.size()) : biases) {
-  internal::CheckPositiveSize(kBlock, "amplitudes.size()", static_cast<int>(amplitudes.size()));
-  internal::CheckSize(kBlock, "frequencies", frequencies.size(), amplitudes.size(), "'amplitudes'");
-  internal::CheckSize(kBlock, "phases", phases.size(), amplitudes.size(), "'amplitudes'");
-  internal::CheckSize(kBlock, "biases", biases_.size(), amplitudes.size(), "'amplitudes'");
+      biases_(biases.size() == 0 ? Eigen::VectorXd::Zero(amplitudes.size()) : biases),
+      y_(DeclareVectorOutputPort("y", ValidatedSize(), &Sine::CalcValue,
+                                 {DependencyTicket::time()})),
+      ydot_(DeclareVectorOutputPort("ydot", size(), &Sine::CalcFirstDerivative,
+                                    {DependencyTicket::time()})),
+      yddot_(DeclareVectorOutputPort("yddot", size(), &Sine::CalcSecondDerivative,
+                                     {DependencyTicket::time()})) {}
+
+// Checks the coefficients (run before the first port is declared); returns n.
+int Sine::ValidatedSize() const {
+  const Eigen::Index n = amplitudes_.size();
+  internal::CheckPositiveSize(kBlock, "amplitudes.size()", static_cast<int>(n));
+  internal::CheckSize(kBlock, "frequencies", frequencies_.size(), n, "'amplitudes'");
+  internal::CheckSize(kBlock, "phases", phases_.size(), n, "'amplitudes'");
+  internal::CheckSize(kBlock, "biases", biases_.size(), n, "'amplitudes'");
   internal::CheckFinite(kBlock, "amplitudes", amplitudes_);
   internal::CheckFinite(kBlock, "frequencies", frequencies_);
   internal::CheckFinite(kBlock, "phases", phases_);
   internal::CheckFinite(kBlock, "biases", biases_);
-  const int n = size();
-  DeclareVectorOutputPort("y", n, &Sine::CalcValue, {DependencyTicket::time()});
-  DeclareVectorOutputPort("ydot", n, &Sine::CalcFirstDerivative, {DependencyTicket::time()});
-  DeclareVectorOutputPort("yddot", n, &Sine::CalcSecondDerivative, {DependencyTicket::time()});
+  return static_cast<int>(n);
 }
 
 void Sine::CalcValue(const Context& context, Eigen::VectorXd* y) const {

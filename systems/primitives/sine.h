@@ -2,9 +2,9 @@
 /// Sine — a sinusoid per element, with its first two time derivatives (for trajectories).
 ///
 ///   inputs:  none
-///   outputs: y     (vector[n])                   port 0
-///            ydot  (vector[n])                   port 1
-///            yddot (vector[n])                   port 2
+///   outputs: y     (vector[n])
+///            ydot  (vector[n])
+///            yddot (vector[n])
 ///
 ///   y_i  = a_i sin(ω_i t + φ_i) + b_i
 ///   ẏ_i  = a_i ω_i cos(ω_i t + φ_i)
@@ -36,11 +36,12 @@ class Sine final : public LeafSystem {
   const Eigen::VectorXd& phases() const { return phases_; }
   const Eigen::VectorXd& biases() const { return biases_; }
 
-  const OutputPort& get_value_output_port() const { return get_output_port(0); }
-  const OutputPort& get_first_derivative_output_port() const { return get_output_port(1); }
-  const OutputPort& get_second_derivative_output_port() const { return get_output_port(2); }
+  const OutputPortOf<Eigen::VectorXd>& get_value_output_port() const { return y_; }
+  const OutputPortOf<Eigen::VectorXd>& get_first_derivative_output_port() const { return ydot_; }
+  const OutputPortOf<Eigen::VectorXd>& get_second_derivative_output_port() const { return yddot_; }
 
  private:
+  int ValidatedSize() const;
   void CalcValue(const Context& context, Eigen::VectorXd* y) const;
   void CalcFirstDerivative(const Context& context, Eigen::VectorXd* ydot) const;
   void CalcSecondDerivative(const Context& context, Eigen::VectorXd* yddot) const;
@@ -49,6 +50,9 @@ class Sine final : public LeafSystem {
   Eigen::VectorXd frequencies_;
   Eigen::VectorXd phases_;
   Eigen::VectorXd biases_;
+  OutputPortOf<Eigen::VectorXd> y_;
+  OutputPortOf<Eigen::VectorXd> ydot_;
+  OutputPortOf<Eigen::VectorXd> yddot_;
 };
 
 }  // namespace dac::systems

@@ -5,7 +5,7 @@
 #include <string>
 #include <utility>
 
-#include "dac/systems/primitives/internal/argument_checks.h"
+#include "dac/systems/primitives/argument_checks.h"
 
 namespace dac::systems {
 
@@ -131,11 +131,12 @@ void TrajectorySource::DeclarePorts() {
   const int n = size();
   const char* const names[3] = {"y", "ydot", "yddot"};
   for (int order = 0; order < 3; ++order) {
-    DeclareVectorOutputPort(names[order], n,
-                            [this, order](const Context& context, Eigen::VectorXd* out) {
-                              EvalDerivative(context.get_time(), order, out);
-                            },
-                            {DependencyTicket::time()});
+    outputs_.push_back(
+        DeclareVectorOutputPort(names[order], n,
+                                [this, order](const Context& context, Eigen::VectorXd* out) {
+                                  EvalDerivative(context.get_time(), order, out);
+                                },
+                                {DependencyTicket::time()}));
   }
 }
 

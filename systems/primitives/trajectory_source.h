@@ -3,9 +3,9 @@
 /// derivatives (for feed-forward terms).
 ///
 ///   inputs:  none
-///   outputs: y     (vector[n])   x(t)            port 0
-///            ydot  (vector[n])   ẋ(t)            port 1
-///            yddot (vector[n])   ẍ(t)            port 2
+///   outputs: y     (vector[n])   x(t)
+///            ydot  (vector[n])   ẋ(t)
+///            yddot (vector[n])   ẍ(t)
 ///
 ///   piecewise linear: x(t) = x_i + (t − t_i)(x_{i+1} − x_i)/h_i,  ẍ = 0,  h_i = t_{i+1} − t_i
 ///   cubic spline:     C² cubic through every knot, with moments M_i = ẍ(t_i) from
@@ -60,9 +60,13 @@ class TrajectorySource final : public LeafSystem {
   /// x(t), allocating: for tests and set-up code.
   Eigen::VectorXd value(double t) const;
 
-  const OutputPort& get_value_output_port() const { return get_output_port(0); }
-  const OutputPort& get_first_derivative_output_port() const { return get_output_port(1); }
-  const OutputPort& get_second_derivative_output_port() const { return get_output_port(2); }
+  const OutputPortOf<Eigen::VectorXd>& get_value_output_port() const { return outputs_[0]; }
+  const OutputPortOf<Eigen::VectorXd>& get_first_derivative_output_port() const {
+    return outputs_[1];
+  }
+  const OutputPortOf<Eigen::VectorXd>& get_second_derivative_output_port() const {
+    return outputs_[2];
+  }
 
  private:
   void Validate(const Eigen::VectorXd* initial_velocity, const Eigen::VectorXd* final_velocity);
@@ -74,6 +78,7 @@ class TrajectorySource final : public LeafSystem {
   Eigen::MatrixXd values_;
   TrajectoryInterpolation interpolation_;
   Eigen::MatrixXd moments_;  ///< n × (N+1): ẍ at each knot (cubic only)
+  std::vector<OutputPortOf<Eigen::VectorXd>> outputs_;  ///< x, ẋ, ẍ: DeclarePorts()
 };
 
 }  // namespace dac::systems

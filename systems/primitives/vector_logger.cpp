@@ -7,7 +7,7 @@
 #include <memory>
 #include <stdexcept>
 
-#include "dac/systems/primitives/internal/argument_checks.h"
+#include "dac/systems/primitives/argument_checks.h"
 
 namespace dac::systems {
 
@@ -17,6 +17,12 @@ const char* const kBlock = "VectorLogger";
 int CheckedSize(int size) {
   internal::CheckPositiveSize(kBlock, "size", size);
   return size;
+}
+
+double CheckedPeriod(double period, double offset) {
+  internal::CheckPeriod(kBlock, "publish_period", period);
+  internal::CheckOffset(kBlock, "offset", offset);
+  return period;
 }
 
 struct FileCloser {
@@ -42,23 +48,22 @@ void VectorLogger::Log::Reserve(int num_samples) {
 }
 
 VectorLogger::VectorLogger(int size, double publish_period, double offset)
-    : size_(CheckedSize(size)), period_(publish_period) {
-  internal::CheckPeriod(kBlock, "publish_period", publish_period);
-  internal::CheckOffset(kBlock, "offset", offset);
-  DeclareVectorInputPort("u", size_);
+    : size_(CheckedSize(size)),
+      period_(CheckedPeriod(publish_period, offset)),
+      u_(DeclareVectorInputPort("u", size_)) {
   scratch_index_ = DeclareScratch(Log(size_));
   DeclarePeriodicPublishEvent(publish_period, offset,
                               [this](const Context& context) { Record(context); });
 }
 
-VectorLogger::VectorLogger(int size) : size_(CheckedSize(size)) {
-  DeclareVectorInputPort("u", size_);
+VectorLogger::VectorLogger(int size)
+    : size_(CheckedSize(size)), u_(DeclareVectorInputPort("u", size_)) {
   scratch_index_ = DeclareScratch(Log(size_));
   DeclarePerStepPublishEvent([this](const Context& context) { Record(context); });
 }
 
 void VectorLogger::Record(const Context& context) const {
-  MutableLog(context).Append(context.get_time(), EvalVectorInput(context, 0));
+  MutableLog(context).Append(context.get_time(), EvalVectorInput(context, u_));
 }
 
 VectorLogger::Log& VectorLogger::MutableLog(const Context& context) const {

@@ -1,7 +1,7 @@
 #pragma once
 /// VectorLogger — records its vector input with the time of each sample.
 ///
-///   input:   u (vector[n])                       port 0
+///   input:   u (vector[n])
 ///   outputs: none
 ///   storage: a Log in the context's scratch space (per context; not state, so logging never
 ///            invalidates anything and a Simulator run leaves the log in its context)
@@ -58,8 +58,7 @@ class VectorLogger final : public LeafSystem {
   /// Logs after every simulator step.
   explicit VectorLogger(int size);
 
-  using System::get_input_port;
-  const InputPort& get_input_port() const { return System::get_input_port(0); }
+  const InputPortOf<Eigen::VectorXd>& get_input_port() const { return u_; }
   int size() const { return size_; }
   bool is_periodic() const { return period_ > 0.0; }
   /// 0 for a per-step logger.
@@ -83,6 +82,7 @@ class VectorLogger final : public LeafSystem {
 
   int size_;
   double period_ = 0.0;
+  InputPortOf<Eigen::VectorXd> u_;
   int scratch_index_ = -1;
 };
 

@@ -1,7 +1,7 @@
 #include "dac/systems/primitives/zero_order_hold.h"
 
 #include "dac/systems/framework/state.h"
-#include "dac/systems/primitives/internal/argument_checks.h"
+#include "dac/systems/primitives/argument_checks.h"
 
 namespace dac::systems {
 
@@ -12,22 +12,30 @@ Eigen::VectorXd Zeros(int size) {
   internal::CheckPositiveSize(kBlock, "size", size);
   return Eigen::VectorXd::Zero(size);
 }
+
+int CheckedSize(double period, double offset, const Eigen::VectorXd& initial_value) {
+  internal::CheckPeriod(kBlock, "period", period);
+  internal::CheckOffset(kBlock, "offset", offset);
+  internal::CheckPositiveSize(kBlock, "initial_value.size()",
+                              static_cast<int>(initial_value.size()));
+  internal::CheckFinite(kBlock, "initial_value", initial_value);
+  return static_cast<int>(initial_value.size());
+}
 }  // namespace
 
 ZeroOrderHold::ZeroOrderHold(double period, int size, double offset)
     : ZeroOrderHold(period, Zeros(size), offset) {}
 
 ZeroOrderHold::ZeroOrderHold(double period, const Eigen::VectorXd& initial_value, double offset)
-    : period_(period), offset_(offset), size_(static_cast<int>(initial_value.size())) {
-  internal::CheckPeriod(kBlock, "period", period);
-  internal::CheckOffset(kBlock, "offset", offset);
-  internal::CheckPositiveSize(kBlock, "initial_value.size()", size_);
-  internal::CheckFinite(kBlock, "initial_value", initial_value);
+    : period_(period),
+      offset_(offset),
+      size_(CheckedSize(period, offset, initial_value)),
+      u_(DeclareVectorInputPort("u", size_)),
+      y_(DeclareVectorOutputPort("y", size_, &ZeroOrderHold::CalcOutput,
+                                 {DependencyTicket::xd()})) {
   DeclareDiscreteState(initial_value);
-  const InputPortOf<Eigen::VectorXd> u = DeclareVectorInputPort("u", size_);
-  DeclareVectorOutputPort("y", size_, &ZeroOrderHold::CalcOutput, {DependencyTicket::xd()});
   DeclarePeriodicDiscreteUpdateEvent(period, offset,
-                                     [u](const Context& context, DiscreteValues* next) {
+                                     [u = u_](const Context& context, DiscreteValues* next) {
                                        next->get_mutable_vector(0) = u.Eval(context);
                                      });
 }

@@ -1,8 +1,8 @@
 #pragma once
 /// ZeroOrderHold — samples a vector input periodically and holds it between samples.
 ///
-///   input:   u (vector[n])                       port 0
-///   output:  y (vector[n])                       port 0
+///   input:   u (vector[n])
+///   output:  y (vector[n])
 ///   state:   x (discrete, vector[n]), initially `initial_value` (default 0)
 ///
 ///   update:  x⁺ = u(t_k)     at t_k = offset + k·period, k = 0, 1, …
@@ -28,10 +28,8 @@ class ZeroOrderHold final : public LeafSystem {
   /// A hold whose output is `initial_value` until the first sample.
   ZeroOrderHold(double period, const Eigen::VectorXd& initial_value, double offset = 0.0);
 
-  using System::get_input_port;
-  using System::get_output_port;
-  const InputPort& get_input_port() const { return System::get_input_port(0); }
-  const OutputPort& get_output_port() const { return System::get_output_port(0); }
+  const InputPortOf<Eigen::VectorXd>& get_input_port() const { return u_; }
+  const OutputPortOf<Eigen::VectorXd>& get_output_port() const { return y_; }
   double period() const { return period_; }
   double offset() const { return offset_; }
   int size() const { return size_; }
@@ -44,6 +42,8 @@ class ZeroOrderHold final : public LeafSystem {
   double period_;
   double offset_;
   int size_;
+  InputPortOf<Eigen::VectorXd> u_;
+  OutputPortOf<Eigen::VectorXd> y_;
 };
 
 }  // namespace dac::systems

@@ -1,18 +1,27 @@
 // BM_HierarchySolve/lwr: TaskHierarchySolver with the three levels of eq. (20) on n = 7
 // (IF 1 DOF, tangent 2 DOF, posture 7 DOF). Baselines in the same binary: a hand-written
-// single-task (3 DOF) operational-space controller with plain Eigen, and OperationalSpace.
+// single-task (3 DOF) operational-space controller with plain Eigen, and the tests' single-task
+// reference (tests/systems/control/operational_space_reference.h).
 //
 // BM_ControlTick/lwr/N: one whole 1 kHz tick of the constrained controller as the real-time loop
-// runs it, through the blocks: a new q (FixValue) → RobotDynamicsEvaluator (LWR model) →
-// dynamics; a static N-point cloud → MetaballField (the index is built once, not per tick) →
-// field; ImplicitFunctionTask + CartesianTangentTask + PostureTask → TaskHierarchy → torque;
-// then the tangent frame's periodic update. Baseline in the same binary: BM_RobotDynamics/lwr,
-// RobotModel::ComputeDynamics alone at a new q each iteration (target: tick ≤ 2× that).
-// BM_ControlTickLaws/lwr/N is the same tick written by hand on the laws (no framework), to
-// separate the framework's cost; BM_MetaballRebuild/N is what a new cloud costs (40 Hz, not
-// per tick). The cloud is a 2.5 mm grid (R = 5 mm) under the tool, so a query sees the same few
-// neighbours whatever N.
+// runs it, through HandsOnController (a diagram of blocks): a new q (FixValue) →
+// RobotDynamicsEvaluator (LWR model) → dynamics; a static N-point cloud → MetaballField (the
+// index is built once, not per tick) → field; the controller's mode and tangent-frame updates
+// (UpdateModeAt, what its periodic events do), then the torque: FieldAtToolSampler →
+// ImplicitFunctionTask + CartesianTangentTask + PostureTask → the constrained TaskHierarchy →
+// ConstraintModeSwitch (the free hierarchy is not computed). Baselines in the same binary:
+// BM_ControlTickLaws/lwr/N, the same tick written by hand on the laws with the controller's
+// options and order (checked at setup to give the same torque, tick for tick), which separates
+// the framework's cost (BM_ControlTickRatio/lwr/N runs the two in turn and reports the median
+// ratio); and BM_RobotDynamics/lwr, RobotModel::ComputeDynamics alone at a new q
+// each iteration. BM_MetaballRebuild/N is what a new cloud costs (40 Hz, not per tick). The
+// cloud is a 2.5 mm grid (R = 5 mm) under the tool, so a query sees the same few neighbours
+// whatever N.
+#include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -22,16 +31,17 @@
 
 #include "dac/systems/constraints/implicit_field.h"
 #include "dac/systems/constraints/metaball_field.h"
-#include "dac/systems/control/cartesian_tangent_task.h"
+#include "dac/systems/control/cartesian_tangent_task_law.h"
 #include "dac/systems/control/field_at_tool.h"
-#include "dac/systems/control/implicit_function_task.h"
-#include "dac/systems/control/operational_space.h"
-#include "dac/systems/control/posture_task.h"
-#include "dac/systems/control/task_hierarchy.h"
+#include "dac/systems/control/hands_on_controller.h"
+#include "dac/systems/control/implicit_function_task_law.h"
+#include "dac/systems/control/mode_switch.h"
+#include "dac/systems/control/posture_task_law.h"
 #include "dac/systems/control/task_hierarchy_solver.h"
 #include "dac/systems/framework/diagram_builder.h"
 #include "dac/systems/multibody/robot_dynamics_evaluator.h"
 #include "dac/systems/multibody/robot_model.h"
+#include "systems/control/operational_space_reference.h"
 
 namespace {
 
@@ -101,7 +111,7 @@ void BM_OperationalSpace(benchmark::State& state) {
   const int n = 7;
   const auto d = LwrLikeDynamics();
   const Eigen::Vector3d ref = Eigen::Vector3d::Random();
-  dac::control::OperationalSpace osc(n, 3);
+  dac::control::test::OperationalSpaceReference osc(n, 3);
   Eigen::VectorXd force(3), torque(n);
   for (auto _ : state) {
     osc.FactorMassMatrix(d.mass_matrix);
@@ -175,98 +185,231 @@ void BM_RobotDynamics(benchmark::State& state) {
 }
 BENCHMARK(BM_RobotDynamics)->Name("BM_RobotDynamics/lwr");
 
+namespace ctl = dac::control;
+namespace sys = dac::systems;
+
+/// The controller's options for the tick: its defaults, except that it never disengages (the
+/// tool 3 mm over the grid sits at f ≈ 0.24, above the default f_disengage = 0.1; f ≤ T < 1
+/// everywhere), so every tick is a constrained one.
+ctl::HandsOnControllerOptions TickOptions() {
+  ctl::HandsOnControllerOptions o;
+  o.disengage_level = 1.0;
+  return o;
+}
+
+/// The tick through the controller as a diagram: [robot_state → RobotDynamicsEvaluator →
+/// dynamics], [cloud → MetaballField → field], both → HandsOnController (constrained), whose
+/// torque is exported. Tick(k): the configuration of tick k, the mode and frame updates of the
+/// controller's periodic events (UpdateModeAt), then the torque.
+class DiagramTick {
+ public:
+  DiagramTick(const dac::constraints::PointCloud& cloud, const ctl::HandsOnControllerOptions& o) {
+    sys::DiagramBuilder b;
+    auto* robot = b.AddNamedSystem<dac::multibody::RobotDynamicsEvaluator>("robot", Lwr());
+    auto* metaballs = b.AddNamedSystem<dac::constraints::MetaballField>(
+        "metaballs", dac::constraints::ImplicitFieldOptions{});
+    auto* controller = b.AddNamedSystem<ctl::HandsOnController>("controller", 7, o);
+    state_in_ = b.ExportInput(robot->get_robot_state_input_port(), "robot_state");
+    b.ConnectToExportedInput(state_in_, controller->get_robot_state_input_port());
+    b.Connect(robot->get_dynamics_output_port(), controller->get_dynamics_input_port());
+    b.FixInput(metaballs->get_cloud_input_port(), cloud);
+    b.Connect(metaballs->get_field_output_port(), controller->get_field_input_port());
+    torque_out_ = b.ExportOutput(controller->get_torque_output_port(), "torque");
+    diagram_ = b.Build("control");
+    controller_ = controller;
+    metaballs_ = metaballs;
+    context_ = diagram_->CreateDefaultContext();
+    controller_context_ = &controller->GetMyMutableContextFromRoot(context_.get());
+    controller->SetMode(controller_context_, ctl::ConstraintMode::kConstrained);
+  }
+  const Eigen::VectorXd& Tick(int k) {
+    ConfigurationAt(k, &state_.get_mutable_value<RobotState>());
+    diagram_->get_input_port(state_in_).FixValue(context_.get(), state_);
+    controller_->UpdateModeAt(controller_context_);
+    return diagram_->get_output_port(torque_out_).Eval(*context_);
+  }
+  bool Constrained() const {
+    return controller_->get_mode_output_port().Eval(*controller_context_)(0) == 1.0;
+  }
+  bool ImplicitFunctionActive() const {
+    return controller_->GetImplicitFunctionState(*controller_context_).active;
+  }
+  double Level() const {
+    return controller_->get_level_set_output_port().Eval(*controller_context_)(0);
+  }
+  /// "" while constrained with the IF task engaged; otherwise what is wrong.
+  std::string Problem() const {
+    if (Constrained() && ImplicitFunctionActive()) return "";
+    return std::string(Constrained() ? "the IF task is inactive" : "the controller disengaged") +
+           " at f = " + std::to_string(Level());
+  }
+  std::int64_t Rebuilds() const {
+    return metaballs_->num_rebuilds(metaballs_->GetMyContextFromRoot(*context_));
+  }
+
+ private:
+  std::unique_ptr<sys::Diagram> diagram_;
+  const ctl::HandsOnController* controller_ = nullptr;
+  const dac::constraints::MetaballField* metaballs_ = nullptr;
+  std::unique_ptr<sys::Context> context_;
+  sys::Context* controller_context_ = nullptr;
+  sys::Value<RobotState> state_{RobotState{NominalQ(), Eigen::VectorXd::Zero(7)}};
+  int state_in_ = -1, torque_out_ = -1;
+};
+
+/// The same tick by hand on the laws, in the controller's order and with its options: the model,
+/// one field sample at the tool point, the mode update (ModeSwitch) and the frame update
+/// (stored ← the stored frame rotated onto the normal), then the IF task (eq. 15/17), the tangent
+/// task from the stored frame with the tool point as target, the posture task, and the eq. (20)
+/// hierarchy.
+class LawsTick {
+ public:
+  LawsTick(const dac::constraints::PointCloud& cloud, const ctl::HandsOnControllerOptions& o)
+      : field_(cloud, dac::constraints::ImplicitFieldOptions{}),
+        switch_(o.engage_level, o.disengage_level),
+        if_law_(7, o.implicit_function),
+        tangent_law_(7, o.tangent),
+        posture_law_(7, o.posture),
+        solver_(7, {1, 2, 7}, o.hierarchy),
+        ws_(Lwr().MakeWorkspace()),
+        hws_(solver_.MakeWorkspace()),
+        d_(7),
+        s_{NominalQ(), Eigen::VectorXd::Zero(7)},
+        q_des_(o.posture_target.size() == 0 ? Eigen::VectorXd::Zero(7) : o.posture_target),
+        stored_(o.initial_frame),
+        tasks_{if_law_.MakeTaskSpec(), tangent_law_.MakeTaskSpec(), posture_law_.MakeTaskSpec()},
+        torque_(Eigen::VectorXd::Zero(7)) {}
+  const Eigen::VectorXd& Tick(int k) {
+    ConfigurationAt(k, &s_);
+    Lwr().ComputeDynamics(ws_, s_.q, s_.v, d_);
+    ctl::SampleFieldAt(field_, d_.tool_position, &at_);
+    mode_ = switch_.Next(mode_, at_.sample.value);
+    ctl::CartesianTangentTaskLaw::UpdateFrame(
+        at_.sample.gradient, tangent_law_.parameters().min_gradient_norm, &stored_);
+    if_law_.Compute(at_.sample, d_, &tasks_[0]);  // eq. (9)–(11), (15)/(17)
+    ctl::TangentFrame frame = stored_;
+    tangent_law_.Compute(at_.sample, d_, ctl::TargetAtToolPoint(d_.tool_position), &frame,
+                         &tasks_[1]);
+    posture_law_.Compute(s_, q_des_, &tasks_[2]);
+    solver_.Solve(d_, tasks_, &hws_);  // eq. (20)
+    torque_ = hws_.torque;
+    return torque_;
+  }
+  bool Constrained() const { return mode_ == ctl::ConstraintMode::kConstrained; }
+
+ private:
+  dac::constraints::ImplicitField field_;
+  ctl::ModeSwitch switch_;
+  ctl::ImplicitFunctionTaskLaw if_law_;
+  ctl::CartesianTangentTaskLaw tangent_law_;
+  ctl::PostureTaskLaw posture_law_;
+  ctl::TaskHierarchySolver solver_;
+  dac::multibody::RobotWorkspace ws_;
+  ctl::TaskHierarchyWorkspace hws_;
+  RobotDynamics d_;
+  RobotState s_;
+  Eigen::VectorXd q_des_;
+  ctl::FieldAtTool at_;
+  ctl::ConstraintMode mode_ = ctl::ConstraintMode::kConstrained;
+  ctl::TangentFrame stored_;
+  std::vector<TaskSpec> tasks_;
+  Eigen::VectorXd torque_;
+};
+
+/// Runs both ticks side by side for `ticks` ticks: "" if they gave the same torque every tick
+/// (the same arithmetic), else what differed.
+std::string LawsVersusDiagram(const dac::constraints::PointCloud& cloud, int ticks) {
+  const ctl::HandsOnControllerOptions o = TickOptions();
+  DiagramTick diagram(cloud, o);
+  LawsTick laws(cloud, o);
+  for (int k = 0; k < ticks; ++k) {
+    const Eigen::VectorXd a = diagram.Tick(k);
+    const Eigen::VectorXd& b = laws.Tick(k);
+    if (std::string problem = diagram.Problem(); !problem.empty()) return problem;
+    if (!laws.Constrained()) return "the laws' mode switch disengaged";
+    if (a != b) {
+      return "tick " + std::to_string(k) + ": the laws' torque differs from the diagram's by " +
+             std::to_string((a - b).cwiseAbs().maxCoeff()) + " N m";
+    }
+  }
+  return "";
+}
+
 void BM_ControlTick(benchmark::State& state) {
-  namespace ctl = dac::control;
-  namespace sys = dac::systems;
-  const int n = 7;
   const auto cloud = CloudUnderTool(static_cast<int>(state.range(0)));
-  sys::DiagramBuilder b;
-  auto* robot = b.AddNamedSystem<dac::multibody::RobotDynamicsEvaluator>("robot", Lwr());
-  auto* metaballs = b.AddNamedSystem<dac::constraints::MetaballField>(
-      "metaballs", dac::constraints::ImplicitFieldOptions{});
-  auto* if_task = b.AddNamedSystem<ctl::ImplicitFunctionTask>(
-      "if", n, ctl::ImplicitFunctionTaskLaw::Parameters{.kp = 100.0, .kd = 20.0});
-  auto* tangent = b.AddNamedSystem<ctl::CartesianTangentTask>(
-      "tangent", n, ctl::CartesianTangentTaskLaw::Parameters{});
-  auto* posture =
-      b.AddNamedSystem<ctl::PostureTask>("posture", n, ctl::PostureTaskLaw::Parameters{0.0, 5.0});
-  auto* hierarchy = b.AddNamedSystem<ctl::TaskHierarchy>("hierarchy", n, std::vector<int>{1, 2, n});
-  const int st = b.ExportInput(robot->get_robot_state_input_port(), "robot_state");
-  b.ConnectToExportedInput(st, posture->get_robot_state_input_port());
-  b.Connect(robot->get_dynamics_output_port(), if_task->get_dynamics_input_port());
-  b.Connect(robot->get_dynamics_output_port(), tangent->get_dynamics_input_port());
-  b.Connect(robot->get_dynamics_output_port(), hierarchy->get_dynamics_input_port());
-  b.FixInput(metaballs->get_cloud_input_port(), cloud);
-  b.Connect(metaballs->get_field_output_port(), if_task->get_field_input_port());
-  b.Connect(metaballs->get_field_output_port(), tangent->get_field_input_port());
-  b.FixInput(tangent->get_target_input_port(), Eigen::VectorXd(Eigen::VectorXd::Zero(9)));
-  b.FixInput(posture->get_q_desired_input_port(), Eigen::VectorXd(Eigen::VectorXd::Zero(n)));
-  b.Connect(if_task->get_task_output_port(), hierarchy->get_task_input_port(0));
-  b.Connect(tangent->get_task_output_port(), hierarchy->get_task_input_port(1));
-  b.Connect(posture->get_task_output_port(), hierarchy->get_task_input_port(2));
-  const int torque = b.ExportOutput(hierarchy->get_torque_output_port(), "torque");
-  auto diagram = b.Build("control");
-  auto context = diagram->CreateDefaultContext();
-  sys::Context& tangent_context = tangent->GetMyMutableContextFromRoot(context.get());
-  sys::Value<RobotState> value(RobotState{NominalQ(), Eigen::VectorXd::Zero(n)});
+  DiagramTick tick(cloud, TickOptions());
   int k = 0;
-  auto tick = [&] {
-    ConfigurationAt(k++, &value.get_mutable_value<RobotState>());
-    diagram->get_input_port(st).FixValue(context.get(), value);
-    const Eigen::VectorXd& tau = diagram->get_output_port(torque).Eval(*context);
-    tangent->UpdateFrameAt(&tangent_context);
-    return tau.data();
-  };
-  tick();  // builds the field's index once, sizes every buffer
-  if (!if_task->get_task_output_port()
-           .Eval<ctl::TaskSpec>(if_task->GetMyContextFromRoot(*context))
-           .active) {
-    state.SkipWithError("the IF task is not engaged: the tool is out of reach of the cloud");
+  tick.Tick(k++);  // builds the field's index once, sizes every buffer
+  if (const std::string problem = tick.Problem(); !problem.empty()) {
+    state.SkipWithError(problem.c_str());
     return;
   }
   for (auto _ : state) {
-    benchmark::DoNotOptimize(tick());
+    benchmark::DoNotOptimize(tick.Tick(k++).data());
     benchmark::ClobberMemory();
   }
-  state.counters["rebuilds"] =
-      static_cast<double>(metaballs->num_rebuilds(metaballs->GetMyContextFromRoot(*context)));
+  if (const std::string problem = tick.Problem(); !problem.empty()) {
+    state.SkipWithError(problem.c_str());
+  }
+  state.counters["rebuilds"] = static_cast<double>(tick.Rebuilds());
 }
 BENCHMARK(BM_ControlTick)->Name("BM_ControlTick/lwr")->Arg(1000)->Arg(100000);
 
 void BM_ControlTickLaws(benchmark::State& state) {
-  // The same tick by hand: model, field query, the three laws and the solver; no framework.
-  namespace ctl = dac::control;
-  const int n = 7;
-  const dac::constraints::ImplicitField field(CloudUnderTool(static_cast<int>(state.range(0))),
-                                              dac::constraints::ImplicitFieldOptions{});
-  const ctl::ImplicitFunctionTaskLaw if_law(n, {.kp = 100.0, .kd = 20.0});
-  const ctl::CartesianTangentTaskLaw tangent_law(n, {});
-  const ctl::PostureTaskLaw posture_law(n, {0.0, 5.0});
-  const ctl::TaskHierarchySolver solver(n, {1, 2, n});
-  auto ws = Lwr().MakeWorkspace();
-  auto hws = solver.MakeWorkspace();
-  RobotDynamics d(n);
-  RobotState s{NominalQ(), Eigen::VectorXd::Zero(n)};
-  const Eigen::VectorXd q_des = Eigen::VectorXd::Zero(n);
-  ctl::FieldAtTool at;
-  ctl::TangentFrame frame = ctl::CartesianTangentTask::DefaultInitialFrame();
-  const ctl::CartesianTarget target;
-  std::vector<TaskSpec> tasks = {if_law.MakeTaskSpec(), tangent_law.MakeTaskSpec(),
-                                 posture_law.MakeTaskSpec()};
+  const auto cloud = CloudUnderTool(static_cast<int>(state.range(0)));
+  // The laws must compute what the diagram computes, tick for tick.
+  if (const std::string problem = LawsVersusDiagram(cloud, 200); !problem.empty()) {
+    state.SkipWithError(problem.c_str());
+    return;
+  }
+  LawsTick tick(cloud, TickOptions());
   int k = 0;
+  tick.Tick(k++);
   for (auto _ : state) {
-    ConfigurationAt(k++, &s);
-    Lwr().ComputeDynamics(ws, s.q, s.v, d);
-    ctl::SampleFieldAt(field, d.tool_position, &at);
-    if_law.Compute(at.sample, d, &tasks[0]);
-    tangent_law.Compute(at.sample, d, target, &frame, &tasks[1]);
-    posture_law.Compute(s, q_des, &tasks[2]);
-    solver.Solve(d, tasks, &hws);
-    benchmark::DoNotOptimize(hws.torque.data());
+    benchmark::DoNotOptimize(tick.Tick(k++).data());
     benchmark::ClobberMemory();
   }
 }
 BENCHMARK(BM_ControlTickLaws)->Name("BM_ControlTickLaws/lwr")->Arg(1000)->Arg(100000);
+
+// The two ticks in turn, a batch each, many times over: the counters are the medians of the
+// per-turn times (ns per tick) and of their ratio. Sharing every slow or fast phase of a noisy
+// machine, the ratio holds where that of the two separate runs above can drift.
+void BM_ControlTickRatio(benchmark::State& state) {
+  const auto cloud = CloudUnderTool(static_cast<int>(state.range(0)));
+  DiagramTick diagram(cloud, TickOptions());
+  LawsTick laws(cloud, TickOptions());
+  constexpr int kBatch = 32;
+  int kd = 0, kl = 0;
+  diagram.Tick(kd++);
+  laws.Tick(kl++);
+  auto time_batch = [](auto& tick, int* k) {
+    const auto start = std::chrono::steady_clock::now();
+    for (int i = 0; i < kBatch; ++i) benchmark::DoNotOptimize(tick.Tick((*k)++).data());
+    return std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - start)
+               .count() /
+           kBatch;
+  };
+  std::vector<double> d, l, ratio;
+  for (auto _ : state) {
+    const double td = time_batch(diagram, &kd), tl = time_batch(laws, &kl);
+    d.push_back(td);
+    l.push_back(tl);
+    ratio.push_back(td / tl);
+  }
+  if (const std::string problem = diagram.Problem(); !problem.empty()) {
+    state.SkipWithError(problem.c_str());
+    return;
+  }
+  auto median = [](std::vector<double> x) {
+    std::nth_element(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(x.size() / 2), x.end());
+    return x[x.size() / 2];
+  };
+  state.counters["diagram_ns"] = median(d);
+  state.counters["laws_ns"] = median(l);
+  state.counters["diagram/laws"] = median(ratio);
+}
+BENCHMARK(BM_ControlTickRatio)->Name("BM_ControlTickRatio/lwr")->Arg(1000)->Arg(100000);
 
 void BM_MetaballRebuild(benchmark::State& state) {
   // A new cloud of the same size into the existing field (buffers reused): the 40 Hz cost.

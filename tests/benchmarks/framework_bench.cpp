@@ -54,10 +54,10 @@ class DiagramChain {
     std::vector<Gain*> blocks;
     for (int i = 0; i < k; ++i) blocks.push_back(builder.AddSystem<Gain>(gains[i]));
     for (int i = 1; i < k; ++i) {
-      builder.Connect(blocks[i - 1]->get_output_port(0), blocks[i]->get_input_port(0));
+      builder.Connect(blocks[i - 1]->get_output_port(), blocks[i]->get_input_port());
     }
-    builder.ExportInput(blocks.front()->get_input_port(0), "u");
-    builder.ExportOutput(blocks.back()->get_output_port(0), "y");
+    builder.ExportInput(blocks.front()->get_input_port(), "u");
+    builder.ExportOutput(blocks.back()->get_output_port(), "y");
     diagram_ = builder.Build("chain");
     context_ = diagram_->CreateDefaultContext();
     input_ = &diagram_->get_input_port(0);

@@ -5,6 +5,9 @@
 //   BM_RobotDynamics/lwr  dac::multibody::RobotModel::ComputeDynamics (one call, no allocation)
 //   BM_RawSimbody/lwr     the same quantities straight from Simbody's operators, on a Simbody
 //                         tree built here from the same URDF (baseline for RobotModel)
+//   BM_SimbodyModel/lwr   dac::simbody::SimbodyModel::ComputeDynamics: the same operators on the
+//                         tree dac::simbody builds from the RobotModel (the SimbodyPlant's
+//                         "dynamics" output)
 //   BM_KdlDynamics/lwr    orocos-kdl ChainDynParam (JntToMass, JntToCoriolis, JntToGravity) and
 //                         ChainJntToJacSolver: an outside reference (no J̇q̇ in this set)
 //
@@ -22,6 +25,7 @@
 #include <random>
 
 #include "dac/systems/multibody/robot_model.h"
+#include "dac/systems/multibody/simbody/simbody_model.h"
 
 namespace {
 
@@ -195,6 +199,30 @@ void BM_RawSimbody(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_RawSimbody)->Name("BM_RawSimbody/lwr");
+
+void BM_SimbodyModel(benchmark::State& state) {
+  const dac::simbody::SimbodyModel model(Model());
+  dac::simbody::SimbodyWorkspace ws = model.MakeWorkspace();
+  mb::RobotDynamics d(7);
+  const Samples& s = RandomStates();
+  model.ComputeDynamics(ws, s.q[0], s.v[0], d);
+  const mb::RobotDynamics ref = Reference(0);
+  const double err = std::max({(d.mass_matrix - ref.mass_matrix).cwiseAbs().maxCoeff(),
+                               (d.coriolis - ref.coriolis).cwiseAbs().maxCoeff(),
+                               (d.gravity - ref.gravity).cwiseAbs().maxCoeff(),
+                               (d.tool_jacobian - ref.tool_jacobian).cwiseAbs().maxCoeff(),
+                               (d.tool_bias_acceleration - ref.tool_bias_acceleration).norm()});
+  if (err > 1e-9)
+    state.SkipWithError(("SimbodyModel and RobotModel disagree by " + std::to_string(err)).c_str());
+  int i = 0;
+  for (auto _ : state) {
+    model.ComputeDynamics(ws, s.q[i], s.v[i], d);
+    benchmark::DoNotOptimize(d.mass_matrix.data());
+    benchmark::DoNotOptimize(d.tool_bias_acceleration.data());
+    i = (i + 1) % kSamples;
+  }
+}
+BENCHMARK(BM_SimbodyModel)->Name("BM_SimbodyModel/lwr");
 
 // ---------------------------------------------------------------------------------------------
 KDL::Chain KdlChain() {

@@ -34,17 +34,22 @@ namespace sys = dac::systems;
 const std::string kLwr = std::string(DAC_SOURCE_DIR) + "/systems/multibody/models/lwr4plus.urdf";
 
 /// τ = g(q) + A(q) α(t): the benchmark's stand-in for a 1 kHz controller.
+///   input "dynamics" (RobotDynamics), output "torque" (vector[n]).
 class GravityPlusSine final : public sys::LeafSystem {
  public:
-  explicit GravityPlusSine(int n) : n_(n), alpha_(n) {
-    DeclareAbstractInputPort<mb::RobotDynamics>("dynamics", mb::RobotDynamics(n));
-    DeclareVectorOutputPort("torque", n, &GravityPlusSine::Calc,
-                            {sys::DependencyTicket::time(), sys::DependencyTicket::input(0)});
-  }
+  explicit GravityPlusSine(int n)
+      : n_(n),
+        alpha_(n),
+        dynamics_(DeclareAbstractInputPort<mb::RobotDynamics>("dynamics", mb::RobotDynamics(n))),
+        torque_(DeclareVectorOutputPort(
+            "torque", n, &GravityPlusSine::Calc,
+            {sys::DependencyTicket::time(), sys::DependencyTicket::input(dynamics_)})) {}
+  const sys::InputPortOf<mb::RobotDynamics>& get_dynamics_input_port() const { return dynamics_; }
+  const sys::OutputPortOf<Eigen::VectorXd>& get_torque_output_port() const { return torque_; }
 
  private:
   void Calc(const sys::Context& context, Eigen::VectorXd* out) const {
-    const auto& d = get_input_port(0).Eval<mb::RobotDynamics>(context);
+    const mb::RobotDynamics& d = dynamics_.Eval(context);
     const double t = context.get_time();
     for (int i = 0; i < n_; ++i) alpha_[i] = 2.0 * std::sin(2.0 * M_PI * 0.5 * t + i);
     out->noalias() = d.mass_matrix * alpha_;
@@ -52,6 +57,8 @@ class GravityPlusSine final : public sys::LeafSystem {
   }
   int n_;
   mutable Eigen::VectorXd alpha_;  // scratch (single-threaded benchmark)
+  sys::InputPortOf<mb::RobotDynamics> dynamics_;
+  sys::OutputPortOf<Eigen::VectorXd> torque_;
 };
 
 void BM_LwrPlantZoh(benchmark::State& state) {
@@ -68,8 +75,8 @@ void BM_LwrPlantZoh(benchmark::State& state) {
   auto* plant = builder.AddNamedSystem<mb::MultibodyPlant>("plant", model, options);
   auto* controller = builder.AddNamedSystem<GravityPlusSine>("controller", 7);
   auto* hold = builder.AddNamedSystem<sys::ZeroOrderHold>("hold", 0.001, 7);
-  builder.Connect(plant->get_dynamics_output_port(), controller->get_input_port(0));
-  builder.Connect(controller->get_output_port(0), hold->get_input_port());
+  builder.Connect(plant->get_dynamics_output_port(), controller->get_dynamics_input_port());
+  builder.Connect(controller->get_torque_output_port(), hold->get_input_port());
   builder.Connect(hold->get_output_port(), plant->get_torque_input_port());
   builder.FixInput(plant->get_tool_force_input_port(), Eigen::VectorXd::Zero(3));
   auto diagram = builder.Build("lwr_zoh");

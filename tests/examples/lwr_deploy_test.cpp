@@ -349,8 +349,7 @@ TEST(LwrDeploy, TheFieldFollowsTheMarkersWithoutReindexing) {
     sim.AdvanceTo(t);
     const systems::Context& root = sim.get_context();
     const auto& field = field_port.Eval<constraints::ImplicitField>(root);
-    const auto& cloud = surface.get_cloud_output_port().Eval<constraints::PointCloud>(
-        surface.GetMyContextFromRoot(root));
+    const auto& cloud = surface.get_cloud_output_port().Eval(surface.GetMyContextFromRoot(root));
     if (first_cloud.size() == 0) first_cloud = cloud.positions();
     const constraints::ImplicitField moved(cloud, options);
     // Probes on, inside and outside the surface: each point, offset along a fixed direction.
@@ -366,8 +365,8 @@ TEST(LwrDeploy, TheFieldFollowsTheMarkersWithoutReindexing) {
     if (builds < 0) builds = field.num_index_builds();  // the template's build(s), before motion
     EXPECT_EQ(field.num_index_builds(), builds) << "t " << t;
   }
-  const auto& last = surface.get_cloud_output_port().Eval<constraints::PointCloud>(
-      surface.GetMyContextFromRoot(sim.get_context()));
+  const auto& last =
+      surface.get_cloud_output_port().Eval(surface.GetMyContextFromRoot(sim.get_context()));
   EXPECT_GT((last.positions() - first_cloud).colwise().norm().maxCoeff(), 0.01);  // it moved
 }
 

@@ -52,7 +52,7 @@ TEST(ReadmeExample, HandsOnDiagramBuildsAndSimulates) {
   b.Connect(field->get_field_output_port(), controller->get_field_input_port());
   b.Connect(controller->get_torque_output_port(), hold->get_input_port());
   b.Connect(hold->get_output_port(), robot->get_torque_input_port());
-  b.Connect(no_hand->get_output_port(0), robot->get_tool_force_input_port());
+  b.Connect(no_hand->get_output_port(), robot->get_tool_force_input_port());
   auto diagram = b.Build("hands_on");  // checks types, sizes, unconnected inputs, algebraic loops
 
   systems::Simulator simulator(*diagram, nullptr, systems::NonStiffConfig());  // CVODE Adams

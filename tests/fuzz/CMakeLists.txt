@@ -22,9 +22,9 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo)
 endif()
 
-# Headers are included as "dac/hardware/...", as in the main build.
-file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/include)
-file(CREATE_LINK ${DAC_SOURCE_DIR} ${CMAKE_BINARY_DIR}/include/dac SYMBOLIC)
+# Headers are included as "dac/hardware/...", through the main build's include layout.
+include(${DAC_SOURCE_DIR}/cmake/DacLayout.cmake)
+dac_create_include_tree(${CMAKE_BINARY_DIR}/include ${DAC_SOURCE_DIR})
 
 set(_san -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
 set(_warn -Wall -Wextra -Wpedantic -Werror)

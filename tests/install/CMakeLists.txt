@@ -1,12 +1,48 @@
-# Installs dac into a scratch prefix and builds a tiny downstream project against it with
-# find_package(dac) and target_link_libraries(app dac::dac). It gets this build's global compiler
-# and linker flags: a program linking the asan preset's instrumented libraries needs the
-# sanitizer runtime too.
+# The installed package, checked from a scratch prefix (label install):
+#   install.Prefix                          installs the component "development" (headers,
+#                                           libraries, CMake package, models) into the prefix;
+#                                           the fixture the three tests below share
+#   install.InstalledHeadersArePublic       the installed headers are exactly the public headers
+#                                           of the source tree (every .h of systems/, diagrams/,
+#                                           hardware/ outside internal/), and a public header
+#                                           includes only public headers
+#   install.EveryHeaderCompilesStandalone   each installed header alone in a translation unit
+#                                           (#include <dac/...h>), compiled (-fsyntax-only)
+#                                           against the prefix's find_package(dac) + dac::dac
+#   install.DownstreamProjectBuildsAndRuns  a tiny project with find_package(dac) and
+#                                           target_link_libraries(app dac::dac), built and run
+# The projects get this build's global compiler and linker flags: a program linking the asan
+# preset's instrumented libraries needs the sanitizer runtime too.
+set(_work ${CMAKE_CURRENT_BINARY_DIR}/work)
+set(_prefix ${_work}/prefix)
+
+add_test(NAME install.Prefix
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DPREFIX=${_prefix}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/install_prefix.cmake)
+set_tests_properties(install.Prefix PROPERTIES FIXTURES_SETUP dac_install TIMEOUT 120
+                                               LABELS install)
+
+add_test(NAME install.InstalledHeadersArePublic
+         COMMAND ${CMAKE_COMMAND} -DPREFIX=${_prefix} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 "-DFOLDERS=${DAC_INCLUDE_FOLDERS}"
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_installed_headers.cmake)
+set_tests_properties(install.InstalledHeadersArePublic PROPERTIES
+                     FIXTURES_REQUIRED dac_install TIMEOUT 60 LABELS install)
+
+# Its build runs two compilers at once: PROCESSORS 2 keeps ctest -j2 from adding a test beside it.
+add_test(NAME install.EveryHeaderCompilesStandalone
+         COMMAND ${CMAKE_COMMAND} -DPREFIX=${_prefix} -DWORK_DIR=${_work}/headers
+                 -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DJOBS=2
+                 -DGENERATOR=${CMAKE_GENERATOR} "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}"
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/compile_headers.cmake)
+set_tests_properties(install.EveryHeaderCompilesStandalone PROPERTIES
+                     FIXTURES_REQUIRED dac_install PROCESSORS 2 TIMEOUT 600 LABELS install)
+
 add_test(NAME install.DownstreamProjectBuildsAndRuns
-         COMMAND ${CMAKE_COMMAND}
-                 -DBUILD_DIR=${PROJECT_BINARY_DIR}
+         COMMAND ${CMAKE_COMMAND} -DPREFIX=${_prefix}
                  -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/downstream
-                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/downstream_work
+                 -DWORK_DIR=${_work}/downstream -DGENERATOR=${CMAKE_GENERATOR}
                  "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}" "-DLINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/run_downstream.cmake)
-set_tests_properties(install.DownstreamProjectBuildsAndRuns PROPERTIES TIMEOUT 600 LABELS install)
+set_tests_properties(install.DownstreamProjectBuildsAndRuns PROPERTIES
+                     FIXTURES_REQUIRED dac_install TIMEOUT 600 LABELS install)

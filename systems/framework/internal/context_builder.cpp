@@ -134,18 +134,23 @@ class InvalidationPlanner {
       }
     }
     adjacency_.resize(flags_.size());
+    eager_adjacency_.resize(flags_.size());
     for (Context* leaf : leaves_) {
       const auto& system = static_cast<const LeafSystem&>(leaf->system());
       for (int e = 0; e < system.num_cache_entries(); ++e) {
         const Prerequisites& pre = system.cache_entry(e).prerequisites;
         const int node = Node(leaf, e);
-        for (int c : pre.cache_entries)
+        for (int c : pre.cache_entries) {
           adjacency_[static_cast<size_t>(Node(leaf, c))].push_back(node);
+          eager_adjacency_[static_cast<size_t>(Node(leaf, c))].push_back(node);
+        }
         for (int i = 0; i < system.num_input_ports(); ++i) {
           if (!pre.DependsOnInput(i)) continue;
           const Context::InputSlot& slot = leaf->inputs_[static_cast<size_t>(i)];
           if (slot.source != nullptr) {
-            adjacency_[static_cast<size_t>(Node(slot.source, slot.source_cache))].push_back(node);
+            const auto source = static_cast<size_t>(Node(slot.source, slot.source_cache));
+            adjacency_[source].push_back(node);
+            if (!pre.ReadsInputOnDemand(i)) eager_adjacency_[source].push_back(node);
           }
         }
       }
@@ -181,11 +186,13 @@ class InvalidationPlanner {
   }
 
   /// Each entry's transitive prerequisites, dependencies first (depth-first post-order on the
-  /// reversed graph), so that a stale entry updates them in order without recursion.
+  /// reversed graph), so that a stale entry updates them in order without recursion. Inputs
+  /// read on demand (DependencyTicket::input_on_demand) are left out: their sources are computed
+  /// when the calc reads them.
   void PlanUpstream() {
-    std::vector<std::vector<int>> reverse(adjacency_.size());
-    for (size_t from = 0; from < adjacency_.size(); ++from) {
-      for (int to : adjacency_[from])
+    std::vector<std::vector<int>> reverse(eager_adjacency_.size());
+    for (size_t from = 0; from < eager_adjacency_.size(); ++from) {
+      for (int to : eager_adjacency_[from])
         reverse[static_cast<size_t>(to)].push_back(static_cast<int>(from));
     }
     std::vector<int> mark(adjacency_.size(), -1);
@@ -255,6 +262,7 @@ class InvalidationPlanner {
   std::vector<bool*> flags_;
   std::vector<Context::CacheSlot*> slots_;
   std::vector<std::vector<int>> adjacency_;
+  std::vector<std::vector<int>> eager_adjacency_;  ///< adjacency_ less the on-demand input edges
   std::vector<int> visited_;
   int stamp_ = 0;
 };

@@ -94,11 +94,15 @@ std::string CheckMassProperties(double mass, const Eigen::Matrix3d& inertia) {
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(inertia, Eigen::EigenvaluesOnly);
   const Eigen::Vector3d p = eig.eigenvalues();  // ascending
   const std::string moments = Fmt(p[0]) + ", " + Fmt(p[1]) + ", " + Fmt(p[2]);
-  if (p[0] <= 0.0)
-    return "inertia is not physically valid (not positive definite: principal moments " + moments +
-           ")";
-  // The largest moment may not exceed the sum of the other two (equality: a planar body).
-  if (p[0] + p[1] < p[2] * (1.0 - 1e-9))
+  // Positive semi-definite: a zero moment means all the mass lies on that principal axis (a thin
+  // rod along it; a point mass has all three zero). The eigen solver's rounding may make such a
+  // moment slightly negative.
+  const double zero = 1e-12 * p.cwiseAbs().maxCoeff();
+  if (p[0] < -zero)
+    return "inertia is not physically valid (negative principal moment: principal moments " +
+           moments + ")";
+  // The largest moment may not exceed the sum of the other two (equality: a planar body, a rod).
+  if (p[0] + p[1] < p[2] * (1.0 - 1e-9) - zero)
     return "inertia is not physically valid (principal moments " + moments +
            " break the triangle inequality)";
   return {};

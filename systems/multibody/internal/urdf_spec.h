@@ -1,8 +1,9 @@
 #pragma once
 /// UrdfSpec — a URDF read with urdfdom and checked, as plain data (no Simbody): links in
 /// depth-first order from the root with their mass properties, joints with their frames.
-/// RobotModel builds its Simbody tree from this. Every fault throws UrdfError naming the source,
-/// the line of the element where it can be found, and the link or joint.
+/// RobotModel builds its body table from this, and dac::simbody its Simbody tree. Every fault
+/// throws UrdfError naming the source, the line of the element where it can be found, and the
+/// link or joint.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -41,10 +42,12 @@ struct UrdfSpec {
 /// Parses and checks URDF text. `source` names it in messages (a file name or "<string>").
 UrdfSpec ParseUrdf(const std::string& urdf_xml, const std::string& source);
 
-/// Checks a mass and rotational inertia (about the CoM): mass > 0 and finite, inertia symmetric,
-/// positive definite, principal moments satisfying the triangle inequality. Returns an empty
+/// Checks a mass and rotational inertia (about the CoM), as a rigid body's: mass > 0 and finite,
+/// inertia finite and symmetric, principal moments ≥ 0 (positive semi-definite) and satisfying the
+/// triangle inequality (each at most the sum of the other two). Degenerate bodies are valid: a
+/// zero inertia is a point mass, one zero moment a thin rod (I = (a, a, 0)). Returns an empty
 /// string if valid, else the reason (with the moments), e.g. "principal moments 0.01, 0.01, 0.03
-/// break the triangle inequality".
+/// break the triangle inequality". Moments within 1e-12 of the largest count as zero.
 std::string CheckMassProperties(double mass, const Eigen::Matrix3d& inertia);
 
 }  // namespace dac::multibody::internal

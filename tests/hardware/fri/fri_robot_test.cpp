@@ -94,7 +94,7 @@ TEST_F(FriRobotTest, HasThePlantsPortsAndNoFeedthrough) {
   for (int i = 0; i < 6; ++i) EXPECT_EQ(robot.get_output_port(i).get_name(), names[i]);
   EXPECT_EQ(robot.get_input_port(0).get_name(), "torque");
   EXPECT_EQ(robot.get_input_port(1).get_name(), "tool_force");
-  EXPECT_EQ(robot.get_output_port(FriRobot::kLinkStatsOutput).get_name(), "link_stats");
+  EXPECT_EQ(robot.get_link_stats_output_port().get_name(), "link_stats");
   EXPECT_EQ(robot.num_continuous_states(), 0);
   for (int i = 0; i < robot.num_input_ports(); ++i) {
     for (int o = 0; o < robot.num_output_ports(); ++o)
@@ -433,8 +433,8 @@ TEST_F(FriRobotTest, NoKrcTimesOutWithinTheBoundInTheSafeState) {
   EXPECT_FALSE(robot->GetSession(sim.get_context()).client().requesting());
   EXPECT_GE(wall, 0.3 + 4 * 0.02 - 0.01);  // it did wait (bounded waits, not spins)
   EXPECT_LT(wall, 0.3 + 4 * 0.02 + 5.0);   // and returned: generous margin for a loaded VM
-  const auto& y = robot->get_output_port(FriRobot::kStateOutput)
-                      .Eval(robot->GetMyContextFromRoot(sim.get_context()));
+  const auto& y =
+      robot->get_state_output_port().Eval(robot->GetMyContextFromRoot(sim.get_context()));
   EXPECT_TRUE(y.isZero());
 }
 
@@ -580,9 +580,9 @@ TEST_F(FriRobotTest, RunsAgainstTheDacKrcEmulatorProcess) {
   systems::DiagramBuilder b;
   auto* robot = b.AddNamedSystem<FriRobot>("robot", model_, cfg);
   auto* pd = b.AddNamedSystem<testing::JointPd>("pd", law_);
-  b.Connect(robot->get_state_output_port(), pd->get_input_port(0));
-  b.Connect(robot->get_dynamics_output_port(), pd->get_input_port(1));
-  b.Connect(pd->get_output_port(0), robot->get_torque_input_port());
+  b.Connect(robot->get_state_output_port(), pd->get_state_input_port());
+  b.Connect(robot->get_dynamics_output_port(), pd->get_dynamics_input_port());
+  b.Connect(pd->get_torque_output_port(), robot->get_torque_input_port());
   b.FixInput(robot->get_tool_force_input_port(), Eigen::VectorXd(Eigen::Vector3d::Zero()));
   auto d = b.Build("fri_process");
   systems::Simulator sim(*d);

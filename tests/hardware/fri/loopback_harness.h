@@ -44,25 +44,36 @@ struct PdLaw {
   }
 };
 
+/// A joint PD with gravity feed-forward: inputs "state" (vector[14]) and "dynamics"
+/// (RobotDynamics), output "torque" (vector[7]); NaN on joint 3 from `nan_after` on (if ≥ 0).
 class JointPd final : public systems::LeafSystem {
  public:
-  explicit JointPd(PdLaw law, double nan_after = -1) : law_(std::move(law)), nan_after_(nan_after) {
-    const auto state = DeclareVectorInputPort("state", 14);
-    const auto dyn =
-        DeclareAbstractInputPort<multibody::RobotDynamics>("dynamics", multibody::RobotDynamics(7));
-    DeclareVectorOutputPort(
-        "torque", 7,
-        [this, state, dyn](const systems::Context& c, Eigen::VectorXd* out) {
-          const Eigen::VectorXd& x = state.Eval(c);
-          law_.Compute(x.head(7), x.tail(7), dyn.Eval(c).gravity, out);
-          if (nan_after_ >= 0 && c.get_time() >= nan_after_) (*out)[3] = std::nan("");
-        },
-        {systems::DependencyTicket::all_inputs(), systems::DependencyTicket::time()});
+  explicit JointPd(PdLaw law, double nan_after = -1)
+      : law_(std::move(law)),
+        nan_after_(nan_after),
+        state_(DeclareVectorInputPort("state", 14)),
+        dynamics_(DeclareAbstractInputPort<multibody::RobotDynamics>("dynamics",
+                                                                     multibody::RobotDynamics(7))),
+        torque_(DeclareVectorOutputPort(
+            "torque", 7,
+            [this](const systems::Context& c, Eigen::VectorXd* out) {
+              const Eigen::VectorXd& x = state_.Eval(c);
+              law_.Compute(x.head(7), x.tail(7), dynamics_.Eval(c).gravity, out);
+              if (nan_after_ >= 0 && c.get_time() >= nan_after_) (*out)[3] = std::nan("");
+            },
+            {systems::DependencyTicket::all_inputs(), systems::DependencyTicket::time()})) {}
+  const systems::InputPortOf<Eigen::VectorXd>& get_state_input_port() const { return state_; }
+  const systems::InputPortOf<multibody::RobotDynamics>& get_dynamics_input_port() const {
+    return dynamics_;
   }
+  const systems::OutputPortOf<Eigen::VectorXd>& get_torque_output_port() const { return torque_; }
 
  private:
   PdLaw law_;
   double nan_after_;
+  systems::InputPortOf<Eigen::VectorXd> state_;
+  systems::InputPortOf<multibody::RobotDynamics> dynamics_;
+  systems::OutputPortOf<Eigen::VectorXd> torque_;
 };
 
 /// Gains for ω = 2π·f per joint from the mass matrix diagonal at q (critically damped, decoupled).
@@ -160,9 +171,9 @@ inline LoopbackResult RunLoopback(const multibody::RobotModel& model, const FriR
   systems::DiagramBuilder b;
   auto* robot = b.AddNamedSystem<FriRobot>("robot", model, pc_cfg);
   auto* pd = b.AddNamedSystem<JointPd>("pd", law, nan_after);
-  b.Connect(robot->get_state_output_port(), pd->get_input_port(0));
-  b.Connect(robot->get_dynamics_output_port(), pd->get_input_port(1));
-  b.Connect(pd->get_output_port(0), robot->get_torque_input_port());
+  b.Connect(robot->get_state_output_port(), pd->get_state_input_port());
+  b.Connect(robot->get_dynamics_output_port(), pd->get_dynamics_input_port());
+  b.Connect(pd->get_torque_output_port(), robot->get_torque_input_port());
   b.FixInput(robot->get_tool_force_input_port(), Eigen::VectorXd(Eigen::Vector3d::Zero()));
   auto diagram = b.Build("fri_loopback");
   systems::Simulator sim(*diagram);
@@ -184,7 +195,7 @@ inline LoopbackResult RunLoopback(const multibody::RobotModel& model, const FriR
       s.krc_time = m.status.krc_time;
       s.status = m.status;
       s.q = m.q;
-      s.tau = pd->get_output_port(0).Eval(pd_ctx);
+      s.tau = pd->get_torque_output_port().Eval(pd_ctx);
       res.pc.push_back(std::move(s));
     }
     return stop(m, done) ? systems::MonitorResult::kTerminate : systems::MonitorResult::kContinue;

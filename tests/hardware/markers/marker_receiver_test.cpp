@@ -79,11 +79,11 @@ class MarkerReceiverTest : public ::testing::Test {
   const MarkerReceiverState& state() const { return rx_->GetState(sim_->get_context()); }
   const MarkerStreamStats& stats() const { return state().status.stats; }
   const constraints::PointCloud& cloud() const {
-    return rx_->get_cloud_output_port().Eval<constraints::PointCloud>(sim_->get_context());
+    return rx_->get_cloud_output_port().Eval(sim_->get_context());
   }
   double age() const { return rx_->get_age_output_port().Eval(sim_->get_context())[0]; }
   const MarkerStreamStatus& status_output() const {
-    return rx_->get_status_output_port().Eval<MarkerStreamStatus>(sim_->get_context());
+    return rx_->get_status_output_port().Eval(sim_->get_context());
   }
 
   UdpSocket tx_{Endpoint::Loopback(0)};

@@ -231,27 +231,27 @@ Snapshot TakeSnapshot(const RunEnv& env);
 
 class Block final : public systems::LeafSystem {
  public:
-  Block(const BlockSpec& spec, int index, RunEnv* env) : index_(index), env_(env) {
+  Block(const BlockSpec& spec, int index, RunEnv* env)
+      : index_(index),
+        env_(env),
+        input_(DeclareVectorInputPort("u", 1)),
+        // y depends on the state only (no direct feedthrough): the ring has no algebraic loop.
+        output_(DeclareVectorOutputPort(
+            "y", 1,
+            [](const Context& c, Eigen::VectorXd* y) {
+              (*y)[0] = c.get_discrete_state(0)[0] +
+                        1e-3 * static_cast<double>(c.get_abstract_state<std::int64_t>(0) % 97);
+            },
+            {systems::DependencyTicket::xd(), systems::DependencyTicket::xa()})) {
     Eigen::VectorXd x0(spec.discrete_size);
     for (int k = 0; k < spec.discrete_size; ++k) x0[k] = 0.1 * (index + 1) + 0.01 * k;
     DeclareDiscreteState(x0);
     DeclareAbstractState(static_cast<std::int64_t>(index + 1));
-    input_ = &DeclareVectorInputPort("u", 1).port();
-    // y depends on the state only (no direct feedthrough): the ring has no algebraic loop.
-    output_ = &DeclareVectorOutputPort(
-                   "y", 1,
-                   [](const Context& c, Eigen::VectorXd* y) {
-                     (*y)[0] =
-                         c.get_discrete_state(0)[0] +
-                         1e-3 * static_cast<double>(c.get_abstract_state<std::int64_t>(0) % 97);
-                   },
-                   {systems::DependencyTicket::xd(), systems::DependencyTicket::xa()})
-                   .port();
     for (size_t i = 0; i < spec.events.size(); ++i) Declare(spec.events[i], static_cast<int>(i));
   }
 
-  const systems::InputPort& input() const { return *input_; }
-  const systems::OutputPort& output() const { return *output_; }
+  const systems::InputPortOf<Eigen::VectorXd>& input() const { return input_; }
+  const systems::OutputPortOf<Eigen::VectorXd>& output() const { return output_; }
 
  private:
   void Declare(const EventSpec& e, int event) {
@@ -265,7 +265,7 @@ class Block final : public systems::LeafSystem {
                                                                          DiscreteValues* next) {
       Note(context, event, trigger, EventAction::kDiscreteUpdate);
       const Eigen::VectorXd& x = context.get_discrete_state(0);
-      const double u = EvalVectorInput(context, 0)[0];
+      const double u = EvalVectorInput(context, input_)[0];
       const double t = static_cast<double>(TickOf(context.get_time())) * kH;
       const std::int64_t counter = context.get_abstract_state<std::int64_t>(0);
       Eigen::VectorXd& out = next->get_mutable_vector(0);
@@ -279,7 +279,7 @@ class Block final : public systems::LeafSystem {
                                                            const Context& context, State* next) {
       Note(context, event, trigger, EventAction::kUnrestrictedUpdate);
       const Eigen::VectorXd& x = context.get_discrete_state(0);
-      const double u = EvalVectorInput(context, 0)[0];
+      const double u = EvalVectorInput(context, input_)[0];
       const std::int64_t tick = TickOf(context.get_time());
       const std::int64_t counter = context.get_abstract_state<std::int64_t>(0);
       const std::int64_t next_counter = (counter * 31 + 7 * (event + 1) + tick) % 1000003;
@@ -345,7 +345,7 @@ class Block final : public systems::LeafSystem {
     r.event = event;
     r.trigger = trigger;
     r.action = action;
-    r.input = EvalVectorInput(context, 0)[0];
+    r.input = EvalVectorInput(context, input_)[0];
     r.x0 = context.get_discrete_state(0)[0];
     r.counter = context.get_abstract_state<std::int64_t>(0);
     env_->log.push_back(std::move(r));
@@ -362,8 +362,8 @@ class Block final : public systems::LeafSystem {
 
   int index_;
   RunEnv* env_;
-  const systems::InputPort* input_ = nullptr;
-  const systems::OutputPort* output_ = nullptr;
+  systems::InputPortOf<Eigen::VectorXd> input_;
+  systems::OutputPortOf<Eigen::VectorXd> output_;
 };
 
 Snapshot TakeSnapshot(const RunEnv& env) {

@@ -32,9 +32,9 @@ TEST(RealtimeExecutorFri, TheKrcPacesTheTicksAndEveryMeasurementIsAnswered) {
   systems::DiagramBuilder b;
   auto* robot = b.AddNamedSystem<FriRobot>("robot", model, testing::LoopbackRobotConfig(kCycle));
   auto* pd = b.AddNamedSystem<testing::JointPd>("pd", law);
-  b.Connect(robot->get_state_output_port(), pd->get_input_port(0));
-  b.Connect(robot->get_dynamics_output_port(), pd->get_input_port(1));
-  b.Connect(pd->get_output_port(0), robot->get_torque_input_port());
+  b.Connect(robot->get_state_output_port(), pd->get_state_input_port());
+  b.Connect(robot->get_dynamics_output_port(), pd->get_dynamics_input_port());
+  b.Connect(pd->get_torque_output_port(), robot->get_torque_input_port());
   b.FixInput(robot->get_tool_force_input_port(), Eigen::VectorXd(Eigen::Vector3d::Zero()));
   auto diagram = b.Build("fri_realtime");
 

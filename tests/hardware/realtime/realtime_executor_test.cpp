@@ -76,8 +76,8 @@ TEST(RealtimeExecutor, RefusesContinuousStateNamingTheSubsystems) {
   systems::DiagramBuilder builder;
   auto* plant = builder.AddNamedSystem<systems::Integrator>("plant", 3);
   auto* phantom = builder.AddNamedSystem<systems::Integrator>("phantom", 1);
-  builder.ExportInput(plant->get_input_port(0), "torque");
-  builder.ExportInput(phantom->get_input_port(0), "push");
+  builder.ExportInput(plant->get_input_port(), "torque");
+  builder.ExportInput(phantom->get_input_port(), "push");
   builder.AddNamedSystem<Thrower>("controller", 0.001, 1.0);
   auto diagram = builder.Build("scene");
   try {

@@ -83,11 +83,9 @@ class Rig {
   SafetyMode Mode() const { return m->GetState(sim->get_context()).status.mode; }
   double ModeOutput() const { return m->get_mode_output_port().Eval(sim->get_context())[0]; }
   const SafetyStatus& Status() const {
-    return m->get_status_output_port().Eval<SafetyStatus>(sim->get_context());
+    return m->get_status_output_port().Eval(sim->get_context());
   }
-  const SafetyLog& Log() const {
-    return m->get_transitions_output_port().Eval<SafetyLog>(sim->get_context());
-  }
+  const SafetyLog& Log() const { return m->get_transitions_output_port().Eval(sim->get_context()); }
   Eigen::VectorXd Hold(const Eigen::VectorXd& v) const {
     Eigen::VectorXd h(v.size());
     for (int i = 0; i < v.size(); ++i) {
@@ -176,33 +174,42 @@ TEST(SafetyMonitor, FeedthroughOnlyWhereDocumented) {
   const SafetyMonitor m(Config3());
   const int torque = m.get_torque_input_port().get_index();
   const int age = m.get_cloud_age_input_port().get_index();
+  const int safe_torque = m.get_safe_torque_output_port().get_index();
+  const int freeze = m.get_freeze_output_port().get_index();
   for (int i = 0; i < m.num_input_ports(); ++i) {
-    EXPECT_TRUE(m.HasDirectFeedthrough(i, SafetyMonitor::kSafeTorqueOutput)) << i;
-    EXPECT_FALSE(m.HasDirectFeedthrough(i, SafetyMonitor::kModeOutput)) << i;
-    EXPECT_FALSE(m.HasDirectFeedthrough(i, SafetyMonitor::kStatusOutput)) << i;
-    EXPECT_FALSE(m.HasDirectFeedthrough(i, SafetyMonitor::kTransitionsOutput)) << i;
+    EXPECT_TRUE(m.HasDirectFeedthrough(i, safe_torque)) << i;
+    EXPECT_FALSE(m.HasDirectFeedthrough(i, m.get_mode_output_port().get_index())) << i;
+    EXPECT_FALSE(m.HasDirectFeedthrough(i, m.get_status_output_port().get_index())) << i;
+    EXPECT_FALSE(m.HasDirectFeedthrough(i, m.get_transitions_output_port().get_index())) << i;
   }
-  EXPECT_FALSE(m.HasDirectFeedthrough(torque, SafetyMonitor::kFreezeOutput));
-  EXPECT_TRUE(m.HasDirectFeedthrough(age, SafetyMonitor::kFreezeOutput));
+  EXPECT_FALSE(m.HasDirectFeedthrough(torque, freeze));
+  EXPECT_TRUE(m.HasDirectFeedthrough(age, freeze));
 }
 
-/// A "controller" whose torque depends on the freeze flag (as one that holds its cloud would).
+/// A "controller" whose torque depends on the freeze flag (as one that holds its cloud would):
+/// input "freeze" (vector[1]), output "torque" (vector[3]), feedthrough.
 class FreezeAwareController final : public systems::LeafSystem {
  public:
-  FreezeAwareController() {
-    const auto freeze = DeclareVectorInputPort("freeze", 1);
-    DeclareVectorOutputPort("torque", 3, [freeze](const systems::Context& c, Eigen::VectorXd* out) {
-      out->setConstant(freeze.Eval(c)[0] > 0.5 ? 0.0 : 1.0);
-    });
-  }
+  FreezeAwareController()
+      : freeze_(DeclareVectorInputPort("freeze", 1)),
+        torque_(DeclareVectorOutputPort("torque", 3,
+                                        [this](const systems::Context& c, Eigen::VectorXd* out) {
+                                          out->setConstant(freeze_.Eval(c)[0] > 0.5 ? 0.0 : 1.0);
+                                        })) {}
+  const systems::InputPortOf<Eigen::VectorXd>& get_freeze_input_port() const { return freeze_; }
+  const systems::OutputPortOf<Eigen::VectorXd>& get_torque_output_port() const { return torque_; }
+
+ private:
+  systems::InputPortOf<Eigen::VectorXd> freeze_;
+  systems::OutputPortOf<Eigen::VectorXd> torque_;
 };
 
 TEST(SafetyMonitor, FreezeFlagCanFeedTheControllerWithoutAnAlgebraicLoop) {
   systems::DiagramBuilder b;
   auto* m = b.AddNamedSystem<SafetyMonitor>("safety", Config3());
   auto* ctl = b.AddNamedSystem<FreezeAwareController>("controller");
-  b.Connect(m->get_freeze_output_port(), ctl->get_input_port(0));
-  b.Connect(ctl->get_output_port(0), m->get_torque_input_port());
+  b.Connect(m->get_freeze_output_port(), ctl->get_freeze_input_port());
+  b.Connect(ctl->get_torque_output_port(), m->get_torque_input_port());
   b.FixInput(m->get_q_input_port(), V3(0, 0, 0));
   b.FixInput(m->get_v_input_port(), V3(0, 0, 0));
   b.FixInput(m->get_reset_input_port(), Eigen::VectorXd::Zero(1));

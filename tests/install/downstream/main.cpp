@@ -12,8 +12,8 @@ int main() {
   DiagramBuilder builder;
   auto* integrator = builder.AddNamedSystem<Integrator>("x", Eigen::VectorXd::Ones(1));
   auto* gain = builder.AddNamedSystem<Gain>("minus_one", -1.0, 1);
-  builder.Connect(integrator->get_output_port(0), gain->get_input_port(0));
-  builder.Connect(gain->get_output_port(0), integrator->get_input_port(0));
+  builder.Connect(integrator->get_output_port(), gain->get_input_port());
+  builder.Connect(gain->get_output_port(), integrator->get_input_port());
   auto diagram = builder.Build("decay");
   SimulatorConfig config;
   config.relative_tolerance = 1e-9;

@@ -35,9 +35,9 @@ std::unique_ptr<Diagram> MakeLoop() {
   DiagramBuilder builder;
   auto* plant = builder.AddNamedSystem<test::Plant>("plant");
   auto* controller = builder.AddNamedSystem<test::SampledController>("controller", 3.0, 0.001);
-  builder.Connect(plant->get_output_port(0), controller->get_input_port(0));
-  builder.Connect(controller->get_output_port(0), plant->get_input_port(0));
-  builder.ExportOutput(plant->get_output_port(0), "x");
+  builder.Connect(plant->get_x_output_port(), controller->get_x_input_port());
+  builder.Connect(controller->get_u_output_port(), plant->get_u_input_port());
+  builder.ExportOutput(plant->get_x_output_port(), "x");
   return builder.Build("loop");
 }
 

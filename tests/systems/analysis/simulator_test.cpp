@@ -236,8 +236,8 @@ std::unique_ptr<Diagram> SampledLoop(double gain, double h) {
   DiagramBuilder builder;
   auto* plant = builder.AddNamedSystem<test::Plant>("plant");
   auto* controller = builder.AddNamedSystem<test::SampledController>("controller", gain, h);
-  builder.Connect(plant->get_output_port(0), controller->get_input_port(0));
-  builder.Connect(controller->get_output_port(0), plant->get_input_port(0));
+  builder.Connect(plant->get_x_output_port(), controller->get_x_input_port());
+  builder.Connect(controller->get_u_output_port(), plant->get_u_input_port());
   return builder.Build("loop");
 }
 

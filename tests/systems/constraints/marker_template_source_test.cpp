@@ -61,7 +61,7 @@ PointCloud CloudFor(const MarkerTemplateSource& block, const Eigen::Matrix3Xd& m
   if (velocities != nullptr) {
     block.get_marker_velocities_input_port().FixValue(context.get(), Flat(*velocities));
   }
-  return block.get_cloud_output_port().Eval<PointCloud>(*context);
+  return block.get_cloud_output_port().Eval(*context);
 }
 
 Eigen::Matrix3Xd Apply(const Eigen::Matrix3d& r, const Eigen::Vector3d& t,
@@ -175,7 +175,7 @@ RC_GTEST_PROP(MarkerTemplateSource, AccelerationsMatchFiniteDifferencesOfRigidMo
   block.get_markers_input_port().FixValue(context.get(), Flat(mt));
   block.get_marker_velocities_input_port().FixValue(context.get(), Flat(mdot));
   block.get_marker_accelerations_input_port().FixValue(context.get(), Flat(mddot));
-  const PointCloud& out = block.get_cloud_output_port().Eval<PointCloud>(*context);
+  const PointCloud& out = block.get_cloud_output_port().Eval(*context);
   RC_ASSERT(out.has_accelerations());
   const Eigen::Matrix3Xd fd = second(points, t);
   const double scale = fd.cwiseAbs().maxCoeff() + 1e-2;
@@ -211,9 +211,9 @@ RC_GTEST_PROP(MarkerTemplateSource, TemplateAndFrameMotionReproduceTheCloud, ())
     lost[0] = std::nan("");
     block.get_markers_input_port().FixValue(context.get(), lost);
   }
-  const PointCloud& cloud = block.get_cloud_output_port().Eval<PointCloud>(*context);
-  const auto& q = block.get_template_output_port().Eval<PointCloud>(*context).positions();
-  const auto& f = block.get_frame_motion_output_port().Eval<FrameMotion>(*context);
+  const PointCloud& cloud = block.get_cloud_output_port().Eval(*context);
+  const auto& q = block.get_template_output_port().Eval(*context).positions();
+  const auto& f = block.get_frame_motion_output_port().Eval(*context);
   RC_ASSERT(f.has_rates);
   RC_ASSERT((Apply(f.rotation, f.translation, q) - cloud.positions()).cwiseAbs().maxCoeff() <
             1e-14);
@@ -264,9 +264,7 @@ TEST(MarkerTemplateSource, InvisibleMarkersHoldTheLastValidTransform) {
   Simulator sim(*diagram, nullptr, config);
   Context& root = sim.get_mutable_context();
   const Context& ctx = block->GetMyContextFromRoot(root);
-  auto cloud = [&]() -> const PointCloud& {
-    return block->get_cloud_output_port().Eval<PointCloud>(ctx);
-  };
+  auto cloud = [&]() -> const PointCloud& { return block->get_cloud_output_port().Eval(ctx); };
   auto status = [&]() { return Eigen::Vector2d(block->get_status_output_port().Eval(ctx)); };
   const Eigen::VectorXd nan = Eigen::VectorXd::Constant(9, std::nan(""));
   const Eigen::VectorXd vel = Eigen::VectorXd::Constant(9, 0.1);

@@ -39,19 +39,19 @@ TEST(MetaballField, RebuildsOnlyWhenTheCloudChanges) {
   auto context = block.CreateDefaultContext();
   block.get_cloud_input_port().FixValue(context.get(), Grid(0.002, 5));
   EXPECT_EQ(block.num_rebuilds(*context), 0);
-  const auto& field = block.get_field_output_port().Eval<ImplicitField>(*context);
+  const auto& field = block.get_field_output_port().Eval(*context);
   EXPECT_EQ(field.cloud().size(), 25u);
   EXPECT_EQ(block.num_rebuilds(*context), 1);
   // Time does not matter: the output depends on the cloud only.
   for (int k = 1; k <= 5; ++k) {
     context->SetTime(0.1 * k);
-    block.get_field_output_port().Eval<ImplicitField>(*context);
+    block.get_field_output_port().Eval(*context);
   }
   EXPECT_EQ(block.num_rebuilds(*context), 1);
   block.get_cloud_input_port().FixValue(context.get(), Grid(0.002, 4));
   EXPECT_EQ(block.num_rebuilds(*context), 1);  // lazily: nothing asked yet
-  EXPECT_EQ(block.get_field_output_port().Eval<ImplicitField>(*context).cloud().size(), 16u);
-  block.get_field_output_port().Eval<ImplicitField>(*context);
+  EXPECT_EQ(block.get_field_output_port().Eval(*context).cloud().size(), 16u);
+  block.get_field_output_port().Eval(*context);
   EXPECT_EQ(block.num_rebuilds(*context), 2);
 }
 
@@ -69,7 +69,7 @@ TEST(MetaballField, FrameMotionMovesTheFieldWithoutRebuilding) {
     motion.rotation = Eigen::AngleAxisd(0.2 * k, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     motion.translation = Eigen::Vector3d(0.001 * k, -0.0005 * k, 0.0002 * k);
     block.get_frame_motion_input_port().FixValue(context.get(), motion);
-    const auto& field = block.get_field_output_port().Eval<ImplicitField>(*context);
+    const auto& field = block.get_field_output_port().Eval(*context);
     Eigen::Matrix3Xd moved = motion.rotation * body.positions();
     moved.colwise() += motion.translation;
     const ImplicitField expected(PointCloud(moved), options);
@@ -77,11 +77,11 @@ TEST(MetaballField, FrameMotionMovesTheFieldWithoutRebuilding) {
   }
   EXPECT_EQ(block.num_rebuilds(*context), 1);
   block.get_cloud_input_port().FixValue(context.get(), Grid(0.002, 4));
-  EXPECT_EQ(block.get_field_output_port().Eval<ImplicitField>(*context).cloud().size(), 16u);
+  EXPECT_EQ(block.get_field_output_port().Eval(*context).cloud().size(), 16u);
   EXPECT_EQ(block.num_rebuilds(*context), 2);
   // A copy of the context starts from its own (unbuilt) field.
   auto copy = context->Clone();
-  EXPECT_EQ(block.get_field_output_port().Eval<ImplicitField>(*copy).cloud().size(), 16u);
+  EXPECT_EQ(block.get_field_output_port().Eval(*copy).cloud().size(), 16u);
   EXPECT_EQ(block.num_rebuilds(*copy), 1);
 }
 
@@ -119,7 +119,7 @@ RC_GTEST_PROP(MetaballField, FieldEqualsImplicitFieldDirectly, ()) {
   const MetaballField block(options);
   auto context = block.CreateDefaultContext();
   block.get_cloud_input_port().FixValue(context.get(), cloud);
-  const auto& from_block = block.get_field_output_port().Eval<ImplicitField>(*context);
+  const auto& from_block = block.get_field_output_port().Eval(*context);
   const ImplicitField direct(cloud, options);
   for (int q = 0; q < 5; ++q) {
     const Eigen::Vector3d x(GenReal(-2, 2) * R, GenReal(-2, 2) * R, GenReal(-2, 2) * R);
@@ -141,7 +141,7 @@ TEST(MetaballField, EmptyCloudGivesEmptyField) {
   const MetaballField block;
   auto context = block.CreateDefaultContext();
   block.get_cloud_input_port().FixValue(context.get(), PointCloud());
-  const auto& field = block.get_field_output_port().Eval<ImplicitField>(*context);
+  const auto& field = block.get_field_output_port().Eval(*context);
   const FieldSample s = field.Evaluate(Eigen::Vector3d(0.1, 0.2, 0.3));
   EXPECT_TRUE(s.empty);
   EXPECT_EQ(s.f, field.threshold());
@@ -168,7 +168,7 @@ TEST(MetaballField, TooManyPointsThrowsLengthErrorAtEvaluation) {
   const MetaballField block(o);
   auto context = block.CreateDefaultContext();
   block.get_cloud_input_port().FixValue(context.get(), Grid(0.002, 4));
-  EXPECT_THROW(block.get_field_output_port().Eval<ImplicitField>(*context), std::length_error);
+  EXPECT_THROW(block.get_field_output_port().Eval(*context), std::length_error);
 }
 
 // Known motion (§III.C): with the phantom's true point velocities and accelerations, the field's
@@ -190,7 +190,7 @@ TEST(MetaballField, WithPhantomTimeDerivativesMatchFiniteDifferences) {
 
   auto field_at = [&](const Eigen::Vector3d& x) {
     const Context& ctx = field->GetMyContextFromRoot(sim.get_context());
-    return field->get_field_output_port().Eval<ImplicitField>(ctx).Evaluate(x);
+    return field->get_field_output_port().Eval(ctx).Evaluate(x);
   };
   auto surface_centre = [&] {
     const Context& ctx = phantom->GetMyContextFromRoot(sim.get_context());

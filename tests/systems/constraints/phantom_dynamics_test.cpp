@@ -66,9 +66,7 @@ struct Rig {
     sim = std::make_unique<Simulator>(*diagram, nullptr, config);
   }
   const Context& ctx() const { return phantom->GetMyContextFromRoot(sim->get_context()); }
-  const PointCloud& cloud() const {
-    return phantom->get_cloud_output_port().Eval<PointCloud>(ctx());
-  }
+  const PointCloud& cloud() const { return phantom->get_cloud_output_port().Eval(ctx()); }
   Eigen::VectorXd markers() const { return phantom->get_markers_output_port().Eval(ctx()); }
   Eigen::VectorXd displacement() const {
     return phantom->get_displacement_output_port().Eval(ctx());
@@ -165,7 +163,7 @@ RC_GTEST_PROP(PhantomDynamics, MarkersLieOnTheSurface, ()) {
   const double z = GenReal(-0.01, 0.01);
   context->SetContinuousState(Eigen::Vector2d(z, 0.0));
   phantom.get_actuator_input_port().FixValue(context.get(), Eigen::VectorXd::Constant(1, z));
-  const PointCloud& cloud = phantom.get_cloud_output_port().Eval<PointCloud>(*context);
+  const PointCloud& cloud = phantom.get_cloud_output_port().Eval(*context);
   const Eigen::VectorXd markers = phantom.get_markers_output_port().Eval(*context);
   RC_ASSERT(markers.size() == 3 * m);
   const Eigen::Vector3d n = o.normal.normalized();
@@ -235,7 +233,7 @@ TEST(PhantomDynamics, EvaluationAllocatesNothingOnceSized) {
   const PhantomDynamics p;
   auto context = p.CreateDefaultContext();
   p.get_actuator_input_port().FixValue(context.get(), Eigen::VectorXd::Constant(1, 0.003));
-  p.get_cloud_output_port().Eval<PointCloud>(*context);
+  p.get_cloud_output_port().Eval(*context);
   p.get_markers_output_port().Eval(*context);
   p.get_displacement_output_port().Eval(*context);
   long total = 0;
@@ -244,7 +242,7 @@ TEST(PhantomDynamics, EvaluationAllocatesNothingOnceSized) {
     const long before = g_allocations.load();
     context->SetContinuousState(x);
     context->SetTime(0.01 * k);
-    const PointCloud& c = p.get_cloud_output_port().Eval<PointCloud>(*context);
+    const PointCloud& c = p.get_cloud_output_port().Eval(*context);
     p.get_markers_output_port().Eval(*context);
     p.get_displacement_output_port().Eval(*context);
     total += g_allocations.load() - before;

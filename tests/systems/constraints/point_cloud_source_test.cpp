@@ -28,7 +28,7 @@ RC_GTEST_PROP(PointCloudSource, OutputsTheGivenCloudAtAnyTime, ()) {
   const PointCloudSource source(cloud);
   auto context = source.CreateDefaultContext();
   context->SetTime(testing::GenReal(0, 100));
-  const auto& out = source.get_cloud_output_port().Eval<PointCloud>(*context);
+  const auto& out = source.get_cloud_output_port().Eval(*context);
   RC_ASSERT(out.positions() == cloud.positions());
   RC_ASSERT(source.num_input_ports() == 0);
 }
@@ -46,7 +46,7 @@ TEST(PointCloudSource, LoadsXyzAndPlyFiles) {
     }
     const PointCloudSource source(file);
     auto context = source.CreateDefaultContext();
-    const auto& out = source.get_cloud_output_port().Eval<PointCloud>(*context);
+    const auto& out = source.get_cloud_output_port().Eval(*context);
     EXPECT_LT((out.positions() - p).cwiseAbs().maxCoeff(), 1e-12) << ext;
     std::filesystem::remove(file);
   }
@@ -73,7 +73,7 @@ TEST(PointCloudSource, DependsOnNothingSoTheFieldIsBuiltOnce) {
   const auto& fctx = field->GetMyContextFromRoot(*root);
   for (int k = 0; k < 10; ++k) {
     root->SetTime(0.5 * k);
-    EXPECT_EQ(field->get_field_output_port().Eval<ImplicitField>(fctx).cloud().size(), 4u);
+    EXPECT_EQ(field->get_field_output_port().Eval(fctx).cloud().size(), 4u);
   }
   EXPECT_EQ(field->num_rebuilds(fctx), 1);
 }

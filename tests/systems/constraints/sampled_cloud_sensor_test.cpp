@@ -31,23 +31,25 @@ using testing::ThrowMessage;
 // velocities, so a sample's content tells when it was taken.
 class ClockCloud final : public systems::LeafSystem {
  public:
-  explicit ClockCloud(int n) : n_(n) {
-    DeclareAbstractOutputPort<PointCloud>(
-        "cloud", PointCloud(),
-        [this](const Context& context, PointCloud* out) {
-          const double t = context.get_time();
-          out->Refill(n_, true, false,
-                      [&](Eigen::Matrix3Xd& p, Eigen::Matrix3Xd& v, Eigen::Matrix3Xd&) {
-                        for (int i = 0; i < n_; ++i) p.col(i) << t, 0.001 * i, 0.0;
-                        v.setConstant(1.0);
-                      });
-          out->set_frame("camera");
-        },
-        {DependencyTicket::time()});
-  }
+  explicit ClockCloud(int n)
+      : n_(n),
+        cloud_(DeclareAbstractOutputPort<PointCloud>(
+            "cloud", PointCloud(),
+            [this](const Context& context, PointCloud* out) {
+              const double t = context.get_time();
+              out->Refill(n_, true, false,
+                          [&](Eigen::Matrix3Xd& p, Eigen::Matrix3Xd& v, Eigen::Matrix3Xd&) {
+                            for (int i = 0; i < n_; ++i) p.col(i) << t, 0.001 * i, 0.0;
+                            v.setConstant(1.0);
+                          });
+              out->set_frame("camera");
+            },
+            {DependencyTicket::time()})) {}
+  const systems::OutputPortOf<PointCloud>& get_cloud_output_port() const { return cloud_; }
 
  private:
   int n_;
+  systems::OutputPortOf<PointCloud> cloud_;
 };
 
 struct Rig {
@@ -61,7 +63,7 @@ struct Rig {
     auto* source = b.AddNamedSystem<ClockCloud>("truth", n);
     sensor = b.AddNamedSystem<SampledCloudSensor>("sensor", options);
     field = b.AddNamedSystem<MetaballField>("field");
-    b.Connect(source->get_output_port(0), sensor->get_cloud_input_port());
+    b.Connect(source->get_cloud_output_port(), sensor->get_cloud_input_port());
     b.Connect(sensor->get_cloud_output_port(), field->get_cloud_input_port());
     diagram = b.Build();
     systems::SimulatorConfig config;
@@ -69,9 +71,7 @@ struct Rig {
     sim = std::make_unique<Simulator>(*diagram, nullptr, config);
   }
   const Context& ctx() const { return sensor->GetMyContextFromRoot(sim->get_context()); }
-  const PointCloud& cloud() const {
-    return sensor->get_cloud_output_port().Eval<PointCloud>(ctx());
-  }
+  const PointCloud& cloud() const { return sensor->get_cloud_output_port().Eval(ctx()); }
   double age() const { return sensor->get_age_output_port().Eval(ctx())[0]; }
   const SampledCloudSensorState& state() const { return sensor->GetState(ctx()); }
 };
@@ -91,7 +91,7 @@ TEST(SampledCloudSensor, SamplesExactlyAtFortyHertzAndStripsMotion) {
     EXPECT_FALSE(c.has_accelerations());
     EXPECT_EQ(c.frame(), "camera");
     EXPECT_NEAR(rig.age(), t - tk, 1e-12);
-    rig.field->get_field_output_port().Eval<ImplicitField>(
+    rig.field->get_field_output_port().Eval(
         rig.field->GetMyContextFromRoot(rig.sim->get_context()));  // a consumer at every query
   }
   EXPECT_EQ(rig.state().samples_taken, 41);  // t = 0, 1/40, …, 1
@@ -218,10 +218,8 @@ TEST(SampledCloudSensor, WholeFrameDropoutKeepsTheOldSampleAndAges) {
   EXPECT_EQ(rig.state().frames_dropped, 41);
   // The field of an empty cloud flags it.
   const Context& fctx = rig.field->GetMyContextFromRoot(rig.sim->get_context());
-  EXPECT_TRUE(rig.field->get_field_output_port()
-                  .Eval<ImplicitField>(fctx)
-                  .Evaluate(Eigen::Vector3d::Zero())
-                  .empty);
+  EXPECT_TRUE(
+      rig.field->get_field_output_port().Eval(fctx).Evaluate(Eigen::Vector3d::Zero()).empty);
 }
 
 TEST(SampledCloudSensor, BadOptionsNameTheParameterAndValue) {

@@ -85,45 +85,54 @@ inline constraints::ImplicitField MakeField(Eigen::Matrix3Xd points, double radi
   return constraints::ImplicitField(constraints::PointCloud(std::move(points)), options);
 }
 
-/// A continuous-time robot plant on a RobotModel: state [q; q̇], inputs 0 "torque" (n) and
-/// 1 "tool_force" (3, a world-frame force at the tool point), outputs 0 "robot_state" and
-/// 1 "dynamics" (RobotModel::ComputeDynamics), both depending on the state only.
+/// A continuous-time robot plant on a RobotModel: state [q; q̇], inputs "torque" (n) and
+/// "tool_force" (3, a world-frame force at the tool point), outputs "robot_state" and
+/// "dynamics" (RobotModel::ComputeDynamics), both depending on the state only.
 class RobotPlant final : public systems::LeafSystem {
  public:
   RobotPlant(multibody::RobotModel model, const Eigen::VectorXd& q0)
-      : model_(std::move(model)), n_(model_.num_joints()) {
+      : model_(std::move(model)),
+        n_(model_.num_joints()),
+        torque_(DeclareVectorInputPort("torque", n_)),
+        force_(DeclareVectorInputPort("tool_force", 3)),
+        robot_state_(DeclareAbstractOutputPort<multibody::RobotState>(
+            "robot_state",
+            multibody::RobotState{Eigen::VectorXd::Zero(n_), Eigen::VectorXd::Zero(n_)},
+            [this](const systems::Context& c, multibody::RobotState* out) {
+              out->q = c.get_continuous_state().head(n_);
+              out->v = c.get_continuous_state().tail(n_);
+            },
+            {systems::DependencyTicket::xc()})),
+        dynamics_(DeclareAbstractOutputPort<multibody::RobotDynamics>(
+            "dynamics", multibody::RobotDynamics(n_),
+            [this](const systems::Context& c, multibody::RobotDynamics* out) {
+              model_.ComputeDynamics(Workspace(c), c.get_continuous_state().head(n_),
+                                     c.get_continuous_state().tail(n_), *out);
+            },
+            {systems::DependencyTicket::xc()})) {
     Eigen::VectorXd x0 = Eigen::VectorXd::Zero(2 * n_);
     x0.head(n_) = q0;
     DeclareContinuousState(x0);
-    torque_ = &DeclareVectorInputPort("torque", n_).port();
-    force_ = &DeclareVectorInputPort("tool_force", 3).port();
     workspace_ = DeclareScratch(std::shared_ptr<multibody::RobotWorkspace>());
-    multibody::RobotState state_model{Eigen::VectorXd::Zero(n_), Eigen::VectorXd::Zero(n_)};
-    DeclareAbstractOutputPort<multibody::RobotState>(
-        "robot_state", state_model,
-        [this](const systems::Context& c, multibody::RobotState* out) {
-          out->q = c.get_continuous_state().head(n_);
-          out->v = c.get_continuous_state().tail(n_);
-        },
-        {systems::DependencyTicket::xc()});
-    DeclareAbstractOutputPort<multibody::RobotDynamics>(
-        "dynamics", multibody::RobotDynamics(n_),
-        [this](const systems::Context& c, multibody::RobotDynamics* out) {
-          model_.ComputeDynamics(Workspace(c), c.get_continuous_state().head(n_),
-                                 c.get_continuous_state().tail(n_), *out);
-        },
-        {systems::DependencyTicket::xc()});
   }
   void DoCalcTimeDerivatives(const systems::Context& c,
                              Eigen::Ref<Eigen::VectorXd> xdot) const override {
     multibody::Vector6d wrench = multibody::Vector6d::Zero();
-    wrench.tail<3>() = force_->Eval(c);
+    wrench.tail<3>() = force_.Eval(c);
     xdot.head(n_) = c.get_continuous_state().tail(n_);
     model_.ForwardDynamics(Workspace(c), c.get_continuous_state().head(n_),
-                           c.get_continuous_state().tail(n_), torque_->Eval(c), wrench,
+                           c.get_continuous_state().tail(n_), torque_.Eval(c), wrench,
                            xdot.tail(n_));
   }
   const multibody::RobotModel& model() const { return model_; }
+  const systems::InputPortOf<Eigen::VectorXd>& get_torque_input_port() const { return torque_; }
+  const systems::InputPortOf<Eigen::VectorXd>& get_tool_force_input_port() const { return force_; }
+  const systems::OutputPortOf<multibody::RobotState>& get_robot_state_output_port() const {
+    return robot_state_;
+  }
+  const systems::OutputPortOf<multibody::RobotDynamics>& get_dynamics_output_port() const {
+    return dynamics_;
+  }
 
  private:
   multibody::RobotWorkspace& Workspace(const systems::Context& c) const {
@@ -134,39 +143,50 @@ class RobotPlant final : public systems::LeafSystem {
 
   multibody::RobotModel model_;
   int n_;
-  const systems::InputPort* torque_ = nullptr;
-  const systems::InputPort* force_ = nullptr;
+  systems::InputPortOf<Eigen::VectorXd> torque_;
+  systems::InputPortOf<Eigen::VectorXd> force_;
+  systems::OutputPortOf<multibody::RobotState> robot_state_;
+  systems::OutputPortOf<multibody::RobotDynamics> dynamics_;
   int workspace_ = -1;
 };
 
 /// A scripted tool point (a 3-"joint" Cartesian robot, J = I, A = I) whose height oscillates:
 /// continuous state [z, ż] with z̈ = −ω² (z − z_c), z(0) = z_c + a, so z(t) = z_c + a cos ωt
-/// (x, y fixed). Outputs 0 "robot_state" (q = x, q̇ = ẋ) and 1 "dynamics", state only.
+/// (x, y fixed). Outputs "robot_state" (q = x, q̇ = ẋ) and "dynamics", state only.
 class OscillatingProbe final : public systems::LeafSystem {
  public:
   OscillatingProbe(Eigen::Vector2d xy, double center, double amplitude, double omega)
-      : xy_(xy), center_(center), amplitude_(amplitude), omega_(omega) {
+      : xy_(xy),
+        center_(center),
+        amplitude_(amplitude),
+        omega_(omega),
+        robot_state_(DeclareAbstractOutputPort<multibody::RobotState>(
+            "robot_state",
+            multibody::RobotState{Eigen::VectorXd::Zero(3), Eigen::VectorXd::Zero(3)},
+            [this](const systems::Context& c, multibody::RobotState* out) {
+              out->q << xy_, c.get_continuous_state()[0];
+              out->v << 0.0, 0.0, c.get_continuous_state()[1];
+            },
+            {systems::DependencyTicket::xc()})),
+        dynamics_(DeclareAbstractOutputPort<multibody::RobotDynamics>(
+            "dynamics", multibody::RobotDynamics(3),
+            [this](const systems::Context& c, multibody::RobotDynamics* out) {
+              out->mass_matrix.setIdentity();
+              out->coriolis.setZero();
+              out->gravity.setZero();
+              out->tool_jacobian.setIdentity();
+              out->tool_position << xy_, c.get_continuous_state()[0];
+              out->tool_velocity << 0.0, 0.0, c.get_continuous_state()[1];
+              out->tool_bias_acceleration.setZero();
+            },
+            {systems::DependencyTicket::xc()})) {
     DeclareContinuousState(Eigen::Vector2d(center + amplitude, 0.0));
-    multibody::RobotState state_model{Eigen::VectorXd::Zero(3), Eigen::VectorXd::Zero(3)};
-    DeclareAbstractOutputPort<multibody::RobotState>(
-        "robot_state", state_model,
-        [this](const systems::Context& c, multibody::RobotState* out) {
-          out->q << xy_, c.get_continuous_state()[0];
-          out->v << 0.0, 0.0, c.get_continuous_state()[1];
-        },
-        {systems::DependencyTicket::xc()});
-    DeclareAbstractOutputPort<multibody::RobotDynamics>(
-        "dynamics", multibody::RobotDynamics(3),
-        [this](const systems::Context& c, multibody::RobotDynamics* out) {
-          out->mass_matrix.setIdentity();
-          out->coriolis.setZero();
-          out->gravity.setZero();
-          out->tool_jacobian.setIdentity();
-          out->tool_position << xy_, c.get_continuous_state()[0];
-          out->tool_velocity << 0.0, 0.0, c.get_continuous_state()[1];
-          out->tool_bias_acceleration.setZero();
-        },
-        {systems::DependencyTicket::xc()});
+  }
+  const systems::OutputPortOf<multibody::RobotState>& get_robot_state_output_port() const {
+    return robot_state_;
+  }
+  const systems::OutputPortOf<multibody::RobotDynamics>& get_dynamics_output_port() const {
+    return dynamics_;
   }
   void DoCalcTimeDerivatives(const systems::Context& c,
                              Eigen::Ref<Eigen::VectorXd> xdot) const override {
@@ -180,6 +200,8 @@ class OscillatingProbe final : public systems::LeafSystem {
  private:
   Eigen::Vector2d xy_;
   double center_, amplitude_, omega_;
+  systems::OutputPortOf<multibody::RobotState> robot_state_;
+  systems::OutputPortOf<multibody::RobotDynamics> dynamics_;
 };
 
 /// The same scripted probe without continuous state: the tool position is a function of time,
@@ -187,27 +209,35 @@ class OscillatingProbe final : public systems::LeafSystem {
 class ScriptedProbe final : public systems::LeafSystem {
  public:
   ScriptedProbe(Eigen::Vector2d xy, double center, double amplitude, double omega)
-      : xy_(xy), center_(center), amplitude_(amplitude), omega_(omega) {
-    multibody::RobotState state_model{Eigen::VectorXd::Zero(3), Eigen::VectorXd::Zero(3)};
-    DeclareAbstractOutputPort<multibody::RobotState>(
-        "robot_state", state_model,
-        [this](const systems::Context& c, multibody::RobotState* out) {
-          out->q = Position(c.get_time());
-          out->v = Velocity(c.get_time());
-        },
-        {systems::DependencyTicket::time()});
-    DeclareAbstractOutputPort<multibody::RobotDynamics>(
-        "dynamics", multibody::RobotDynamics(3),
-        [this](const systems::Context& c, multibody::RobotDynamics* out) {
-          out->mass_matrix.setIdentity();
-          out->coriolis.setZero();
-          out->gravity.setZero();
-          out->tool_jacobian.setIdentity();
-          out->tool_position = Position(c.get_time());
-          out->tool_velocity = Velocity(c.get_time());
-          out->tool_bias_acceleration.setZero();
-        },
-        {systems::DependencyTicket::time()});
+      : xy_(xy),
+        center_(center),
+        amplitude_(amplitude),
+        omega_(omega),
+        robot_state_(DeclareAbstractOutputPort<multibody::RobotState>(
+            "robot_state",
+            multibody::RobotState{Eigen::VectorXd::Zero(3), Eigen::VectorXd::Zero(3)},
+            [this](const systems::Context& c, multibody::RobotState* out) {
+              out->q = Position(c.get_time());
+              out->v = Velocity(c.get_time());
+            },
+            {systems::DependencyTicket::time()})),
+        dynamics_(DeclareAbstractOutputPort<multibody::RobotDynamics>(
+            "dynamics", multibody::RobotDynamics(3),
+            [this](const systems::Context& c, multibody::RobotDynamics* out) {
+              out->mass_matrix.setIdentity();
+              out->coriolis.setZero();
+              out->gravity.setZero();
+              out->tool_jacobian.setIdentity();
+              out->tool_position = Position(c.get_time());
+              out->tool_velocity = Velocity(c.get_time());
+              out->tool_bias_acceleration.setZero();
+            },
+            {systems::DependencyTicket::time()})) {}
+  const systems::OutputPortOf<multibody::RobotState>& get_robot_state_output_port() const {
+    return robot_state_;
+  }
+  const systems::OutputPortOf<multibody::RobotDynamics>& get_dynamics_output_port() const {
+    return dynamics_;
   }
   Eigen::Vector3d Position(double t) const {
     return {xy_.x(), xy_.y(), center_ + amplitude_ * std::cos(omega_ * t)};
@@ -219,6 +249,8 @@ class ScriptedProbe final : public systems::LeafSystem {
  private:
   Eigen::Vector2d xy_;
   double center_, amplitude_, omega_;
+  systems::OutputPortOf<multibody::RobotState> robot_state_;
+  systems::OutputPortOf<multibody::RobotDynamics> dynamics_;
 };
 
 /// A field whose points move with known motion: xᵢ(t) = xᵢ⁰ + a sin ωt (one amplitude vector a
@@ -227,27 +259,32 @@ class MovingFieldSource final : public systems::LeafSystem {
  public:
   MovingFieldSource(Eigen::Matrix3Xd points, Eigen::Vector3d amplitude, double omega,
                     constraints::ImplicitFieldOptions options)
-      : points_(std::move(points)), amplitude_(amplitude), omega_(omega) {
-    DeclareAbstractOutputPort<constraints::ImplicitField>(
-        "field", constraints::ImplicitField(constraints::PointCloud(), options),
-        [this](const systems::Context& c, constraints::ImplicitField* out) {
-          const double t = c.get_time();
-          const Eigen::Index n = points_.cols();
-          Eigen::Matrix3Xd x = points_.colwise() + amplitude_ * std::sin(omega_ * t);
-          Eigen::Matrix3Xd v = (amplitude_ * omega_ * std::cos(omega_ * t)).replicate(1, n);
-          Eigen::Matrix3Xd a =
-              (-amplitude_ * omega_ * omega_ * std::sin(omega_ * t)).replicate(1, n);
-          constraints::PointCloud cloud(std::move(x), std::move(v), std::move(a));
-          cloud.set_timestamp(t);
-          out->Rebuild(std::move(cloud));
-        },
-        {systems::DependencyTicket::time()});
+      : points_(std::move(points)),
+        amplitude_(amplitude),
+        omega_(omega),
+        field_(DeclareAbstractOutputPort<constraints::ImplicitField>(
+            "field", constraints::ImplicitField(constraints::PointCloud(), options),
+            [this](const systems::Context& c, constraints::ImplicitField* out) {
+              const double t = c.get_time();
+              const Eigen::Index n = points_.cols();
+              Eigen::Matrix3Xd x = points_.colwise() + amplitude_ * std::sin(omega_ * t);
+              Eigen::Matrix3Xd v = (amplitude_ * omega_ * std::cos(omega_ * t)).replicate(1, n);
+              Eigen::Matrix3Xd a =
+                  (-amplitude_ * omega_ * omega_ * std::sin(omega_ * t)).replicate(1, n);
+              constraints::PointCloud cloud(std::move(x), std::move(v), std::move(a));
+              cloud.set_timestamp(t);
+              out->Rebuild(std::move(cloud));
+            },
+            {systems::DependencyTicket::time()})) {}
+  const systems::OutputPortOf<constraints::ImplicitField>& get_field_output_port() const {
+    return field_;
   }
 
  private:
   Eigen::Matrix3Xd points_;
   Eigen::Vector3d amplitude_;
   double omega_;
+  systems::OutputPortOf<constraints::ImplicitField> field_;
 };
 
 }  // namespace dac::control::test

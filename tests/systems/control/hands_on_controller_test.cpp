@@ -1,15 +1,20 @@
-// HandsOnController (§IV.B): ports, state, witnesses and events as the header lists them; free
+// HandsOnController (§IV.B), a diagram of this folder's blocks: ports and blocks as the header
+// lists them, the mode switch's witnesses and the events of the switch and the tangent task; free
 // mode is eq. (21) and constrained mode eq. (20), torque for torque against TaskHierarchySolver
-// called directly on the laws (random LWR configurations and clouds); the mode follows the
-// hysteresis automaton on random level sequences (no chatter between f_engage and f_disengage);
-// in a Simulator run the witnesses put the switches at the analytic crossing times of a scripted
+// called directly on the laws (random LWR configurations and clouds), and the inactive mode's
+// hierarchy (and the tasks only it reads) is not computed; the mode follows the hysteresis
+// automaton on random level sequences (no chatter between f_engage and f_disengage); in a
+// Simulator run the witnesses put the switches at the analytic crossing times of a scripted
 // level, and without witnesses the switch comes at the next periodic mode update;
 // GetImplicitFunctionState is the IF law's result for the context's inputs in either mode,
-// without evaluating the torque (a cache entry, not what an earlier evaluation left); a full tick
-// [RobotDynamicsEvaluator + MetaballField (10³ points) → HandsOnController] allocates nothing;
-// bad options and missing or ill-sized inputs name what is at fault.
+// without evaluating the torque (a cache entry, not what an earlier evaluation left), and
+// EvalFieldAtTool the field sampled at the tool; a full tick [RobotDynamicsEvaluator +
+// MetaballField (10³ points) → HandsOnController] allocates nothing, run by the event engine (as
+// the real-time executor does) or by the context helpers (UpdateModeAt); bad options and missing
+// or ill-sized inputs name what is at fault.
 #include "dac/systems/control/hands_on_controller.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -28,6 +33,7 @@
 #include "dac/systems/constraints/metaball_field.h"
 #include "dac/systems/constraints/wendland_kernel.h"
 #include "dac/systems/framework/diagram_builder.h"
+#include "dac/systems/framework/event_engine.h"
 #include "dac/systems/multibody/robot_dynamics_evaluator.h"
 
 namespace dac::control {
@@ -48,8 +54,16 @@ HandsOnControllerOptions Options(double engage, double disengage) {
   return o;
 }
 
-TEST(HandsOnController, PortsStateWitnessesAndEventsAreAsDocumented) {
+/// Whether `port` (an output of `block`, a leaf of `controller`) holds a computed value in the
+/// controller's context `context`.
+bool Computed(const HandsOnController& controller, const systems::Context& context,
+              const systems::System& block, const systems::OutputPort& port) {
+  return controller.GetSubsystemContext(block, context).is_cache_entry_valid(port.cache_index());
+}
+
+TEST(HandsOnController, PortsBlocksWitnessesAndEventsAreAsDocumented) {
   HandsOnController block(7, HandsOnControllerOptions{});
+  EXPECT_EQ(block.get_name(), "hands_on_controller");
   ASSERT_EQ(block.num_input_ports(), 3);
   ASSERT_EQ(block.num_output_ports(), 4);
   EXPECT_EQ(block.get_dynamics_input_port().get_name(), "dynamics");
@@ -65,37 +79,75 @@ TEST(HandsOnController, PortsStateWitnessesAndEventsAreAsDocumented) {
   EXPECT_EQ(block.get_last_switch_output_port().size(), 3);
   EXPECT_EQ(block.num_joints(), 7);
   EXPECT_EQ(block.num_continuous_states(), 0);
-  EXPECT_EQ(block.num_discrete_state_groups(), 1);
-  EXPECT_EQ(block.num_abstract_states(), 1);
-  ASSERT_EQ(block.witnesses().size(), 2u);
-  EXPECT_EQ(block.witnesses()[0].name, "engage");
-  EXPECT_EQ(block.witnesses()[0].direction, systems::WitnessDirection::kPositiveThenNonPositive);
-  EXPECT_EQ(block.witnesses()[1].name, "disengage");
-  EXPECT_EQ(block.witnesses()[1].direction, systems::WitnessDirection::kNegativeThenNonNegative);
+
+  // The blocks: each a subsystem of the controller, wired as the header draws it.
+  const std::vector<const systems::System*> blocks = {&block.sampler(),
+                                                      &block.implicit_function_task(),
+                                                      &block.tangent_task(),
+                                                      &block.cartesian_task(),
+                                                      &block.posture_task(),
+                                                      &block.free_hierarchy(),
+                                                      &block.constrained_hierarchy(),
+                                                      &block.switcher()};
+  for (const systems::System* b : blocks) {
+    bool found = false;
+    for (int i = 0; i < block.num_subsystems(); ++i) found |= &block.get_subsystem(i) == b;
+    EXPECT_TRUE(found) << b->get_name();
+  }
+  EXPECT_EQ(block.free_hierarchy().solver().task_dimensions(), (std::vector<int>{3, 7}));
+  EXPECT_EQ(block.constrained_hierarchy().solver().task_dimensions(), (std::vector<int>{1, 2, 7}));
+  EXPECT_EQ(block.tangent_task().target_source(), CartesianTargetSource::kToolPoint);
+  EXPECT_EQ(block.tangent_task().frame_update_period(), 1e-3);
+  EXPECT_EQ(block.cartesian_task().dimension(), 3);
+  EXPECT_EQ(block.switcher().options().engage_level, 0.0);
+  EXPECT_EQ(block.switcher().options().disengage_level, 0.1);
+  EXPECT_EQ(block.mode_switch().engage_level(), 0.0);
+  EXPECT_EQ(block.mode_switch().disengage_level(), 0.1);
+  // The exported ports forward the blocks' own.
+  EXPECT_EQ(block.get_torque_output_port()->forwarded_port(),
+            &block.switcher().get_torque_output_port().port());
+  EXPECT_EQ(block.get_level_set_output_port()->forwarded_port(),
+            &block.sampler().get_level_set_output_port().port());
+
+  // Witnesses on the switch; initialization + periodic updates on the switch and the tangent task.
+  const ConstraintModeSwitch& sw = block.switcher();
+  ASSERT_EQ(sw.witnesses().size(), 2u);
+  EXPECT_EQ(sw.witnesses()[0].name, "engage");
+  EXPECT_EQ(sw.witnesses()[0].direction, systems::WitnessDirection::kPositiveThenNonPositive);
+  EXPECT_EQ(sw.witnesses()[1].name, "disengage");
+  EXPECT_EQ(sw.witnesses()[1].direction, systems::WitnessDirection::kNegativeThenNonNegative);
+  auto context = block.CreateDefaultContext();
+  systems::EventCollection collection;
+  block.GetEvents(context.get(), &collection);
+  EXPECT_EQ(collection.witnesses.size(), 2u);
   int initialization = 0, periodic = 0;
-  for (const auto& e : block.events()) {
-    if (e.trigger == systems::EventTrigger::kInitialization) ++initialization;
-    if (e.trigger == systems::EventTrigger::kPeriodic) {
+  for (const auto& e : collection.events) {
+    const systems::System* owner = collection.leaves[static_cast<size_t>(e.leaf)].system;
+    EXPECT_TRUE(owner == &block.switcher() || owner == &block.tangent_task()) << owner->get_name();
+    EXPECT_EQ(e.declaration->action(), systems::EventAction::kUnrestrictedUpdate);
+    if (e.declaration->trigger == systems::EventTrigger::kInitialization) ++initialization;
+    if (e.declaration->trigger == systems::EventTrigger::kPeriodic) {
       ++periodic;
-      EXPECT_EQ(e.period, 1e-3);
-      EXPECT_EQ(e.action(), systems::EventAction::kUnrestrictedUpdate);
+      EXPECT_EQ(e.declaration->period, 1e-3);
     }
   }
-  EXPECT_EQ(initialization, 1);
-  EXPECT_EQ(periodic, 1);
+  EXPECT_EQ(initialization, 2);
+  EXPECT_EQ(periodic, 2);
 
   HandsOnControllerOptions o;
   o.use_witnesses = false;
-  EXPECT_TRUE(HandsOnController(7, o).witnesses().empty());
+  EXPECT_TRUE(HandsOnController(7, o).switcher().witnesses().empty());
   o.use_witnesses = true;
   o.mode_update_period = 0.0;
   HandsOnController witnesses_only(7, o);
-  EXPECT_EQ(witnesses_only.events().size(), 1u);  // the initialization update only
+  EXPECT_EQ(witnesses_only.switcher().events().size(), 1u);  // the initialization update only
+  EXPECT_EQ(witnesses_only.tangent_task().events().size(), 1u);
 
-  auto context = block.CreateDefaultContext();
-  const Eigen::VectorXd& xd = context->get_discrete_state(0);
-  ASSERT_EQ(xd.size(), HandsOnController::kModeStateSize);
-  EXPECT_EQ(xd(HandsOnController::kMode), 0.0);
+  // State: the switch's discrete group; the helpers take the controller's context.
+  const Eigen::VectorXd& xd =
+      block.GetSubsystemContext(block.switcher(), *context).get_discrete_state(0);
+  ASSERT_EQ(xd.size(), ConstraintModeSwitch::kModeStateSize);
+  EXPECT_EQ(xd(ConstraintModeSwitch::kMode), 0.0);
   EXPECT_EQ(block.GetMode(*context), ConstraintMode::kFree);
   EXPECT_EQ(block.GetSwitchCount(*context), 0);
   EXPECT_TRUE(std::isnan(block.GetLastSwitchTime(*context)));
@@ -104,6 +156,7 @@ TEST(HandsOnController, PortsStateWitnessesAndEventsAreAsDocumented) {
   block.SetMode(context.get(), ConstraintMode::kConstrained);
   EXPECT_EQ(block.get_mode_output_port().Eval(*context)(0), 1.0);
   EXPECT_EQ(block.GetSwitchCount(*context), 0);  // SetMode is not a switch
+  EXPECT_TRUE(std::isnan(block.get_last_switch_output_port().Eval(*context)(1)));
 }
 
 /// The LWR at a random configuration with a few points near the tool.
@@ -154,6 +207,12 @@ HandsOnControllerOptions RandomOptions() {
   return o;
 }
 
+void FixScene(const HandsOnController& block, systems::Context* context, const LwrScene& scene) {
+  block.get_dynamics_input_port().FixValue(context, scene.dynamics);
+  block.get_robot_state_input_port().FixValue(context, scene.state);
+  block.get_field_input_port().FixValue(context, scene.field);
+}
+
 void ExpectSameTorque(const Eigen::VectorXd& got, const Eigen::VectorXd& expected) {
   RC_ASSERT(got.size() == expected.size());
   RC_ASSERT((got - expected).norm() <= 1e-9 * (1.0 + expected.norm()));
@@ -184,8 +243,8 @@ ImplicitFunctionTaskState LawsImplicitFunctionState(const LwrScene& scene,
 }
 
 // GetImplicitFunctionState is a cache entry computed from the context: the law's result for the
-// current inputs in either mode, without evaluating the torque, and current after an input
-// changes (nothing left over from an earlier evaluation).
+// current inputs in either mode, without evaluating the torque (neither hierarchy is computed),
+// and current after an input changes (nothing left over from an earlier evaluation).
 RC_GTEST_PROP(HandsOnController, ImplicitFunctionStateIsTheLawsForTheContextInEitherMode, ()) {
   const HandsOnControllerOptions o = RandomOptions();
   HandsOnController block(7, o);
@@ -193,19 +252,29 @@ RC_GTEST_PROP(HandsOnController, ImplicitFunctionStateIsTheLawsForTheContextInEi
   const ConstraintMode mode =
       *rc::gen::arbitrary<bool>() ? ConstraintMode::kConstrained : ConstraintMode::kFree;
   block.SetMode(context.get(), mode);
-  const int torque_entry = block.get_torque_output_port().cache_index();
+  const auto torque_computed = [&] {
+    return Computed(block, *context, block.switcher(), block.switcher().get_torque_output_port());
+  };
+  const auto hierarchy_computed = [&](const TaskHierarchy& h) {
+    return Computed(block, *context, h, h.get_torque_output_port());
+  };
   int active = 0;
   for (int k = 0; k < 3; ++k) {
     const LwrScene scene = MakeLwrScene();
-    block.get_dynamics_input_port().FixValue(context.get(), scene.dynamics);
-    block.get_robot_state_input_port().FixValue(context.get(), scene.state);
-    block.get_field_input_port().FixValue(context.get(), scene.field);
+    FixScene(block, context.get(), scene);
     const ImplicitFunctionTaskState expected = LawsImplicitFunctionState(scene, o);
     active += expected.active ? 1 : 0;
     AssertSameImplicitFunctionState(block.GetImplicitFunctionState(*context), expected);
-    RC_ASSERT(!context->is_cache_entry_valid(torque_entry));  // the torque was not evaluated
+    RC_ASSERT(!torque_computed());  // the torque was not evaluated
+    RC_ASSERT(!hierarchy_computed(block.free_hierarchy()));
+    RC_ASSERT(!hierarchy_computed(block.constrained_hierarchy()));
+    // The field sample the IF task read is the field at the tool point.
+    const FieldAtTool& at = block.EvalFieldAtTool(*context);
+    RC_ASSERT(at.sample.value == scene.field.Value(scene.dynamics.tool_position));
+    RC_ASSERT(at.raw.f == at.sample.value);
     if (*rc::gen::arbitrary<bool>()) {  // evaluating the torque changes nothing
       block.get_torque_output_port().Eval(*context);
+      RC_ASSERT(torque_computed());
       AssertSameImplicitFunctionState(block.GetImplicitFunctionState(*context), expected);
     }
   }
@@ -218,9 +287,7 @@ RC_GTEST_PROP(HandsOnController, FreeModeIsEq21, ()) {
   const HandsOnControllerOptions o = RandomOptions();
   HandsOnController block(7, o);
   auto context = block.CreateDefaultContext();
-  block.get_dynamics_input_port().FixValue(context.get(), scene.dynamics);
-  block.get_robot_state_input_port().FixValue(context.get(), scene.state);
-  block.get_field_input_port().FixValue(context.get(), scene.field);
+  FixScene(block, context.get(), scene);
   block.SetMode(context.get(), ConstraintMode::kFree);
   const Eigen::VectorXd torque = block.get_torque_output_port().Eval(*context);
 
@@ -228,15 +295,23 @@ RC_GTEST_PROP(HandsOnController, FreeModeIsEq21, ()) {
   const CartesianTaskLaw cartesian(7, o.cartesian);
   const PostureTaskLaw posture(7, o.posture);
   TaskSpec c = cartesian.MakeTaskSpec(), p = posture.MakeTaskSpec();
-  CartesianTarget target;
-  target.position = scene.dynamics.tool_position;
-  cartesian.Compute(scene.dynamics, target, &c);
+  cartesian.Compute(scene.dynamics, TargetAtToolPoint(scene.dynamics.tool_position), &c);
   posture.Compute(scene.state, o.posture_target, &p);
   const TaskHierarchySolver solver(7, {3, 7}, o.hierarchy);
   auto ws = solver.MakeWorkspace();
   const TaskSpec* tasks[2] = {&c, &p};
   solver.Solve(scene.dynamics, std::span<const TaskSpec* const>(tasks, 2), &ws);
   ExpectSameTorque(torque, ws.torque);
+  // The constrained mode's hierarchy and the tasks only it reads were not computed (its torque
+  // input is read on demand), nor was the field sampled.
+  RC_ASSERT(!Computed(block, *context, block.constrained_hierarchy(),
+                      block.constrained_hierarchy().get_torque_output_port()));
+  RC_ASSERT(!Computed(block, *context, block.implicit_function_task(),
+                      block.implicit_function_task().get_task_output_port()));
+  RC_ASSERT(!Computed(block, *context, block.tangent_task(),
+                      block.tangent_task().get_task_output_port()));
+  RC_ASSERT(
+      !Computed(block, *context, block.sampler(), block.sampler().get_field_at_tool_output_port()));
   RC_ASSERT(block.get_level_set_output_port().Eval(*context)(0) ==
             scene.field.Value(scene.dynamics.tool_position));
 }
@@ -246,11 +321,9 @@ RC_GTEST_PROP(HandsOnController, ConstrainedModeIsEq20, ()) {
   const HandsOnControllerOptions o = RandomOptions();
   HandsOnController block(7, o);
   auto context = block.CreateDefaultContext();
-  block.get_dynamics_input_port().FixValue(context.get(), scene.dynamics);
-  block.get_robot_state_input_port().FixValue(context.get(), scene.state);
-  block.get_field_input_port().FixValue(context.get(), scene.field);
+  FixScene(block, context.get(), scene);
   block.SetMode(context.get(), ConstraintMode::kConstrained);
-  // The IF law's quantities are the block's own cache entry: readable before any torque.
+  // The IF law's quantities are the IF task's own cache entry: readable before any torque.
   const ImplicitFunctionTaskState before_torque = block.GetImplicitFunctionState(*context);
   const Eigen::VectorXd torque = block.get_torque_output_port().Eval(*context);
 
@@ -264,10 +337,9 @@ RC_GTEST_PROP(HandsOnController, ConstrainedModeIsEq20, ()) {
            p = posture.MakeTaskSpec();
   const ImplicitFunctionTaskState if_state =
       implicit_function.Compute(at.sample, scene.dynamics, &i);
-  CartesianTarget target;
-  target.position = scene.dynamics.tool_position;
   TangentFrame frame = o.initial_frame;
-  tangent.Compute(at.sample, scene.dynamics, target, &frame, &t);
+  tangent.Compute(at.sample, scene.dynamics, TargetAtToolPoint(scene.dynamics.tool_position),
+                  &frame, &t);
   posture.Compute(scene.state, o.posture_target, &p);
   const TaskHierarchySolver solver(7, {1, 2, 7}, o.hierarchy);
   auto ws = solver.MakeWorkspace();
@@ -277,6 +349,11 @@ RC_GTEST_PROP(HandsOnController, ConstrainedModeIsEq20, ()) {
   ExpectSameTorque(torque, ws.torque);
   AssertSameImplicitFunctionState(before_torque, if_state);
   AssertSameImplicitFunctionState(block.GetImplicitFunctionState(*context), if_state);
+  // The free mode's hierarchy and the Cartesian task were not computed.
+  RC_ASSERT(!Computed(block, *context, block.free_hierarchy(),
+                      block.free_hierarchy().get_torque_output_port()));
+  RC_ASSERT(!Computed(block, *context, block.cartesian_task(),
+                      block.cartesian_task().get_task_output_port()));
   // The two modes differ whenever the IF task pulls (a sanity check that both were computed).
   if (if_state.active && std::abs(if_state.reference_acceleration) > 1e-3) {
     block.SetMode(context.get(), ConstraintMode::kFree);
@@ -486,6 +563,9 @@ TEST(HandsOnController, BadOptionsNameTheOption) {
   o.mode_update_period = -1e-3;
   test::ExpectThrowNaming<std::invalid_argument>([&] { HandsOnController(7, o); },
                                                  {"mode_update_period"});
+  o.mode_update_period = std::numeric_limits<double>::infinity();
+  test::ExpectThrowNaming<std::invalid_argument>([&] { HandsOnController(7, o); },
+                                                 {"mode_update_period"});
   o.mode_update_period = 0.0;
   o.use_witnesses = false;
   test::ExpectThrowNaming<std::invalid_argument>([&] { HandsOnController(7, o); },
@@ -502,28 +582,46 @@ TEST(HandsOnController, BadOptionsNameTheOption) {
   test::ExpectThrowNaming<std::invalid_argument>([&] { HandsOnController(7, o); },
                                                  {"ImplicitFunctionTaskLaw", "kp"});
   o = HandsOnControllerOptions{};
+  o.tangent.kd = -1.0;
+  test::ExpectThrowNaming<std::invalid_argument>([&] { HandsOnController(7, o); },
+                                                 {"CartesianTangentTaskLaw", "kd"});
+  o = HandsOnControllerOptions{};
+  o.cartesian.kp = std::nan("");
+  test::ExpectThrowNaming<std::invalid_argument>([&] { HandsOnController(7, o); },
+                                                 {"CartesianTaskLaw", "kp"});
+  o = HandsOnControllerOptions{};
   o.posture.kd = -1.0;
   test::ExpectThrowNaming<std::invalid_argument>([&] { HandsOnController(7, o); },
                                                  {"PostureTaskLaw", "kd"});
   o = HandsOnControllerOptions{};
   o.hierarchy.singular_value_tolerance = -1.0;
-  EXPECT_THROW(HandsOnController(7, o), std::invalid_argument);
+  test::ExpectThrowNaming<std::invalid_argument>([&] { HandsOnController(7, o); },
+                                                 {"singular_value_tolerance"});
 }
 
 TEST(HandsOnController, MissingAndIllSizedInputsNameThePort) {
+  // Errors from inside the diagram name the port and the block that reads it (the field is read
+  // by the sampler, the robot state by the posture task).
   HandsOnController block(3, HandsOnControllerOptions{});
   block.set_name("hands_on");
   auto context = block.CreateDefaultContext();
   block.get_dynamics_input_port().FixValue(context.get(), ToolAt(0.03));
   block.get_robot_state_input_port().FixValue(
       context.get(), RobotState{Eigen::VectorXd::Zero(3), Eigen::VectorXd::Zero(3)});
-  test::ExpectThrowNaming<std::logic_error>([&] { block.get_torque_output_port().Eval(*context); },
-                                            {"field", "hands_on"});
   test::ExpectThrowNaming<std::logic_error>(
-      [&] { block.get_level_set_output_port().Eval(*context); }, {"field", "hands_on"});
+      [&] { block.get_level_set_output_port().Eval(*context); }, {"field", "sampler"});
+  test::ExpectThrowNaming<std::logic_error>([&] { block.EvalFieldAtTool(*context); },
+                                            {"field", "sampler"});
+  // Free, the torque does not read the field (only the constrained hierarchy does); constrained
+  // it does.
+  EXPECT_NO_THROW(block.get_torque_output_port().Eval(*context));
+  block.SetMode(context.get(), ConstraintMode::kConstrained);
+  test::ExpectThrowNaming<std::logic_error>([&] { block.get_torque_output_port().Eval(*context); },
+                                            {"field", "sampler"});
   block.get_field_input_port().FixValue(context.get(),
                                         test::MakeField(OnePointAtOrigin(), kRadius, kRMin));
   EXPECT_NO_THROW(block.get_torque_output_port().Eval(*context));
+  block.SetMode(context.get(), ConstraintMode::kFree);
 
   HandsOnController no_state(3, HandsOnControllerOptions{});
   no_state.set_name("no_state");
@@ -531,10 +629,17 @@ TEST(HandsOnController, MissingAndIllSizedInputsNameThePort) {
   no_state.get_dynamics_input_port().FixValue(c2.get(), ToolAt(0.03));
   no_state.get_field_input_port().FixValue(c2.get(), MakeEmptyImplicitField());
   test::ExpectThrowNaming<std::logic_error>([&] { no_state.get_torque_output_port().Eval(*c2); },
-                                            {"robot_state", "no_state"});
+                                            {"robot_state", "posture_task"});
+  // ... and the check a driver runs before starting names it too.
+  test::ExpectThrowNaming<std::logic_error>([&] { no_state.ThrowIfAnyInputMissing(*c2); },
+                                            {"robot_state"});
 
-  // Dynamics or state of a robot with another joint count: the laws name the sizes.
+  // Dynamics or state of a robot with another joint count: the laws name the sizes, in either
+  // mode.
   block.get_dynamics_input_port().FixValue(context.get(), RobotDynamics(7));
+  test::ExpectThrowNaming<std::invalid_argument>(
+      [&] { block.get_torque_output_port().Eval(*context); }, {"3x7", "3 joints"});
+  block.SetMode(context.get(), ConstraintMode::kConstrained);
   test::ExpectThrowNaming<std::invalid_argument>(
       [&] { block.get_torque_output_port().Eval(*context); }, {"3x7", "3 joints"});
   block.get_dynamics_input_port().FixValue(context.get(), ToolAt(0.03));
@@ -543,16 +648,20 @@ TEST(HandsOnController, MissingAndIllSizedInputsNameThePort) {
   test::ExpectThrowNaming<std::invalid_argument>(
       [&] { block.get_torque_output_port().Eval(*context); }, {"PostureTaskLaw", "size 3"});
   test::ExpectThrowNaming<std::logic_error>(
-      [&] { block.get_field_input_port().FixValue(context.get(), Eigen::VectorXd::Zero(3)); },
+      [&] {
+        block.get_field_input_port().port().FixValue(context.get(), Eigen::VectorXd::Zero(3));
+      },
       {"field", "hands_on"});
 
-  // Accessors refuse a context that is not the block's own.
+  // The helpers refuse a context that is not the controller's own.
   HandsOnController other(3, HandsOnControllerOptions{});
   other.set_name("other");
-  test::ExpectThrowNaming<std::invalid_argument>([&] { other.GetMode(*context); },
-                                                 {"GetMode", "hands_on", "other"});
-  test::ExpectThrowNaming<std::invalid_argument>([&] { other.UpdateModeAt(context.get()); },
-                                                 {"UpdateModeAt"});
+  test::ExpectThrowNaming<std::logic_error>([&] { other.GetMode(*context); },
+                                            {"hands_on", "other"});
+  test::ExpectThrowNaming<std::logic_error>([&] { other.UpdateModeAt(context.get()); },
+                                            {"hands_on", "other"});
+  test::ExpectThrowNaming<std::logic_error>([&] { other.GetImplicitFunctionState(*context); },
+                                            {"hands_on", "other"});
 }
 
 /// 40 × 25 = 1000 points on a horizontal grid (spacing h) centred on (cx, cy) at height z0.
@@ -567,35 +676,46 @@ Eigen::Matrix3Xd Grid1000(double cx, double cy, double z0, double h) {
   return p;
 }
 
-TEST(HandsOnController, FullTickAllocatesNothingWithANewConfigurationEachTick) {
-  // [robot_state → RobotDynamicsEvaluator → dynamics], [cloud (10³ points) → MetaballField →
-  // field], both → HandsOnController; each tick: a new q, the periodic mode update, the torque.
-  const int n = 7;
-  Eigen::VectorXd q0(n);
-  q0 << 0.1, 0.5, -0.2, -1.2, 0.3, 0.6, 0.0;
-  const RobotDynamics d0 = test::DynamicsAt(LwrModel(), q0, Eigen::VectorXd::Zero(n));
-  const Eigen::Vector3d x0 = d0.tool_position;
-  constraints::ImplicitFieldOptions field_options;  // R = 5 mm, r_min = 2.5 mm
-  const constraints::PointCloud cloud(Grid1000(x0.x(), x0.y(), x0.z() - 0.003, 0.0025));
+/// [robot_state → RobotDynamicsEvaluator → dynamics], [cloud (10³ points) → MetaballField →
+/// field], both → HandsOnController; the LWR moves a little about q0 each tick, in and out of the
+/// level where the mode switches.
+struct TickLoop {
+  static constexpr int n = 7;
+  std::unique_ptr<systems::Diagram> diagram;
+  const HandsOnController* controller = nullptr;
+  const constraints::MetaballField* metaballs = nullptr;
+  std::unique_ptr<systems::Context> context;
+  systems::Context* controller_context = nullptr;
+  int state_in = -1, torque_out = -1;
+  Eigen::VectorXd q0 = Eigen::VectorXd::Zero(n);
+  Eigen::VectorXd phase = Eigen::VectorXd::LinSpaced(n, 0.0, 3.0);
+  systems::Value<RobotState> state_value{
+      RobotState{Eigen::VectorXd::Zero(n), Eigen::VectorXd::Zero(n)}};
 
-  systems::DiagramBuilder b;
-  auto* robot = b.AddNamedSystem<multibody::RobotDynamicsEvaluator>("robot", LwrModel());
-  auto* metaballs = b.AddNamedSystem<constraints::MetaballField>("metaballs", field_options);
-  auto* controller = b.AddNamedSystem<HandsOnController>("hands_on", n, Options(0.0, 0.05));
-  const int state_in = b.ExportInput(robot->get_robot_state_input_port(), "robot_state");
-  b.ConnectToExportedInput(state_in, controller->get_robot_state_input_port());
-  b.Connect(robot->get_dynamics_output_port(), controller->get_dynamics_input_port());
-  b.FixInput(metaballs->get_cloud_input_port(), cloud);
-  b.Connect(metaballs->get_field_output_port(), controller->get_field_input_port());
-  const int torque_out = b.ExportOutput(controller->get_torque_output_port(), "torque");
-  auto diagram = b.Build("hands_on_tick");
-  auto context = diagram->CreateDefaultContext();
-  systems::Context& cc = controller->GetMyMutableContextFromRoot(context.get());
-
-  systems::Value<RobotState> state_value(RobotState{q0, Eigen::VectorXd::Zero(n)});
-  const Eigen::VectorXd phase = Eigen::VectorXd::LinSpaced(n, 0.0, 3.0);
-  int constrained_ticks = 0, free_ticks = 0;
-  auto tick = [&](int k) {
+  TickLoop() {
+    q0 << 0.1, 0.5, -0.2, -1.2, 0.3, 0.6, 0.0;
+    const RobotDynamics d0 = test::DynamicsAt(LwrModel(), q0, Eigen::VectorXd::Zero(n));
+    const Eigen::Vector3d x0 = d0.tool_position;
+    constraints::ImplicitFieldOptions field_options;  // R = 5 mm, r_min = 2.5 mm
+    const constraints::PointCloud cloud(Grid1000(x0.x(), x0.y(), x0.z() - 0.003, 0.0025));
+    systems::DiagramBuilder b;
+    auto* robot = b.AddNamedSystem<multibody::RobotDynamicsEvaluator>("robot", LwrModel());
+    auto* field = b.AddNamedSystem<constraints::MetaballField>("metaballs", field_options);
+    auto* hands_on = b.AddNamedSystem<HandsOnController>("hands_on", n, Options(0.0, 0.05));
+    state_in = b.ExportInput(robot->get_robot_state_input_port(), "robot_state");
+    b.ConnectToExportedInput(state_in, hands_on->get_robot_state_input_port());
+    b.Connect(robot->get_dynamics_output_port(), hands_on->get_dynamics_input_port());
+    b.FixInput(field->get_cloud_input_port(), cloud);
+    b.Connect(field->get_field_output_port(), hands_on->get_field_input_port());
+    torque_out = b.ExportOutput(hands_on->get_torque_output_port(), "torque");
+    diagram = b.Build("hands_on_tick");
+    controller = hands_on;
+    metaballs = field;
+    context = diagram->CreateDefaultContext();
+    controller_context = &controller->GetMyMutableContextFromRoot(context.get());
+  }
+  /// The configuration of tick k, fixed on the robot_state input, and the time t_k = k ms.
+  void SetTick(int k) {
     RobotState& s = state_value.get_mutable_value<RobotState>();
     for (int j = 0; j < n; ++j) {
       s.q(j) = q0(j) + 0.004 * std::sin(0.05 * k + phase(j));
@@ -603,9 +723,27 @@ TEST(HandsOnController, FullTickAllocatesNothingWithANewConfigurationEachTick) {
     }
     diagram->get_input_port(state_in).FixValue(context.get(), state_value);
     context->SetTime(1e-3 * k);
-    controller->UpdateModeAt(&cc);  // what the periodic update does before the outputs at t_k
-    (controller->GetMode(cc) == ConstraintMode::kConstrained ? constrained_ticks : free_ticks)++;
-    return diagram->get_output_port(torque_out).Eval(*context)(0);
+  }
+  double Torque0() const { return diagram->get_output_port(torque_out).Eval(*context)(0); }
+  bool Constrained() const {
+    return controller->get_mode_output_port().Eval(*controller_context)(0) == 1.0;
+  }
+};
+
+TEST(HandsOnController, FullTickRunByTheEventEngineAllocatesNothing) {
+  // Each tick as the real-time executor runs it: a new q, the periodic events due at t_k (the
+  // mode update and the tangent frame's), then the torque.
+  TickLoop loop;
+  systems::EventEngine engine(*loop.diagram, loop.context.get());
+  loop.SetTick(0);
+  engine.RunInitializationEvents();
+  int constrained_ticks = 0, free_ticks = 0;
+  auto tick = [&](int k) {
+    loop.SetTick(k);
+    const int ran = engine.RunPeriodicEventsDue();
+    (loop.Constrained() ? constrained_ticks : free_ticks)++;
+    const double tau0 = loop.Torque0();
+    return ran == 2 ? tau0 : std::numeric_limits<double>::quiet_NaN();
   };
   for (int k = 0; k < 200; ++k) tick(k);  // warm-up: both modes, every buffer sized
   ASSERT_GT(constrained_ticks, 0);
@@ -618,8 +756,39 @@ TEST(HandsOnController, FullTickAllocatesNothingWithANewConfigurationEachTick) {
   EXPECT_EQ(allocations, 0);
   EXPECT_GT(constrained_ticks, 0);
   EXPECT_GT(free_ticks, 0);
+  EXPECT_TRUE(std::all_of(torques.begin(), torques.end(), [](double t) {
+    return std::isfinite(t);
+  })) << "a tick did not run both periodic events";
   EXPECT_NE(torques[0], torques[1]);  // the ticks did compute
-  EXPECT_EQ(metaballs->num_rebuilds(metaballs->GetMyContextFromRoot(*context)), 1);
+  EXPECT_GT(loop.controller->GetSwitchCount(*loop.controller_context), 1);
+  EXPECT_EQ(loop.metaballs->num_rebuilds(loop.metaballs->GetMyContextFromRoot(*loop.context)), 1);
+}
+
+TEST(HandsOnController, FullTickThroughTheContextHelpersAllocatesNothing) {
+  // The same tick stepped by hand with the controller's helpers: UpdateModeAt (what the periodic
+  // events do, before the outputs at t_k), GetMode, the torque.
+  TickLoop loop;
+  const HandsOnController& controller = *loop.controller;
+  systems::Context& cc = *loop.controller_context;
+  int constrained_ticks = 0, free_ticks = 0;
+  auto tick = [&](int k) {
+    loop.SetTick(k);
+    controller.UpdateModeAt(&cc);
+    (controller.GetMode(cc) == ConstraintMode::kConstrained ? constrained_ticks : free_ticks)++;
+    return loop.Torque0();
+  };
+  for (int k = 0; k < 200; ++k) tick(k);  // warm-up: both modes, every buffer sized
+  ASSERT_GT(constrained_ticks, 0);
+  ASSERT_GT(free_ticks, 0);
+  constrained_ticks = free_ticks = 0;
+  std::vector<double> torques(1000);
+  const long allocations = test::CountAllocations([&] {
+    for (int k = 0; k < 1000; ++k) torques[static_cast<size_t>(k)] = tick(200 + k);
+  });
+  EXPECT_EQ(allocations, 0) << allocations / 1000.0 << " per tick";
+  EXPECT_GT(constrained_ticks, 0);
+  EXPECT_GT(free_ticks, 0);
+  EXPECT_NE(torques[0], torques[1]);  // the ticks did compute
 }
 
 }  // namespace

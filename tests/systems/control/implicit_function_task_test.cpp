@@ -1,14 +1,18 @@
-// ImplicitFunctionTask: the block matches the law on sampled fields, ‖J_IF‖ = 1 through the
-// block, eq. (15) vs (17) selection, and closed loops on the planar3 arm: a static field from a
-// few points drives f → 0, and with known surface motion and Kd = 2√Kp the level-set response
-// is critically damped (where ‖J_f J‖ = 1) while eq. (17) lags the moving surface; with the
-// default normalize_level (e = f/‖J_f J‖) it stays critically damped for a random field radius
-// R (so ‖J_f J‖ ≠ 1), where the printed e = f overshoots.
+// ImplicitFunctionTask: ports as the header lists them; the block matches the law on the field
+// sampled at the tool point (a FieldAtTool fixed from SampleFieldAt, and through a
+// FieldAtToolSampler), ‖J_IF‖ = 1 through the block, eq. (15) vs (17) selection, bad inputs name
+// the port or the sizes, and closed loops on the planar3 arm [plant → sampler → IF task →
+// hierarchy]: a static field from a few points drives f → 0, and with known surface motion and Kd =
+// 2√Kp the level-set response is critically damped (where ‖J_f J‖ = 1) while eq. (17) lags the
+// moving surface; with the default normalize_level (e = f/‖J_f J‖) it stays critically damped for a
+// random field radius R (so ‖J_f J‖ ≠ 1), where the printed e = f overshoots.
 #include "dac/systems/control/implicit_function_task.h"
 
 #include <cmath>
 #include <memory>
 #include <sstream>
+#include <stdexcept>
+#include <typeinfo>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -16,6 +20,7 @@
 
 #include "block_test_support.h"
 #include "dac/systems/analysis/simulator.h"
+#include "dac/systems/control/field_at_tool_sampler.h"
 #include "dac/systems/control/posture_task.h"
 #include "dac/systems/control/task_hierarchy.h"
 #include "dac/systems/framework/diagram_builder.h"
@@ -26,6 +31,13 @@ namespace {
 
 using multibody::RobotDynamics;
 using systems::Context;
+
+/// The field sampled at the tool point, as FieldAtToolSampler would give it.
+FieldAtTool SampleAt(const constraints::ImplicitField& field, const Eigen::Vector3d& x) {
+  FieldAtTool at;
+  SampleFieldAt(field, x, &at);
+  return at;
+}
 
 ImplicitFunctionTaskLaw::Parameters Gains(double kp, double kd, bool feed_forward = true) {
   ImplicitFunctionTaskLaw::Parameters p;
@@ -55,8 +67,9 @@ RC_GTEST_PROP(ImplicitFunctionTask, JacobianHasUnitNormThroughTheBlock, ()) {
   ImplicitFunctionTask block(3, Gains(100, 20));
   auto context = block.CreateDefaultContext();
   block.get_dynamics_input_port().FixValue(context.get(), d);
-  block.get_field_input_port().FixValue(context.get(), test::MakeField(points, 0.05, 0.025));
-  const auto& task = block.get_task_output_port().Eval<TaskSpec>(*context);
+  block.get_field_at_tool_input_port().FixValue(
+      context.get(), SampleAt(test::MakeField(points, 0.05, 0.025), d.tool_position));
+  const TaskSpec& task = block.get_task_output_port().Eval(*context);
   RC_ASSERT(task.dimension() == 1);
   RC_ASSERT(task.num_joints() == 3);
   RC_CLASSIFY(task.active);
@@ -75,7 +88,7 @@ TEST(ImplicitFunctionTask, OutputsMatchTheLawOnTheSampledField) {
   ImplicitFunctionTask block(3, params, "if");
   auto context = block.CreateDefaultContext();
   block.get_dynamics_input_port().FixValue(context.get(), d);
-  block.get_field_input_port().FixValue(context.get(), field);
+  block.get_field_at_tool_input_port().FixValue(context.get(), SampleAt(field, d.tool_position));
 
   // Independently: sample the field, convert by hand, run the law.
   const constraints::FieldSample raw = field.Evaluate(d.tool_position);
@@ -88,17 +101,16 @@ TEST(ImplicitFunctionTask, OutputsMatchTheLawOnTheSampledField) {
   const ImplicitFunctionTaskState s = law.Compute(sample, d, &expected);
   ASSERT_TRUE(s.active);
 
-  const auto& task = block.get_task_output_port().Eval<TaskSpec>(*context);
+  const TaskSpec& task = block.get_task_output_port().Eval(*context);
   EXPECT_EQ(task.name, "if");
   EXPECT_TRUE(task.active);
   EXPECT_TRUE(task.jacobian.isApprox(expected.jacobian, 1e-14));
   EXPECT_NEAR(task.bias_acceleration(0), expected.bias_acceleration(0), 1e-12);
   EXPECT_NEAR(task.reference_acceleration(0), expected.reference_acceleration(0), 1e-12);
-  EXPECT_DOUBLE_EQ(block.get_level_set_output_port().Eval(*context)(0),
-                   field.Value(d.tool_position));
   const Eigen::VectorXd& st = block.get_state_output_port().Eval(*context);
   ASSERT_EQ(st.size(), ImplicitFunctionTask::kStateSize);
   EXPECT_DOUBLE_EQ(st(ImplicitFunctionTask::kLevel), s.level);
+  EXPECT_DOUBLE_EQ(st(ImplicitFunctionTask::kLevel), field.Value(d.tool_position));
   EXPECT_NEAR(st(ImplicitFunctionTask::kVelocity), s.velocity, 1e-14);
   EXPECT_EQ(st(ImplicitFunctionTask::kDesiredVelocity), 0.0);  // static field
   EXPECT_EQ(st(ImplicitFunctionTask::kActive), 1.0);
@@ -129,7 +141,7 @@ TEST(ImplicitFunctionTask, PredictedUsesEq15OnMovingFieldsAndUnpredictedEq17) {
     ImplicitFunctionTask block(3, gains);
     auto context = block.CreateDefaultContext();
     block.get_dynamics_input_port().FixValue(context.get(), d);
-    block.get_field_input_port().FixValue(context.get(), moving);
+    block.get_field_at_tool_input_port().FixValue(context.get(), SampleAt(moving, d.tool_position));
     const Eigen::VectorXd& st = block.get_state_output_port().Eval(*context);
     EXPECT_EQ(st(ImplicitFunctionTask::kFeedForward), predicted ? 1.0 : 0.0);
     const double f = st(ImplicitFunctionTask::kLevel), xif = st(ImplicitFunctionTask::kVelocity);
@@ -155,19 +167,57 @@ TEST(ImplicitFunctionTask, FarFromThePointsTheTaskIsInactive) {
   ImplicitFunctionTask block(3, Gains(10, 2));
   auto context = block.CreateDefaultContext();
   block.get_dynamics_input_port().FixValue(context.get(), d);
-  block.get_field_input_port().FixValue(context.get(), field);
-  EXPECT_FALSE(block.get_task_output_port().Eval<TaskSpec>(*context).active);
-  EXPECT_DOUBLE_EQ(block.get_level_set_output_port().Eval(*context)(0), field.threshold());
-  EXPECT_EQ(block.get_state_output_port().Eval(*context)(ImplicitFunctionTask::kActive), 0.0);
+  block.get_field_at_tool_input_port().FixValue(context.get(), SampleAt(field, d.tool_position));
+  EXPECT_FALSE(block.get_task_output_port().Eval(*context).active);
+  const Eigen::VectorXd& st = block.get_state_output_port().Eval(*context);
+  EXPECT_DOUBLE_EQ(st(ImplicitFunctionTask::kLevel), field.threshold());
+  EXPECT_EQ(st(ImplicitFunctionTask::kActive), 0.0);
+  // The port's model value (a default FieldAtTool: f = 0, ∇f = 0) is inactive too.
+  block.get_field_at_tool_input_port().FixValue(context.get(), FieldAtTool{});
+  EXPECT_FALSE(block.get_task_output_port().Eval(*context).active);
+}
+
+TEST(ImplicitFunctionTask, PortsAreAsDocumented) {
+  ImplicitFunctionTask block(7, Gains(10, 2));
+  ASSERT_EQ(block.num_input_ports(), 2);
+  ASSERT_EQ(block.num_output_ports(), 2);
+  EXPECT_EQ(block.get_dynamics_input_port().get_name(), "dynamics");
+  EXPECT_EQ(block.get_field_at_tool_input_port().get_name(), "field_at_tool");
+  EXPECT_EQ(block.get_field_at_tool_input_port()->type_info(), typeid(FieldAtTool));
+  EXPECT_EQ(block.get_task_output_port().get_name(), "task");
+  EXPECT_EQ(block.get_state_output_port().get_name(), "state");
+  EXPECT_EQ(block.get_state_output_port().size(), ImplicitFunctionTask::kStateSize);
+  EXPECT_EQ(block.num_continuous_states(), 0);
+  EXPECT_EQ(block.num_discrete_state_groups(), 0);
+  EXPECT_EQ(block.num_abstract_states(), 0);
+  EXPECT_TRUE(block.events().empty());
+  EXPECT_EQ(block.num_joints(), 7);
+}
+
+TEST(ImplicitFunctionTask, MissingAndMistypedInputsNameThePort) {
+  ImplicitFunctionTask block(3, Gains(10, 2));
+  block.set_name("if_block");
+  auto context = block.CreateDefaultContext();
+  block.get_dynamics_input_port().FixValue(context.get(), RobotDynamics(3));
+  test::ExpectThrowNaming<std::logic_error>([&] { block.get_task_output_port().Eval(*context); },
+                                            {"field_at_tool", "if_block"});
+  // The raw field is not what the port carries: it is FieldAtToolSampler's job to sample it.
+  test::ExpectThrowNaming<std::logic_error>(
+      [&] {
+        block.get_field_at_tool_input_port().port().FixValue(context.get(),
+                                                             MakeEmptyImplicitField());
+      },
+      {"field_at_tool"});
 }
 
 TEST(ImplicitFunctionTask, DynamicsOfTheWrongSizeThrowNamingTheSizes) {
   ImplicitFunctionTask block(3, Gains(10, 2));
   auto context = block.CreateDefaultContext();
   block.get_dynamics_input_port().FixValue(context.get(), RobotDynamics(7));
-  block.get_field_input_port().FixValue(context.get(), MakeEmptyImplicitField());
+  block.get_field_at_tool_input_port().FixValue(
+      context.get(), SampleAt(MakeEmptyImplicitField(), Eigen::Vector3d::Zero()));
   try {
-    block.get_task_output_port().Eval<TaskSpec>(*context);
+    block.get_task_output_port().Eval(*context);
     FAIL() << "expected std::invalid_argument";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("3x7"), std::string::npos) << e.what();
@@ -176,7 +226,8 @@ TEST(ImplicitFunctionTask, DynamicsOfTheWrongSizeThrowNamingTheSizes) {
   EXPECT_THROW(ImplicitFunctionTask(3, Gains(-1, 1)), std::invalid_argument);
 }
 
-// planar3 plant + IF task over posture damping → hierarchy, closed loop in the Simulator.
+// planar3 plant → sampler (+ field) → IF task over posture damping → hierarchy, closed loop in
+// the Simulator; the level is logged from the sampler.
 struct ArmLoop {
   std::unique_ptr<systems::Diagram> diagram;
   ImplicitFunctionTask* task = nullptr;
@@ -188,27 +239,30 @@ ArmLoop BuildArmLoop(const Eigen::Vector3d& q0, const ImplicitFunctionTaskLaw::P
                      std::unique_ptr<test::MovingFieldSource> moving_field) {
   systems::DiagramBuilder b;
   auto* plant = b.AddNamedSystem<test::RobotPlant>("plant", test::Planar3(), q0);
+  auto* sampler = b.AddNamedSystem<FieldAtToolSampler>("sampler", 3);
   auto* task = b.AddNamedSystem<ImplicitFunctionTask>("if_task", 3, gains);
   auto* posture = b.AddNamedSystem<PostureTask>("posture", 3, PostureTaskLaw::Parameters{0.0, 4.0});
   TaskHierarchyOptions options;
   auto* hierarchy =
       b.AddNamedSystem<TaskHierarchy>("hierarchy", 3, std::vector<int>{1, 3}, options);
   auto* logger = b.AddNamedSystem<systems::VectorLogger>("level", 1, 1e-3);
+  b.Connect(plant->GetOutputPort("dynamics"), sampler->get_dynamics_input_port());
   b.Connect(plant->GetOutputPort("dynamics"), task->get_dynamics_input_port());
+  b.Connect(sampler->get_field_at_tool_output_port(), task->get_field_at_tool_input_port());
   b.Connect(plant->GetOutputPort("dynamics"), hierarchy->get_dynamics_input_port());
   b.Connect(plant->GetOutputPort("robot_state"), posture->get_robot_state_input_port());
   b.Connect(task->get_task_output_port(), hierarchy->get_task_input_port(0));
   b.Connect(posture->get_task_output_port(), hierarchy->get_task_input_port(1));
   b.Connect(hierarchy->get_torque_output_port(), plant->GetInputPort("torque"));
-  b.Connect(task->get_level_set_output_port(), logger->get_input_port());
+  b.Connect(sampler->get_level_set_output_port(), logger->get_input_port());
   b.FixInput(plant->GetInputPort("tool_force"), Eigen::VectorXd(Eigen::Vector3d::Zero()));
   b.FixInput(posture->get_q_desired_input_port(), Eigen::VectorXd(Eigen::Vector3d::Zero()));
   if (moving_field) {
     auto* source = b.AddSystem(std::move(moving_field));
     source->set_name("field");
-    b.Connect(source->get_output_port(0), task->get_field_input_port());
+    b.Connect(source->get_output_port(0), sampler->get_field_input_port());
   } else {
-    b.FixInput(task->get_field_input_port(), *static_field);
+    b.FixInput(sampler->get_field_input_port(), *static_field);
   }
   ArmLoop loop;
   loop.task = task;

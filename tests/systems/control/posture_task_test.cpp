@@ -24,7 +24,7 @@ TEST(PostureTask, PortsAndSizesAreAsDocumented) {
   ASSERT_EQ(block.num_input_ports(), 2);
   ASSERT_EQ(block.num_output_ports(), 1);
   EXPECT_EQ(block.get_robot_state_input_port().get_name(), "robot_state");
-  EXPECT_EQ(block.get_robot_state_input_port().get_data_type(), systems::PortDataType::kAbstract);
+  EXPECT_EQ(block.get_robot_state_input_port()->get_data_type(), systems::PortDataType::kAbstract);
   EXPECT_EQ(block.get_q_desired_input_port().get_name(), "q_desired");
   EXPECT_EQ(block.get_q_desired_input_port().size(), 7);
   EXPECT_EQ(block.get_task_output_port().get_name(), "task");
@@ -35,7 +35,7 @@ TEST(PostureTask, PortsAndSizesAreAsDocumented) {
   block.get_robot_state_input_port().FixValue(
       context.get(), RobotState{Eigen::VectorXd::Zero(7), Eigen::VectorXd::Zero(7)});
   block.get_q_desired_input_port().FixValue(context.get(), Eigen::VectorXd::Zero(7));
-  const auto& task = block.get_task_output_port().Eval<TaskSpec>(*context);
+  const auto& task = block.get_task_output_port().Eval(*context);
   EXPECT_EQ(task.name, "hold");
   EXPECT_EQ(task.dimension(), 7);
   EXPECT_EQ(task.num_joints(), 7);
@@ -53,7 +53,7 @@ RC_GTEST_PROP(PostureTask, OutputIsTheLawOnRandomStatesAndGains, ()) {
   auto context = block.CreateDefaultContext();
   block.get_robot_state_input_port().FixValue(context.get(), state);
   block.get_q_desired_input_port().FixValue(context.get(), q_des);
-  const auto& task = block.get_task_output_port().Eval<TaskSpec>(*context);
+  const auto& task = block.get_task_output_port().Eval(*context);
 
   const PostureTaskLaw law(n, gains);
   TaskSpec expected = law.MakeTaskSpec();
@@ -76,14 +76,14 @@ TEST(PostureTask, OutputFollowsNewInputs) {
   RobotState state{Eigen::Vector3d(0.1, 0.2, 0.3), Eigen::Vector3d::Zero()};
   block.get_robot_state_input_port().FixValue(context.get(), state);
   block.get_q_desired_input_port().FixValue(context.get(), Eigen::VectorXd::Zero(3));
-  EXPECT_TRUE(block.get_task_output_port().Eval<TaskSpec>(*context).reference_acceleration.isApprox(
+  EXPECT_TRUE(block.get_task_output_port().Eval(*context).reference_acceleration.isApprox(
       Eigen::Vector3d(-0.2, -0.4, -0.6)));
   state.v = Eigen::Vector3d(1.0, 0.0, -1.0);
   block.get_robot_state_input_port().FixValue(context.get(), state);
-  EXPECT_TRUE(block.get_task_output_port().Eval<TaskSpec>(*context).reference_acceleration.isApprox(
+  EXPECT_TRUE(block.get_task_output_port().Eval(*context).reference_acceleration.isApprox(
       Eigen::Vector3d(-1.2, -0.4, 0.4)));
   block.get_q_desired_input_port().FixValue(context.get(), Eigen::VectorXd::Ones(3));
-  EXPECT_TRUE(block.get_task_output_port().Eval<TaskSpec>(*context).reference_acceleration.isApprox(
+  EXPECT_TRUE(block.get_task_output_port().Eval(*context).reference_acceleration.isApprox(
       Eigen::Vector3d(0.8, 1.6, 2.4)));
 }
 
@@ -94,11 +94,9 @@ TEST(PostureTask, PureDampingIgnoresTheDesiredPosture) {
   const RobotState state{Eigen::Vector4d(1, 2, 3, 4), Eigen::Vector4d(0.5, -0.5, 1.0, 0.0)};
   block.get_robot_state_input_port().FixValue(context.get(), state);
   block.get_q_desired_input_port().FixValue(context.get(), Eigen::VectorXd::Constant(4, 9.0));
-  const Eigen::VectorXd a =
-      block.get_task_output_port().Eval<TaskSpec>(*context).reference_acceleration;
+  const Eigen::VectorXd a = block.get_task_output_port().Eval(*context).reference_acceleration;
   block.get_q_desired_input_port().FixValue(context.get(), Eigen::VectorXd::Constant(4, -9.0));
-  const Eigen::VectorXd b =
-      block.get_task_output_port().Eval<TaskSpec>(*context).reference_acceleration;
+  const Eigen::VectorXd b = block.get_task_output_port().Eval(*context).reference_acceleration;
   EXPECT_EQ(a, b);
   EXPECT_TRUE(a.isApprox(-3.0 * state.v));
 }
@@ -119,9 +117,8 @@ TEST(PostureTask, MissingAndIllSizedInputsNameThePort) {
   block.get_robot_state_input_port().FixValue(
       context.get(), RobotState{Eigen::VectorXd::Zero(3), Eigen::VectorXd::Zero(3)});
   // q_desired neither connected nor fixed.
-  test::ExpectThrowNaming<std::logic_error>(
-      [&] { block.get_task_output_port().Eval<TaskSpec>(*context); },
-      {"q_desired", "posture_block"});
+  test::ExpectThrowNaming<std::logic_error>([&] { block.get_task_output_port().Eval(*context); },
+                                            {"q_desired", "posture_block"});
   // A q_desired of the wrong size is refused when fixed.
   test::ExpectThrowNaming<std::logic_error>(
       [&] { block.get_q_desired_input_port().FixValue(context.get(), Eigen::VectorXd::Zero(4)); },
@@ -131,11 +128,12 @@ TEST(PostureTask, MissingAndIllSizedInputsNameThePort) {
   block.get_robot_state_input_port().FixValue(
       context.get(), RobotState{Eigen::VectorXd::Zero(7), Eigen::VectorXd::Zero(7)});
   test::ExpectThrowNaming<std::invalid_argument>(
-      [&] { block.get_task_output_port().Eval<TaskSpec>(*context); },
-      {"PostureTaskLaw", "size 3", "got 7"});
+      [&] { block.get_task_output_port().Eval(*context); }, {"PostureTaskLaw", "size 3", "got 7"});
   // A robot state of the wrong type is refused when fixed.
   test::ExpectThrowNaming<std::logic_error>(
-      [&] { block.get_robot_state_input_port().FixValue(context.get(), Eigen::VectorXd::Zero(3)); },
+      [&] {
+        block.get_robot_state_input_port().port().FixValue(context.get(), Eigen::VectorXd::Zero(3));
+      },
       {"robot_state"});
 }
 

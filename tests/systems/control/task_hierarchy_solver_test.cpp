@@ -13,7 +13,7 @@
 
 #include "allocation_counter.h"
 #include "control_test_support.h"
-#include "dac/systems/control/operational_space.h"
+#include "operational_space_reference.h"
 
 namespace dac::control {
 namespace {
@@ -88,17 +88,21 @@ RC_GTEST_PROP(TaskHierarchy, LowerTaskNeverChangesHigherTaskAcceleration, ()) {
   auto ws = solver.MakeWorkspace();
   solver.Solve(d, tasks, &ws);
   // Strict priority holds in the directions a level keeps. A level whose projected mobility
-  // J_{k|prec} A⁻¹ J_{k|prec}ᵀ has singular values just at the cut-off (neither cleanly kept nor
-  // cleanly dropped: rapidcheck shrinks to such nearly dependent rows) gives the levels below
-  // an ill-defined hold on it; such draws are discarded.
+  // J_{k|prec} A⁻¹ J_{k|prec}ᵀ has singular values near the solver's cut-off (neither cleanly
+  // kept nor cleanly dropped: rapidcheck shrinks to such nearly dependent rows) gives the levels
+  // below an ill-defined hold on it; such draws are discarded. The cut-off is relative to the
+  // unprojected trace(J_k A⁻¹ J_kᵀ) (TaskHierarchyOptions::singular_value_tolerance), so a level
+  // whose only direction is nearly dependent on the levels above is caught too.
   const Eigen::MatrixXd a_inv = d.mass_matrix.inverse();
   for (std::size_t k = 0; k + 1 < dims.size(); ++k) {
     const Eigen::MatrixXd& jp = ws.levels[k].projected_jacobian;
     const Eigen::VectorXd sv =
         Eigen::JacobiSVD<Eigen::MatrixXd>(jp * a_inv * jp.transpose()).singularValues();
     if (sv.size() == 0 || sv[0] <= 0.0) continue;
+    const double cut_off_scale =
+        (tasks[k].jacobian * a_inv * tasks[k].jacobian.transpose()).trace();
     for (Eigen::Index i = 0; i < sv.size(); ++i) {
-      RC_PRE(sv[i] >= 1e-4 * sv[0] || sv[i] <= 1e-12 * sv[0]);
+      RC_PRE(sv[i] >= 1e-4 * cut_off_scale || sv[i] <= 1e-12 * sv[0]);
     }
   }
   const Eigen::VectorXd qdd1 = ForwardDynamics(d, ws.torque);
@@ -193,7 +197,7 @@ RC_GTEST_PROP(TaskHierarchy, SingleTaskInTaskSpaceIsOperationalSpaceControl, ())
   const TaskHierarchySolver solver(n, {m}, options);
   auto ws = solver.MakeWorkspace();
   solver.Solve(d, tasks, &ws);
-  OperationalSpace osc(n, m);
+  test::OperationalSpaceReference osc(n, m);
   osc.FactorMassMatrix(d.mass_matrix);
   osc.Update(tasks[0].jacobian, tasks[0].bias_acceleration, d.coriolis, d.gravity);
   RC_PRE(osc.rank() == m);

@@ -1,8 +1,8 @@
 // TaskHierarchy block: it is the solver behind ports (same Γ), strict priority holds through the
-// block, ports are validated, and a whole control diagram [dynamics + field → IF task + tangent
-// task + posture task → hierarchy] makes no heap allocation per tick with changing dynamics, also
-// with the robot model and the metaball field in the loop [robot_state → RobotDynamicsEvaluator,
-// 10³-point cloud → MetaballField] and a new configuration every tick.
+// block, ports are validated, and a whole control diagram [dynamics + field → FieldAtToolSampler →
+// IF task + tangent task + posture task → hierarchy] makes no heap allocation per tick with
+// changing dynamics, also with the robot model and the metaball field in the loop [robot_state →
+// RobotDynamicsEvaluator, 10³-point cloud → MetaballField] and a new configuration every tick.
 #include "dac/systems/control/task_hierarchy.h"
 
 #include <random>
@@ -18,6 +18,7 @@
 #include "block_test_support.h"
 #include "dac/systems/constraints/metaball_field.h"
 #include "dac/systems/control/cartesian_tangent_task.h"
+#include "dac/systems/control/field_at_tool_sampler.h"
 #include "dac/systems/control/implicit_function_task.h"
 #include "dac/systems/control/posture_task.h"
 #include "dac/systems/framework/diagram_builder.h"
@@ -120,7 +121,7 @@ TEST(TaskHierarchy, TorqueAndDiagnosticsAreTheSolversOwn) {
   auto ws = solver.MakeWorkspace();
   solver.Solve(d, tasks, &ws);
   EXPECT_TRUE(block.get_torque_output_port().Eval(*context).isApprox(ws.torque, 1e-14));
-  const auto& diag = block.get_diagnostics_output_port().Eval<TaskHierarchyDiagnostics>(*context);
+  const TaskHierarchyDiagnostics& diag = block.get_diagnostics_output_port().Eval(*context);
   ASSERT_EQ(diag.levels.size(), 3u);
   EXPECT_TRUE(diag.joint_acceleration.isApprox(ws.joint_acceleration, 1e-14));
   for (size_t k = 0; k < 3; ++k) {
@@ -186,25 +187,28 @@ TEST(TaskHierarchy, ControlDiagramTickAllocatesNothingWithChangingDynamics) {
       test::PatchPoints(x0.x(), x0.y(), x0.z() - 0.004, 0.03, 0.0025), 0.005, 0.0025);
 
   systems::DiagramBuilder b;
+  auto* sampler = b.AddNamedSystem<FieldAtToolSampler>("sampler", n);
   auto* if_task = b.AddNamedSystem<ImplicitFunctionTask>(
       "if", n, ImplicitFunctionTaskLaw::Parameters{.kp = 100.0, .kd = 20.0});
   auto* tangent =
       b.AddNamedSystem<CartesianTangentTask>("tangent", n, CartesianTangentTaskLaw::Parameters{});
   auto* posture = b.AddNamedSystem<PostureTask>("posture", n, PostureTaskLaw::Parameters{0.0, 5.0});
   auto* hierarchy = b.AddNamedSystem<TaskHierarchy>("hierarchy", n, std::vector<int>{1, 2, n});
-  const int dyn = b.ExportInput(if_task->get_dynamics_input_port(), "dynamics");
+  const int dyn = b.ExportInput(sampler->get_dynamics_input_port(), "dynamics");
+  b.ConnectToExportedInput(dyn, if_task->get_dynamics_input_port());
   b.ConnectToExportedInput(dyn, tangent->get_dynamics_input_port());
   b.ConnectToExportedInput(dyn, hierarchy->get_dynamics_input_port());
   const int st = b.ExportInput(posture->get_robot_state_input_port(), "robot_state");
-  b.FixInput(if_task->get_field_input_port(), field);
-  b.FixInput(tangent->get_field_input_port(), field);
+  b.FixInput(sampler->get_field_input_port(), field);
+  b.Connect(sampler->get_field_at_tool_output_port(), if_task->get_field_at_tool_input_port());
+  b.Connect(sampler->get_field_at_tool_output_port(), tangent->get_field_at_tool_input_port());
   b.FixInput(tangent->get_target_input_port(), Eigen::VectorXd(Eigen::VectorXd::Zero(9)));
   b.FixInput(posture->get_q_desired_input_port(), Eigen::VectorXd(Eigen::VectorXd::Zero(n)));
   b.Connect(if_task->get_task_output_port(), hierarchy->get_task_input_port(0));
   b.Connect(tangent->get_task_output_port(), hierarchy->get_task_input_port(1));
   b.Connect(posture->get_task_output_port(), hierarchy->get_task_input_port(2));
   const int torque = b.ExportOutput(hierarchy->get_torque_output_port(), "torque");
-  const int level = b.ExportOutput(if_task->get_level_set_output_port(), "level_set");
+  const int level = b.ExportOutput(sampler->get_level_set_output_port(), "level_set");
   auto diagram = b.Build("control");
   auto context = diagram->CreateDefaultContext();
   systems::Context& tangent_context = tangent->GetMyMutableContextFromRoot(context.get());
@@ -229,9 +233,7 @@ TEST(TaskHierarchy, ControlDiagramTickAllocatesNothingWithChangingDynamics) {
   });
   EXPECT_EQ(allocations, 0);
   EXPECT_NE(torques[0], torques[1]);  // the ticks did compute
-  EXPECT_TRUE(if_task->get_task_output_port()
-                  .Eval<TaskSpec>(if_task->GetMyContextFromRoot(*context))
-                  .active);
+  EXPECT_TRUE(if_task->get_task_output_port().Eval(if_task->GetMyContextFromRoot(*context)).active);
 }
 
 /// 40 × 25 = 1000 points on a horizontal grid (spacing h) centred on (cx, cy) at height z0.
@@ -248,8 +250,8 @@ Eigen::Matrix3Xd Grid1000(double cx, double cy, double z0, double h) {
 
 TEST(TaskHierarchy, FullControllerTickFromRobotStateAndCloudAllocatesNothing) {
   // The whole tick of eq. (20) as the real-time loop runs it: a new q (FixValue) → robot model →
-  // dynamics; a static 10³-point cloud → metaball field (built once); IF + tangent + posture
-  // tasks → hierarchy → torque; then the tangent frame's periodic update.
+  // dynamics; a static 10³-point cloud → metaball field (built once) → sampled at the tool; IF +
+  // tangent + posture tasks → hierarchy → torque; then the tangent frame's periodic update.
   const auto model = test::Lwr();
   const int n = model.num_joints();
   Eigen::VectorXd q0(n);
@@ -261,6 +263,7 @@ TEST(TaskHierarchy, FullControllerTickFromRobotStateAndCloudAllocatesNothing) {
   systems::DiagramBuilder b;
   auto* robot = b.AddNamedSystem<multibody::RobotDynamicsEvaluator>("robot", model);
   auto* metaballs = b.AddNamedSystem<constraints::MetaballField>("metaballs", field_options);
+  auto* sampler = b.AddNamedSystem<FieldAtToolSampler>("sampler", n);
   auto* if_task = b.AddNamedSystem<ImplicitFunctionTask>(
       "if", n, ImplicitFunctionTaskLaw::Parameters{.kp = 100.0, .kd = 20.0});
   auto* tangent =
@@ -269,14 +272,14 @@ TEST(TaskHierarchy, FullControllerTickFromRobotStateAndCloudAllocatesNothing) {
   auto* hierarchy = b.AddNamedSystem<TaskHierarchy>("hierarchy", n, std::vector<int>{1, 2, n});
   const int st = b.ExportInput(robot->get_robot_state_input_port(), "robot_state");
   b.ConnectToExportedInput(st, posture->get_robot_state_input_port());
-  for (const systems::InputPort* in :
-       {&if_task->get_dynamics_input_port(), &tangent->get_dynamics_input_port(),
-        &hierarchy->get_dynamics_input_port()}) {
-    b.Connect(robot->get_dynamics_output_port(), *in);
-  }
+  b.Connect(robot->get_dynamics_output_port(), sampler->get_dynamics_input_port());
+  b.Connect(robot->get_dynamics_output_port(), if_task->get_dynamics_input_port());
+  b.Connect(robot->get_dynamics_output_port(), tangent->get_dynamics_input_port());
+  b.Connect(robot->get_dynamics_output_port(), hierarchy->get_dynamics_input_port());
   b.FixInput(metaballs->get_cloud_input_port(), cloud);
-  b.Connect(metaballs->get_field_output_port(), if_task->get_field_input_port());
-  b.Connect(metaballs->get_field_output_port(), tangent->get_field_input_port());
+  b.Connect(metaballs->get_field_output_port(), sampler->get_field_input_port());
+  b.Connect(sampler->get_field_at_tool_output_port(), if_task->get_field_at_tool_input_port());
+  b.Connect(sampler->get_field_at_tool_output_port(), tangent->get_field_at_tool_input_port());
   b.FixInput(tangent->get_target_input_port(), Eigen::VectorXd(Eigen::VectorXd::Zero(9)));
   b.FixInput(posture->get_q_desired_input_port(), Eigen::VectorXd(Eigen::VectorXd::Zero(n)));
   b.Connect(if_task->get_task_output_port(), hierarchy->get_task_input_port(0));
@@ -300,7 +303,7 @@ TEST(TaskHierarchy, FullControllerTickFromRobotStateAndCloudAllocatesNothing) {
     }
     diagram->get_input_port(st).FixValue(context.get(), state_value);
     const double tau0 = diagram->get_output_port(torque).Eval(*context)(0);
-    if (if_task->get_task_output_port().Eval<TaskSpec>(if_context).active) ++active_ticks;
+    if (if_task->get_task_output_port().Eval(if_context).active) ++active_ticks;
     tangent->UpdateFrameAt(&tangent_context);  // what the periodic frame update does
     return tau0;
   };

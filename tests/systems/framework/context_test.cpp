@@ -1,5 +1,7 @@
 #include "dac/systems/framework/context.h"
 
+#include <memory>
+
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
 
@@ -166,6 +168,151 @@ TEST(Context, DiagramContinuousStateIsOneContiguousVector) {
   const auto& second = diagram->get_subsystem(1);
   EXPECT_EQ(diagram->GetSubsystemContext(second, *context).get_continuous_state()[0], 6.0);
   EXPECT_EQ(second.GetMyContextFromRoot(*context).continuous_state_offset(), 1);
+}
+
+// A selector: y = a or b, by its discrete state (0: a, 1: b); its calc reads only the selected
+// input. With on_demand, both inputs are DependencyTicket::input_on_demand; otherwise input().
+class Selector final : public LeafSystem {
+ public:
+  explicit Selector(bool on_demand)
+      : a_(DeclareVectorInputPort("a", 1)), b_(DeclareVectorInputPort("b", 1)) {
+    DeclareDiscreteState(Eigen::VectorXd::Zero(1));
+    const auto ticket =
+        on_demand ? &DependencyTicket::input_on_demand
+                  : static_cast<DependencyTicket (*)(const InputPort&)>(&DependencyTicket::input);
+    DeclareVectorOutputPort("y", 1,
+                            [this](const Context& c, Eigen::VectorXd* y) {
+                              ++calls;
+                              *y = c.get_discrete_state(0)[0] == 0.0 ? a_.Eval(c) : b_.Eval(c);
+                            },
+                            {ticket(a_), ticket(b_), DependencyTicket::xd()});
+  }
+  const InputPortOf<Eigen::VectorXd>& a() const { return a_; }
+  const InputPortOf<Eigen::VectorXd>& b() const { return b_; }
+  mutable int calls = 0;
+
+ private:
+  InputPortOf<Eigen::VectorXd> a_;
+  InputPortOf<Eigen::VectorXd> b_;
+};
+
+TEST(Context, OnDemandTicketsAreInputDependenciesThatTheCalcReads) {
+  const Selector selector(true);
+  const Prerequisites& pre = selector.cache_entry(0).prerequisites;
+  EXPECT_TRUE(pre.DependsOnInput(selector.a().get_index()));
+  EXPECT_TRUE(pre.DependsOnInput(selector.b().get_index()));
+  EXPECT_TRUE(pre.ReadsInputOnDemand(selector.a().get_index()));
+  EXPECT_TRUE(pre.ReadsInputOnDemand(selector.b().get_index()));
+  EXPECT_FALSE(Selector(false).cache_entry(0).prerequisites.ReadsInputOnDemand(0));
+  // The port overload is the port's own index.
+  EXPECT_EQ(DependencyTicket::input(selector.b().port()).index, selector.b().get_index());
+  EXPECT_EQ(DependencyTicket::input_on_demand(selector.b()).kind,
+            DependencyTicket::Kind::kInputOnDemand);
+  // Still feedthrough: an on-demand input can close an algebraic loop.
+  EXPECT_TRUE(selector.HasDirectFeedthrough(0, 0));
+  EXPECT_TRUE(selector.HasDirectFeedthrough(1, 0));
+}
+
+// [u_a → gain a] and [u_b → gain b1 → gain b2] feed the selector's a and b.
+struct SelectorLoop {
+  std::unique_ptr<Diagram> diagram;
+  std::unique_ptr<Context> context;
+  const Selector* selector = nullptr;
+  const test::CountingGain* a = nullptr;
+  const test::CountingGain* b1 = nullptr;
+  const test::CountingGain* b2 = nullptr;
+  int u_a = -1, u_b = -1, y = -1;
+
+  explicit SelectorLoop(bool on_demand) {
+    DiagramBuilder builder;
+    a = builder.AddNamedSystem<test::CountingGain>("a", 1, 2.0);
+    b1 = builder.AddNamedSystem<test::CountingGain>("b1", 1, 3.0);
+    b2 = builder.AddNamedSystem<test::CountingGain>("b2", 1, 5.0);
+    selector = builder.AddNamedSystem<Selector>("selector", on_demand);
+    u_a = builder.ExportInput(a->get_input_port(0), "u_a");
+    u_b = builder.ExportInput(b1->get_input_port(0), "u_b");
+    builder.Connect(b1->get_output_port(0), b2->get_input_port(0));
+    builder.Connect(a->get_output_port(0), selector->a());
+    builder.Connect(b2->get_output_port(0), selector->b());
+    y = builder.ExportOutput(selector->get_output_port(0), "y");
+    diagram = builder.Build("selection");
+    context = diagram->CreateDefaultContext();
+    SetA(1.0);
+    SetB(1.0);
+  }
+  void SetA(double u) {
+    diagram->get_input_port(u_a).FixValue(context.get(), Eigen::VectorXd::Constant(1, u));
+  }
+  void SetB(double u) {
+    diagram->get_input_port(u_b).FixValue(context.get(), Eigen::VectorXd::Constant(1, u));
+  }
+  void Select(int which) {
+    selector->GetMyMutableContextFromRoot(context.get()).get_mutable_discrete_state(0)[0] = which;
+  }
+  double Y() { return diagram->get_output_port(y).Eval(*context)[0]; }
+  bool YValid() const {
+    return selector->GetMyContextFromRoot(*context).is_cache_entry_valid(
+        selector->get_output_port(0).cache_index());
+  }
+};
+
+TEST(Context, AnInputReadOnDemandIsComputedOnlyWhenTheCalcReadsIt) {
+  SelectorLoop loop(true);
+  EXPECT_EQ(loop.Y(), 2.0);  // a = 2·1
+  EXPECT_EQ(loop.a->calls, 1);
+  EXPECT_EQ(loop.b1->calls, 0);  // b's chain is not brought up to date before the calc
+  EXPECT_EQ(loop.b2->calls, 0);
+  // A change on the unread side still invalidates y, and again only a's side is used.
+  loop.SetB(2.0);
+  EXPECT_FALSE(loop.YValid());
+  EXPECT_EQ(loop.Y(), 2.0);
+  EXPECT_EQ(loop.selector->calls, 2);
+  EXPECT_EQ(loop.a->calls, 1);  // still valid: not recomputed
+  EXPECT_EQ(loop.b1->calls + loop.b2->calls, 0);
+  // A change on the read side: y follows it.
+  loop.SetA(4.0);
+  EXPECT_FALSE(loop.YValid());
+  EXPECT_EQ(loop.Y(), 8.0);
+  EXPECT_EQ(loop.a->calls, 2);
+  // Selecting b: its whole chain is computed, in order, with the latest u_b (30 = 5·3·2).
+  loop.Select(1);
+  EXPECT_FALSE(loop.YValid());
+  EXPECT_EQ(loop.Y(), 30.0);
+  EXPECT_EQ(loop.b1->calls, 1);
+  EXPECT_EQ(loop.b2->calls, 1);
+  EXPECT_EQ(loop.a->calls, 2);
+  // Now a is the unread side: changing it invalidates y but computes nothing on a's side.
+  loop.SetA(5.0);
+  EXPECT_FALSE(loop.YValid());
+  EXPECT_EQ(loop.Y(), 30.0);
+  EXPECT_EQ(loop.a->calls, 2);
+  loop.SetB(1.0);
+  EXPECT_EQ(loop.Y(), 15.0);
+  EXPECT_EQ(loop.b1->calls, 2);
+  EXPECT_EQ(loop.b2->calls, 2);
+  // Back to a: brought up to date on demand with the u_a set while it was unread.
+  loop.Select(0);
+  EXPECT_EQ(loop.Y(), 10.0);
+  EXPECT_EQ(loop.a->calls, 3);
+  EXPECT_EQ(loop.b1->calls + loop.b2->calls, 4);
+}
+
+TEST(Context, AnEagerInputIsBroughtUpToDateBeforeTheCalcEvenIfUnread) {
+  // The same diagram with input(): every prerequisite is computed before the calc runs.
+  SelectorLoop loop(false);
+  EXPECT_EQ(loop.Y(), 2.0);
+  EXPECT_EQ(loop.a->calls, 1);
+  EXPECT_EQ(loop.b1->calls, 1);
+  EXPECT_EQ(loop.b2->calls, 1);
+  loop.SetB(2.0);
+  EXPECT_FALSE(loop.YValid());
+  EXPECT_EQ(loop.Y(), 2.0);
+  EXPECT_EQ(loop.a->calls, 1);
+  EXPECT_EQ(loop.b1->calls, 2);  // computed although the calc reads a
+  EXPECT_EQ(loop.b2->calls, 2);
+  loop.Select(1);
+  EXPECT_EQ(loop.Y(), 30.0);
+  EXPECT_EQ(loop.b1->calls, 2);  // already current
 }
 
 }  // namespace

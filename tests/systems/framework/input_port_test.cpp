@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
 
+#include <string>
 #include <vector>
 
 #include "dac/systems/framework/diagram_builder.h"
+#include "dac/systems/framework/leaf_system.h"
 #include "test_systems.h"
 
 namespace dac::systems {
@@ -34,6 +36,56 @@ TEST(InputPort, RejectsTheContextOfAnotherSystem) {
   } catch (const std::logic_error& e) {
     EXPECT_NE(std::string(e.what()).find("was given the context of 'd'"), std::string::npos);
   }
+}
+
+/// One abstract input and one abstract output, both of type std::string.
+class Labels final : public LeafSystem {
+ public:
+  Labels()
+      : label_(DeclareAbstractInputPort<std::string>("label", "")),
+        echo_(DeclareAbstractOutputPort<std::string>(
+            "echo", "", [this](const Context& c, std::string* out) { *out = label_.Eval(c); },
+            {DependencyTicket::input(label_)})) {}
+  const InputPortOf<std::string>& label() const { return label_; }
+  const OutputPortOf<std::string>& echo() const { return echo_; }
+
+ private:
+  InputPortOf<std::string> label_;
+  OutputPortOf<std::string> echo_;
+};
+
+TEST(InputPort, AnAbstractPortReadAsAVectorIsAClearErrorNotACast) {
+  Labels labels;
+  labels.set_name("labels");
+  auto context = labels.CreateDefaultContext();
+  labels.label().FixValue(context.get(), std::string("hello"));
+  EXPECT_EQ(labels.echo().Eval(*context), "hello");
+  EXPECT_EQ(labels.label().get_index(), 0);
+  EXPECT_EQ(labels.label()->description(), "input 'label' of 'labels'");
+  try {
+    labels.label().port().Eval(*context);
+    FAIL() << "expected std::logic_error";
+  } catch (const std::logic_error& e) {
+    EXPECT_NE(std::string(e.what()).find("input 'label' of 'labels' carries std::"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(labels.echo().port().Eval(*context), std::logic_error);
+  EXPECT_THROW(labels.label().port().Eval<int>(*context), std::logic_error);
+}
+
+TEST(InputPort, AHandleOfTheWrongTypeIsRefusedWhenMade) {
+  Labels labels;
+  labels.set_name("labels");
+  try {
+    InputPortOf<Eigen::VectorXd> wrong(labels.get_input_port(0));
+    FAIL() << "expected std::logic_error";
+  } catch (const std::logic_error& e) {
+    EXPECT_NE(std::string(e.what()).find("input 'label' of 'labels' carries std::"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(OutputPortOf<double>{labels.get_output_port(0)}, std::logic_error);
 }
 
 TEST(InputPort, FixedValueIsSeenAndReplaced) {

@@ -1,4 +1,7 @@
-dac_add_test(test_robot_model SOURCES robot_model_test.cpp LIBS dac::multibody)
+# RobotModel against Simbody's operators on the same URDF (dac::simbody).
+if(TARGET dac_simbody)
+  dac_add_test(test_robot_model SOURCES robot_model_test.cpp LIBS dac::multibody dac::simbody)
+endif()
 dac_add_test(test_robot_model_allocation SOURCES robot_model_allocation_test.cpp LIBS dac::multibody)
 dac_add_test(test_urdf_spec SOURCES urdf_spec_test.cpp LIBS dac::multibody)
 if(TARGET dac_inspect_model)
@@ -8,9 +11,13 @@ if(TARGET dac_inspect_model)
                              DAC_INSPECT_MODEL="$<TARGET_FILE:dac_inspect_model>")
   add_dependencies(test_inspect_model dac_inspect_model)
 endif()
-# dac::analysis (and so SUNDIALS) before dac::multibody (and so Simbody) on the link line: the
-# first of SUNDIALS / libSimTKmath to be loaded provides the N_V* symbols (systems/README.md).
 dac_add_test(test_multibody_plant SOURCES multibody_plant_test.cpp
              LIBS dac::analysis dac::primitives dac::multibody)
 dac_add_test(test_robot_dynamics_evaluator SOURCES robot_dynamics_evaluator_test.cpp
              LIBS dac::multibody)
+# RobotSystem's ports, shared by MultibodyPlant and FriRobot (constructed only, never opened).
+dac_add_test(test_robot_system SOURCES robot_system_test.cpp LIBS dac::multibody dac::hardware)
+
+if(TARGET dac_simbody)
+  add_subdirectory(simbody)
+endif()

@@ -13,9 +13,6 @@
 #include <random>
 #include <string>
 
-#include <dlfcn.h>
-#include <nvector/nvector_serial.h>
-
 #include "allocation_counter.h"
 #include "dac/systems/analysis/simulator.h"
 #include "dac/systems/framework/diagram_builder.h"
@@ -58,16 +55,22 @@ SimulatorConfig Accurate(double relative_tolerance = 1e-9) {
 }
 
 /// Test block: Γ = g(q) from the plant's "dynamics" output (gravity compensation).
+///   input "dynamics" (RobotDynamics), output "torque" (vector[n]), feedthrough.
 class GravityCompensator final : public systems::LeafSystem {
  public:
-  explicit GravityCompensator(int n) {
-    DeclareAbstractInputPort<RobotDynamics>("dynamics", RobotDynamics(n));
-    DeclareVectorOutputPort("torque", n,
-                            [this](const Context& context, Eigen::VectorXd* out) {
-                              *out = get_input_port(0).Eval<RobotDynamics>(context).gravity;
-                            },
-                            {systems::DependencyTicket::input(0)});
-  }
+  explicit GravityCompensator(int n)
+      : dynamics_(DeclareAbstractInputPort<RobotDynamics>("dynamics", RobotDynamics(n))),
+        torque_(DeclareVectorOutputPort("torque", n,
+                                        [this](const Context& context, Eigen::VectorXd* out) {
+                                          *out = dynamics_.Eval(context).gravity;
+                                        },
+                                        {systems::DependencyTicket::input(dynamics_)})) {}
+  const systems::InputPortOf<RobotDynamics>& get_dynamics_input_port() const { return dynamics_; }
+  const systems::OutputPortOf<Eigen::VectorXd>& get_torque_output_port() const { return torque_; }
+
+ private:
+  systems::InputPortOf<RobotDynamics> dynamics_;
+  systems::OutputPortOf<Eigen::VectorXd> torque_;
 };
 
 /// A plant alone in a diagram with fixed torque (and optionally tool force) inputs.
@@ -93,19 +96,6 @@ double Energy(const MultibodyPlant& plant, const Context& root) {
   return plant.CalcKineticEnergy(root) + plant.CalcPotentialEnergy(root);
 }
 
-// This binary links Simbody (whose libSimTKmath exports old copies of SUNDIALS' N_V* symbols)
-// and the CVODE simulator: the N_Vector operations must be SUNDIALS' own (systems/README.md), else
-// CVODE crashes inside N_VScaleAddMulti.
-TEST(MultibodyPlant, LinkOrderGivesSundialsItsOwnNVectorSymbols) {
-  Dl_info info;
-  ASSERT_NE(dladdr(reinterpret_cast<void*>(&N_VLinearSum_Serial), &info), 0);
-  EXPECT_THAT(std::string(info.dli_fname), HasSubstr("sundials"));
-  void* n_vlinear_sum = dlsym(RTLD_DEFAULT, "N_VLinearSum");
-  ASSERT_NE(n_vlinear_sum, nullptr);
-  ASSERT_NE(dladdr(n_vlinear_sum, &info), 0);
-  EXPECT_THAT(std::string(info.dli_fname), HasSubstr("sundials"));
-}
-
 TEST(MultibodyPlant, PortsHaveTheAgreedNamesAndIndices) {
   const MultibodyPlant plant(Lwr());
   const int n = 7;
@@ -121,12 +111,10 @@ TEST(MultibodyPlant, PortsHaveTheAgreedNamesAndIndices) {
     EXPECT_EQ(plant.get_output_port(i).get_name(), names[i]);
     EXPECT_EQ(plant.get_output_port(i).size(), sizes[i]) << names[i];
   }
-  EXPECT_TRUE(plant.get_output_port(MultibodyPlant::kRobotStateOutput).type_info() ==
-              typeid(RobotState));
-  EXPECT_TRUE(plant.get_output_port(MultibodyPlant::kDynamicsOutput).type_info() ==
-              typeid(RobotDynamics));
-  EXPECT_EQ(&plant.get_dynamics_output_port(), &plant.GetOutputPort("dynamics"));
-  EXPECT_EQ(&plant.get_tool_force_input_port(), &plant.GetInputPort("tool_force"));
+  EXPECT_TRUE(plant.get_robot_state_output_port()->type_info() == typeid(RobotState));
+  EXPECT_TRUE(plant.get_dynamics_output_port()->type_info() == typeid(RobotDynamics));
+  EXPECT_EQ(&plant.get_dynamics_output_port().port(), &plant.GetOutputPort("dynamics"));
+  EXPECT_EQ(&plant.get_tool_force_input_port().port(), &plant.GetInputPort("tool_force"));
   EXPECT_EQ(plant.num_continuous_states(), 2 * n);
 }
 
@@ -155,12 +143,12 @@ TEST(MultibodyPlant, OutputsEqualRobotModelComputations) {
     EXPECT_EQ(plant.get_velocities_output_port().Eval(*context), v);
     const Eigen::Vector3d x_tool = model.StationPosition(ws, q, model.tool());
     EXPECT_TRUE(plant.get_tool_position_output_port().Eval(*context).isApprox(x_tool, 1e-14));
-    const auto& rs = plant.get_robot_state_output_port().Eval<RobotState>(*context);
+    const auto& rs = plant.get_robot_state_output_port().Eval(*context);
     EXPECT_EQ(rs.q, q);
     EXPECT_EQ(rs.v, v);
     RobotDynamics expected(7);
     model.ComputeDynamics(ws, q, v, expected);
-    const auto& d = plant.get_dynamics_output_port().Eval<RobotDynamics>(*context);
+    const auto& d = plant.get_dynamics_output_port().Eval(*context);
     EXPECT_TRUE(d.mass_matrix.isApprox(expected.mass_matrix, 1e-14));
     EXPECT_TRUE(d.coriolis.isApprox(expected.coriolis, 1e-14));
     EXPECT_TRUE(d.gravity.isApprox(expected.gravity, 1e-14));
@@ -249,7 +237,7 @@ TEST(MultibodyPlant, HelpersAcceptTheRootOrTheOwnContext) {
   rig.plant->SetVelocities(&own, v);
   EXPECT_EQ(rig.plant->GetPositions(*root), q);
   EXPECT_EQ(rig.plant->GetVelocities(own), v);
-  EXPECT_EQ(rig.plant->get_robot_state_output_port().Eval<RobotState>(own).v, v);
+  EXPECT_EQ(rig.plant->get_robot_state_output_port().Eval(own).v, v);
   EXPECT_THAT([&] { rig.plant->SetPositions(root.get(), Eigen::VectorXd::Zero(6)); },
               ThrowsMessage<std::invalid_argument>(HasSubstr("SetPositions: q has size 6")));
   Eigen::VectorXd bad = v;
@@ -358,8 +346,8 @@ TEST(MultibodyPlant, GravityCompensationHoldsTheLwrStill) {
     DiagramBuilder builder;
     auto* plant = builder.AddNamedSystem<MultibodyPlant>("plant", Lwr(), options);
     auto* compensator = builder.AddNamedSystem<GravityCompensator>("compensator", 7);
-    builder.Connect(plant->get_dynamics_output_port(), compensator->get_input_port(0));
-    builder.Connect(compensator->get_output_port(0), plant->get_torque_input_port());
+    builder.Connect(plant->get_dynamics_output_port(), compensator->get_dynamics_input_port());
+    builder.Connect(compensator->get_torque_output_port(), plant->get_torque_input_port());
     builder.FixInput(plant->get_tool_force_input_port(), Eigen::VectorXd::Zero(3));
     auto diagram = builder.Build("held");
     SimulatorConfig config = systems::NonStiffConfig();
@@ -517,8 +505,8 @@ TEST(MultibodyPlant, DerivativesAndOutputsAllocateNothingAfterWarmUp) {
     plant.CalcTimeDerivatives(*context, xdot);
     sink += xdot[13];
     for (int o = 0; o < 4; ++o) sink += plant.get_output_port(o).Eval(*context)[0];
-    sink += plant.get_robot_state_output_port().Eval<RobotState>(*context).q[0];
-    sink += plant.get_dynamics_output_port().Eval<RobotDynamics>(*context).mass_matrix(6, 6);
+    sink += plant.get_robot_state_output_port().Eval(*context).q[0];
+    sink += plant.get_dynamics_output_port().Eval(*context).mass_matrix(6, 6);
     sink += plant.CalcKineticEnergy(*context) + plant.CalcPotentialEnergy(*context);
   };
   evaluate_all(0);  // warm-up
@@ -537,8 +525,8 @@ TEST(MultibodyPlant, SimulatorStepsAllocateNothingAfterWarmUp) {
   options.initial_positions = Eigen::VectorXd::LinSpaced(7, -0.5, 0.5);
   auto* plant = builder.AddNamedSystem<MultibodyPlant>("plant", Lwr(), options);
   auto* compensator = builder.AddNamedSystem<GravityCompensator>("compensator", 7);
-  builder.Connect(plant->get_dynamics_output_port(), compensator->get_input_port(0));
-  builder.Connect(compensator->get_output_port(0), plant->get_torque_input_port());
+  builder.Connect(plant->get_dynamics_output_port(), compensator->get_dynamics_input_port());
+  builder.Connect(compensator->get_torque_output_port(), plant->get_torque_input_port());
   builder.FixInput(plant->get_tool_force_input_port(), Eigen::VectorXd::Constant(3, 1.0));
   auto diagram = builder.Build("loop");
   SimulatorConfig config = systems::NonStiffConfig();

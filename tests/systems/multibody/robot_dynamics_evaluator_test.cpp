@@ -72,7 +72,7 @@ TEST(RobotDynamicsEvaluator, OutputEqualsRobotModelComputeDynamics) {
     evaluator.get_robot_state_input_port().FixValue(context.get(), s);
     RobotDynamics expected(7);
     model.ComputeDynamics(ws, s.q, s.v, expected);
-    ExpectSame(evaluator.get_dynamics_output_port().Eval<RobotDynamics>(*context), expected);
+    ExpectSame(evaluator.get_dynamics_output_port().Eval(*context), expected);
   }
 }
 
@@ -88,7 +88,7 @@ TEST(RobotDynamicsEvaluator, CoriolisSwitchZeroesOnlyTheCoriolisTerm) {
   RobotDynamics expected(7);
   model.ComputeDynamics(ws, s.q, s.v, expected);
   ASSERT_GT(expected.coriolis.norm(), 1e-3);
-  const auto& d = evaluator.get_dynamics_output_port().Eval<RobotDynamics>(*context);
+  const auto& d = evaluator.get_dynamics_output_port().Eval(*context);
   EXPECT_EQ(d.coriolis, Eigen::VectorXd::Zero(7));
   ExpectSame(d, expected, false);
 }
@@ -109,10 +109,8 @@ TEST(RobotDynamicsEvaluator, MatchesThePlantsDynamicsOutput) {
     const RobotState s = RandomState(&rng);
     plant->SetPositions(root.get(), s.q);
     plant->SetVelocities(root.get(), s.v);
-    ExpectSame(
-        evaluator->get_dynamics_output_port().Eval<RobotDynamics>(
-            evaluator->GetMyContextFromRoot(*root)),
-        plant->get_dynamics_output_port().Eval<RobotDynamics>(plant->GetMyContextFromRoot(*root)));
+    ExpectSame(evaluator->get_dynamics_output_port().Eval(evaluator->GetMyContextFromRoot(*root)),
+               plant->get_dynamics_output_port().Eval(plant->GetMyContextFromRoot(*root)));
   }
 }
 
@@ -121,13 +119,13 @@ TEST(RobotDynamicsEvaluator, BadRobotStateIsNamed) {
   auto context = evaluator.CreateDefaultContext();
   evaluator.get_robot_state_input_port().FixValue(
       context.get(), RobotState{Eigen::VectorXd::Zero(6), Eigen::VectorXd::Zero(7)});
-  EXPECT_THAT([&] { evaluator.get_dynamics_output_port().Eval<RobotDynamics>(*context); },
+  EXPECT_THAT([&] { evaluator.get_dynamics_output_port().Eval(*context); },
               ThrowsMessage<std::invalid_argument>(
                   HasSubstr("input robot_state has sizes q 6, v 7; model 'lwr4plus' has 7")));
   RobotState nan{Eigen::VectorXd::Zero(7), Eigen::VectorXd::Zero(7)};
   nan.v[2] = std::numeric_limits<double>::quiet_NaN();
   evaluator.get_robot_state_input_port().FixValue(context.get(), nan);
-  EXPECT_THAT([&] { evaluator.get_dynamics_output_port().Eval<RobotDynamics>(*context); },
+  EXPECT_THAT([&] { evaluator.get_dynamics_output_port().Eval(*context); },
               ThrowsMessage<std::invalid_argument>(HasSubstr("is not finite")));
 }
 
@@ -146,9 +144,7 @@ TEST(RobotDynamicsEvaluator, EvaluationAllocatesNothingAfterWarmUp) {
   const Context& evaluator_context = evaluator->GetMyContextFromRoot(*root);
   auto update_and_eval = [&](int k) {
     plant_context.get_mutable_continuous_state().setConstant(0.01 * k);
-    return evaluator->get_dynamics_output_port()
-        .Eval<RobotDynamics>(evaluator_context)
-        .mass_matrix(6, 6);
+    return evaluator->get_dynamics_output_port().Eval(evaluator_context).mass_matrix(6, 6);
   };
   double sink = update_and_eval(0);
   const long allocations = test::CountAllocations([&] {
@@ -157,10 +153,8 @@ TEST(RobotDynamicsEvaluator, EvaluationAllocatesNothingAfterWarmUp) {
   EXPECT_EQ(allocations, 0);
   EXPECT_TRUE(std::isfinite(sink));
   EXPECT_EQ(
-      evaluator->get_dynamics_output_port().Eval<RobotDynamics>(evaluator_context).tool_velocity,
-      plant->get_dynamics_output_port()
-          .Eval<RobotDynamics>(plant->GetMyContextFromRoot(*root))
-          .tool_velocity);
+      evaluator->get_dynamics_output_port().Eval(evaluator_context).tool_velocity,
+      plant->get_dynamics_output_port().Eval(plant->GetMyContextFromRoot(*root)).tool_velocity);
 }
 
 }  // namespace

@@ -15,7 +15,7 @@ RobotModel Lwr() {
 }
 
 // Guards the test below against a counter that sees nothing: making a workspace inside the
-// library (and Simbody's State copy inside it) must be counted.
+// library (its buffers) must be counted.
 TEST(RobotModelAllocations, CounterSeesAllocationsInsideTheLibrary) {
   const RobotModel model = Lwr();
   const long before = test::g_allocations;

@@ -1,5 +1,6 @@
 // Tests of RobotModel: closed forms (planar 2-link arm), the DH table (LWR), finite differences,
-// Simbody's own operators, energy conservation, gravity compensation, and input errors.
+// Simbody's own operators (dac::simbody's SimbodyModel, the Simbody tree built from the same
+// parsed URDF), energy conservation, gravity compensation, and input errors.
 #include "dac/systems/multibody/robot_model.h"
 
 #include <gtest/gtest.h>
@@ -10,7 +11,7 @@
 #include <cmath>
 #include <regex>
 
-#include "dac/systems/multibody/internal/simbody_reference.h"
+#include "dac/systems/multibody/simbody/simbody_model.h"
 
 namespace dac::multibody {
 namespace {
@@ -45,6 +46,13 @@ const RobotModel& Planar3() {
       RobotModel::FromUrdfFile(ModelPath("planar3.urdf"), PlanarOptions());
   return model;
 }
+
+// Simbody's operators on the Simbody tree of a model, with a workspace of its own.
+struct SimbodyReference {
+  explicit SimbodyReference(const RobotModel& m) : model(m), ws(model.MakeWorkspace()) {}
+  simbody::SimbodyModel model;
+  simbody::SimbodyWorkspace ws;
+};
 
 // A random vector with entries uniform in [-scale, scale] (rapidcheck, 1e-5 resolution).
 VectorXd GenVector(int n, double scale) {
@@ -237,9 +245,10 @@ RC_GTEST_PROP(RobotModel, LwrDynamicsMatchSimbodyOperators, ()) {
   const VectorXd q = GenVector(7, M_PI), v = GenVector(7, 2.0);
   const Station s{*rc::gen::inRange(1, static_cast<int>(m.link_names().size())), GenVector(3, 0.1)};
   RobotWorkspace ws = m.MakeWorkspace();
+  static SimbodyReference reference(m);
   RobotDynamics ours(7), simbody(7);
   m.ComputeDynamics(ws, q, v, s, ours);
-  internal::RobotModelAccess::SimbodyDynamics(m, ws, q, v, s, simbody);
+  reference.model.ComputeDynamics(reference.ws, q, v, s, simbody);
   RC_ASSERT((ours.mass_matrix - simbody.mass_matrix).cwiseAbs().maxCoeff() < 1e-12);
   RC_ASSERT((ours.coriolis - simbody.coriolis).cwiseAbs().maxCoeff() < 1e-11);
   RC_ASSERT((ours.gravity - simbody.gravity).cwiseAbs().maxCoeff() < 1e-11);
@@ -297,9 +306,10 @@ RC_GTEST_PROP(RobotModel, MixedTreeKinematicsAndDynamicsMatchSimbody, ()) {
   q[1] *= 0.1;  // the slider, metres
   const Station s{*rc::gen::inRange(1, static_cast<int>(m.link_names().size())), GenVector(3, 0.1)};
   RobotWorkspace ws = m.MakeWorkspace();
+  static SimbodyReference reference(m);
   RobotDynamics ours(n), simbody(n);
   m.ComputeDynamics(ws, q, v, s, ours);
-  internal::RobotModelAccess::SimbodyDynamics(m, ws, q, v, s, simbody);
+  reference.model.ComputeDynamics(reference.ws, q, v, s, simbody);
   RC_ASSERT((ours.tool_position - simbody.tool_position).norm() < 1e-13);
   RC_ASSERT((ours.tool_velocity - simbody.tool_velocity).norm() < 1e-12);
   RC_ASSERT((ours.tool_jacobian - simbody.tool_jacobian).cwiseAbs().maxCoeff() < 1e-13);
@@ -310,15 +320,14 @@ RC_GTEST_PROP(RobotModel, MixedTreeKinematicsAndDynamicsMatchSimbody, ()) {
   VectorXd qdd(n), qdd_simbody(n);
   const VectorXd tau = GenVector(n, 10.0);
   m.ForwardDynamics(ws, q, v, tau, Vector6d::Zero(), qdd);
-  internal::RobotModelAccess::SimbodyForwardDynamics(m, ws, q, v, tau, Vector6d::Zero(),
-                                                     qdd_simbody);
+  reference.model.ForwardDynamics(reference.ws, q, v, tau, Vector6d::Zero(), qdd_simbody);
   RC_ASSERT((qdd - qdd_simbody).cwiseAbs().maxCoeff() < 1e-8 * (1 + qdd.cwiseAbs().maxCoeff()));
   // Every link's pose: the station's world position is the pose applied to the point.
   for (int link = 1; link < static_cast<int>(m.link_names().size()); ++link) {
     const Station at{link, s.point};
     m.ComputeDynamics(ws, q, v, at, ours);
     RC_ASSERT((m.LinkPose(ws, q, link) * s.point - ours.tool_position).norm() < 1e-14);
-    internal::RobotModelAccess::SimbodyDynamics(m, ws, q, v, at, simbody);
+    reference.model.ComputeDynamics(reference.ws, q, v, at, simbody);
     RC_ASSERT((ours.tool_position - simbody.tool_position).norm() < 1e-13);
     RC_ASSERT((ours.tool_velocity - simbody.tool_velocity).norm() < 1e-12);
   }
@@ -333,9 +342,10 @@ RC_GTEST_PROP(RobotModel, ForwardDynamicsMatchesSimbodyAndInvertsEquationOfMotio
   Vector6d w;
   w << GenVector(3, 2.0), GenVector(3, 20.0);
   RobotWorkspace ws = m.MakeWorkspace();
+  SimbodyReference reference(m);
   VectorXd qdd(7), qdd_simbody(7);
   m.ForwardDynamics(ws, q, v, tau, w, qdd);
-  internal::RobotModelAccess::SimbodyForwardDynamics(m, ws, q, v, tau, w, qdd_simbody);
+  reference.model.ForwardDynamics(reference.ws, q, v, tau, w, qdd_simbody);
   RC_ASSERT((qdd - qdd_simbody).cwiseAbs().maxCoeff() < 1e-8 * (1 + qdd.cwiseAbs().maxCoeff()));
   // A q̈ + b + g = τ + J_toolᵀ w − D q̇, eq. (12).
   RobotDynamics d(7);
@@ -364,8 +374,11 @@ RC_GTEST_PROP(RobotModel, EnergyMatchesSimbody, ()) {
   const RobotModel& m = Lwr();
   const VectorXd q = GenVector(7, M_PI), v = GenVector(7, 2.0);
   RobotWorkspace ws = m.MakeWorkspace();
+  static SimbodyReference reference(m);
   const double e = m.KineticEnergy(ws, q, v) + m.PotentialEnergy(ws, q);
-  RC_ASSERT(std::abs(e - internal::RobotModelAccess::SimbodyEnergy(m, ws, q, v)) < 1e-10);
+  const double e_simbody = reference.model.KineticEnergy(reference.ws, q, v) +
+                           reference.model.PotentialEnergy(reference.ws, q);
+  RC_ASSERT(std::abs(e - e_simbody) < 1e-10);
 }
 
 // The passive model (no torque, no damping) conserves energy. Integrated with a fixed-step RK4

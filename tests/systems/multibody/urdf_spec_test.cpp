@@ -1,4 +1,5 @@
-// Tests of internal::ParseUrdf / CheckMassProperties: the shipped models are physically valid and
+// Tests of internal::ParseUrdf / CheckMassProperties: the shipped models are physically valid,
+// degenerate rigid bodies (a point mass, a thin rod) load and give the right dynamics, and
 // malformed URDFs give errors that name the source, line, and the link or joint at fault.
 #include "dac/systems/multibody/internal/urdf_spec.h"
 
@@ -11,6 +12,8 @@
 #include <sstream>
 
 #include <Eigen/Eigenvalues>
+
+#include "dac/systems/multibody/robot_model.h"
 
 namespace dac::multibody::internal {
 namespace {
@@ -55,10 +58,28 @@ std::string Robot(const std::string& inertial, const std::string& joint_type = "
 }
 
 std::string Inertial(const std::string& mass, const std::string& ixx, const std::string& iyy,
-                     const std::string& izz, const std::string& ixy = "0") {
+                     const std::string& izz, const std::string& ixy = "0",
+                     const std::string& ixz = "0", const std::string& iyz = "0") {
   return R"(    <inertial><mass value=")" + mass + R"("/><inertia ixx=")" + ixx + R"(" iyy=")" +
-         iyy + R"(" izz=")" + izz + R"(" ixy=")" + ixy + R"(" ixz="0" iyz="0"/></inertial>)";
+         iyy + R"(" izz=")" + izz + R"(" ixy=")" + ixy + R"(" ixz=")" + ixz + R"(" iyz=")" + iyz +
+         R"("/></inertial>)";
 }
+
+// A planar arm of two point masses (zero rotational inertia, as in Drake's Cassie model): joints
+// about z, m1 = 2 kg at 0.3 m along link 1 (0.5 m long), m2 = 1.5 kg at 0.25 m along link 2.
+constexpr const char* kPointMassArm = R"(<?xml version="1.0"?>
+<robot name="point_masses">
+  <link name="base"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
+    <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="10" velocity="1"/></joint>
+  <link name="l1"><inertial><origin xyz="0.3 0 0"/><mass value="2"/>
+    <inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
+    <origin xyz="0.5 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="10" velocity="1"/></joint>
+  <link name="l2"><inertial><origin xyz="0.25 0 0"/><mass value="1.5"/>
+    <inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/></inertial></link>
+</robot>)";
 
 TEST(UrdfSpec, EveryShippedUrdfHasPhysicallyValidInertias) {
   const std::filesystem::path dir =
@@ -126,10 +147,76 @@ TEST(UrdfSpec, RejectsNonPositiveMassNamingLink) {
                   R"(link 'arm': non-positive mass -1\.5 kg)");
 }
 
-TEST(UrdfSpec, RejectsInertiaThatIsNotPositiveDefinite) {
+TEST(UrdfSpec, RejectsANegativePrincipalMomentNamingLinkAndMoments) {
   ExpectUrdfError(
       [] { ParseUrdf(Robot(Inertial("1", "0.01", "0.01", "0.01", "0.02")), "m.urdf"); },
-      R"(link 'arm': inertia is not physically valid \(not positive definite: principal moments -0\.01, 0\.01, 0\.03\))");
+      R"(^m\.urdf:10: link 'arm': inertia is not physically valid \(negative principal moment: principal moments -0\.01, 0\.01, 0\.03\))");
+  ExpectUrdfError(
+      [] { ParseUrdf(Robot(Inertial("1", "-0.01", "0.02", "0.02")), "m.urdf"); },
+      R"(link 'arm': .*negative principal moment: principal moments -0\.01, 0\.02, 0\.02)");
+}
+
+TEST(UrdfSpec, AcceptsAPointMass) {
+  const UrdfSpec spec = ParseUrdf(Robot(Inertial("1.2", "0", "0", "0")), "point.urdf");
+  ASSERT_EQ(spec.links.size(), 2u);
+  EXPECT_TRUE(spec.links[1].has_mass);
+  EXPECT_EQ(spec.links[1].mass, 1.2);
+  EXPECT_EQ(spec.links[1].inertia, Eigen::Matrix3d::Zero());
+  EXPECT_EQ(CheckMassProperties(1.2, Eigen::Matrix3d::Zero()), "");
+}
+
+TEST(UrdfSpec, AcceptsAThinRodAlongAnyAxis) {
+  // m = 0.6 kg, L = 0.5 m: m L² / 12 = 0.0125 about the two axes across the rod, 0 along it.
+  EXPECT_NO_THROW(ParseUrdf(Robot(Inertial("0.6", "0.0125", "0.0125", "0")), "rod.urdf"));
+  EXPECT_NO_THROW(ParseUrdf(Robot(Inertial("0.6", "0", "0.0125", "0.0125")), "rod.urdf"));
+  // Along (1, 1, 0)/√2: I = m L²/12 (1 − d dᵀ) has products of inertia and one zero moment.
+  EXPECT_NO_THROW(
+      ParseUrdf(Robot(Inertial("0.6", "0.00625", "0.00625", "0.0125", "-0.00625")), "rod.urdf"));
+}
+
+// The mass matrix of two point masses on a planar two-link arm (q2 the relative angle):
+//   A11 = m1 c1² + m2 (l1² + c2² + 2 l1 c2 cos q2),  A12 = m2 (c2² + l1 c2 cos q2),  A22 = m2 c2².
+TEST(UrdfSpec, PointMassArmHasTheAnalyticMassMatrix) {
+  const RobotModel model = RobotModel::FromUrdfString(kPointMassArm, {}, "point_masses.urdf");
+  ASSERT_EQ(model.num_joints(), 2);
+  EXPECT_EQ(model.total_mass(), 3.5);
+  RobotWorkspace ws = model.MakeWorkspace();
+  const double m1 = 2.0, c1 = 0.3, l1 = 0.5, m2 = 1.5, c2 = 0.25;
+  for (const double q2 : {0.0, 0.7, -2.1, 3.0}) {
+    SCOPED_TRACE(q2);
+    const Eigen::Vector2d q(0.4, q2);
+    Eigen::Matrix2d expected;
+    expected(0, 0) = m1 * c1 * c1 + m2 * (l1 * l1 + c2 * c2 + 2 * l1 * c2 * std::cos(q2));
+    expected(0, 1) = expected(1, 0) = m2 * (c2 * c2 + l1 * c2 * std::cos(q2));
+    expected(1, 1) = m2 * c2 * c2;
+    Eigen::MatrixXd a(2, 2);
+    model.MassMatrix(ws, q, a);
+    EXPECT_LT((a - expected).cwiseAbs().maxCoeff(), 1e-14) << a;
+    // Positive definite (each joint moves a mass off its axis): the forward dynamics solve
+    // A q̈ + b = τ (g = 0: gravity is along the joint axes).
+    const Eigen::Vector2d v(0.3, -0.2), tau(1.0, 0.5);
+    Eigen::VectorXd qdd(2), b(2);
+    model.ForwardDynamics(ws, q, v, tau, Vector6d::Zero(), qdd);
+    model.Coriolis(ws, q, v, b);
+    EXPECT_LT((expected * qdd + b - tau).norm(), 1e-12) << qdd.transpose();
+  }
+}
+
+// A point mass on its own joint's axis loads (it is valid physics), but that joint moves no
+// inertia: A is singular and the forward dynamics say so.
+TEST(UrdfSpec, PointMassOnItsJointAxisGivesASingularMassMatrixThatIsReported) {
+  const RobotModel model =
+      RobotModel::FromUrdfString(Robot(Inertial("1", "0", "0", "0")), {}, "on_axis.urdf");
+  RobotWorkspace ws = model.MakeWorkspace();
+  Eigen::VectorXd qdd(1);
+  try {
+    model.ForwardDynamics(ws, Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1),
+                          Eigen::VectorXd::Ones(1), Vector6d::Zero(), qdd);
+    ADD_FAILURE() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_TRUE(std::string(e.what()).find("not positive definite") != std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(UrdfSpec, RejectsInertiaBreakingTriangleInequalityNamingMoments) {
@@ -163,12 +250,19 @@ TEST(UrdfSpec, RejectsTextThatIsNotUrdf) {
 }
 
 RC_GTEST_PROP(UrdfSpec, CheckMassPropertiesAcceptsEveryRealBody, ()) {
-  // Any positive point masses at distinct places make a valid inertia about their centre.
+  // Any positive point masses make a valid inertia about their centre; on one line (a rod) it has
+  // a zero moment, all at one place (a point mass) it is zero.
+  const int shape = *rc::gen::inRange(0, 3);  // 0: anywhere, 1: on a line, 2: at one place
   const int n = *rc::gen::inRange(4, 10);
   Eigen::Matrix3Xd p(3, n);
   Eigen::VectorXd m(n);
+  Eigen::Vector3d direction;
+  for (int k = 0; k < 3; ++k) direction[k] = *rc::gen::inRange(-1000, 1001) * 1e-3;
+  RC_PRE(direction.norm() > 0.1);
   for (int i = 0; i < n; ++i) {
     for (int k = 0; k < 3; ++k) p(k, i) = *rc::gen::inRange(-1000, 1001) * 1e-3;
+    if (shape == 1) p.col(i) = p(0, i) * direction;
+    if (shape == 2) p.col(i) = direction;
     m[i] = *rc::gen::inRange(1, 1001) * 1e-3;
   }
   const Eigen::Vector3d c = p * m / m.sum();
@@ -177,8 +271,6 @@ RC_GTEST_PROP(UrdfSpec, CheckMassPropertiesAcceptsEveryRealBody, ()) {
     const Eigen::Vector3d r = p.col(i) - c;
     inertia += m[i] * (r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose());
   }
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(inertia);
-  RC_PRE(eig.eigenvalues().minCoeff() > 1e-9);  // not all on one line
   RC_ASSERT(CheckMassProperties(m.sum(), inertia) == "");
 }
 

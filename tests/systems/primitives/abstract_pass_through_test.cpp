@@ -16,14 +16,14 @@ RC_GTEST_PROP(AbstractPassThrough, OutputEqualsInput, (std::vector<std::string> 
   AbstractPassThrough<std::vector<std::string>> pass;
   auto context = pass.CreateDefaultContext();
   pass.get_input_port().FixValue(context.get(), value);
-  RC_ASSERT(pass.get_output_port().Eval<std::vector<std::string>>(*context) == value);
+  RC_ASSERT(pass.get_output_port().Eval(*context) == value);
 }
 
 TEST(AbstractPassThrough, CarriesItsTypeAndHasDirectFeedthrough) {
   AbstractPassThrough<std::string> pass("model");
   EXPECT_TRUE(pass.HasDirectFeedthrough(0, 0));
-  EXPECT_EQ(pass.get_input_port().get_data_type(), PortDataType::kAbstract);
-  EXPECT_TRUE(pass.get_output_port().model_value().is_a<std::string>());
+  EXPECT_EQ(pass.get_input_port()->get_data_type(), PortDataType::kAbstract);
+  EXPECT_TRUE(pass.get_output_port()->model_value().is_a<std::string>());
 }
 
 TEST(AbstractPassThrough, ForwardsASourceInADiagram) {

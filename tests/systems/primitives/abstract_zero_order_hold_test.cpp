@@ -20,21 +20,24 @@ using Samples = std::vector<double>;
 // A test source (not a mock): outputs {t} as an abstract value.
 class TimeSource final : public LeafSystem {
  public:
-  TimeSource() {
-    DeclareAbstractOutputPort<Samples>(
-        "t", Samples{}, [](const Context& c, Samples* out) { *out = Samples{c.get_time()}; },
-        {DependencyTicket::time()});
-  }
+  TimeSource()
+      : t_(DeclareAbstractOutputPort<Samples>(
+            "t", Samples{}, [](const Context& c, Samples* out) { *out = Samples{c.get_time()}; },
+            {DependencyTicket::time()})) {}
+  const OutputPortOf<Samples>& get_output_port() const { return t_; }
+
+ private:
+  OutputPortOf<Samples> t_;
 };
 
 TEST(AbstractZeroOrderHold, HasNoDirectFeedthroughAndCarriesItsType) {
   AbstractZeroOrderHold<std::string> zoh(0.1, "initial");
   EXPECT_FALSE(zoh.HasDirectFeedthrough(0, 0));
-  EXPECT_TRUE(zoh.get_input_port().model_value().is_a<std::string>());
+  EXPECT_TRUE(zoh.get_input_port()->model_value().is_a<std::string>());
   auto context = zoh.CreateDefaultContext();
-  EXPECT_EQ(zoh.get_output_port().Eval<std::string>(*context), "initial");
+  EXPECT_EQ(zoh.get_output_port().Eval(*context), "initial");
   zoh.set_held_value(context.get(), "set");
-  EXPECT_EQ(zoh.get_output_port().Eval<std::string>(*context), "set");
+  EXPECT_EQ(zoh.get_output_port().Eval(*context), "set");
 }
 
 RC_GTEST_PROP(AbstractZeroOrderHold, HoldsTheValueOfTheLastSampleTime, ()) {
@@ -46,12 +49,12 @@ RC_GTEST_PROP(AbstractZeroOrderHold, HoldsTheValueOfTheLastSampleTime, ()) {
   DiagramBuilder builder;
   auto* source = builder.AddSystem<TimeSource>();
   auto* zoh = builder.AddSystem<AbstractZeroOrderHold<Samples>>(0.1, Samples{-1.0}, offset);
-  builder.Connect(source->get_output_port(0), zoh->get_input_port());
+  builder.Connect(source->get_output_port(), zoh->get_input_port());
   auto diagram = builder.Build();
   Simulator simulator(*diagram);
   simulator.AdvanceTo(t_end);
-  const Samples& held = zoh->get_output_port().Eval<Samples>(
-      diagram->GetSubsystemContext(*zoh, simulator.get_context()));
+  const Samples& held =
+      zoh->get_output_port().Eval(diagram->GetSubsystemContext(*zoh, simulator.get_context()));
   RC_ASSERT(held.size() == 1u);
   if (t_end < offset) {
     RC_ASSERT(held[0] == -1.0);

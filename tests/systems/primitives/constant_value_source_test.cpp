@@ -15,16 +15,16 @@ RC_GTEST_PROP(ConstantValueSource, OutputIsTheValueAtAnyTime, (Map value, unsign
   ConstantValueSource<Map> source(value);
   auto context = source.CreateDefaultContext();
   context->SetTime(time_ms * 1e-3);
-  RC_ASSERT(source.get_output_port().Eval<Map>(*context) == value);
+  RC_ASSERT(source.get_output_port().Eval(*context) == value);
 }
 
 TEST(ConstantValueSource, IsComputedOnceAndDependsOnNoTime) {
   ConstantValueSource<std::string> source("constant");
   auto context = source.CreateDefaultContext();
-  EXPECT_EQ(source.get_output_port().Eval<std::string>(*context), "constant");
+  EXPECT_EQ(source.get_output_port().Eval(*context), "constant");
   context->SetTime(5.0);
   // Depends on nothing: a new time leaves the cached value valid.
-  EXPECT_TRUE(context->is_cache_entry_valid(source.get_output_port().cache_index()));
+  EXPECT_TRUE(context->is_cache_entry_valid(source.get_output_port()->cache_index()));
   EXPECT_EQ(source.value(), "constant");
 }
 

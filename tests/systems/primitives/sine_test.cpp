@@ -37,9 +37,9 @@ RC_GTEST_PROP(Sine, ValuesMatchStdSin, ()) {
   auto context = sine.CreateDefaultContext();
   const double t = Gen(0, 100000, 1e-4);
   context->SetTime(t);
-  const Eigen::VectorXd& y = sine.get_output_port(0).Eval(*context);
-  const Eigen::VectorXd& yd = sine.get_output_port(1).Eval(*context);
-  const Eigen::VectorXd& ydd = sine.get_output_port(2).Eval(*context);
+  const Eigen::VectorXd& y = sine.get_value_output_port().Eval(*context);
+  const Eigen::VectorXd& yd = sine.get_first_derivative_output_port().Eval(*context);
+  const Eigen::VectorXd& ydd = sine.get_second_derivative_output_port().Eval(*context);
   for (int i = 0; i < n; ++i) {
     const double arg = r.w[i] * t + r.phi[i];
     RC_ASSERT(y[i] == r.a[i] * std::sin(arg) + r.b[i]);

@@ -45,7 +45,7 @@ TEST(VectorLogger, PeriodicLoggerAt1kHzRecordsEverySampleWithItsExactTime) {
   auto* sine = builder.AddSystem<Sine>(Eigen::Vector2d(1.0, 0.5), Eigen::Vector2d(6.0, 2.0),
                                        Eigen::Vector2d(0.0, 1.0));
   auto* logger = builder.AddSystem<VectorLogger>(2, 0.001);
-  builder.Connect(sine->get_output_port(0), logger->get_input_port());
+  builder.Connect(sine->get_value_output_port(), logger->get_input_port());
   auto diagram = builder.Build();
   Simulator simulator(*diagram);
   simulator.AdvanceTo(1.0);

@@ -40,9 +40,9 @@ HoldRun RunHold(double period, double offset, double fine_period, double duratio
   auto* zoh = builder.AddSystem<ZeroOrderHold>(period, Eigen::Vector2d(-5.0, -5.0), offset);
   auto* fine = builder.AddSystem<VectorLogger>(2, fine_period);
   auto* at_samples = builder.AddSystem<VectorLogger>(2, period, offset);
-  builder.Connect(sine->get_output_port(0), zoh->get_input_port());
+  builder.Connect(sine->get_value_output_port(), zoh->get_input_port());
   builder.Connect(zoh->get_output_port(), fine->get_input_port());
-  builder.Connect(sine->get_output_port(0), at_samples->get_input_port());
+  builder.Connect(sine->get_value_output_port(), at_samples->get_input_port());
   auto diagram = builder.Build();
   Simulator simulator(*diagram);
   simulator.AdvanceTo(duration);

@@ -2,6 +2,8 @@
 /// Argument checks shared by the primitives' constructors. Each throws std::invalid_argument
 /// whose message names the block, the argument and the offending value (or entry and sizes),
 /// e.g. "Gain: argument 'K' has a non-finite entry K(1, 0) = nan".
+/// A public header because a public template calls them (AbstractZeroOrderHold<T>'s
+/// constructor); they are not part of the API (namespace internal).
 
 #include <string>
 

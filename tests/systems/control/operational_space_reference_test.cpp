@@ -1,6 +1,7 @@
-// Properties of OperationalSpace (eq. 12–14, 18): the torque gives the task its reference
-// acceleration, Λ inverts J A⁻¹ Jᵀ, singular tasks stay finite, no allocation per tick.
-#include "dac/systems/control/operational_space.h"
+// Properties of OperationalSpaceReference, the tests' single-task operational-space reference
+// (eq. 12–14, 18): the torque gives the task its reference acceleration, Λ inverts J A⁻¹ Jᵀ,
+// singular tasks stay finite, no allocation per tick, bad input is refused.
+#include "operational_space_reference.h"
 
 #include <stdexcept>
 
@@ -14,18 +15,19 @@ namespace dac::control {
 namespace {
 
 using test::ForwardDynamics;
+using test::OperationalSpaceReference;
 using test::RandomDynamics;
 using test::RandomMatrix;
 using test::RandomVector;
 
-RC_GTEST_PROP(OperationalSpace, TorqueGivesTheTaskItsReferenceAcceleration, ()) {
+RC_GTEST_PROP(OperationalSpaceReference, TorqueGivesTheTaskItsReferenceAcceleration, ()) {
   const int n = *rc::gen::inRange(1, 9);
   const int m = *rc::gen::inRange(1, n + 1);
   const auto d = RandomDynamics(n);
   const Eigen::MatrixXd j = RandomMatrix(m, n);
   const Eigen::VectorXd jdqd = RandomVector(m);
   const Eigen::VectorXd ref = RandomVector(m);
-  OperationalSpace osc(n, m);
+  OperationalSpaceReference osc(n, m);
   osc.FactorMassMatrix(d.mass_matrix);
   osc.Update(j, jdqd, d.coriolis, d.gravity);
   RC_PRE(osc.rank() == m);
@@ -37,12 +39,12 @@ RC_GTEST_PROP(OperationalSpace, TorqueGivesTheTaskItsReferenceAcceleration, ()) 
   RC_ASSERT((j * qdd + jdqd - ref).norm() <= 1e-8 * scale);
 }
 
-RC_GTEST_PROP(OperationalSpace, InertiaInvertsMobilityAndJbarIsAGeneralisedInverse, ()) {
+RC_GTEST_PROP(OperationalSpaceReference, InertiaInvertsMobilityAndJbarIsAGeneralisedInverse, ()) {
   const int n = *rc::gen::inRange(1, 9);
   const int m = *rc::gen::inRange(1, n + 1);
   const auto d = RandomDynamics(n);
   const Eigen::MatrixXd j = RandomMatrix(m, n);
-  OperationalSpace osc(n, m);
+  OperationalSpaceReference osc(n, m);
   osc.FactorMassMatrix(d.mass_matrix);
   osc.Update(j, Eigen::VectorXd::Zero(m), d.coriolis, d.gravity);
   RC_PRE(osc.rank() == m);
@@ -57,7 +59,7 @@ RC_GTEST_PROP(OperationalSpace, InertiaInvertsMobilityAndJbarIsAGeneralisedInver
   RC_ASSERT((osc.gravity_force() - jbar.transpose() * d.gravity).norm() <= 1e-12 * (1 + cond));
 }
 
-RC_GTEST_PROP(OperationalSpace, SingularTaskStaysFiniteAndIsExactInKeptDirections, ()) {
+RC_GTEST_PROP(OperationalSpaceReference, SingularTaskStaysFiniteAndIsExactInKeptDirections, ()) {
   const int n = *rc::gen::inRange(2, 9);
   const int m = *rc::gen::inRange(2, n + 2);  // may also exceed n
   const auto d = RandomDynamics(n);
@@ -67,7 +69,7 @@ RC_GTEST_PROP(OperationalSpace, SingularTaskStaysFiniteAndIsExactInKeptDirection
   jdqd(m - 1) = jdqd(0);
   // A reachable reference: ẍ_ref = J y + J̇q̇ for some y.
   const Eigen::VectorXd ref = j * RandomVector(n) + jdqd;
-  OperationalSpace osc(n, m);
+  OperationalSpaceReference osc(n, m);
   osc.FactorMassMatrix(d.mass_matrix);
   osc.Update(j, jdqd, d.coriolis, d.gravity);
   RC_ASSERT(osc.rank() <= std::min(m - 1, n));
@@ -81,8 +83,8 @@ RC_GTEST_PROP(OperationalSpace, SingularTaskStaysFiniteAndIsExactInKeptDirection
   RC_ASSERT((j * qdd + jdqd - ref).norm() <= 1e-7 * scale);
 }
 
-TEST(OperationalSpace, ZeroJacobianHasRankZeroAndZeroForce) {
-  OperationalSpace osc(3, 2);
+TEST(OperationalSpaceReference, ZeroJacobianHasRankZeroAndZeroForce) {
+  OperationalSpaceReference osc(3, 2);
   osc.FactorMassMatrix(Eigen::Matrix3d::Identity());
   osc.Update(Eigen::MatrixXd::Zero(2, 3), Eigen::Vector2d(1, 2), Eigen::Vector3d(1, 2, 3),
              Eigen::Vector3d(4, 5, 6));
@@ -92,9 +94,9 @@ TEST(OperationalSpace, ZeroJacobianHasRankZeroAndZeroForce) {
   EXPECT_EQ(force.norm(), 0.0);
 }
 
-TEST(OperationalSpace, TickAllocatesNothing) {
+TEST(OperationalSpaceReference, TickAllocatesNothing) {
   const int n = 7, m = 3;
-  OperationalSpace osc(n, m);
+  OperationalSpaceReference osc(n, m);
   Eigen::MatrixXd a = Eigen::MatrixXd::Random(n, n);
   a = a * a.transpose() + Eigen::MatrixXd::Identity(n, n);
   const Eigen::Matrix<double, 3, Eigen::Dynamic> j = Eigen::MatrixXd::Random(m, n);
@@ -113,11 +115,11 @@ TEST(OperationalSpace, TickAllocatesNothing) {
   EXPECT_EQ(osc.rank(), 3);
 }
 
-TEST(OperationalSpace, RejectsBadInput) {
-  EXPECT_THROW(OperationalSpace(0, 1), std::invalid_argument);
-  EXPECT_THROW(OperationalSpace(2, 0), std::invalid_argument);
-  EXPECT_THROW(OperationalSpace(2, 1, -1.0), std::invalid_argument);
-  OperationalSpace osc(2, 1);
+TEST(OperationalSpaceReference, RejectsBadInput) {
+  EXPECT_THROW(OperationalSpaceReference(0, 1), std::invalid_argument);
+  EXPECT_THROW(OperationalSpaceReference(2, 0), std::invalid_argument);
+  EXPECT_THROW(OperationalSpaceReference(2, 1, -1.0), std::invalid_argument);
+  OperationalSpaceReference osc(2, 1);
   Eigen::VectorXd f(1), t(2);
   EXPECT_THROW(osc.Update(Eigen::MatrixXd::Zero(1, 2), Eigen::VectorXd::Zero(1),
                           Eigen::VectorXd::Zero(2), Eigen::VectorXd::Zero(2)),

@@ -1,4 +1,4 @@
-#include "dac/systems/primitives/internal/argument_checks.h"
+#include "dac/systems/primitives/argument_checks.h"
 
 #include <charconv>
 #include <cmath>
