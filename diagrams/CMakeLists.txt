@@ -1,9 +1,11 @@
-# dac_diagrams — the paper's experiments as diagrams (one builder per file). Wiring only: every
-# computation lives in the blocks of systems/.
+# dac_diagrams — the paper's experiments as diagrams (one builder per scenario family; the
+# planar pair share planar_scenario.cpp). Wiring only: every computation lives in the blocks of
+# systems/.
 dac_add_library(diagrams
   SOURCES
     robot_choice.cpp
     experiment_diagram.cpp
+    planar_scenario.cpp
     planar_unknown_motion.cpp
     planar_known_motion.cpp
     lwr_phantom.cpp

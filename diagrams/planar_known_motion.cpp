@@ -1,24 +1,6 @@
 #include "dac/diagrams/planar_known_motion.h"
 
-#include <numbers>
-#include <stdexcept>
-
-#include "dac/systems/constraints/metaball_field.h"
-#include "dac/systems/constraints/point_cloud_io.h"
-#include "dac/systems/control/cartesian_task.h"
-#include "dac/systems/control/field_at_tool_sampler.h"
-#include "dac/systems/control/implicit_function_task.h"
-#include "dac/systems/control/posture_task.h"
-#include "dac/systems/control/task_hierarchy.h"
-#include "dac/systems/primitives/constant_vector_source.h"
-#include "dac/systems/primitives/demultiplexer.h"
-#include "dac/systems/primitives/multiplexer.h"
-#include "dac/systems/primitives/sine.h"
-#include "dac/systems/primitives/zero_order_hold.h"
-
 namespace dac::diagrams {
-
-using systems::DiagramBuilder;
 
 PlanarKnownMotionConfig PlanarKnownMotionConfig::Default() {
   PlanarKnownMotionConfig c;
@@ -40,114 +22,22 @@ PlanarKnownMotionConfig PlanarKnownMotionConfig::Default() {
   return c;
 }
 
+PlanarScenarioConfig ToPlanarScenario(const PlanarKnownMotionConfig& c) {
+  return PlanarScenarioConfig{.arm = c.arm,
+                              .surface = KnownSurfaceMotion{.template_file = c.template_file,
+                                                            .marker_motion = c.marker_motion,
+                                                            .markers = c.markers},
+                              .field = c.field,
+                              .implicit_function = c.implicit_function,
+                              .x_task = c.x_task,
+                              .posture = c.posture,
+                              .hierarchy = c.hierarchy,
+                              .controller_period = c.controller_period};
+}
+
 ExperimentDiagram BuildPlanarKnownMotion(const PlanarKnownMotionConfig& c,
                                          const RobotChoice& robot_choice) {
-  multibody::RobotModel model = LoadArm(c.arm, "planar_known_motion");
-  const int n = model.num_joints();
-  CheckSize(c.arm.initial_positions, n, "arm.initial_positions", false);
-  CheckSize(c.posture.target, n, "posture.target", true);
-  const double two_pi = 2.0 * std::numbers::pi;
-
-  constraints::PointCloud surface_template;
-  try {
-    surface_template = constraints::LoadPointCloud(c.template_file);
-  } catch (const std::exception& e) {
-    throw std::invalid_argument(std::string("planar_known_motion: 'template_file': ") + e.what());
-  }
-
-  DiagramBuilder b;
-  multibody::RobotSystem* robot = AddRobot(&b, robot_choice, model, c.arm.initial_positions);
-
-  // The known motion: one marker on sinusoids, moving the template (with point velocities and
-  // accelerations, for eqs. 15-16).
-  const Sinusoid3& m = c.marker_motion;
-  auto* marker_motion = b.AddNamedSystem<systems::Sine>(
-      "marker_motion", Eigen::VectorXd(m.amplitude), Eigen::VectorXd(two_pi * m.frequency_hz),
-      Eigen::VectorXd(m.phase), Eigen::VectorXd(m.bias));
-  constraints::MarkerTemplateOptions marker_options = c.markers;
-  marker_options.velocity_input = true;
-  marker_options.acceleration_input = true;
-  auto* surface = b.AddNamedSystem<constraints::MarkerTemplateSource>(
-      "surface", surface_template, Eigen::Matrix3Xd(m.bias), marker_options);
-  b.Connect(marker_motion->get_value_output_port(), surface->get_markers_input_port());
-  b.Connect(marker_motion->get_first_derivative_output_port(),
-            surface->get_marker_velocities_input_port());
-  b.Connect(marker_motion->get_second_derivative_output_port(),
-            surface->get_marker_accelerations_input_port());
-  // The field of the template in its own frame, moved by the markers' rigid motion: its index
-  // is built once, not at every tick (MetaballField's frame_motion input).
-  auto* field = b.AddNamedSystem<constraints::MetaballField>("field", c.field,
-                                                             /*with_frame_motion_input=*/true);
-  b.Connect(surface->get_template_output_port(), field->get_cloud_input_port());
-  b.Connect(surface->get_frame_motion_output_port(), field->get_frame_motion_input_port());
-
-  // Tasks: IF (known motion, eq. 15) → x → posture.
-  control::ImplicitFunctionTaskLaw::Parameters if_parameters = c.implicit_function;
-  if_parameters.use_feed_forward = true;
-  auto* if_task =
-      b.AddNamedSystem<control::ImplicitFunctionTask>("implicit_function_task", n, if_parameters);
-  auto* sampler = b.AddNamedSystem<control::FieldAtToolSampler>("sampler", n);
-  b.Connect(robot->get_dynamics_output_port(), sampler->get_dynamics_input_port());
-  b.Connect(field->get_field_output_port(), sampler->get_field_input_port());
-  b.Connect(robot->get_dynamics_output_port(), if_task->get_dynamics_input_port());
-  b.Connect(sampler->get_field_at_tool_output_port(), if_task->get_field_at_tool_input_port());
-
-  const XTaskConfig& x = c.x_task;
-  auto* x_reference = b.AddNamedSystem<systems::Sine>(
-      "x_reference", Eigen::Vector3d(x.amplitude, 0.0, 0.0),
-      Eigen::Vector3d::Constant(two_pi * x.frequency_hz), Eigen::Vector3d::Constant(x.phase),
-      Eigen::Vector3d(x.centre, 0.0, 0.0));
-  auto* x_target = b.AddNamedSystem<systems::Multiplexer>("x_target", std::vector<int>{3, 3, 3});
-  b.Connect(x_reference->get_value_output_port(), x_target->get_input_port(0));
-  b.Connect(x_reference->get_first_derivative_output_port(), x_target->get_input_port(1));
-  b.Connect(x_reference->get_second_derivative_output_port(), x_target->get_input_port(2));
-  auto* x_task = b.AddNamedSystem<control::CartesianTask>(
-      "x_task", n,
-      control::CartesianTaskLaw::Parameters{.kp = x.kp, .kd = x.kd, .axes = {true, false, false}});
-  b.Connect(robot->get_dynamics_output_port(), x_task->get_dynamics_input_port());
-  b.Connect(x_target->get_output_port(), x_task->get_target_input_port());
-
-  const Eigen::VectorXd q_des =
-      c.posture.target.size() == n ? c.posture.target : Eigen::VectorXd::Zero(n);
-  auto* posture_target = b.AddNamedSystem<systems::ConstantVectorSource>("posture_target", q_des);
-  auto* posture = b.AddNamedSystem<control::PostureTask>(
-      "posture_task", n,
-      control::PostureTaskLaw::Parameters{.kp = c.posture.kp, .kd = c.posture.kd});
-  b.Connect(robot->get_robot_state_output_port(), posture->get_robot_state_input_port());
-  b.Connect(posture_target->get_output_port(), posture->get_q_desired_input_port());
-
-  auto* hierarchy = b.AddNamedSystem<control::TaskHierarchy>(
-      "task_hierarchy", n, std::vector<int>{1, 1, n}, c.hierarchy);
-  b.Connect(robot->get_dynamics_output_port(), hierarchy->get_dynamics_input_port());
-  b.Connect(if_task->get_task_output_port(), hierarchy->get_task_input_port(0));
-  b.Connect(x_task->get_task_output_port(), hierarchy->get_task_input_port(1));
-  b.Connect(posture->get_task_output_port(), hierarchy->get_task_input_port(2));
-
-  auto* hold = b.AddNamedSystem<systems::ZeroOrderHold>("torque_hold", c.controller_period, n);
-  b.Connect(hierarchy->get_torque_output_port(), hold->get_input_port());
-  b.Connect(hold->get_output_port(), robot->get_torque_input_port());
-  auto* no_hand =
-      b.AddNamedSystem<systems::ConstantVectorSource>("no_hand", Eigen::Vector3d::Zero());
-  b.Connect(no_hand->get_output_port(), robot->get_tool_force_input_port());
-
-  auto* if_state = b.AddNamedSystem<systems::Demultiplexer>(
-      "if_state", std::vector<int>{control::ImplicitFunctionTask::kActive, 1,
-                                   control::ImplicitFunctionTask::kStateSize -
-                                       control::ImplicitFunctionTask::kActive - 1});
-  b.Connect(if_task->get_state_output_port(), if_state->get_input_port());
-
-  b.ExportOutput(robot->get_tool_position_output_port(), "tool_position");
-  b.ExportOutput(x_reference->get_value_output_port(), "target_position");
-  b.ExportOutput(no_hand->get_output_port(), "user_force");
-  b.ExportOutput(if_state->get_output_port(1), "engaged");
-  b.ExportOutput(sampler->get_level_set_output_port(), "level_set");
-  b.ExportOutput(hold->get_output_port(), "torque");
-  b.ExportOutput(field->get_field_output_port(), "true_field");
-  b.ExportOutput(field->get_field_output_port(), "field");
-  b.ExportOutput(robot->get_robot_state_output_port(), "robot_state");
-
-  const double threshold = constraints::ImplicitField(c.field).threshold();
-  return ExperimentDiagram{b.Build("planar_known_motion"), std::move(model), threshold};
+  return BuildPlanarScenario(ToPlanarScenario(c), robot_choice);
 }
 
 }  // namespace dac::diagrams

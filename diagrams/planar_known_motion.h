@@ -4,22 +4,14 @@
 /// feed-forward of the surface's normal velocity and acceleration); the end effector's x follows
 /// a sinusoid and the remaining freedom is pulled to the zero posture, as in the unknown case.
 ///
-///   marker_motion (Sine, [x y z] of one marker, with its velocity)
-///        → surface (MarkerTemplateSource: the template and its frame motion, translated with
-///          the marker, with velocity and acceleration) → field (MetaballField with a
-///          frame_motion input: the template's index is built once) → implicit_function_task
-///   (the field is the truth here: it is exported as both "field" and "true_field")
-///   x_reference → x_target → x_task; posture_target → posture_task;
-///   task_hierarchy (IF → x → posture) → torque_hold → robot.torque; no_hand → robot.tool_force
+/// The diagram is the planar family's with a KnownSurfaceMotion (planar_scenario.h: blocks,
+/// ports and wiring): marker_motion → surface (the template and its frame motion) → field,
+/// exported as both "field" and "true_field".
 ///
-/// The frame motion carries the marker's acceleration too, so ∂²f/∂t² of eq. (16) is complete
-/// (without it the level set overshot by 16 %; with it 0.6 %).
+/// The frame motion carries the marker's acceleration too, so ∂²f/∂t² of eq. (16) is complete:
+/// without it the level set overshoots by 16 %, with it by 0.6 %.
 
-#include "dac/diagrams/experiment_diagram.h"
-#include "dac/systems/constraints/implicit_field.h"
-#include "dac/systems/constraints/marker_template_source.h"
-#include "dac/systems/control/implicit_function_task_law.h"
-#include "dac/systems/control/task_hierarchy_solver.h"
+#include "dac/diagrams/planar_scenario.h"
 
 namespace dac::diagrams {
 
@@ -40,6 +32,9 @@ struct PlanarKnownMotionConfig {
 
   static PlanarKnownMotionConfig Default();
 };
+
+/// The family's options for this config (surface: KnownSurfaceMotion).
+PlanarScenarioConfig ToPlanarScenario(const PlanarKnownMotionConfig& config);
 
 ExperimentDiagram BuildPlanarKnownMotion(
     const PlanarKnownMotionConfig& config,

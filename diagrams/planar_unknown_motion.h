@@ -4,24 +4,11 @@
 /// sampling at 40 Hz (unknown motion, eq. 17), while its x coordinate follows a sinusoid and the
 /// remaining freedom is pulled to the zero posture.
 ///
-///   actuator (Sine) → phantom (PhantomDynamics: the moving surface, a row of points in z = 0)
-///        phantom.cloud → sensor (SampledCloudSensor, 40 Hz) → field (MetaballField)
-///        phantom.cloud → true_field (MetaballField; measurement only)
-///   robot.dynamics, field        → implicit_function_task (ImplicitFunctionTask, eq. 17)
-///   x_reference (Sine) → x_target (Multiplexer [x; ẋ; ẍ]) → x_task (CartesianTask, x axis)
-///   posture_target → posture_task (PostureTask)
-///   task_hierarchy (TaskHierarchy: IF → x → posture, eq. 19–20) → torque_hold (ZeroOrderHold,
-///        controller period) → robot.torque;  no_hand (zero) → robot.tool_force
-///
-/// The robot is `robot_choice` (the simulated plant by default). Exports the experiment ports of
-/// experiment_diagram.h; "engaged" is the IF task's active flag.
+/// The diagram is the planar family's with an UnknownSurfaceMotion (planar_scenario.h: blocks,
+/// ports and wiring): actuator → phantom → sensor (40 Hz) → field, and phantom → true_field
+/// (measurement only).
 
-#include "dac/diagrams/experiment_diagram.h"
-#include "dac/systems/constraints/implicit_field.h"
-#include "dac/systems/constraints/phantom_dynamics.h"
-#include "dac/systems/constraints/sampled_cloud_sensor.h"
-#include "dac/systems/control/implicit_function_task_law.h"
-#include "dac/systems/control/task_hierarchy_solver.h"
+#include "dac/diagrams/planar_scenario.h"
 
 namespace dac::diagrams {
 
@@ -40,6 +27,9 @@ struct PlanarUnknownMotionConfig {
   /// The scenario's defaults (the values the example runs with).
   static PlanarUnknownMotionConfig Default();
 };
+
+/// The family's options for this config (surface: UnknownSurfaceMotion).
+PlanarScenarioConfig ToPlanarScenario(const PlanarUnknownMotionConfig& config);
 
 ExperimentDiagram BuildPlanarUnknownMotion(
     const PlanarUnknownMotionConfig& config,

@@ -41,7 +41,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -122,198 +124,331 @@ json Histogram(const hw::DurationHistogram& h) {
               {"max_us", 1e-3 * static_cast<double>(h.max_ns())}};
 }
 
-int Run(int argc, char** argv) {
-  CLI::App app{"LWR 4+ hands-on constraint on the phantom, on the robot (FRI) in real time"};
-  int fri_port = 49938, marker_port = 49950, cycle_ms = 1, priority = 80, cpu = -1;
-  std::string krc_address, marker_sender, config_file, realtime = "best-effort";
-  double duration = 30, startup_timeout = 5, timeout_cycles = 3, stop_after_fault = 0.5;
-  double nan_at = -1;
+/// The command line (defaults: the real KRC's FRI port and a 1 ms cycle).
+struct DeployOptions {
+  int fri_port = 49938;
+  int marker_port = 49950;
+  int cycle_ms = 1;
+  int priority = 80;
+  int cpu = -1;
+  std::string krc_address;
+  std::string marker_sender;
+  std::string config_file;
+  std::string realtime = "best-effort";
+  double duration = 30;
+  double startup_timeout = 5;
+  double timeout_cycles = 3;
+  double stop_after_fault = 0.5;
+  double nan_at = -1;  ///< --inject-nan-torque-at; negative: no fault injection
   std::filesystem::path out = "out";
   bool no_plots = false;
-  app.add_option("--fri-port", fri_port, "the PC's FRI UDP port (KRC FRI.xml)")
+
+  double cycle() const { return cycle_ms * 1e-3; }  ///< s
+};
+
+/// Parses the command line into `options`. Returns the exit code if the program ends here
+/// (--help: 0, a bad argument: 2), nothing if it runs.
+std::optional<int> ParseCommandLine(int argc, char** argv, DeployOptions* options) {
+  DeployOptions& o = *options;
+  CLI::App app{"LWR 4+ hands-on constraint on the phantom, on the robot (FRI) in real time"};
+  app.add_option("--fri-port", o.fri_port, "the PC's FRI UDP port (KRC FRI.xml)")
       ->check(CLI::Range(1, 65535));
-  app.add_option("--krc-address", krc_address, "accept FRI packets only from this address");
-  app.add_option("--marker-port", marker_port, "UDP port of the marker stream")
+  app.add_option("--krc-address", o.krc_address, "accept FRI packets only from this address");
+  app.add_option("--marker-port", o.marker_port, "UDP port of the marker stream")
       ->check(CLI::Range(1, 65535));
-  app.add_option("--marker-sender", marker_sender, "accept markers only from this address");
-  app.add_option("--duration", duration, "run time in s (FRI cycles x cycle)")
+  app.add_option("--marker-sender", o.marker_sender, "accept markers only from this address");
+  app.add_option("--duration", o.duration, "run time in s (FRI cycles x cycle)")
       ->check(CLI::Range(0.001, 1e6));
-  app.add_option("--out", out, "output folder (created)");
-  app.add_option("--config", config_file, "scenario config (JSON or YAML)")
+  app.add_option("--out", o.out, "output folder (created)");
+  app.add_option("--config", o.config_file, "scenario config (JSON or YAML)")
       ->check(CLI::ExistingFile);
-  app.add_option("--cycle-ms", cycle_ms, "FRI cycle in ms (friOpen on the KRC)")
+  app.add_option("--cycle-ms", o.cycle_ms, "FRI cycle in ms (friOpen on the KRC)")
       ->check(CLI::Range(1, 100));
-  app.add_option("--startup-timeout", startup_timeout, "s to wait for the KRC's first packet")
+  app.add_option("--startup-timeout", o.startup_timeout, "s to wait for the KRC's first packet")
       ->check(CLI::Range(0.01, 600.0));
-  app.add_option("--timeout-cycles", timeout_cycles, "missed cycles before an FRI timeout fault")
+  app.add_option("--timeout-cycles", o.timeout_cycles, "missed cycles before an FRI timeout fault")
       ->check(CLI::Range(1.0, 1e6));
-  app.add_option("--realtime", realtime, "real-time setup: enforce, best-effort or ignore")
+  app.add_option("--realtime", o.realtime, "real-time setup: enforce, best-effort or ignore")
       ->check(CLI::IsMember({"enforce", "best-effort", "ignore"}));
-  app.add_option("--priority", priority, "SCHED_FIFO priority")->check(CLI::Range(1, 99));
-  app.add_option("--cpu", cpu, "pin the control thread to this CPU (-1: no)");
-  app.add_option("--stop-after-fault", stop_after_fault, "s of safe state after a latched fault")
+  app.add_option("--priority", o.priority, "SCHED_FIFO priority")->check(CLI::Range(1, 99));
+  app.add_option("--cpu", o.cpu, "pin the control thread to this CPU (-1: no)");
+  app.add_option("--stop-after-fault", o.stop_after_fault, "s of safe state after a latched fault")
       ->check(CLI::Range(0.0, 60.0));
-  app.add_flag("--no-plots", no_plots, "skip the matplotlib plots");
-  app.add_option("--inject-nan-torque-at", nan_at, "fault injection: NaN torque from this t (s)");
+  app.add_flag("--no-plots", o.no_plots, "skip the matplotlib plots");
+  app.add_option("--inject-nan-torque-at", o.nan_at, "fault injection: NaN torque from this t (s)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
+  return std::nullopt;
+}
 
+/// The default scenario, then the --config file (if any), then what the command line sets: the
+/// FRI and marker endpoints, the FRI cycle and timeouts, the fault-injection input.
+DeployExampleConfig LoadConfig(const DeployOptions& options) {
   DeployExampleConfig config;
-  if (!config_file.empty()) {
-    const ex::ConfigTree tree = ex::LoadConfigTree(config_file);
+  if (!options.config_file.empty()) {
+    const ex::ConfigTree tree = ex::LoadConfigTree(options.config_file);
     ex::ConfigReader::Read(tree, config,
                            [](ex::ConfigReader& r, DeployExampleConfig& c) { VisitFields(r, c); });
   }
   auto& sc = config.scenario;
-  const double cycle = cycle_ms * 1e-3;
-  sc.fri.cycle = cycle;
-  sc.fri.bind = hw::Endpoint::Any(static_cast<std::uint16_t>(fri_port));
-  if (!krc_address.empty()) sc.fri.krc = hw::Endpoint::Parse(krc_address, 0);
-  sc.fri.startup_timeout = startup_timeout;
-  sc.fri.timeout_cycles = timeout_cycles;
-  sc.marker_stream.bind = hw::Endpoint::Any(static_cast<std::uint16_t>(marker_port));
-  if (!marker_sender.empty()) sc.marker_stream.sender = hw::Endpoint::Parse(marker_sender, 0);
-  sc.torque_offset_input = nan_at >= 0;
-
-  std::filesystem::create_directories(out);
-  const std::string name = "lwr_deploy";
-  const auto csv_path = out / (name + ".csv");
-  const auto safety_path = out / (name + ".safety.csv");
-  const std::vector<std::string> columns = LogColumns();
-  hw::CsvLogWriter log(csv_path, columns);
-  hw::CsvLogWriter safety_log(safety_path, {"t", "from", "to", "cause", "joint", "value"},
-                              hw::CsvLogWriterConfig{.capacity = 256});
-  sc.on_safety_transition = [&safety_log](const hw::SafetyTransition& t) {
-    safety_log.TryPush({t.time, static_cast<double>(t.from), static_cast<double>(t.to),
-                        static_cast<double>(t.cause), static_cast<double>(t.joint), t.value});
-  };
-
-  dac::diagrams::LwrPhantomDeployDiagram deploy = dac::diagrams::BuildLwrPhantomDeploy(sc);
-  const dac::systems::Diagram& diagram = *deploy.diagram;
-  std::vector<std::filesystem::path> files;
-  {
-    const ex::DiagramFiles d = ex::WriteDiagram(diagram, out, name);
-    files.push_back(d.dot);
-    files.push_back(d.png);
+  sc.fri.cycle = options.cycle();
+  sc.fri.bind = hw::Endpoint::Any(static_cast<std::uint16_t>(options.fri_port));
+  if (!options.krc_address.empty()) sc.fri.krc = hw::Endpoint::Parse(options.krc_address, 0);
+  sc.fri.startup_timeout = options.startup_timeout;
+  sc.fri.timeout_cycles = options.timeout_cycles;
+  sc.marker_stream.bind = hw::Endpoint::Any(static_cast<std::uint16_t>(options.marker_port));
+  if (!options.marker_sender.empty()) {
+    sc.marker_stream.sender = hw::Endpoint::Parse(options.marker_sender, 0);
   }
+  sc.torque_offset_input = options.nan_at >= 0;
+  return config;
+}
+
+/// The run's two CSV logs in DIR (DIR must exist), each drained by its own thread so that the
+/// tick never blocks on a file.
+struct DeployLogs {
+  explicit DeployLogs(const std::filesystem::path& out)
+      : csv_path(out / (std::string(kName) + ".csv")),
+        safety_path(out / (std::string(kName) + ".safety.csv")),
+        columns(LogColumns()),
+        log(csv_path, columns),
+        safety_log(safety_path, {"t", "from", "to", "cause", "joint", "value"},
+                   hw::CsvLogWriterConfig{.capacity = 256}) {}
+
+  /// The safety monitor's transition callback: one row of the safety log per transition.
+  std::function<void(const hw::SafetyTransition&)> SafetyTransitionRecorder() {
+    return [this](const hw::SafetyTransition& t) {
+      safety_log.TryPush({t.time, static_cast<double>(t.from), static_cast<double>(t.to),
+                          static_cast<double>(t.cause), static_cast<double>(t.joint), t.value});
+    };
+  }
+
+  /// Flushes and closes both logs; returns their paths.
+  std::vector<std::filesystem::path> Close() {
+    log.Close();
+    safety_log.Close();
+    return {csv_path, safety_path};
+  }
+
+  static constexpr const char* kName = "lwr_deploy";
+  const std::filesystem::path csv_path;
+  const std::filesystem::path safety_path;
+  const std::vector<std::string> columns;
+  hw::CsvLogWriter log;
+  hw::CsvLogWriter safety_log;
+};
+
+/// Writes the diagram (DOT, PNG) and the effective config (JSON) into DIR; returns the files.
+std::vector<std::filesystem::path> WriteDiagramAndConfig(const dac::systems::Diagram& diagram,
+                                                         DeployExampleConfig config,
+                                                         const std::filesystem::path& out) {
+  const std::string name = DeployLogs::kName;
+  const ex::DiagramFiles d = ex::WriteDiagram(diagram, out, name);
   const json effective = ex::ConfigWriter::Write(
       config, [](ex::ConfigWriter& w, DeployExampleConfig& c) { VisitFields(w, c); });
-  ex::WriteJson(effective, (out / (name + ".config.json")).string());
-  files.push_back(out / (name + ".config.json"));
+  const std::filesystem::path config_path = out / (name + ".config.json");
+  ex::WriteJson(effective, config_path.string());
+  return {d.dot, d.png, config_path};
+}
 
+/// Every tick is paced by the KRC's FRI measurement (TickSource::kExternal) at the FRI cycle,
+/// with the real-time setup of --realtime, --priority and --cpu.
+hw::RealtimeExecutorConfig ExecutorConfig(const DeployOptions& options) {
   hw::RealtimeExecutorConfig rc;
   rc.tick_source = hw::TickSource::kExternal;
-  rc.period = std::chrono::nanoseconds(static_cast<std::int64_t>(cycle_ms) * 1'000'000);
-  rc.realtime = realtime == "enforce"  ? hw::RealtimeConfig::kEnforce
-                : realtime == "ignore" ? hw::RealtimeConfig::kIgnore
-                                       : hw::RealtimeConfig::kBestEffort;
-  rc.priority = priority;
-  rc.cpu = cpu;
-  hw::RealtimeExecutor executor(diagram, nullptr, rc);
+  rc.period = std::chrono::nanoseconds(static_cast<std::int64_t>(options.cycle_ms) * 1'000'000);
+  rc.realtime = options.realtime == "enforce"  ? hw::RealtimeConfig::kEnforce
+                : options.realtime == "ignore" ? hw::RealtimeConfig::kIgnore
+                                               : hw::RealtimeConfig::kBestEffort;
+  rc.priority = options.priority;
+  rc.cpu = options.cpu;
+  return rc;
+}
+
+/// Fixes the fault-injection input (if exported) to zero and initializes the executor, which
+/// binds the FRI and marker sockets; prints where it listens. Returns the index of the diagram's
+/// "torque_offset" input, -1 without one.
+int InitializeExecutor(hw::RealtimeExecutor* executor,
+                       const dac::diagrams::LwrPhantomDeployDiagram& deploy,
+                       const dac::diagrams::LwrPhantomDeployConfig& sc,
+                       const DeployOptions& options) {
   const int offset_input =
-      sc.torque_offset_input ? diagram.GetInputPort("torque_offset").get_index() : -1;
+      sc.torque_offset_input ? deploy.diagram->GetInputPort("torque_offset").get_index() : -1;
   if (offset_input >= 0) {
-    executor.get_mutable_context().FixInputVector(offset_input, Eigen::VectorXd::Zero(7));
+    executor->get_mutable_context().FixInputVector(offset_input, Eigen::VectorXd::Zero(7));
   }
-  executor.Initialize();  // binds the FRI and marker sockets
+  executor->Initialize();
   std::printf("dac_lwr_deploy: FRI on %s (cycle %d ms), markers on %s, %g s -> %s\n",
-              deploy.fri_robot->GetSession(executor.get_context()).local().ToString().c_str(),
-              cycle_ms, sc.marker_stream.bind.ToString().c_str(), duration, out.string().c_str());
+              deploy.fri_robot->GetSession(executor->get_context()).local().ToString().c_str(),
+              options.cycle_ms, sc.marker_stream.bind.ToString().c_str(), options.duration,
+              options.out.string().c_str());
   std::fflush(stdout);
+  return offset_input;
+}
 
-  // The tick's monitor: one log row, fault watch, fault injection. Allocation-free.
-  const auto& p_level = diagram.GetOutputPort("level_set");
-  const auto& p_tool = diagram.GetOutputPort("tool_position");
-  const auto& p_engaged = diagram.GetOutputPort("engaged");
-  const auto& p_torque = diagram.GetOutputPort("torque");
-  const auto& p_mode = diagram.GetOutputPort("safety_mode");
-  const auto& p_age = diagram.GetOutputPort("cloud_age");
-  const auto& p_switch = diagram.GetOutputPort("last_switch");
-  const hw::FriRobot& robot = *deploy.fri_robot;
-  const hw::MarkerReceiver& receiver = *deploy.receiver;
-  std::vector<double> row(columns.size(), 0.0);
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  bool fault_seen = false, injected = false, stopping = false;
-  double fault_time = 0;
-  executor.set_monitor([&](const hw::TickInfo& info, const dac::systems::Context& root) {
-    const auto& m = robot.GetMeasurement(root);
-    const auto& ms = receiver.GetState(root).status;
-    const Eigen::VectorXd& x = p_tool.Eval(root);
-    const Eigen::VectorXd& tau = p_torque.Eval(root);
-    const Eigen::VectorXd& sw = p_switch.Eval(root);
-    const double mode = p_mode.Eval(root)[0];
-    const auto& ft = m.packet.data.est_ext_tcp_ft;
-    std::size_t k = 0;
-    row[k++] = info.time;
-    row[k++] = p_level.Eval(root)[0];
-    row[k++] = nan;  // clearance: no true surface on the robot
-    for (int i = 0; i < 3; ++i) row[k++] = x[i];
-    row[k++] = nan;  // ee_x_des: no commanded x
-    row[k++] = std::sqrt(double(ft[0]) * ft[0] + double(ft[1]) * ft[1] + double(ft[2]) * ft[2]);
-    row[k++] = p_engaged.Eval(root)[0] > 0.5 ? 1.0 : 0.0;
-    for (int i = 0; i < 7; ++i) row[k++] = tau[i];
-    row[k++] = mode;
-    row[k++] = p_age.Eval(root)[0];
-    row[k++] = ms.has_frame ? ms.sender_time : nan;
-    row[k++] = m.status.fresh ? 1.0 : 0.0;
-    row[k++] = m.status.commanding ? 1.0 : 0.0;
-    row[k++] = m.valid ? QualityCode(m.packet.intf.quality) : -1.0;
-    row[k++] = static_cast<double>(m.status.fault);
-    for (int i = 0; i < 3; ++i) row[k++] = sw[i];
-    for (int i = 0; i < 7; ++i) row[k++] = m.q[i];
-    log.TryPush(row);
+/// The tick's monitor: one log row per tick, the fault watch (stop --stop-after-fault s after a
+/// latched fault), the fault injection, and, after BeginShutdown, the wait for the KRC to leave
+/// command mode. Allocation-free, except the fault injection's one input fix.
+class TickMonitor {
+ public:
+  TickMonitor(const dac::diagrams::LwrPhantomDeployDiagram& deploy, hw::RealtimeExecutor* executor,
+              DeployLogs* logs, int offset_input, const DeployOptions& options)
+      : p_level_(deploy.diagram->GetOutputPort("level_set")),
+        p_tool_(deploy.diagram->GetOutputPort("tool_position")),
+        p_engaged_(deploy.diagram->GetOutputPort("engaged")),
+        p_torque_(deploy.diagram->GetOutputPort("torque")),
+        p_mode_(deploy.diagram->GetOutputPort("safety_mode")),
+        p_age_(deploy.diagram->GetOutputPort("cloud_age")),
+        p_switch_(deploy.diagram->GetOutputPort("last_switch")),
+        robot_(*deploy.fri_robot),
+        receiver_(*deploy.receiver),
+        executor_(executor),
+        log_(&logs->log),
+        row_(logs->columns.size(), 0.0),
+        offset_input_(offset_input),
+        nan_at_(options.nan_at),
+        stop_after_fault_(options.stop_after_fault) {}
 
-    if (stopping) {
+  hw::TickAction OnTick(const hw::TickInfo& info, const dac::systems::Context& root) {
+    const auto& m = robot_.GetMeasurement(root);
+    const double mode = LogRow(info, root, m);
+    if (stopping_) {
       return m.status.krc_state != hw::fri::InterfaceState::kCommand ||
                      m.status.fault != hw::FriRobotFault::kNone
                  ? hw::TickAction::kStop
                  : hw::TickAction::kContinue;
     }
-    if (!fault_seen && (mode >= 2.0 || m.status.fault != hw::FriRobotFault::kNone)) {
-      fault_seen = true;
-      fault_time = info.time;
+    if (!fault_seen_ && (mode >= 2.0 || m.status.fault != hw::FriRobotFault::kNone)) {
+      fault_seen_ = true;
+      fault_time_ = info.time;
     }
-    if (fault_seen && info.time - fault_time >= stop_after_fault) return hw::TickAction::kStop;
-    if (offset_input >= 0 && !injected && info.time >= nan_at) {
-      injected = true;  // fault injection only: this fix allocates, once
-      executor.get_mutable_context().FixInputVector(offset_input,
-                                                    Eigen::VectorXd::Constant(7, nan));
+    if (fault_seen_ && info.time - fault_time_ >= stop_after_fault_) return hw::TickAction::kStop;
+    if (offset_input_ >= 0 && !injected_ && info.time >= nan_at_) {
+      injected_ = true;  // fault injection only: this fix allocates, once
+      executor_->get_mutable_context().FixInputVector(offset_input_,
+                                                      Eigen::VectorXd::Constant(7, kNan));
     }
     return hw::TickAction::kContinue;
-  });
+  }
 
-  g_executor = &executor;
-  std::signal(SIGINT, OnSignal);
-  std::signal(SIGTERM, OnSignal);
+  /// From the next tick on, the monitor only waits for the KRC to leave command mode.
+  void BeginShutdown() { stopping_ = true; }
+  /// Whether the safety monitor or FriRobot latched a fault during the run.
+  bool fault_seen() const { return fault_seen_; }
+
+ private:
+  static constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+
+  /// Pushes the tick's row (LogColumns' order); returns the safety mode.
+  double LogRow(const hw::TickInfo& info, const dac::systems::Context& root,
+                const hw::FriRobotMeasurement& m) {
+    const auto& ms = receiver_.GetState(root).status;
+    const Eigen::VectorXd& x = p_tool_.Eval(root);
+    const Eigen::VectorXd& tau = p_torque_.Eval(root);
+    const Eigen::VectorXd& sw = p_switch_.Eval(root);
+    const double mode = p_mode_.Eval(root)[0];
+    const auto& ft = m.packet.data.est_ext_tcp_ft;
+    std::size_t k = 0;
+    row_[k++] = info.time;
+    row_[k++] = p_level_.Eval(root)[0];
+    row_[k++] = kNan;  // clearance: no true surface on the robot
+    for (int i = 0; i < 3; ++i) row_[k++] = x[i];
+    row_[k++] = kNan;  // ee_x_des: no commanded x
+    row_[k++] = std::sqrt(double(ft[0]) * ft[0] + double(ft[1]) * ft[1] + double(ft[2]) * ft[2]);
+    row_[k++] = p_engaged_.Eval(root)[0] > 0.5 ? 1.0 : 0.0;
+    for (int i = 0; i < 7; ++i) row_[k++] = tau[i];
+    row_[k++] = mode;
+    row_[k++] = p_age_.Eval(root)[0];
+    row_[k++] = ms.has_frame ? ms.sender_time : kNan;
+    row_[k++] = m.status.fresh ? 1.0 : 0.0;
+    row_[k++] = m.status.commanding ? 1.0 : 0.0;
+    row_[k++] = m.valid ? QualityCode(m.packet.intf.quality) : -1.0;
+    row_[k++] = static_cast<double>(m.status.fault);
+    for (int i = 0; i < 3; ++i) row_[k++] = sw[i];
+    for (int i = 0; i < 7; ++i) row_[k++] = m.q[i];
+    log_->TryPush(row_);
+    return mode;
+  }
+
+  const dac::systems::OutputPort& p_level_;
+  const dac::systems::OutputPort& p_tool_;
+  const dac::systems::OutputPort& p_engaged_;
+  const dac::systems::OutputPort& p_torque_;
+  const dac::systems::OutputPort& p_mode_;
+  const dac::systems::OutputPort& p_age_;
+  const dac::systems::OutputPort& p_switch_;
+  const hw::FriRobot& robot_;
+  const hw::MarkerReceiver& receiver_;
+  hw::RealtimeExecutor* executor_;
+  hw::CsvLogWriter* log_;
+  std::vector<double> row_;
+  const int offset_input_;
+  const double nan_at_;
+  const double stop_after_fault_;
+  bool fault_seen_ = false;
+  bool injected_ = false;
+  bool stopping_ = false;
+  double fault_time_ = 0;
+};
+
+/// SIGINT and SIGTERM stop the executor while this object lives.
+class StopOnSignal {
+ public:
+  explicit StopOnSignal(hw::RealtimeExecutor* executor) {
+    g_executor = executor;
+    std::signal(SIGINT, OnSignal);
+    std::signal(SIGTERM, OnSignal);
+  }
+  ~StopOnSignal() {
+    g_executor = nullptr;
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
+  }
+  StopOnSignal(const StopOnSignal&) = delete;
+  StopOnSignal& operator=(const StopOnSignal&) = delete;
+};
+
+struct RunOutcome {
+  hw::ExecutorStatus status = hw::ExecutorStatus::kReachedDuration;
+  double wall_time = 0.0;  ///< s, of the run itself (without the return to monitor mode)
+};
+
+/// Runs --duration s of FRI cycles, or until a signal or a latched fault stops the executor.
+/// The first tick waits for the KRC's first measurement (up to --startup-timeout): it is kept
+/// out of the timing statistics.
+RunOutcome RunForDuration(hw::RealtimeExecutor* executor, const DeployOptions& options) {
   const auto wall_start = std::chrono::steady_clock::now();
-  // The first tick waits for the KRC's first measurement (up to --startup-timeout): keep it out
-  // of the timing statistics.
-  hw::ExecutorStatus status = executor.Run(cycle);
-  executor.ResetStatistics();
-  if (status == hw::ExecutorStatus::kReachedDuration) status = executor.Run(duration - cycle);
+  hw::ExecutorStatus status = executor->Run(options.cycle());
+  executor->ResetStatistics();
+  if (status == hw::ExecutorStatus::kReachedDuration) {
+    status = executor->Run(options.duration - options.cycle());
+  }
   const double wall_time =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  // Withdraw the request for CMD and run until the KRC is back in MON (bounded).
-  stopping = true;
-  robot.GetSession(executor.get_context()).client().RequestMonitor();
-  executor.Run(0.5);
-  g_executor = nullptr;
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
-  log.Close();
-  safety_log.Close();
-  files.push_back(csv_path);
-  files.push_back(safety_path);
+  return {status, wall_time};
+}
 
-  // Statistics.
+/// Withdraws the request for command mode and runs until the KRC is back in MON (at most
+/// 0.5 s), so the robot is never left commanded.
+void ReturnKrcToMonitorMode(hw::RealtimeExecutor* executor, const hw::FriRobot& robot,
+                            TickMonitor* monitor) {
+  monitor->BeginShutdown();
+  robot.GetSession(executor->get_context()).client().RequestMonitor();
+  executor->Run(0.5);
+}
+
+/// Prints the executor's timing, the FRI link's and the marker stream's counters, the log's rows
+/// and the safety transitions.
+void PrintStatistics(const hw::RealtimeExecutor& executor,
+                     const dac::diagrams::LwrPhantomDeployDiagram& deploy, const DeployLogs& logs) {
   const dac::systems::Context& root = executor.get_context();
   const hw::RealtimeStatistics& st = executor.statistics();
-  const hw::FriRobotMeasurement& m = robot.GetMeasurement(root);
+  const hw::FriRobotMeasurement& m = deploy.fri_robot->GetMeasurement(root);
   const hw::FriLinkStats& ls = m.stats;
-  const hw::MarkerStreamStats& mk = receiver.GetState(root).status.stats;
+  const hw::MarkerStreamStats& mk = deploy.receiver->GetState(root).status.stats;
   const hw::SafetyMonitorState& safety = deploy.safety->GetState(root);
   std::printf(
       "executor: %lld ticks, compute mean %.1f us p99 %.1f us max %.1f us; period p50 %.1f"
@@ -342,47 +477,62 @@ int Run(int argc, char** argv) {
               static_cast<unsigned long long>(mk.frames_lost),
               static_cast<unsigned long long>(mk.stale_frames()),
               static_cast<unsigned long long>(mk.rejected_total()));
-  std::printf("log: %llu rows, %llu dropped\n", static_cast<unsigned long long>(log.rows_written()),
-              static_cast<unsigned long long>(log.dropped()));
-  json transitions = json::array();
+  std::printf("log: %llu rows, %llu dropped\n",
+              static_cast<unsigned long long>(logs.log.rows_written()),
+              static_cast<unsigned long long>(logs.log.dropped()));
   std::printf("safety transitions (%llu):\n", static_cast<unsigned long long>(safety.log.total));
   for (std::size_t i = 0; i < safety.log.size(); ++i) {
-    const std::string d = safety.log.at(i).Describe();
-    std::printf("  %s\n", d.c_str());
-    transitions.push_back(d);
+    std::printf("  %s\n", safety.log.at(i).Describe().c_str());
   }
+}
 
-  // Summary (the experiments' figures from the CSV, plus the deployment's own).
-  const ex::RunLog run_log = ex::RunLog::ReadCsv(csv_path);
+/// The mode switches of the run, from the log's switch_count, last_switch_t and last_switch_f
+/// columns: one event each time the count grows.
+std::vector<ex::ModeSwitchEvent> ModeSwitches(const ex::RunLog& run_log) {
   std::vector<ex::ModeSwitchEvent> switches;
-  {
-    const auto count = run_log.Column("switch_count");
-    const auto ts = run_log.Column("last_switch_t");
-    const auto fs = run_log.Column("last_switch_f");
-    const auto engaged = run_log.Column("engaged");
-    double seen = 0;
-    for (std::size_t i = 0; i < count.size(); ++i) {
-      if (count[i] > seen) {
-        switches.push_back({ts[i], engaged[i] > 0.5, fs[i]});
-        seen = count[i];
-      }
+  const auto count = run_log.Column("switch_count");
+  const auto ts = run_log.Column("last_switch_t");
+  const auto fs = run_log.Column("last_switch_f");
+  const auto engaged = run_log.Column("engaged");
+  double seen = 0;
+  for (std::size_t i = 0; i < count.size(); ++i) {
+    if (count[i] > seen) {
+      switches.push_back({ts[i], engaged[i] > 0.5, fs[i]});
+      seen = count[i];
     }
   }
+  return switches;
+}
+
+/// The summary: the experiments' figures from the CSV log (examples/common/run_summary.h), plus
+/// the deployment's own (how the run ended, whether it faulted, the executor's timing, the FRI
+/// link and marker stream counters, the safety monitor's transitions, the log's counts).
+json Summarize(const hw::RealtimeExecutor& executor,
+               const dac::diagrams::LwrPhantomDeployDiagram& deploy,
+               const dac::diagrams::LwrPhantomDeployConfig& sc, const DeployLogs& logs,
+               const RunOutcome& outcome, bool fault_seen) {
+  const dac::systems::Context& root = executor.get_context();
+  const hw::RealtimeStatistics& st = executor.statistics();
+  const hw::FriRobotMeasurement& m = deploy.fri_robot->GetMeasurement(root);
+  const hw::FriLinkStats& ls = m.stats;
+  const hw::MarkerStreamStats& mk = deploy.receiver->GetState(root).status.stats;
+  const hw::SafetyMonitorState& safety = deploy.safety->GetState(root);
+
+  const ex::RunLog run_log = ex::RunLog::ReadCsv(logs.csv_path);
   ex::SummaryOptions so;
   so.threshold = deploy.threshold;
   so.sim_time_s = root.get_time();
-  so.wall_time_s = wall_time;
-  json summary = ex::ComputeSummary(run_log, switches, so);
+  so.wall_time_s = outcome.wall_time;
+  json summary = ex::ComputeSummary(run_log, ModeSwitches(run_log), so);
   summary["name"] = "dac_lwr_deploy";
   summary["threshold"] = deploy.threshold;
   summary["f_engage"] = sc.controller.engage_level;
   summary["f_disengage"] = sc.controller.disengage_level;
-  const bool faulted = fault_seen || m.status.fault != hw::FriRobotFault::kNone ||
+  summary["end"] = outcome.status == hw::ExecutorStatus::kReachedDuration ? "duration"
+                   : outcome.status == hw::ExecutorStatus::kStopRequested ? "signal"
+                                                                          : "fault";
+  summary["faulted"] = fault_seen || m.status.fault != hw::FriRobotFault::kNone ||
                        safety.status.mode == hw::SafetyMode::kFault;
-  summary["end"] = status == hw::ExecutorStatus::kReachedDuration ? "duration"
-                   : status == hw::ExecutorStatus::kStopRequested ? "signal"
-                                                                  : "fault";
-  summary["faulted"] = faulted;
   summary["executor"] = json{{"ticks", st.ticks},
                              {"overruns", st.overruns},
                              {"compute_time", Histogram(st.compute_time)},
@@ -404,35 +554,99 @@ int Run(int argc, char** argv) {
                             {"frames_lost", mk.frames_lost},
                             {"stale", mk.stale_frames()},
                             {"rejected", mk.rejected_total()}};
+  json transitions = json::array();
+  for (std::size_t i = 0; i < safety.log.size(); ++i) {
+    transitions.push_back(safety.log.at(i).Describe());
+  }
   summary["safety"] = json{{"final_mode", static_cast<int>(safety.status.mode)},
                            {"final_cause", hw::ToString(safety.status.cause)},
                            {"transitions", transitions},
                            {"hold_updates", safety.status.hold_updates},
                            {"fault_updates", safety.status.fault_updates}};
-  summary["log"] = json{{"rows", log.rows_written()}, {"dropped", log.dropped()}};
-  const auto summary_path = out / (name + ".summary.json");
-  ex::WriteJson(summary, summary_path.string());
-  files.push_back(summary_path);
+  summary["log"] = json{{"rows", logs.log.rows_written()}, {"dropped", logs.log.dropped()}};
+  return summary;
+}
 
-  if (!no_plots) {
-    const auto snapshots = out / (name + ".snapshots.json");
-    std::ofstream(snapshots) << R"({"name": "lwr_deploy", "kind": "lwr", "snapshots": []})" << '\n';
-    const std::string prefix = (out / name).string();
-    ex::RunPlotScript(
-        "plot_experiment.py",
-        {"--csv", csv_path.string(), "--snapshots", snapshots.string(), "--out", prefix, "--kind",
-         "lwr", "--title", "LWR 4+ on the phantom (FRI)", "--threshold",
-         std::to_string(deploy.threshold), "--f-engage", std::to_string(sc.controller.engage_level),
-         "--f-disengage", std::to_string(sc.controller.disengage_level)});
-    for (const char* suffix : {"_level_set.png", "_x.png", "_user_force.png"}) {
-      files.push_back(prefix + suffix);
-    }
+/// Writes DIR/lwr_deploy.summary.json; returns its path.
+std::filesystem::path WriteSummary(const json& summary, const std::filesystem::path& out) {
+  const auto summary_path = out / (std::string(DeployLogs::kName) + ".summary.json");
+  ex::WriteJson(summary, summary_path.string());
+  return summary_path;
+}
+
+/// The paper's plots of the run (examples/plots/plot_experiment.py; the robot has no snapshots,
+/// so their file lists none). Returns the plot files.
+std::vector<std::filesystem::path> PlotRun(const std::filesystem::path& out,
+                                           const std::filesystem::path& csv_path,
+                                           const dac::diagrams::LwrPhantomDeployDiagram& deploy,
+                                           const dac::diagrams::LwrPhantomDeployConfig& sc) {
+  const std::string name = DeployLogs::kName;
+  const auto snapshots = out / (name + ".snapshots.json");
+  std::ofstream(snapshots) << R"({"name": "lwr_deploy", "kind": "lwr", "snapshots": []})" << '\n';
+  const std::string prefix = (out / name).string();
+  ex::RunPlotScript(
+      "plot_experiment.py",
+      {"--csv", csv_path.string(), "--snapshots", snapshots.string(), "--out", prefix, "--kind",
+       "lwr", "--title", "LWR 4+ on the phantom (FRI)", "--threshold",
+       std::to_string(deploy.threshold), "--f-engage", std::to_string(sc.controller.engage_level),
+       "--f-disengage", std::to_string(sc.controller.disengage_level)});
+  std::vector<std::filesystem::path> files;
+  for (const char* suffix : {"_level_set.png", "_x.png", "_user_force.png"}) {
+    files.push_back(prefix + suffix);
   }
+  return files;
+}
+
+/// Prints the summary (without the executor's histograms, shown above) and the files written.
+void PrintSummaryAndFiles(const json& summary, const std::vector<std::filesystem::path>& files) {
   json shown = summary;
   shown.erase("executor");
   std::printf("summary: %s\nfiles:\n", shown.dump(2).c_str());
   for (const auto& f : files) std::printf("  %s\n", f.string().c_str());
-  return faulted ? 3 : 0;
+}
+
+/// Appends `more` to `files` (the list printed at the end).
+void Append(std::vector<std::filesystem::path>* files, std::vector<std::filesystem::path> more) {
+  files->insert(files->end(), more.begin(), more.end());
+}
+
+/// The deploy command, step by step; returns the exit status (see the top of this file).
+int Run(int argc, char** argv) {
+  DeployOptions options;
+  if (const std::optional<int> exit_code = ParseCommandLine(argc, argv, &options)) {
+    return *exit_code;
+  }
+  DeployExampleConfig config = LoadConfig(options);
+  dac::diagrams::LwrPhantomDeployConfig& sc = config.scenario;
+
+  std::filesystem::create_directories(options.out);
+  DeployLogs logs(options.out);
+  sc.on_safety_transition = logs.SafetyTransitionRecorder();
+  const dac::diagrams::LwrPhantomDeployDiagram deploy = dac::diagrams::BuildLwrPhantomDeploy(sc);
+  std::vector<std::filesystem::path> files =
+      WriteDiagramAndConfig(*deploy.diagram, config, options.out);
+
+  hw::RealtimeExecutor executor(*deploy.diagram, nullptr, ExecutorConfig(options));
+  const int offset_input = InitializeExecutor(&executor, deploy, sc, options);
+  TickMonitor monitor(deploy, &executor, &logs, offset_input, options);
+  executor.set_monitor([&monitor](const hw::TickInfo& info, const dac::systems::Context& root) {
+    return monitor.OnTick(info, root);
+  });
+
+  RunOutcome outcome;
+  {
+    const StopOnSignal stop_on_signal(&executor);
+    outcome = RunForDuration(&executor, options);
+    ReturnKrcToMonitorMode(&executor, *deploy.fri_robot, &monitor);
+  }
+  Append(&files, logs.Close());
+
+  PrintStatistics(executor, deploy, logs);
+  const json summary = Summarize(executor, deploy, sc, logs, outcome, monitor.fault_seen());
+  files.push_back(WriteSummary(summary, options.out));
+  if (!options.no_plots) Append(&files, PlotRun(options.out, logs.csv_path, deploy, sc));
+  PrintSummaryAndFiles(summary, files);
+  return summary["faulted"].get<bool>() ? 3 : 0;
 }
 
 }  // namespace
