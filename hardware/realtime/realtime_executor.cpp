@@ -268,13 +268,7 @@ void RealtimeExecutor::Initialize() {
     engine_->RunInitializationEvents();
     engine_->RunPerStepPublishes();
   } catch (...) {
-    std::string what = "unknown exception";
-    try {
-      throw;
-    } catch (const std::exception& e) {
-      what = e.what();
-    } catch (...) {
-    }
+    const std::string what = systems::CurrentExceptionMessage();
     std::throw_with_nested(RealtimeExecutorError(
         "RealtimeExecutor: initialization: " + engine_->DescribeActiveEvent() + " threw: " + what));
   }
@@ -285,13 +279,7 @@ void RealtimeExecutor::Initialize() {
 
 void RealtimeExecutor::ThrowTickError(std::int64_t k, bool in_monitor) {
   // Called from a catch block: the current exception is the one a tick threw.
-  std::string what = "unknown exception";
-  try {
-    throw;
-  } catch (const std::exception& e) {
-    what = e.what();
-  } catch (...) {
-  }
+  const std::string what = systems::CurrentExceptionMessage();
   const std::string event = in_monitor ? "" : engine_->DescribeActiveEvent();
   const std::string where = !event.empty() ? event : "the monitor of '" + system_.get_name() + "'";
   std::throw_with_nested(RealtimeExecutorError("RealtimeExecutor: tick " + std::to_string(k) +

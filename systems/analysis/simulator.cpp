@@ -313,13 +313,7 @@ struct Simulator::Impl {
     } catch (...) {
       const std::string where = engine->DescribeActiveEvent();
       if (where.empty()) throw;  // not from a callback
-      std::string what = "unknown exception";
-      try {
-        throw;
-      } catch (const std::exception& e) {
-        what = e.what();
-      } catch (...) {
-      }
+      const std::string what = CurrentExceptionMessage();
       std::throw_with_nested(SimulationError("Simulator: at t = " + FormatTime(root->get_time()) +
                                              " s, " + where + " threw: " + what));
     }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <stdexcept>
 #include <variant>
@@ -14,6 +15,16 @@ namespace {
 double Tolerance(double t) { return 1e-12 * std::max(1.0, std::abs(t)); }
 
 }  // namespace
+
+std::string CurrentExceptionMessage() {
+  try {
+    throw;
+  } catch (const std::exception& e) {
+    return e.what();
+  } catch (...) {
+  }
+  return "unknown exception";
+}
 
 EventEngine::EventEngine(const System& system, Context* context)
     : system_(system), context_(context) {

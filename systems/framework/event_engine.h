@@ -43,6 +43,10 @@
 
 namespace dac::systems {
 
+/// Called while an exception is being handled: its what(), or "unknown exception" for one that
+/// is not a std::exception. Drivers use it for the message they wrap a callback's exception in.
+std::string CurrentExceptionMessage();
+
 struct EventStatistics {
   std::int64_t unrestricted_updates = 0;
   std::int64_t discrete_updates = 0;

@@ -89,32 +89,6 @@ struct ThrowSpec {
   std::int64_t tick = -1;
 };
 
-const char* TriggerName(EventTrigger trigger) {
-  switch (trigger) {
-    case EventTrigger::kPeriodic:
-      return "periodic";
-    case EventTrigger::kPerStep:
-      return "per-step";
-    case EventTrigger::kInitialization:
-      return "initialization";
-    case EventTrigger::kWitness:
-      return "witness";
-  }
-  return "?";
-}
-
-const char* ActionName(EventAction action) {
-  switch (action) {
-    case EventAction::kPublish:
-      return "publish";
-    case EventAction::kDiscreteUpdate:
-      return "discrete update";
-    case EventAction::kUnrestrictedUpdate:
-      return "unrestricted update";
-  }
-  return "?";
-}
-
 std::string Describe(const DiagramSpec& spec) {
   std::ostringstream os;
   os << "N = " << spec.ticks << " ticks of h = " << kH << " s from t0 = " << spec.start_ticks
@@ -125,8 +99,8 @@ std::string Describe(const DiagramSpec& spec) {
     if (b.events.empty()) os << " no events";
     for (size_t e = 0; e < b.events.size(); ++e) {
       const EventSpec& ev = b.events[e];
-      os << (e == 0 ? " " : ", ") << "#" << e << " " << TriggerName(ev.trigger) << " "
-         << ActionName(ev.action);
+      os << (e == 0 ? " " : ", ") << "#" << e << " " << systems::ToString(ev.trigger) << " "
+         << systems::ToString(ev.action);
       if (ev.trigger == EventTrigger::kPeriodic)
         os << " (period " << ev.period_ticks << "h, offset " << ev.offset_ticks << "h)";
     }
@@ -160,9 +134,9 @@ struct Record {
 std::string Describe(const Record& r) {
   std::ostringstream os;
   os.precision(17);
-  os << "{t = " << r.time << ", " << r.block << " #" << r.event << " " << TriggerName(r.trigger)
-     << " " << ActionName(r.action) << ", u = " << r.input << ", x0 = " << r.x0
-     << ", counter = " << r.counter << "}";
+  os << "{t = " << r.time << ", " << r.block << " #" << r.event << " "
+     << systems::ToString(r.trigger) << " " << systems::ToString(r.action) << ", u = " << r.input
+     << ", x0 = " << r.x0 << ", counter = " << r.counter << "}";
   return os.str();
 }
 
@@ -660,8 +634,8 @@ RC_GTEST_PROP(EventSemanticsEquivalence, AFailingCallbackRollsBackItsPhaseUnderB
   rollback_counts.ticks += static_cast<std::int64_t>(rt.monitor.size()) + (in_initialize ? 0 : 1);
   rollback_counts.records += static_cast<std::int64_t>(rt.log.size());
 
-  const std::string context = "; " + Describe(t) + " (" + TriggerName(failing.trigger) + " " +
-                              ActionName(failing.action) + ")\n" + Describe(spec);
+  const std::string context = "; " + Describe(t) + " (" + systems::ToString(failing.trigger) + " " +
+                              systems::ToString(failing.action) + ")\n" + Describe(spec);
   if (!sim.threw || !rt.threw || !sim.injected || !rt.injected) {
     RC_FAIL("both drivers must throw the injected failure: Simulator " +
             (sim.threw ? "threw '" + sim.what + "'" : std::string("did not throw")) +
