@@ -8,6 +8,7 @@
 #include <string>
 #include <utility>
 
+#include "dac/systems/multibody/internal/joint_vector_checks.h"
 #include "dac/systems/multibody/internal/workspace_scratch.h"
 
 namespace dac::multibody {
@@ -22,20 +23,9 @@ namespace {
   throw std::invalid_argument("MultibodyPlant: " + what);
 }
 
-// Checks a size-n vector argument: empty is allowed when `allow_empty`.
 void CheckJointVector(const char* what, const Eigen::Ref<const Eigen::VectorXd>& x, int n,
                       const std::string& model_name, bool allow_empty, bool nonnegative) {
-  if (allow_empty && x.size() == 0) return;
-  if (x.size() != n) {
-    Fail(std::string(what) + " has size " + std::to_string(x.size()) + ", model '" + model_name +
-         "' has " + std::to_string(n) + " joints");
-  }
-  for (Eigen::Index i = 0; i < x.size(); ++i) {
-    if (!std::isfinite(x[i]) || (nonnegative && x[i] < 0.0)) {
-      Fail(std::string(what) + "[" + std::to_string(i) + "] = " + std::to_string(x[i]) +
-           (nonnegative ? ": must be finite and >= 0" : ": must be finite"));
-    }
-  }
+  internal::CheckJointVector("MultibodyPlant", what, x, n, model_name, allow_empty, nonnegative);
 }
 
 Eigen::VectorXd InitialState(const RobotModel& model, const MultibodyPlantOptions& options) {
@@ -148,6 +138,12 @@ void MultibodyPlant::DoCalcTimeDerivatives(const Context& context,
   scratch.torque.noalias() += dynamics.tool_jacobian.transpose() * wrench.tail<3>();
   scratch.mass_factor = dynamics.mass_matrix;
   const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> factor(scratch.mass_factor);  // in place: A = L Lᵀ
+  if (factor.info() != Eigen::Success) {
+    // A is not positive definite at this q (e.g. a joint that moves no mass): the Simulator
+    // reports the non-finite derivative naming this plant and the time.
+    derivatives.tail(n_).setConstant(std::numeric_limits<double>::quiet_NaN());
+    return;
+  }
   auto qdd = derivatives.tail(n_);
   qdd = scratch.torque;
   factor.solveInPlace(qdd);

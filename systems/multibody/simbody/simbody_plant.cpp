@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 #include <utility>
+#include "dac/systems/multibody/internal/joint_vector_checks.h"
 
 namespace dac::simbody {
 
@@ -24,20 +25,10 @@ namespace {
   throw std::invalid_argument("SimbodyPlant: " + what);
 }
 
-// Checks a size-n vector argument: empty is allowed when `allow_empty`.
 void CheckJointVector(const char* what, const Eigen::Ref<const Eigen::VectorXd>& x, int n,
                       const std::string& model_name, bool allow_empty, bool nonnegative) {
-  if (allow_empty && x.size() == 0) return;
-  if (x.size() != n) {
-    Fail(std::string(what) + " has size " + std::to_string(x.size()) + ", model '" + model_name +
-         "' has " + std::to_string(n) + " joints");
-  }
-  for (Eigen::Index i = 0; i < x.size(); ++i) {
-    if (!std::isfinite(x[i]) || (nonnegative && x[i] < 0.0)) {
-      Fail(std::string(what) + "[" + std::to_string(i) + "] = " + std::to_string(x[i]) +
-           (nonnegative ? ": must be finite and >= 0" : ": must be finite"));
-    }
-  }
+  multibody::internal::CheckJointVector("SimbodyPlant", what, x, n, model_name, allow_empty,
+                                        nonnegative);
 }
 
 int CheckedNumJoints(const RobotModel& model) {

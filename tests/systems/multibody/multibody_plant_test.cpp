@@ -539,5 +539,35 @@ TEST(MultibodyPlant, SimulatorStepsAllocateNothingAfterWarmUp) {
   EXPECT_EQ(allocations, 0);
 }
 
+// A point mass on its joint's axis: valid URDF physics, but that joint moves no inertia, so A is
+// singular. The plant must not return garbage: its derivative is NaN, and the Simulator stops
+// with a SimulationError naming the plant and the time.
+TEST(MultibodyPlant, ASingularMassMatrixStopsTheSimulationNamingThePlant) {
+  constexpr const char* kOnAxis = R"(<?xml version="1.0"?>
+<robot name="on_axis">
+  <link name="base"/>
+  <joint name="j1" type="revolute">
+    <parent link="base"/><child link="arm"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/>
+  </joint>
+  <link name="arm">
+    <inertial><mass value="1"/><inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/></inertial>
+  </link>
+</robot>)";
+  const RobotModel model = RobotModel::FromUrdfString(kOnAxis, {}, "on_axis.urdf");
+  DiagramBuilder builder;
+  auto* plant = builder.AddNamedSystem<MultibodyPlant>("arm_plant", model);
+  builder.FixInput(plant->get_torque_input_port(), Eigen::VectorXd::Ones(1));
+  builder.FixInput(plant->get_tool_force_input_port(), Eigen::VectorXd::Zero(3));
+  auto diagram = builder.Build("d");
+  auto context = diagram->CreateDefaultContext();
+  Eigen::VectorXd xdot(2);
+  diagram->CalcTimeDerivatives(*context, xdot);
+  EXPECT_TRUE(std::isnan(xdot[1]));
+  Simulator simulator(*diagram, std::move(context));
+  EXPECT_THAT([&] { simulator.AdvanceTo(0.01); },
+              ThrowsMessage<systems::SimulationError>(HasSubstr("'arm_plant'")));
+}
+
 }  // namespace
 }  // namespace dac::multibody
