@@ -109,12 +109,20 @@ RC_GTEST_PROP(ImplicitFunctionTaskLaw, DesiredAccelerationAndBiasMatchFiniteDiff
   TaskSpec task = law.MakeTaskSpec(), scratch = law.MakeTaskSpec();
   const auto s0 = evaluate(0.0, &task);
   RC_PRE(s0.active && s0.jacobian_norm > 0.05);
+  // Central differences at h and h/2, Richardson-extrapolated (error O(h⁴)): near the surface the
+  // third derivatives are large enough for a plain O(h²) difference to miss the bound now and then.
   const double h = 1e-5;
-  const auto sp = evaluate(h, &scratch);
-  const auto sm = evaluate(-h, &scratch);
-  RC_PRE(sp.active && sm.active);
-  const double fd_des = (sp.desired_velocity - sm.desired_velocity) / (2 * h);
-  const double fd_vel = (sp.velocity - sm.velocity) / (2 * h);
+  auto central = [&](double step, double* des, double* vel) {
+    const auto sp = evaluate(step, &scratch);
+    const auto sm = evaluate(-step, &scratch);
+    *des = (sp.desired_velocity - sm.desired_velocity) / (2 * step);
+    *vel = (sp.velocity - sm.velocity) / (2 * step);
+    return sp.active && sm.active;
+  };
+  double des_h = 0, vel_h = 0, des_h2 = 0, vel_h2 = 0;
+  RC_PRE(central(h, &des_h, &vel_h) && central(h / 2, &des_h2, &vel_h2));
+  const double fd_des = (4 * des_h2 - des_h) / 3;
+  const double fd_vel = (4 * vel_h2 - vel_h) / 3;
   const double predicted_vel = (task.jacobian * qdd)(0) + task.bias_acceleration(0);
   const double scale = 1.0 + std::abs(fd_des) + std::abs(fd_vel);
   RC_ASSERT(std::abs(fd_des - s0.desired_acceleration) <= 1e-5 * scale);
