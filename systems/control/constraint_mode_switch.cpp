@@ -169,16 +169,9 @@ ConstraintMode ConstraintModeSwitch::NextMode(const Context& context) const {
 
 void ConstraintModeSwitch::UpdateModeAt(Context* context) const {
   internal::CheckOwnContext(*this, *context, "ConstraintModeSwitch::UpdateModeAt");
-  // Decide from the current state and inputs first, then write (in place: no allocation).
+  // Decide from the current state and input first, then record the switch in place.
   const ConstraintMode mode = NextMode(*context);
-  if (mode == ModeOf(context->get_discrete_state(mode_group_)(kMode))) return;
-  const double level = Level(*context);
-  const double time = context->get_time();
-  Eigen::VectorXd& state = context->get_mutable_discrete_state(mode_group_);
-  state(kMode) = ModeValue(mode);
-  state(kSwitchCount) += 1.0;
-  state(kLastSwitchTime) = time;
-  state(kLastSwitchLevel) = level;
+  RecordSwitch(*context, mode, &context->get_mutable_discrete_state(mode_group_));
 }
 
 }  // namespace dac::control
