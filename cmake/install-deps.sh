@@ -7,6 +7,7 @@ packages=(
   libeigen3-dev              # linear algebra everywhere
   libsimbody-dev             # multibody dynamics (systems/multibody, behind an interface)
   liburdfdom-dev             # URDF parsing
+  libtinyxml-dev             # urdfdom's XML parser: the perturbed URDF (multibody)
   libsundials-dev            # CVODE / ARKODE integrators (systems/analysis)
   libgtest-dev libgmock-dev  # tests
   librapidcheck-dev          # property tests

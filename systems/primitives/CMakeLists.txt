@@ -5,7 +5,9 @@ dac_add_library(primitives
     constant_vector_source.cpp
     demultiplexer.cpp
     gain.cpp
+    gaussian_noise_source.cpp
     integrator.cpp
+    jittered_hold.cpp
     multiplexer.cpp
     pass_through.cpp
     saturation.cpp
