@@ -17,7 +17,8 @@ dac_add_library(constraints
   PRIVATE_DEPS assimp::assimp)
 
 # dac_constraint_blocks — the systems-framework blocks on top of the math above (paper §III.A,
-# §III.D): MetaballField, point-cloud sources, the gel phantom and the sampled range sensor.
+# §III.D): MetaballField, point-cloud sources, the gel phantom, the sampled range sensor and the
+# tool's clearance to the true surface.
 dac_add_library(constraint_blocks
   SOURCES
     metaball_field.cpp
@@ -25,4 +26,5 @@ dac_add_library(constraint_blocks
     marker_template_source.cpp
     phantom_dynamics.cpp
     sampled_cloud_sensor.cpp
+    clearance_sensor.cpp
   DEPS dac::constraints dac::framework)

@@ -3,7 +3,7 @@ foreach(name wendland_kernel point_cloud point_cloud_io spatial_hash_grid brute_
   dac_add_test(test_${name} SOURCES ${name}_test.cpp LIBS dac::constraints LABELS constraints)
 endforeach()
 foreach(name metaball_field point_cloud_source marker_template_source phantom_dynamics
-             sampled_cloud_sensor)
+             sampled_cloud_sensor clearance_sensor)
   dac_add_test(test_${name} SOURCES ${name}_test.cpp
                LIBS dac::constraint_blocks dac::primitives dac::analysis LABELS constraints)
 endforeach()
