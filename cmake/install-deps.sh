@@ -22,6 +22,8 @@ packages=(
   graphviz                   # diagram pictures from DOT
   clang libclang-rt-14-dev   # libFuzzer targets and sanitizer runtimes
   rt-tests                   # cyclictest, the real-time latency baseline
+  libcpp-httplib-dev libjs-three  # the browser viewer's server and its three.js
+  chromium                   # the viewer's tests in a headless browser
 )
 missing=()
 for p in "${packages[@]}"; do

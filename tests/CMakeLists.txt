@@ -15,7 +15,8 @@ target_precompile_headers(dac_test_pch PRIVATE <cmath> <functional> <memory> <st
 
 # Tests mirror the source tree; each folder with a CMakeLists.txt is added.
 foreach(dir systems/framework systems/analysis systems/primitives systems/constraints
-            systems/multibody systems/control diagrams hardware examples install)
+            systems/multibody systems/control systems/visualization diagrams hardware examples
+            install)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

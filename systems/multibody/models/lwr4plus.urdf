@@ -29,6 +29,13 @@
   No joint damping is given by any source (left at 0: set it as a plant parameter).
 -->
 <robot name="lwr4plus">
+  <!-- Visual geometry, for viewers only (no effect on the model): each link a cylinder of about
+       the real arm's radius (~0.06 m) from its joint to the next, and a sphere at its joint.
+       Cylinders lie along the link frame's z, as in URDF. -->
+  <material name="kuka_orange"><color rgba="1.0 0.45 0.0 1.0"/></material>
+  <material name="kuka_grey"><color rgba="0.55 0.55 0.58 1.0"/></material>
+  <material name="flange_grey"><color rgba="0.25 0.25 0.27 1.0"/></material>
+  <material name="tool_red"><color rgba="0.85 0.1 0.1 1.0"/></material>
   <!-- Base: S3 figures. Fixed to the world, so its inertia has no dynamic effect. -->
   <link name="base">
     <inertial>
@@ -36,6 +43,11 @@
       <mass value="1.210"/>                                   <!-- S3 -->
       <inertia ixx="0.02626" ixy="0" ixz="0" iyy="0.02807" iyz="0" izz="0.03070"/>  <!-- S3 -->
     </inertial>
+    <visual>
+      <origin xyz="0 0 0.055" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.08" length="0.11"/></geometry>
+      <material name="kuka_grey"/>
+    </visual>
   </link>
 
   <joint name="A1" type="revolute">
@@ -56,6 +68,16 @@
       <mass value="2.303"/>                                   <!-- S3 -->
       <inertia ixx="0.01561" ixy="0" ixz="0" iyy="0.01535" iyz="0.00319" izz="0.00441"/>  <!-- estimate: link 3 mirrored -->
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.065"/></geometry>
+      <material name="kuka_orange"/>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0.1" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.06" length="0.2"/></geometry>
+      <material name="kuka_orange"/>
+    </visual>
   </link>
 
   <joint name="A2" type="revolute">
@@ -73,6 +95,16 @@
       <mass value="2.303"/>                                   <!-- S3 -->
       <inertia ixx="0.01423" ixy="0" ixz="0" iyy="0.01413" iyz="0.00228" izz="0.00425"/>  <!-- S3 -->
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.065"/></geometry>
+      <material name="kuka_orange"/>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0.1" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.06" length="0.2"/></geometry>
+      <material name="kuka_orange"/>
+    </visual>
   </link>
 
   <joint name="E1" type="revolute">
@@ -90,6 +122,16 @@
       <mass value="2.303"/>                                   <!-- S3 -->
       <inertia ixx="0.01561" ixy="0" ixz="0" iyy="0.01535" iyz="-0.00319" izz="0.00441"/>  <!-- S3 -->
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.065"/></geometry>
+      <material name="kuka_orange"/>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0.1" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.06" length="0.2"/></geometry>
+      <material name="kuka_orange"/>
+    </visual>
   </link>
 
   <joint name="A3" type="revolute">
@@ -107,6 +149,16 @@
       <mass value="2.303"/>                                   <!-- S3 -->
       <inertia ixx="0.01423" ixy="0" ixz="0" iyy="0.01413" iyz="-0.00228" izz="0.00425"/>  <!-- S3 -->
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.065"/></geometry>
+      <material name="kuka_orange"/>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0.1" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.06" length="0.2"/></geometry>
+      <material name="kuka_orange"/>
+    </visual>
   </link>
 
   <joint name="A4" type="revolute">
@@ -124,6 +176,16 @@
       <mass value="1.601"/>                                   <!-- S3 -->
       <inertia ixx="0.00881" ixy="0" ixz="0" iyy="0.00814" iyz="0.00261" izz="0.00360"/>  <!-- S3 -->
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.065"/></geometry>
+      <material name="kuka_orange"/>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0.095" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.06" length="0.19"/></geometry>
+      <material name="kuka_orange"/>
+    </visual>
   </link>
 
   <joint name="A5" type="revolute">
@@ -144,6 +206,16 @@
       <mass value="1.493"/>                                   <!-- S3 -->
       <inertia ixx="0.0031353" ixy="0" ixz="0" iyy="0.0026874" iyz="0" izz="0.0031353"/>  <!-- estimate: cylinder -->
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.06"/></geometry>
+      <material name="kuka_orange"/>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0.039" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.05" length="0.078"/></geometry>
+      <material name="kuka_grey"/>
+    </visual>
   </link>
 
   <joint name="A6" type="revolute">
@@ -164,6 +236,11 @@
       <mass value="0.109"/>                                   <!-- S3 -->
       <inertia ixx="5.267e-5" ixy="0" ixz="0" iyy="5.267e-5" iyz="0" izz="8.72e-5"/>  <!-- estimate: disc -->
     </inertial>
+    <visual>
+      <origin xyz="0 0 -0.01" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.04" length="0.02"/></geometry>
+      <material name="flange_grey"/>
+    </visual>
   </link>
 
   <!-- The tool (flange) frame: 0.078 m past the wrist centre (S1), which is link_7's origin. -->
@@ -172,5 +249,11 @@
     <child link="tool"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
   </joint>
-  <link name="tool"/>
+  <link name="tool">
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.008"/></geometry>
+      <material name="tool_red"/>
+    </visual>
+  </link>
 </robot>

@@ -10,7 +10,19 @@
   The end_effector frame is at the tip of link_2.
 -->
 <robot name="planar2">
-  <link name="base"/>
+  <!-- Visual geometry, for viewers only (no effect on the model): each link a cylinder along
+       its x axis (r = 0.025 m; URDF cylinders lie along z, hence the pitch of pi/2), a sphere
+       at its joint; the base a box. -->
+  <material name="link_blue"><color rgba="0.2 0.45 0.8 1.0"/></material>
+  <material name="joint_grey"><color rgba="0.35 0.35 0.38 1.0"/></material>
+  <material name="tool_red"><color rgba="0.85 0.1 0.1 1.0"/></material>
+  <link name="base">
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><box size="0.1 0.1 0.05"/></geometry>
+      <material name="joint_grey"/>
+    </visual>
+  </link>
   <joint name="joint_1" type="revolute">
     <parent link="base"/>
     <child link="link_1"/>
@@ -24,6 +36,16 @@
       <mass value="1.5"/>
       <inertia ixx="0.00046875" ixy="0" ixz="0" iyy="0.031484375" iyz="0" izz="0.031484375"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.035"/></geometry>
+      <material name="joint_grey"/>
+    </visual>
+    <visual>
+      <origin xyz="0.25 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.025" length="0.5"/></geometry>
+      <material name="link_blue"/>
+    </visual>
   </link>
   <joint name="joint_2" type="revolute">
     <parent link="link_1"/>
@@ -38,11 +60,27 @@
       <mass value="1.0"/>
       <inertia ixx="0.0003125" ixy="0" ixz="0" iyy="0.0134895833" iyz="0" izz="0.0134895833"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.035"/></geometry>
+      <material name="joint_grey"/>
+    </visual>
+    <visual>
+      <origin xyz="0.2 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.025" length="0.4"/></geometry>
+      <material name="link_blue"/>
+    </visual>
   </link>
   <joint name="end_effector_joint" type="fixed">
     <parent link="link_2"/>
     <child link="end_effector"/>
     <origin xyz="0.4 0 0" rpy="0 0 0"/>
   </joint>
-  <link name="end_effector"/>
+  <link name="end_effector">
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.015"/></geometry>
+      <material name="tool_red"/>
+    </visual>
+  </link>
 </robot>

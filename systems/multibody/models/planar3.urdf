@@ -13,7 +13,19 @@
   The end_effector frame is at the tip of link_3.
 -->
 <robot name="planar3">
-  <link name="base"/>
+  <!-- Visual geometry, for viewers only (no effect on the model): each link a cylinder along
+       its x axis (r = 0.025 m; URDF cylinders lie along z, hence the pitch of pi/2), a sphere
+       at its joint; the base a box. -->
+  <material name="link_blue"><color rgba="0.2 0.45 0.8 1.0"/></material>
+  <material name="joint_grey"><color rgba="0.35 0.35 0.38 1.0"/></material>
+  <material name="tool_red"><color rgba="0.85 0.1 0.1 1.0"/></material>
+  <link name="base">
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><box size="0.1 0.1 0.05"/></geometry>
+      <material name="joint_grey"/>
+    </visual>
+  </link>
   <joint name="joint_1" type="revolute">
     <parent link="base"/>
     <child link="link_1"/>
@@ -27,6 +39,16 @@
       <mass value="2.0"/>
       <inertia ixx="0.0009" ixy="0" ixz="0" iyy="0.0271166667" iyz="0" izz="0.0271166667"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.035"/></geometry>
+      <material name="joint_grey"/>
+    </visual>
+    <visual>
+      <origin xyz="0.2 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.025" length="0.4"/></geometry>
+      <material name="link_blue"/>
+    </visual>
   </link>
   <joint name="joint_2" type="revolute">
     <parent link="link_1"/>
@@ -41,6 +63,16 @@
       <mass value="1.5"/>
       <inertia ixx="0.00046875" ixy="0" ixz="0" iyy="0.015546875" iyz="0" izz="0.015546875"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.035"/></geometry>
+      <material name="joint_grey"/>
+    </visual>
+    <visual>
+      <origin xyz="0.175 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.025" length="0.35"/></geometry>
+      <material name="link_blue"/>
+    </visual>
   </link>
   <joint name="joint_3" type="revolute">
     <parent link="link_2"/>
@@ -55,11 +87,27 @@
       <mass value="1.0"/>
       <inertia ixx="0.0002" ixy="0" ixz="0" iyy="0.0053083333" iyz="0" izz="0.0053083333"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.035"/></geometry>
+      <material name="joint_grey"/>
+    </visual>
+    <visual>
+      <origin xyz="0.125 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.025" length="0.25"/></geometry>
+      <material name="link_blue"/>
+    </visual>
   </link>
   <joint name="end_effector_joint" type="fixed">
     <parent link="link_3"/>
     <child link="end_effector"/>
     <origin xyz="0.25 0 0" rpy="0 0 0"/>
   </joint>
-  <link name="end_effector"/>
+  <link name="end_effector">
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.015"/></geometry>
+      <material name="tool_red"/>
+    </visual>
+  </link>
 </robot>

@@ -1,0 +1,133 @@
+#include "dac/systems/visualization/viewer_page.h"
+
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace dac::visualization {
+
+namespace web {
+std::string_view viewer_html();  // generated from web/ (embed.cmake)
+std::string_view viewer_js();
+}  // namespace web
+
+namespace {
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    throw std::runtime_error("viewer: cannot read '" + path +
+                             "' (three.js r111 of Debian's libjs-three; DAC_THREE_JS_DIR)");
+  }
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void ReplaceAll(std::string* s, std::string_view from, std::string_view to);
+
+// viewer.html with its "<!--DAC_TITLE-->"s replaced by `title` (HTML text) and its one
+// "<!--DAC_SCRIPTS-->" by `scripts`.
+std::string WithScripts(std::string_view scripts, std::string_view title) {
+  static constexpr std::string_view kMarker = "<!--DAC_SCRIPTS-->";
+  std::string page(ViewerHtml());
+  ReplaceAll(&page, "<!--DAC_TITLE-->", title);
+  const std::size_t at = page.find(kMarker);
+  if (at == std::string::npos) throw std::logic_error("viewer.html has no <!--DAC_SCRIPTS-->");
+  page.replace(at, kMarker.size(), scripts);
+  return page;
+}
+
+void ReplaceAll(std::string* s, std::string_view from, std::string_view to) {
+  for (std::size_t at = s->find(from); at != std::string::npos;
+       at = s->find(from, at + to.size())) {
+    s->replace(at, from.size(), to);
+  }
+}
+
+std::string HtmlEscape(std::string_view text) {
+  std::string out;
+  for (char c : text) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string_view ViewerHtml() { return web::viewer_html(); }
+std::string_view ViewerJs() { return web::viewer_js(); }
+
+std::string ThreeJsDir() { return DAC_THREE_JS_DIR; }
+
+const std::string& ThreeJs() {
+  static const std::string text = ReadFile(ThreeJsDir() + "/three.min.js");
+  return text;
+}
+
+const std::string& OrbitControlsJs() {
+  static const std::string text = ReadFile(ThreeJsDir() + "/examples/js/controls/OrbitControls.js");
+  return text;
+}
+
+std::string EscapeScriptText(std::string_view text) {
+  std::string s(text);
+  // Inside a string or a regular expression "<\/" means "</"; three.js and viewer.js have
+  // neither sequence outside of those.
+  ReplaceAll(&s, "</script", "<\\/script");
+  ReplaceAll(&s, "</SCRIPT", "<\\/SCRIPT");
+  ReplaceAll(&s, "<!--", "<\\!--");
+  return s;
+}
+
+std::string LivePage() {
+  std::string page = WithScripts(
+      "<script src=\"three.min.js\"></script>\n"
+      "<script src=\"OrbitControls.js\"></script>\n"
+      "<script src=\"viewer.js\"></script>",
+      "dac viewer (live)");
+  return page;
+}
+
+std::string ReplayPage(std::string_view title, std::string_view messages_json) {
+  // In JSON, '<' only occurs inside strings, where \u003c is the same character: nothing in the
+  // data can close its <script> element.
+  std::string data;
+  data.reserve(messages_json.size() + 64);
+  for (char c : messages_json) {
+    if (c == '<') {
+      data += "\\u003c";
+    } else {
+      data += c;
+    }
+  }
+  std::string scripts;
+  scripts.reserve(data.size() + ThreeJs().size() + OrbitControlsJs().size() + 100000);
+  scripts += "<script type=\"application/json\" id=\"dac-replay-data\">";
+  scripts += data;
+  scripts += "</script>\n<script>";
+  scripts += EscapeScriptText(ThreeJs());
+  scripts += "</script>\n<script>";
+  scripts += EscapeScriptText(OrbitControlsJs());
+  scripts += "</script>\n<script>";
+  scripts += EscapeScriptText(ViewerJs());
+  scripts += "</script>";
+  return WithScripts(scripts, HtmlEscape(title));
+}
+
+}  // namespace dac::visualization

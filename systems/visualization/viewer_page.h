@@ -1,0 +1,34 @@
+#pragma once
+/// The viewer page's files, shared by the live server (ViewerServer) and the replay file
+/// (ReplayRecorder): web/viewer.html and web/viewer.js, built into the library, and three.js r111
+/// with its OrbitControls from Debian's libjs-three (the folder CMake found, DAC_THREE_JS_DIR).
+
+#include <string>
+#include <string_view>
+
+namespace dac::visualization {
+
+/// web/viewer.html and web/viewer.js as built into the library.
+std::string_view ViewerHtml();
+std::string_view ViewerJs();
+
+/// The folder holding three.min.js and examples/js/controls/OrbitControls.js.
+std::string ThreeJsDir();
+/// three.min.js and OrbitControls.js, read once from ThreeJsDir(); throws std::runtime_error
+/// naming the file if it cannot be read.
+const std::string& ThreeJs();
+const std::string& OrbitControlsJs();
+
+/// The page for a live server: viewer.html loading /three.min.js, /OrbitControls.js and
+/// /viewer.js, which reads /events.
+std::string LivePage();
+
+/// One self-contained page: viewer.html with three.js, OrbitControls, viewer.js and `messages`
+/// (a JSON array of viewer messages, the first a scene) inlined; it plays them back with no server.
+std::string ReplayPage(std::string_view title, std::string_view messages_json);
+
+/// `text` made safe inside a <script> element: "</script" and "<!--" cannot end or open a
+/// comment in it (for JavaScript source: "<\/script", "<\!--").
+std::string EscapeScriptText(std::string_view text);
+
+}  // namespace dac::visualization

@@ -1,0 +1,21 @@
+# cmake -DOUTPUT=<file.cpp> -DINPUTS="<name>=<path>|<name>=<path>..." -P embed.cmake
+# Writes a C++ source defining, for each input, `std::string_view dac_web_<name>()` with the
+# file's bytes (as numbers, so no character of the file needs escaping).
+string(REPLACE "|" ";" _inputs "${INPUTS}")
+set(_text "// Generated from systems/visualization/web by embed.cmake; do not edit.\n#include <string_view>\n\nnamespace dac::visualization::web {\n")
+foreach(_item ${_inputs})
+  string(REPLACE "=" ";" _pair "${_item}")
+  list(GET _pair 0 _name)
+  list(GET _pair 1 _path)
+  file(READ "${_path}" _hex HEX)
+  string(LENGTH "${_hex}" _hex_length)
+  math(EXPR _size "${_hex_length} / 2")
+  string(REGEX REPLACE "([0-9a-f][0-9a-f])" "0x\\1," _bytes "${_hex}")
+  string(REGEX REPLACE "(0x..,0x..,0x..,0x..,0x..,0x..,0x..,0x..,0x..,0x..,0x..,0x..,0x..,0x..,0x..,0x..,)" "\\1\n" _bytes "${_bytes}")
+  string(APPEND _text "namespace {\nconstexpr unsigned char k_${_name}[] = {\n${_bytes}0};\n}  // namespace\n")
+  string(APPEND _text "std::string_view ${_name}() { return {reinterpret_cast<const char*>(k_${_name}), ${_size}}; }\n")
+endforeach()
+string(APPEND _text "}  // namespace dac::visualization::web\n")
+file(WRITE "${OUTPUT}.tmp" "${_text}")
+file(COPY_FILE "${OUTPUT}.tmp" "${OUTPUT}" ONLY_IF_DIFFERENT)
+file(REMOVE "${OUTPUT}.tmp")

@@ -1,0 +1,557 @@
+// The dac viewer page: a robot, the constraint's point cloud and zero-level surface, the tool,
+// the operator's force and a plot of the level set, drawn with three.js r111 (global THREE) and
+// THREE.OrbitControls.
+//
+// Two modes, one script:
+//   live    messages arrive as server-sent events from /events (ViewerServer);
+//   replay  the messages are inlined in the page (the script element "dac-replay-data", written
+//           by ReplayRecorder):
+//           play/pause, a timeline and a speed; the cloud and surface shown are the latest at or
+//           before the shown frame's time.
+// Messages: {"type":"scene"|"cloud"|"surface"|"frame", ...} (systems/visualization).
+//
+// Test hook: with ?test=1[&frame=K] the page, once it shows the scene, a cloud, a surface and
+// frame K (0-based: of the replay, or of the frames received live; the default K is 0), builds a
+// report {"type":"test_report","links","points","surface_triangles","tool","frame","t",
+// "nonblank_pixels"}, keeps it as window.dacTestReport, and POSTs it to /message (live) or writes
+// it into the pre element "dac-test-report" (replay). Live, it then holds frame K.
+(function () {
+  'use strict';
+
+  const BACKGROUND = 0x1d2026;
+  const FREE_COLOR = 0x3fbf5f;
+  const ENGAGED_COLOR = 0xe04040;
+  const TRAIL_POINTS = 900;
+  const FORCE_SCALE = 0.02;  // m of arrow per N
+  const PLOT_WINDOW = 10.0;  // s of the level-set plot
+
+  const params = new URLSearchParams(window.location.search);
+  const testMode = params.get('test') === '1';
+  const testFrame = params.has('frame') ? Math.max(0, parseInt(params.get('frame'), 10) || 0) : 0;
+  const replayElement = document.getElementById('dac-replay-data');
+  const replayMode = replayElement !== null;
+
+  const el = (id) => document.getElementById(id);
+  const statusEl = el('dac-status');
+  const readoutEl = el('dac-readout');
+
+  // ---- three.js scene ------------------------------------------------------------------------
+  THREE.Object3D.DefaultUp.set(0, 0, 1);  // z up, as the robot's world
+  const container = el('dac-view');
+  const renderer = new THREE.WebGLRenderer({antialias: true, preserveDrawingBuffer: true});
+  renderer.setPixelRatio(1);
+  renderer.setClearColor(BACKGROUND, 1);
+  renderer.setSize(window.innerWidth, window.innerHeight);
+  container.appendChild(renderer.domElement);
+
+  const world = new THREE.Scene();
+  const camera = new THREE.PerspectiveCamera(40, window.innerWidth / window.innerHeight, 0.005, 50);
+  camera.up.set(0, 0, 1);
+  camera.position.set(1.6, -1.6, 1.2);
+  const controls = new THREE.OrbitControls(camera, renderer.domElement);
+  controls.target.set(0, 0, 0.4);
+  controls.update();
+
+  world.add(new THREE.AmbientLight(0xffffff, 0.45));
+  const sun = new THREE.DirectionalLight(0xffffff, 0.75);
+  sun.position.set(2, -1.5, 3);
+  world.add(sun);
+  const grid = new THREE.GridHelper(2, 20, 0x555a66, 0x34383f);
+  grid.rotation.x = Math.PI / 2;  // the XY plane
+  world.add(grid);
+  world.add(new THREE.AxesHelper(0.2));
+
+  function setAttribute(geometry, name, attribute) {
+    if (geometry.setAttribute) geometry.setAttribute(name, attribute);
+    else geometry.addAttribute(name, attribute);
+  }
+
+  // Robot: one group per link, posed by the frames; a skeleton through the link origins and the
+  // tool so that a robot without visual geometry is still seen.
+  let linkGroups = [];
+  const robot = new THREE.Group();
+  world.add(robot);
+  const skeletonGeometry = new THREE.BufferGeometry();
+  let skeletonPositions = new Float32Array(0);
+  const skeleton = new THREE.Line(skeletonGeometry,
+                                  new THREE.LineBasicMaterial({color: 0xd0d4dc}));
+  skeleton.frustumCulled = false;
+  world.add(skeleton);
+  const jointGeometry = new THREE.SphereBufferGeometry(0.012, 16, 12);
+  const jointMaterial = new THREE.MeshPhongMaterial({color: 0x8c96a8});
+
+  const tool = new THREE.Mesh(new THREE.SphereBufferGeometry(0.008, 20, 14),
+                              new THREE.MeshPhongMaterial({color: 0xffd040}));
+  tool.visible = false;
+  world.add(tool);
+  const forceArrow = new THREE.ArrowHelper(new THREE.Vector3(1, 0, 0), new THREE.Vector3(), 0.1,
+                                           0x40a0ff, 0.025, 0.015);
+  forceArrow.visible = false;
+  world.add(forceArrow);
+
+  const trailPositions = new Float32Array(3 * TRAIL_POINTS);
+  const trailGeometry = new THREE.BufferGeometry();
+  setAttribute(trailGeometry, 'position', new THREE.BufferAttribute(trailPositions, 3));
+  trailGeometry.setDrawRange(0, 0);
+  const trail = new THREE.Line(trailGeometry, new THREE.LineBasicMaterial({color: 0xffa030}));
+  trail.frustumCulled = false;
+  world.add(trail);
+  let trailCount = 0;
+
+  let cloud = null;    // THREE.Points
+  let surface = null;  // THREE.Mesh
+  const surfaceMaterial = new THREE.MeshPhongMaterial({
+    color: FREE_COLOR, transparent: true, opacity: 0.45, side: THREE.DoubleSide,
+    depthWrite: false, shininess: 20});
+
+  // ---- state ----------------------------------------------------------------------------------
+  let sceneMessage = null;
+  let shownCloud = null;    // the message shown
+  let shownSurface = null;
+  let shownFrame = null;
+  let shownFrameIndex = -1;
+  let cameraFitted = false;  // on the first frame (live) or on all frames (replay)
+
+  function makeVisual(v) {
+    let geometry;
+    if (v.shape === 'box' || v.shape === 'placeholder') {
+      geometry = new THREE.BoxBufferGeometry(v.size[0], v.size[1], v.size[2]);
+    } else if (v.shape === 'cylinder') {
+      geometry = new THREE.CylinderBufferGeometry(v.radius, v.radius, v.length, 28);
+      geometry.rotateX(Math.PI / 2);  // three.js cylinders are along y, URDF's along z
+    } else if (v.shape === 'sphere') {
+      geometry = new THREE.SphereBufferGeometry(v.radius, 24, 16);
+    } else if (v.shape === 'mesh') {
+      geometry = new THREE.BufferGeometry();
+      setAttribute(geometry, 'position',
+                   new THREE.BufferAttribute(new Float32Array(v.vertices), 3));
+      geometry.setIndex(v.indices);
+      geometry.computeVertexNormals();
+    } else {
+      return null;
+    }
+    const c = v.color || [0.7, 0.7, 0.7, 1];
+    const material = new THREE.MeshPhongMaterial({
+      color: new THREE.Color(c[0], c[1], c[2]), transparent: c[3] < 1, opacity: c[3],
+      wireframe: v.shape === 'placeholder'});
+    const mesh = new THREE.Mesh(geometry, material);
+    mesh.matrixAutoUpdate = false;
+    if (v.origin && v.origin.length === 16) mesh.matrix.fromArray(v.origin);  // column-major
+    return mesh;
+  }
+
+  function disposeTree(object) {
+    object.traverse((o) => {
+      if (o.geometry && o.geometry !== jointGeometry) o.geometry.dispose();
+      if (o.material && o.material !== jointMaterial) o.material.dispose();
+    });
+  }
+
+  // Frames the camera on `box` (grown to hold the scene's region): the target at its centre, the
+  // camera on a fixed diagonal far enough for the box's bounding sphere to fit the view.
+  function fitCamera(box) {
+    const b = box.clone();
+    if (sceneMessage && sceneMessage.region && sceneMessage.region.lower &&
+        sceneMessage.region.upper) {
+      b.expandByPoint(new THREE.Vector3().fromArray(sceneMessage.region.lower));
+      b.expandByPoint(new THREE.Vector3().fromArray(sceneMessage.region.upper));
+    }
+    if (b.isEmpty()) b.set(new THREE.Vector3(-0.3, -0.3, 0), new THREE.Vector3(0.3, 0.3, 0.9));
+    const centre = b.getCenter(new THREE.Vector3());
+    const radius = Math.max(0.05, 0.5 * b.getSize(new THREE.Vector3()).length());
+    const distance = 1.15 * radius / Math.sin(camera.fov * Math.PI / 360);
+    controls.target.copy(centre);
+    camera.position.copy(centre).add(new THREE.Vector3(0.62, -0.68, 0.4).normalize()
+                                         .multiplyScalar(distance));
+    camera.near = distance / 200;
+    camera.far = distance * 20;
+    camera.updateProjectionMatrix();
+    controls.update();
+  }
+
+  // The box of the link origins and tools of `frames` (every one, or a sample of many).
+  function framesBox(frames) {
+    const box = new THREE.Box3();
+    const step = Math.max(1, Math.floor(frames.length / 200));
+    for (let i = 0; i < frames.length; i += step) {
+      const f = frames[i];
+      for (const p of f.link_poses || []) {
+        if (p && isFinite(p[0])) box.expandByPoint(new THREE.Vector3(p[0], p[1], p[2]));
+      }
+      if (f.tool && isFinite(f.tool[0])) box.expandByPoint(new THREE.Vector3().fromArray(f.tool));
+    }
+    return box;
+  }
+
+  function showScene(m) {
+    sceneMessage = m;
+    disposeTree(robot);
+    robot.remove(...robot.children);
+    linkGroups = (m.links || []).map((link) => {
+      const group = new THREE.Group();
+      group.name = link.name;
+      for (const v of link.visuals || []) {
+        const mesh = makeVisual(v);
+        if (mesh) group.add(mesh);
+      }
+      group.add(new THREE.Mesh(jointGeometry, jointMaterial));
+      robot.add(group);
+      return group;
+    });
+    skeletonPositions = new Float32Array(3 * (linkGroups.length + 1));
+    setAttribute(skeletonGeometry, 'position', new THREE.BufferAttribute(skeletonPositions, 3));
+    skeletonGeometry.setDrawRange(0, 0);
+    trailCount = 0;
+    trailGeometry.setDrawRange(0, 0);
+    cameraFitted = false;
+    fitCamera(new THREE.Box3());
+    statusEl.textContent = (m.warnings && m.warnings.length)
+        ? 'warnings: ' + m.warnings.join('; ') : '';
+  }
+
+  function showCloud(m) {
+    if (m === shownCloud) return;
+    shownCloud = m;
+    if (cloud) {
+      world.remove(cloud);
+      cloud.geometry.dispose();
+    }
+    const geometry = new THREE.BufferGeometry();
+    setAttribute(geometry, 'position', new THREE.BufferAttribute(new Float32Array(m.points), 3));
+    cloud = new THREE.Points(geometry, new THREE.PointsMaterial({color: 0x9fd0ff, size: 0.004}));
+    cloud.frustumCulled = false;
+    world.add(cloud);
+  }
+
+  function showSurface(m) {
+    if (m === shownSurface) return;
+    shownSurface = m;
+    if (surface) {
+      world.remove(surface);
+      surface.geometry.dispose();
+      surface = null;
+    }
+    if (!m || !m.vertices || m.vertices.length === 0) return;
+    const geometry = new THREE.BufferGeometry();
+    setAttribute(geometry, 'position',
+                 new THREE.BufferAttribute(new Float32Array(m.vertices), 3));
+    geometry.setIndex(m.indices);
+    geometry.computeVertexNormals();
+    surface = new THREE.Mesh(geometry, surfaceMaterial);
+    surface.renderOrder = 1;
+    surface.frustumCulled = false;
+    world.add(surface);
+  }
+
+  function setTrail(points) {  // points: [[x,y,z]...], oldest first
+    const n = Math.min(points.length, TRAIL_POINTS);
+    const first = points.length - n;
+    for (let i = 0; i < n; ++i) {
+      trailPositions.set(points[first + i], 3 * i);
+    }
+    trailCount = n;
+    trailGeometry.attributes.position.needsUpdate = true;
+    trailGeometry.setDrawRange(0, n);
+  }
+
+  function appendTrail(p) {
+    if (trailCount === TRAIL_POINTS) {
+      trailPositions.copyWithin(0, 3, 3 * TRAIL_POINTS);
+      trailCount -= 1;
+    }
+    trailPositions.set(p, 3 * trailCount);
+    trailCount += 1;
+    trailGeometry.attributes.position.needsUpdate = true;
+    trailGeometry.setDrawRange(0, trailCount);
+  }
+
+  function fmt(x, digits) {
+    return (x === null || x === undefined || !isFinite(x)) ? '—' : Number(x).toFixed(digits);
+  }
+
+  function showFrame(m, index) {
+    shownFrame = m;
+    shownFrameIndex = index;
+    const poses = m.link_poses || [];
+    const joints = [];
+    for (let i = 0; i < linkGroups.length && i < poses.length; ++i) {
+      const p = poses[i];
+      linkGroups[i].position.set(p[0], p[1], p[2]);
+      linkGroups[i].quaternion.set(p[4], p[5], p[6], p[3]);  // message: w, x, y, z
+      joints.push(new THREE.Vector3(p[0], p[1], p[2]));
+    }
+    if (m.tool) {
+      tool.position.set(m.tool[0], m.tool[1], m.tool[2]);
+      tool.visible = true;
+      joints.push(tool.position.clone());
+    }
+    if (3 * joints.length <= skeletonPositions.length) {
+      joints.forEach((p, i) => skeletonPositions.set([p.x, p.y, p.z], 3 * i));
+      skeletonGeometry.attributes.position.needsUpdate = true;
+      skeletonGeometry.setDrawRange(0, joints.length);
+    }
+    const f = new THREE.Vector3().fromArray(m.force || [0, 0, 0]);
+    const magnitude = f.length();
+    if (magnitude > 1e-6 && m.tool) {
+      forceArrow.position.copy(tool.position);
+      forceArrow.setDirection(f.clone().divideScalar(magnitude));
+      const length = Math.min(0.4, Math.max(0.03, FORCE_SCALE * magnitude));
+      forceArrow.setLength(length, Math.min(0.04, 0.3 * length), Math.min(0.025, 0.18 * length));
+      forceArrow.visible = true;
+    } else {
+      forceArrow.visible = false;
+    }
+    surfaceMaterial.color.setHex(m.engaged ? ENGAGED_COLOR : FREE_COLOR);
+    readoutEl.textContent =
+        't ' + fmt(m.t, 3) + ' s   ' + (m.engaged ? 'ENGAGED' : 'free') +
+        '\nlevel set ' + fmt(m.level_set, 4) + '   clearance ' +
+        (m.clearance === null || m.clearance === undefined ? '—' : fmt(m.clearance, 4) + ' m') +
+        '\n|force| ' + fmt(magnitude, 2) + ' N' +
+        '   points ' + (shownCloud ? shownCloud.points.length / 3 : 0) +
+        '   triangles ' + (shownSurface && shownSurface.indices ? shownSurface.indices.length / 3 : 0) +
+        (m.dropped ? '   dropped ' + m.dropped : '');
+  }
+
+  // ---- the level-set / clearance plot ---------------------------------------------------------
+  const plot = el('dac-plot');
+  const plotContext = plot.getContext('2d');
+  const history = [];  // [t, level_set, clearance|null]
+
+  function drawPlot(tNow, upTo) {
+    const w = plot.width, h = plot.height, pad = 26;
+    const g = plotContext;
+    g.clearRect(0, 0, w, h);
+    const tFirst = history.length ? history[0][0] : 0;
+    const t1 = Math.max(tNow, tFirst + PLOT_WINDOW), t0 = t1 - PLOT_WINDOW;
+    let lo = -0.1, hi = 0.1;
+    const visible = [];
+    for (let i = 0; i < upTo; ++i) {
+      const r = history[i];
+      if (r[0] < t0 || r[0] > t1) continue;
+      visible.push(r);
+      for (const v of [r[1], r[2]]) {
+        if (v !== null && isFinite(v)) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
+      }
+    }
+    const x = (t) => pad + (w - pad - 6) * (t - t0) / (t1 - t0);
+    const y = (v) => h - 14 - (h - 22) * (v - lo) / (hi - lo);
+    g.strokeStyle = '#555'; g.lineWidth = 1;
+    g.beginPath(); g.moveTo(pad, y(0)); g.lineTo(w - 6, y(0)); g.stroke();
+    g.fillStyle = '#bbb'; g.font = '10px sans-serif';
+    g.fillText(hi.toPrecision(2), 2, 12);
+    g.fillText(lo.toPrecision(2), 2, h - 14);
+    g.fillText('0', 2, y(0) + 3);
+    g.fillText(t0.toFixed(1) + ' s', pad, h - 2);
+    g.fillText(t1.toFixed(1) + ' s', w - 44, h - 2);
+    const series = [[1, '#6fb0ff', 'level set'], [2, '#ffa030', 'clearance (m)']];
+    series.forEach(([k, colour, label], n) => {
+      g.strokeStyle = colour; g.lineWidth = 1.5;
+      g.beginPath();
+      let pen = false;
+      for (const r of visible) {
+        const v = r[k];
+        if (v === null || !isFinite(v)) { pen = false; continue; }
+        if (pen) g.lineTo(x(r[0]), y(v)); else g.moveTo(x(r[0]), y(v));
+        pen = true;
+      }
+      g.stroke();
+      g.fillStyle = colour;
+      g.fillText(label, pad + 40 + 90 * n, 12);
+    });
+  }
+
+  // ---- test hook ------------------------------------------------------------------------------
+  let reported = false;
+
+  function nonblankPixels() {
+    const gl = renderer.getContext();
+    const w = gl.drawingBufferWidth, h = gl.drawingBufferHeight;
+    const pixels = new Uint8Array(4 * w * h);
+    gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, pixels);
+    const bg = new THREE.Color(BACKGROUND);
+    const br = Math.round(bg.r * 255), bgG = Math.round(bg.g * 255), bb = Math.round(bg.b * 255);
+    let count = 0;
+    for (let i = 0; i < pixels.length; i += 4) {
+      if (Math.abs(pixels[i] - br) > 2 || Math.abs(pixels[i + 1] - bgG) > 2 ||
+          Math.abs(pixels[i + 2] - bb) > 2) {
+        ++count;
+      }
+    }
+    return count;
+  }
+
+  function maybeReport() {
+    if (!testMode || reported) return;
+    if (!sceneMessage || !shownCloud || !shownSurface || !shownFrame) return;
+    if (shownFrameIndex !== testFrame) return;
+    reported = true;
+    renderer.render(world, camera);
+    const report = {
+      type: 'test_report',
+      links: linkGroups.length,
+      points: shownCloud.points.length / 3,
+      surface_triangles: shownSurface.indices ? shownSurface.indices.length / 3 : 0,
+      tool: [tool.position.x, tool.position.y, tool.position.z],
+      frame: shownFrameIndex,
+      t: shownFrame.t,
+      nonblank_pixels: nonblankPixels(),
+    };
+    window.dacTestReport = report;
+    const text = JSON.stringify(report);
+    if (replayMode) {
+      const pre = el('dac-test-report');
+      pre.textContent = text;
+      pre.hidden = false;
+    } else {
+      fetch('/message', {method: 'POST', headers: {'Content-Type': 'application/json'},
+                         body: text}).catch(() => {});
+    }
+  }
+
+  // ---- replay ---------------------------------------------------------------------------------
+  function startReplay() {
+    const messages = JSON.parse(replayElement.textContent);
+    const frames = [], clouds = [], surfaces = [];
+    for (const m of messages) {
+      if (m.type === 'scene') sceneMessage = m;
+      else if (m.type === 'frame') frames.push(m);
+      else if (m.type === 'cloud') clouds.push(m);
+      else if (m.type === 'surface') surfaces.push(m);
+    }
+    const byTime = (a, b) => a.t - b.t;
+    clouds.sort(byTime);
+    surfaces.sort(byTime);
+    frames.forEach((f) => history.push([f.t, f.level_set,
+                                        f.clearance === undefined ? null : f.clearance]));
+    if (sceneMessage) showScene(sceneMessage);
+    fitCamera(framesBox(frames));
+    cameraFitted = true;
+    statusEl.textContent = frames.length + ' frames, ' + clouds.length + ' clouds, ' +
+                           surfaces.length + ' surfaces';
+
+    // The last of `list` (sorted by t) at or before t, or null.
+    function latestAt(list, t) {
+      let lo = 0, hi = list.length;
+      while (lo < hi) {
+        const mid = (lo + hi) >> 1;
+        if (list[mid].t <= t) lo = mid + 1; else hi = mid;
+      }
+      return lo > 0 ? list[lo - 1] : null;
+    }
+
+    const controlsEl = el('dac-controls');
+    const playButton = el('dac-play');
+    const timeline = el('dac-timeline');
+    const timeEl = el('dac-time');
+    const speedEl = el('dac-speed');
+    controlsEl.hidden = false;
+    timeline.max = String(Math.max(0, frames.length - 1));
+
+    let index = 0, playing = false, simTime = frames.length ? frames[0].t : 0, lastWall = null;
+
+    function show(k) {
+      if (frames.length === 0) return;
+      index = Math.max(0, Math.min(frames.length - 1, k));
+      const f = frames[index];
+      const c = latestAt(clouds, f.t);
+      if (c) showCloud(c);
+      showSurface(latestAt(surfaces, f.t));
+      showFrame(f, index);
+      const trailFrom = Math.max(0, index - TRAIL_POINTS + 1);
+      setTrail(frames.slice(trailFrom, index + 1).filter((g) => g.tool).map((g) => g.tool));
+      timeline.value = String(index);
+      timeEl.textContent = fmt(f.t, 3) + ' s';
+      drawPlot(f.t, index + 1);
+    }
+
+    playButton.addEventListener('click', () => {
+      if (!playing && index >= frames.length - 1) show(0);
+      playing = !playing;
+      playButton.textContent = playing ? 'Pause' : 'Play';
+      simTime = frames.length ? frames[index].t : 0;
+      lastWall = null;
+    });
+    timeline.addEventListener('input', () => {
+      show(parseInt(timeline.value, 10));
+      simTime = frames.length ? frames[index].t : 0;
+    });
+
+    function advance(now) {
+      if (playing && frames.length) {
+        if (lastWall !== null) simTime += (now - lastWall) / 1000 * parseFloat(speedEl.value);
+        lastWall = now;
+        let k = index;
+        while (k + 1 < frames.length && frames[k + 1].t <= simTime) ++k;
+        if (k !== index) show(k);
+        if (index >= frames.length - 1) {
+          playing = false;
+          playButton.textContent = 'Play';
+        }
+      }
+    }
+
+    show(params.has('frame') ? testFrame : 0);
+    maybeReport();  // synchronously: the page is complete when it has loaded
+    return advance;
+  }
+
+  // ---- live -----------------------------------------------------------------------------------
+  function startLive() {
+    let frameCount = 0;
+    const source = new EventSource('/events');
+    source.onopen = () => { if (!sceneMessage) statusEl.textContent = 'connected, waiting for the scene…'; };
+    source.onerror = () => { statusEl.textContent = 'disconnected (the run may have ended)'; };
+    source.onmessage = (event) => {
+      let m;
+      try { m = JSON.parse(event.data); } catch (e) { return; }
+      if (m.type === 'scene') {
+        frameCount = 0;
+        history.length = 0;
+        showScene(m);
+        return;
+      }
+      if (testMode && reported) return;  // hold frame K
+      // In the test, past frame K the page holds it and takes only a first cloud and surface.
+      const holding = testMode && frameCount > testFrame;
+      if (m.type === 'cloud') {
+        if (!holding || !shownCloud) showCloud(m);
+      } else if (m.type === 'surface') {
+        if (!holding || !shownSurface) showSurface(m);
+      } else if (m.type === 'frame') {
+        if (holding) {
+          maybeReport();
+          return;
+        }
+        const index = frameCount++;
+        history.push([m.t, m.level_set, m.clearance === undefined ? null : m.clearance]);
+        if (history.length > 20000) history.splice(0, 10000);
+        showFrame(m, index);
+        if (!cameraFitted) {
+          fitCamera(framesBox([m]));
+          cameraFitted = true;
+        }
+        if (m.tool) appendTrail(m.tool);
+        drawPlot(m.t, history.length);
+      }
+      maybeReport();
+    };
+    return () => {};
+  }
+
+  const advance = replayMode ? startReplay() : startLive();
+
+  window.addEventListener('resize', () => {
+    camera.aspect = window.innerWidth / window.innerHeight;
+    camera.updateProjectionMatrix();
+    renderer.setSize(window.innerWidth, window.innerHeight);
+  });
+
+  function animate(now) {
+    advance(now);
+    controls.update();
+    renderer.render(world, camera);
+    window.requestAnimationFrame(animate);
+  }
+  renderer.render(world, camera);
+  window.requestAnimationFrame(animate);
+})();

@@ -1,0 +1,88 @@
+// ReplayRecorder's page in a real browser, opened from disk (file://, no server, no network):
+// headless Chromium's --dump-dom of run.html?test=1&frame=K gives the page's test report, and a
+// screenshot of it is not blank.
+#include <cstdio>
+
+#include <gtest/gtest.h>
+
+#include "dac/systems/visualization/replay_recorder.h"
+#include "systems/visualization/headless_chromium.h"
+#include "systems/visualization/viewer_messages.h"
+
+namespace dac::visualization {
+namespace {
+
+using nlohmann::json;
+namespace t = testing;
+
+void Publish(ViewerSink& s, const json& m) { s.Publish(m["type"].get<std::string>(), m.dump()); }
+
+// A 3 s run at 30 Hz whose cloud grows with time (so the cloud shown tells which one it is).
+constexpr int kLinks = 8, kFrames = 90;
+int GridAt(int k) { return 4 + k / 3; }
+
+std::filesystem::path RecordRun(const std::filesystem::path& dir) {
+  // A cloud kept every 0.1 s (every third frame), a surface every 0.5 s.
+  ReplayRecorder r({.cloud_period = 0.1, .surface_period = 0.5});
+  Publish(r, t::SceneMessage(kLinks));
+  for (int k = 0; k < kFrames; ++k) {
+    Publish(r, t::CloudMessage(k / 30.0, GridAt(k)));
+    Publish(r, t::SurfaceMessage(k / 30.0));
+    Publish(r, t::FrameMessage(k, kLinks));
+  }
+  const auto path = dir / "run.html";
+  r.WriteHtml(path, "replay test");
+  return path;
+}
+
+TEST(ReplayRecorderBrowser, TheReplayPageFromDiskShowsFrameKWithTheLatestCloudBeforeIt) {
+  const auto dir = t::FreshDir("replay_recorder_browser");
+  const auto page = RecordRun(dir);
+  constexpr int kFrame = 47;  // t = 1.5667 s: the latest kept cloud is frame 45's (t = 1.5)
+  const std::string dom =
+      t::DumpDom("file://" + page.string() + "?test=1&frame=" + std::to_string(kFrame), dir);
+  const std::string text = t::TestReportFromDom(dom);
+  ASSERT_FALSE(text.empty()) << "no report in the DOM:\n" << dom.substr(0, 2000);
+  const json r = json::parse(text);
+  EXPECT_EQ(r["links"], kLinks);
+  EXPECT_EQ(r["points"], GridAt(45) * GridAt(45));
+  EXPECT_EQ(r["surface_triangles"], 2);
+  EXPECT_EQ(r["frame"], kFrame);
+  const json expected = t::FrameMessage(kFrame, kLinks);
+  EXPECT_DOUBLE_EQ(r["t"].get<double>(), expected["t"].get<double>());
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(r["tool"][i].get<double>(), expected["tool"][i].get<double>(), 1e-6) << i;
+  }
+  EXPECT_GT(r["nonblank_pixels"].get<long>(), 0);
+}
+
+// The fraction of a PNG's pixels that differ from its most common colour (Debian's python3 with
+// python3-matplotlib decodes it); negative if it could not be read.
+double NonBackgroundFraction(const std::filesystem::path& png) {
+  const std::string command =
+      "/usr/bin/python3 -c \"import sys, numpy as np, matplotlib.image as m; a = "
+      "m.imread(sys.argv[1]);"
+      "a = (a[..., :3] * 255).round().astype(int).reshape(-1, 3);"
+      "v, c = np.unique(a, axis=0, return_counts=True); bg = v[c.argmax()];"
+      "print((np.abs(a - bg).max(axis=1) > 3).mean())\" '" +
+      png.string() + "' 2>&1";
+  FILE* p = popen(command.c_str(), "r");
+  if (p == nullptr) return -1;
+  char buffer[256] = {0};
+  const bool got = std::fgets(buffer, sizeof buffer, p) != nullptr;
+  pclose(p);
+  return got ? std::atof(buffer) : -1;
+}
+
+TEST(ReplayRecorderBrowser, AScreenshotOfTheReplayIsNotBlank) {
+  const auto dir = t::FreshDir("replay_recorder_screenshot");
+  const auto page = RecordRun(dir);
+  const auto png = dir / "replay.png";
+  ASSERT_TRUE(t::Screenshot("file://" + page.string() + "?frame=60", png, dir, 1280, 800));
+  const double fraction = NonBackgroundFraction(png);
+  EXPECT_GT(fraction, 0.01) << png;  // the robot, the cloud, the grid, the HUD and the plot
+  EXPECT_LT(fraction, 0.99) << png;
+}
+
+}  // namespace
+}  // namespace dac::visualization
