@@ -1,18 +1,39 @@
 #include "dac/diagrams/experiment_diagram.h"
 
+#include <map>
+#include <mutex>
 #include <stdexcept>
+#include <tuple>
+#include <vector>
 
 namespace dac::diagrams {
 
 std::string ModelsDir() { return DAC_DIAGRAMS_MODELS_DIR; }
 
+namespace {
+// The parsed models by (path, gravity, joint damping, armature). A failed load is not cached.
+using ArmKey =
+    std::tuple<std::string, std::vector<double>, std::vector<double>, std::vector<double>>;
+std::vector<double> Entries(const Eigen::VectorXd& v) { return {v.data(), v.data() + v.size()}; }
+}  // namespace
+
 multibody::RobotModel LoadArm(const ArmConfig& arm, const std::string& scenario) {
+  static std::mutex mutex;
+  static std::map<ArmKey, multibody::RobotModel> cache;
+  const ArmKey key{arm.urdf, Entries(arm.gravity), Entries(arm.joint_damping),
+                   Entries(arm.armature)};
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    if (auto it = cache.find(key); it != cache.end()) return it->second;
+  }
   multibody::RobotModelOptions options;
   options.gravity = arm.gravity;
   options.joint_damping = arm.joint_damping;
   options.armature = arm.armature;
   try {
-    return multibody::RobotModel::FromUrdfFile(arm.urdf, options);
+    multibody::RobotModel model = multibody::RobotModel::FromUrdfFile(arm.urdf, options);
+    const std::lock_guard<std::mutex> lock(mutex);
+    return cache.emplace(key, std::move(model)).first->second;
   } catch (const std::exception& e) {
     throw std::invalid_argument(scenario + ": 'arm.urdf' = '" + arm.urdf +
                                 "' cannot be loaded: " + e.what());

@@ -39,6 +39,9 @@ struct ExperimentDiagram {
   std::unique_ptr<systems::Diagram> diagram;
   multibody::RobotModel model;  ///< the robot as the scenario loaded it
   double threshold = 0.0;       ///< T of the controller's field, eq. (3)
+  /// Unit normal of the TRUE surface on the side the tool comes from (the phantom's normal):
+  /// a tool point x is through the surface when (x − nearest true point)·n < 0. Zero: unknown.
+  Eigen::Vector3d surface_normal = Eigen::Vector3d::Zero();
 };
 
 /// The robot arm of a scenario.
@@ -84,6 +87,9 @@ struct PostureConfig {
 };
 
 /// Loads the arm's model (gravity from the config). Throws naming `scenario`.arm.urdf.
+/// Models are parsed once per (path, gravity, joint_damping, armature) and shared (RobotModel is
+/// an immutable shared handle): a thread-safe cache, so many runs of one process parse a URDF
+/// once. A file is not re-read when it changes during the process.
 multibody::RobotModel LoadArm(const ArmConfig& arm, const std::string& scenario);
 
 /// Checks a vector's size against the robot (empty allowed if `may_be_empty`); throws

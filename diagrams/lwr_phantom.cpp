@@ -8,7 +8,6 @@
 #include "dac/systems/primitives/multiplexer.h"
 #include "dac/systems/primitives/sine.h"
 #include "dac/systems/primitives/trajectory_source.h"
-#include "dac/systems/primitives/zero_order_hold.h"
 
 namespace dac::diagrams {
 
@@ -86,8 +85,12 @@ ExperimentDiagram BuildLwrPhantom(const LwrPhantomConfig& c, const RobotChoice& 
   }
   const double two_pi = 2.0 * std::numbers::pi;
 
+  CheckPlantConfig(c.plant, n, c.controller_period, "lwr_phantom");
+
   DiagramBuilder b;
-  multibody::RobotSystem* robot = AddRobot(&b, robot_choice, model, c.arm.initial_positions);
+  const multibody::RobotModel plant_model = LoadPlantModel(c.arm, c.plant, model, "lwr_phantom");
+  multibody::RobotSystem* robot = AddRobot(&b, robot_choice, plant_model, c.arm.initial_positions);
+  CheckPlantRobot(c.plant, *robot, "lwr_phantom");
 
   // The phantom and its true surface (same dynamics and actuator, finer points).
   auto* actuator = b.AddNamedSystem<systems::Sine>("actuator", c.actuator.amplitude,
@@ -128,12 +131,13 @@ ExperimentDiagram BuildLwrPhantom(const LwrPhantomConfig& c, const RobotChoice& 
   controller_options.implicit_function.use_feed_forward = c.predicted;
   auto* controller =
       b.AddNamedSystem<control::HandsOnController>("controller", n, controller_options);
-  b.Connect(robot->get_dynamics_output_port(), controller->get_dynamics_input_port());
+  b.Connect(AddControllerDynamics(&b, c.plant, model, robot),
+            controller->get_dynamics_input_port());
   b.Connect(robot->get_robot_state_output_port(), controller->get_robot_state_input_port());
   b.Connect(field->get_field_output_port(), controller->get_field_input_port());
-  auto* hold = b.AddNamedSystem<systems::ZeroOrderHold>("torque_hold", c.controller_period, n);
-  b.Connect(controller->get_torque_output_port(), hold->get_input_port());
-  b.Connect(hold->get_output_port(), robot->get_torque_input_port());
+  // torque_hold → robot.torque, with the plant's torque effects when on (plant_effects.h).
+  const systems::OutputPortOf<Eigen::VectorXd> delivered_torque = AddPlantTorquePath(
+      &b, c.plant, controller->get_torque_output_port(), c.controller_period, robot);
 
   // The operator's hand.
   auto* hand_path = b.AddNamedSystem<systems::TrajectorySource>(
@@ -156,14 +160,14 @@ ExperimentDiagram BuildLwrPhantom(const LwrPhantomConfig& c, const RobotChoice& 
   b.ExportOutput(controller->get_mode_output_port(), "engaged");
   b.ExportOutput(controller->get_level_set_output_port(), "level_set");
   b.ExportOutput(controller->get_last_switch_output_port(), "last_switch");
-  b.ExportOutput(hold->get_output_port(), "torque");
+  b.ExportOutput(delivered_torque, "torque");
   b.ExportOutput(true_field->get_field_output_port(), "true_field");
   b.ExportOutput(field->get_field_output_port(), "field");
   b.ExportOutput(robot->get_robot_state_output_port(), "robot_state");
 
   const double threshold = constraints::ImplicitField(c.field).threshold();
   return ExperimentDiagram{b.Build(c.predicted ? "lwr_phantom_predicted" : "lwr_phantom"),
-                           std::move(model), threshold};
+                           std::move(model), threshold, c.phantom.normal.normalized()};
 }
 
 }  // namespace dac::diagrams

@@ -18,10 +18,17 @@
 ///
 /// Exports the experiment ports (experiment_diagram.h): "engaged" is the controller's mode,
 /// "target_position" the hand, "user_force" the hand's force.
+///
+/// The plant section (PlantConfig, plant_effects.h) makes the simulated arm differ from the
+/// controller's model: the robot block comes from `robot_choice` given the plant's model (the
+/// scenario's URDF with perturbed inertials, when asked), the controller then reads the nominal
+/// model's dynamics ("controller_model"), and friction, torque noise and a jittered command hold
+/// sit between the controller and robot.torque. With the defaults none of this is added.
 
 #include <vector>
 
 #include "dac/diagrams/experiment_diagram.h"
+#include "dac/diagrams/plant_effects.h"
 #include "dac/systems/constraints/implicit_field.h"
 #include "dac/systems/constraints/marker_template_source.h"
 #include "dac/systems/constraints/phantom_dynamics.h"
@@ -52,10 +59,13 @@ struct LwrPhantomConfig {
   control::HandsOnControllerOptions controller;
   HandConfig hand;
   double controller_period = 1e-3;
+  PlantConfig plant;  ///< model mismatch and drive effects of the simulated arm; default: none
 
   static LwrPhantomConfig Default();
 };
 
+/// `robot_choice` makes the robot from the plant's model; for plant.dynamics = "simbody" it must
+/// not make a MultibodyPlant (examples/common/plant_choice.h: PlantRobotChoice).
 ExperimentDiagram BuildLwrPhantom(const LwrPhantomConfig& config,
                                   const RobotChoice& robot_choice = RobotChoice::SimulatedPlant());
 

@@ -8,6 +8,7 @@
 #include "dac/systems/primitives/adder.h"
 #include "dac/systems/primitives/constant_vector_source.h"
 #include "dac/systems/primitives/zero_order_hold.h"
+#include "dac/systems/visualization/visualizer.h"
 
 namespace dac::diagrams {
 
@@ -65,6 +66,7 @@ LwrPhantomDeployDiagram BuildLwrPhantomDeploy(const LwrPhantomDeployConfig& c,
     const hardware::MarkerReceiver* receiver = nullptr;
     const hardware::SafetyMonitor* safety = nullptr;
     const control::HandsOnController* controller = nullptr;
+    const visualization::Visualizer* visualizer = nullptr;
   } out;
   DiagramBuilder b;
   const RobotChoice fri_choice = FriRobotChoice(c.fri);
@@ -186,6 +188,19 @@ LwrPhantomDeployDiagram BuildLwrPhantomDeploy(const LwrPhantomDeployConfig& c,
   b.ExportOutput(safety->get_mode_output_port(), "safety_mode");
   b.ExportOutput(*cloud_age, "cloud_age");
 
+  if (c.visualizer) {  // the browser viewer's tap; no operator force on the robot: zero
+    visualization::VisualizerOptions vo;
+    vo.publish_period = visualization::PublishPeriodForTick(1.0 / 30.0, cycle);
+    auto* viewer = b.AddNamedSystem<visualization::Visualizer>("viewer", n, vo);
+    b.Connect(robot->get_robot_state_output_port(), viewer->get_robot_state_input_port());
+    b.Connect(robot->get_tool_position_output_port(), viewer->get_tool_position_input_port());
+    b.Connect(field->get_field_output_port(), viewer->get_field_input_port());
+    b.Connect(controller->get_mode_output_port(), viewer->get_engaged_input_port());
+    b.Connect(controller->get_level_set_output_port(), viewer->get_level_set_input_port());
+    b.Connect(no_force->get_output_port(), viewer->get_user_force_input_port());
+    out.visualizer = viewer;
+  }
+
   const double threshold = constraints::ImplicitField(c.field).threshold();
   return LwrPhantomDeployDiagram{b.Build("lwr_phantom_deploy"),
                                  std::move(model),
@@ -193,7 +208,8 @@ LwrPhantomDeployDiagram BuildLwrPhantomDeploy(const LwrPhantomDeployConfig& c,
                                  out.fri_robot,
                                  out.receiver,
                                  out.safety,
-                                 out.controller};
+                                 out.controller,
+                                 out.visualizer};
 }
 
 }  // namespace dac::diagrams

@@ -31,6 +31,10 @@
 /// Exported input "torque_offset" vector[7] only with config.torque_offset_input (added to the
 /// controller's torque before the safety monitor: a fault-injection hook for tests, e.g. a NaN).
 ///
+/// With config.visualizer the diagram also holds a visualization::Visualizer ("viewer":
+/// robot_state, tool_position, field, engaged, level_set, and a zero user_force; 30 Hz rounded to
+/// whole FRI cycles) whose channel a ViewerFeed thread, outside the real-time loop, reads.
+///
 /// There is no true surface on the robot, so the diagram has no "true_field" (the deploy log's
 /// clearance is NaN) and no operator ("user_force" comes from the KRC's force estimate).
 
@@ -41,6 +45,10 @@
 #include "dac/hardware/fri/fri_robot.h"
 #include "dac/hardware/markers/marker_receiver.h"
 #include "dac/hardware/safety/safety_monitor.h"
+
+namespace dac::visualization {
+class Visualizer;
+}  // namespace dac::visualization
 
 namespace dac::diagrams {
 
@@ -56,6 +64,7 @@ struct LwrPhantomDeployConfig {
   hardware::MarkerReceiverConfig marker_stream;  ///< period set to fri.cycle
   double max_cloud_age = 0.1;                    ///< s: older markers → safe hold
   bool torque_offset_input = false;              ///< export "torque_offset" (fault injection)
+  bool visualizer = false;                       ///< add the browser viewer's Visualizer
   /// Called by the safety monitor for each transition, from the real-time tick (must not block).
   std::function<void(const hardware::SafetyTransition&)> on_safety_transition;
 
@@ -72,6 +81,7 @@ struct LwrPhantomDeployDiagram {
   const hardware::MarkerReceiver* receiver = nullptr;  ///< null with given markers
   const hardware::SafetyMonitor* safety = nullptr;
   const control::HandsOnController* controller = nullptr;
+  const visualization::Visualizer* visualizer = nullptr;  ///< with config.visualizer
 };
 
 /// The robot as FriRobot with this config.

@@ -174,7 +174,12 @@ ExperimentDiagram BuildPlanarScenario(const PlanarScenarioConfig& c,
   b.ExportOutput(robot->get_robot_state_output_port(), "robot_state");
 
   const double threshold = constraints::ImplicitField(c.field).threshold();
-  return ExperimentDiagram{b.Build(name), std::move(model), threshold};
+  // The tool comes from above the surface: the known template is a wave y(x) under the arm
+  // (normal +y); the phantom moves along its own normal.
+  const Eigen::Vector3d normal =
+      known ? Eigen::Vector3d::UnitY()
+            : std::get<UnknownSurfaceMotion>(c.surface).phantom.normal.normalized();
+  return ExperimentDiagram{b.Build(name), std::move(model), threshold, normal};
 }
 
 }  // namespace dac::diagrams

@@ -32,7 +32,20 @@ target_include_directories(dac_experiment_io PUBLIC ${DAC_EXAMPLES_INCLUDE_DIR})
 dac_set_warnings(dac_experiment_io)
 
 add_library(dac_experiment_common STATIC run_recorder.cpp experiment_configs.cpp
-                                         experiment_runner.cpp)
+                                         experiment_runner.cpp plant_choice.cpp)
 target_link_libraries(dac_experiment_common
   PUBLIC dac_experiment_io dac_example_common dac::diagrams dac::analysis)
+# plant.dynamics = "simbody" (plant_choice.cpp): SimbodyPlant's header has no Simbody type, so
+# linking dac::simbody is enough (no C++17 / NDEBUG settings here).
+if(TARGET dac_simbody)
+  target_link_libraries(dac_experiment_common PUBLIC dac::simbody)
+  target_compile_definitions(dac_experiment_common PRIVATE DAC_EXAMPLES_WITH_SIMBODY=1)
+endif()
 dac_set_warnings(dac_experiment_common)
+
+# The browser viewer of an experiment run (--viewer, DIR/<name>.html): viewer_attachment.h.
+add_library(dac_viewer_attachment STATIC viewer_attachment.cpp)
+target_link_libraries(dac_viewer_attachment
+  PUBLIC dac_experiment_io dac::visualization dac::viewer_server dac::constraint_blocks)
+dac_set_warnings(dac_viewer_attachment)
+target_link_libraries(dac_experiment_common PUBLIC dac_viewer_attachment)

@@ -4,11 +4,19 @@
 ///   --duration S         simulated time (s, > 0; default: the config's)
 ///   --out DIR            output folder (created; default "out")
 ///   --config FILE        scenario config, JSON (.json) or YAML (.yaml/.yml): every parameter
-///   --seed N             seed of the sensor noise / dropout (default: the config's)
+///   --seed N             seed of the sensor noise / dropout (default: the config's); the LWR
+///                        phantom also takes it as plant.seed (perturbation, noise, jitter)
 ///   --predicted          LWR only: the controller uses the phantom's known motion (eq. 15)
 ///   --unpredicted        LWR only: the sampled markers/cloud (eq. 17) (the default)
 ///   --no-plots           skip the matplotlib plots (the CSV, JSON, DOT and PNG diagram are
 ///                        still written)
+///   --viewer [PORT]      serve the live browser viewer on http://127.0.0.1:PORT/ (alone: 7000;
+///                        0: a free port); the URL is printed when the server is up
+///   --viewer-host ADDR   the address the viewer binds (default 127.0.0.1: this host only;
+///                        0.0.0.0 opens it to the network)
+///   --viewer-wait S      with --viewer: wait up to S s for a first browser before the run
+///   --viewer-keep S      with --viewer: keep serving S s after the run (default 0)
+///   (every run also writes DIR/<name>.html, its replay in one self-contained page)
 ///
 /// Command-line values override the config file's.
 
@@ -29,11 +37,15 @@ struct CommonOptions {
   bool predicted = false;
   bool unpredicted = false;
   bool no_plots = false;
+  int viewer_port = -1;  ///< --viewer: -1 without, 0 a free port
+  std::string viewer_host = "127.0.0.1";
+  double viewer_wait = 0.0;
+  double viewer_keep = 0.0;
 };
 
 /// Adds the options above to `app` (the prediction flags only if `with_prediction`).
 void AddCommonOptions(CLI::App& app, CommonOptions* options, bool with_prediction);
-/// After parsing: records which of them were given (seed_given).
+/// After parsing: records which of them were given (seed_given) and the --viewer port.
 void FinishCommonOptions(const CLI::App& app, CommonOptions* options);
 
 }  // namespace dac::examples

@@ -256,7 +256,14 @@ void ConfigReader::Choice(const std::string& key, std::string& value,
 void ConfigReader::Vector(const std::string& key, Eigen::VectorXd& value, int size, Limits limits) {
   const auto* j = Find(key);
   if (j == nullptr) return;
-  if (!j->is_array()) Fail(key, "must be a list of numbers, got " + TypeOf(*j));
+  if (size == kScalarOrAnyLengthOrEmpty && j->is_number()) {
+    value = Eigen::VectorXd::Constant(1, ReadNumber(key, *j, limits));
+    return;
+  }
+  if (!j->is_array()) {
+    Fail(key, std::string(size == kScalarOrAnyLengthOrEmpty ? "must be a number or " : "must be ") +
+                  "a list of numbers, got " + TypeOf(*j));
+  }
   if (size >= 0 && static_cast<int>(j->size()) != size) {
     Fail(key, "must have " + std::to_string(size) + " entries, got " + std::to_string(j->size()));
   }

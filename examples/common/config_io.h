@@ -70,6 +70,8 @@ ConfigTree ParseConfigText(const std::string& text, const std::string& format,
 /// Vector sizes for ConfigReader::Vector besides an exact count.
 inline constexpr int kAnyLength = -1;
 inline constexpr int kAnyLengthOrEmpty = -2;
+/// kAnyLengthOrEmpty, or a single number (read as a one-entry vector).
+inline constexpr int kScalarOrAnyLengthOrEmpty = -3;
 
 /// Fills a config struct from a ConfigTree (see the header comment).
 class ConfigReader {

@@ -10,6 +10,9 @@
 ///   arm:       urdf, gravity, initial_positions, joint_damping, armature
 ///   …          the scenario's blocks (phantom, actuator, sensor, field, implicit_function,
 ///              x_task, posture, hierarchy, controller, hand, markers, marker_motion, …)
+///   plant:     (LWR phantom) the simulated arm's model mismatch and drive effects: dynamics,
+///              mass_percent, com_offset_m, inertia_percent, torque_noise_sigma,
+///              coulomb_friction, friction_velocity, viscous_friction, period_jitter, seed
 
 #include <cmath>
 #include <string>
@@ -209,6 +212,31 @@ void VisitControllerPeriod(V& v, double& period) {
   v.Number("controller_period", period, Limits::Positive());
 }
 
+/// The simulated arm's departures from the controller's model (diagrams/plant_effects.h); the
+/// per-joint keys take one number (every joint) or a list (one per joint). Read after
+/// controller_period, which bounds period_jitter.
+template <class V>
+void VisitPlant(V& v, diagrams::PlantConfig& p, double controller_period) {
+  v.Section("plant", [&](V& s) {
+    s.Choice("dynamics", p.dynamics, {"nominal", "simbody"});
+    s.Number("mass_percent", p.mass_percent, Limits{0.0, 100.0, false, true});
+    s.Number("com_offset_m", p.com_offset_m, Limits::NonNegative());
+    s.Number("inertia_percent", p.inertia_percent, Limits{0.0, 100.0, false, true});
+    s.Vector("torque_noise_sigma", p.torque_noise_sigma, kScalarOrAnyLengthOrEmpty,
+             Limits::NonNegative());
+    s.Vector("coulomb_friction", p.coulomb_friction, kScalarOrAnyLengthOrEmpty,
+             Limits::NonNegative());
+    s.Number("friction_velocity", p.friction_velocity, Limits::Positive());
+    s.Vector("viscous_friction", p.viscous_friction, kScalarOrAnyLengthOrEmpty,
+             Limits::NonNegative());
+    s.Number("period_jitter", p.period_jitter, Limits::NonNegative());
+    s.Check(p.period_jitter < controller_period, "period_jitter",
+            "must be below controller_period (" + std::to_string(controller_period) +
+                " s: the commands must arrive in order), got " + std::to_string(p.period_jitter));
+    s.Integer("seed", p.seed);
+  });
+}
+
 template <class V>
 void VisitFields(V& v, PlanarUnknownExampleConfig& c) {
   VisitRun(v, c.run);
@@ -308,6 +336,7 @@ void VisitFields(V& v, LwrPhantomExampleConfig& c) {
     k.Number("max_force", h.spring.max_force, Limits::Positive());
   });
   VisitControllerPeriod(v, s.controller_period);
+  VisitPlant(v, s.plant, s.controller_period);
 }
 
 }  // namespace dac::examples

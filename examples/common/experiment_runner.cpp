@@ -15,6 +15,7 @@
 #include "dac/systems/primitives/constant_vector_source.h"
 #include "examples/common/output_files.h"
 #include "examples/common/run_recorder.h"
+#include "examples/common/viewer_attachment.h"
 
 namespace dac::examples {
 
@@ -97,10 +98,7 @@ std::string Fmt(double x) {
 
 }  // namespace
 
-ExperimentResult RunExperiment(ExperimentRun run, const CommonOptions& options) {
-  namespace fs = std::filesystem;
-  const fs::path out = options.out;
-  fs::create_directories(out);
+SimulationResult SimulateExperiment(ExperimentRun run, const SimulateOptions& options) {
   const int n = run.experiment.model.num_joints();
 
   // The experiment and its measuring instrument.
@@ -109,8 +107,8 @@ ExperimentResult RunExperiment(ExperimentRun run, const CommonOptions& options) 
   const systems::Diagram& experiment = *experiment_owned;
   builder.AddSystem(std::move(experiment_owned));
   const bool with_switch_record = experiment.HasOutputPort("last_switch");
-  auto* recorder =
-      builder.AddNamedSystem<RunRecorder>("recorder", n, run.run.log_period, with_switch_record);
+  auto* recorder = builder.AddNamedSystem<RunRecorder>(
+      "recorder", n, run.run.log_period, with_switch_record, run.experiment.surface_normal);
   // The diagram's exported outputs (diagrams::kExperimentOutputs, by name) to the recorder.
   builder.Connect(experiment.GetOutputPort("tool_position"),
                   recorder->get_tool_position_input_port());
@@ -130,16 +128,14 @@ ExperimentResult RunExperiment(ExperimentRun run, const CommonOptions& options) 
         "no_switch_record", Eigen::Vector3d::Zero());
     builder.Connect(none->get_output_port(), recorder->get_last_switch_input_port());
   }
-  const std::unique_ptr<systems::Diagram> diagram = builder.Build("dac_" + run.name);
-
-  ExperimentResult result;
-  const DiagramFiles diagram_files = WriteDiagram(*diagram, out, run.name);
-  result.files.push_back(diagram_files.dot);
-  result.files.push_back(diagram_files.png);
+  if (options.extend) options.extend(builder, experiment);
+  SimulationResult result;
+  result.diagram = builder.Build("dac_" + run.name);
+  const systems::Diagram& diagram = *result.diagram;
 
   systems::SimulatorConfig sim_config = systems::NonStiffConfig();
   sim_config.relative_tolerance = run.run.relative_tolerance;
-  systems::Simulator simulator(*diagram, nullptr, sim_config);
+  systems::Simulator simulator(diagram, nullptr, sim_config);
   const auto& root = simulator.get_context();
   recorder->GetLog(root);  // sized at construction
   simulator.Initialize();
@@ -151,66 +147,106 @@ ExperimentResult RunExperiment(ExperimentRun run, const CommonOptions& options) 
     }
   }
   std::sort(snapshot_times.begin(), snapshot_times.end());
-  json snapshots = json::array();
+  result.snapshots = json::array();
   for (double t : snapshot_times) {
     if (t > root.get_time()) simulator.AdvanceTo(t);
-    snapshots.push_back(
-        TakeSnapshot(run, experiment, diagram->GetSubsystemContext(experiment, root)));
+    if (options.snapshots) {
+      result.snapshots.push_back(
+          TakeSnapshot(run, experiment, diagram.GetSubsystemContext(experiment, root)));
+    }
   }
   if (run.run.duration > root.get_time()) simulator.AdvanceTo(run.run.duration);
   const double wall = simulator.get_statistics().wall_time_s;
 
-  // Files.
-  const RunLog& log = recorder->GetLog(root);
-  const fs::path csv = out / (run.name + ".csv");
-  log.WriteCsv(csv);
-  result.files.push_back(csv);
-
+  result.log = recorder->GetLog(root);
+  result.switches = recorder->GetSwitches(root);
   SummaryOptions summary_options;
   summary_options.threshold = run.experiment.threshold;
   summary_options.has_tracking = run.has_tracking;
   summary_options.has_settling = run.has_settling;
   summary_options.sim_time_s = root.get_time();
   summary_options.wall_time_s = wall;
-  result.summary = ComputeSummary(log, recorder->GetSwitches(root), summary_options);
+  result.summary = ComputeSummary(result.log, result.switches, summary_options);
   result.summary["name"] = "dac_" + run.name;
   result.summary["threshold"] = run.experiment.threshold;
   result.summary["simulator"] = simulator.get_statistics().ToString();
-  const fs::path summary = out / (run.name + ".summary.json");
+  return result;
+}
+
+ExperimentResult RunExperiment(ExperimentRun run, const CommonOptions& options) {
+  namespace fs = std::filesystem;
+  const fs::path out = options.out;
+  fs::create_directories(out);
+  const std::string name = run.name, kind = run.kind, title = run.title;
+  const double threshold = run.experiment.threshold;
+  const double f_engage = run.f_engage, f_disengage = run.f_disengage;
+  const json config = run.config;
+
+  // The browser viewer: the replay page always, the live server with --viewer. Its frames fall
+  // on controller ticks (30 Hz rounded to whole ticks), so its publishes add no integrator stop
+  // and the run's figures are those of the run without a viewer.
+  ViewerAttachmentOptions viewer_options = ViewerOptionsFrom(options);
+  viewer_options.surface_normal = run.experiment.surface_normal;
+  if (const auto tick = run.config.find("controller_period");
+      tick != run.config.end() && tick->is_number()) {
+    viewer_options.publish_period =
+        visualization::PublishPeriodForTick(viewer_options.publish_period, tick->get<double>());
+  }
+  ViewerAttachment viewer(run.experiment.model, UrdfFromConfig(run.config), viewer_options);
+  SimulateOptions simulate_options;
+  simulate_options.extend = [&viewer](systems::DiagramBuilder& b, const systems::Diagram& e) {
+    viewer.Attach(b, e);
+  };
+  const SimulationResult sim = SimulateExperiment(std::move(run), simulate_options);
+  const fs::path replay_page = viewer.Finish(out, name, title);
+
+  ExperimentResult result;
+  const DiagramFiles diagram_files = WriteDiagram(*sim.diagram, out, name);
+  result.files.push_back(diagram_files.dot);
+  result.files.push_back(diagram_files.png);
+
+  // Files.
+  const fs::path csv = out / (name + ".csv");
+  sim.log.WriteCsv(csv);
+  result.files.push_back(csv);
+
+  result.summary = sim.summary;
+  const fs::path summary = out / (name + ".summary.json");
   WriteJson(result.summary, summary.string());
   result.files.push_back(summary);
 
   json snapshot_file = json::object();
-  snapshot_file["name"] = run.name;
-  snapshot_file["kind"] = run.kind;
-  snapshot_file["threshold"] = run.experiment.threshold;
-  snapshot_file["snapshots"] = snapshots;
-  const fs::path snapshot_path = out / (run.name + ".snapshots.json");
+  snapshot_file["name"] = name;
+  snapshot_file["kind"] = kind;
+  snapshot_file["threshold"] = threshold;
+  snapshot_file["snapshots"] = sim.snapshots;
+  const fs::path snapshot_path = out / (name + ".snapshots.json");
   {
     std::ofstream f(snapshot_path);
     f << snapshot_file.dump() << '\n';
     if (!f) throw std::runtime_error("cannot write '" + snapshot_path.string() + "'");
   }
   result.files.push_back(snapshot_path);
-  const fs::path config_path = out / (run.name + ".config.json");
-  WriteJson(run.config, config_path.string());
+  const fs::path config_path = out / (name + ".config.json");
+  WriteJson(config, config_path.string());
   result.files.push_back(config_path);
+  result.files.push_back(replay_page);
 
   if (!options.no_plots) {
-    const std::string prefix = (out / run.name).string();
+    const std::string prefix = (out / name).string();
     std::vector<std::string> args = {
         "--csv",   csv.string(), "--snapshots", snapshot_path.string(),
-        "--out",   prefix,       "--kind",      run.kind,
-        "--title", run.title,    "--threshold", std::to_string(run.experiment.threshold)};
-    if (std::isfinite(run.f_engage)) {
-      args.insert(args.end(), {"--f-engage", std::to_string(run.f_engage), "--f-disengage",
-                               std::to_string(run.f_disengage)});
+        "--out",   prefix,       "--kind",      kind,
+        "--title", title,        "--threshold", std::to_string(threshold)};
+    if (std::isfinite(f_engage)) {
+      args.insert(args.end(), {"--f-engage", std::to_string(f_engage), "--f-disengage",
+                               std::to_string(f_disengage)});
     }
     RunPlotScript("plot_experiment.py", args);
     for (const char* suffix : {"_level_set.png", "_x.png", "_snapshots.png"}) {
       result.files.push_back(prefix + suffix);
     }
-    if (run.kind == "lwr") result.files.push_back(prefix + "_user_force.png");
+    if (kind == "lwr") result.files.push_back(prefix + "_user_force.png");
   }
   return result;
 }

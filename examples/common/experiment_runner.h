@@ -8,6 +8,8 @@
 ///   <name>.snapshots.json   arm, constraint points and the field on a grid at each snapshot time
 ///   <name>.config.json      the effective config
 ///   <name>.dot, <name>_diagram.png   the diagram (graphviz)
+///   <name>.html             the run in the browser viewer: one self-contained replay page
+///                           (examples/common/viewer_attachment.h; --viewer serves it live)
 ///   <name>_level_set.png, <name>_x.png, <name>_snapshots.png (+ <name>_user_force.png for the
 ///   LWR): the paper's plots, by examples/plots/plot_experiment.py (unless --no-plots)
 ///
@@ -16,20 +18,28 @@
 /// "points": [[x,y,z]] of the controller's cloud, "true_points": [[x,y,z]] (LWR: subsampled),
 /// "grid": {"lower", "upper", "counts", "f": f at every grid node, x fastest then y then z}}]}.
 ///
+/// SimulateExperiment is the core without files: it wraps the diagram with the recorder,
+/// simulates (through the snapshot instants, so a run with and without snapshots follows the
+/// same steps) and returns the log, the switches, the summary and (if asked) the snapshots.
+/// RunExperiment = SimulateExperiment + the files above. The campaign calls the core directly.
+///
 /// RunMain wraps an example's body: any exception is printed as "<program>: error: <what>" on
 /// stderr with exit code 1 (config errors name the file and key).
 
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "dac/diagrams/experiment_diagram.h"
+#include "dac/systems/framework/diagram_builder.h"
 #include "examples/common/cli.h"
 #include "examples/common/config_io.h"
 #include "examples/common/experiment_configs.h"
+#include "examples/common/run_log.h"
 #include "examples/common/run_summary.h"
 
 namespace dac::examples {
@@ -46,6 +56,24 @@ struct ExperimentRun {
   double f_disengage = std::nan("");
   nlohmann::json config;  ///< effective config (ConfigWriter)
 };
+
+struct SimulateOptions {
+  bool snapshots = true;  ///< evaluate the field on the grid at each snapshot time
+  /// Called with the builder (the experiment and the recorder already added) before Build, to
+  /// attach more measuring blocks to the experiment's exported outputs.
+  std::function<void(systems::DiagramBuilder& builder, const systems::Diagram& experiment)> extend;
+};
+
+/// What SimulateExperiment returns: everything the files are made from.
+struct SimulationResult {
+  std::unique_ptr<systems::Diagram> diagram;  ///< experiment + recorder (for the .dot file)
+  RunLog log;
+  std::vector<ModeSwitchEvent> switches;
+  nlohmann::json summary;    ///< ComputeSummary + name, threshold, simulator statistics
+  nlohmann::json snapshots;  ///< the snapshot list (empty without SimulateOptions::snapshots)
+};
+
+SimulationResult SimulateExperiment(ExperimentRun run, const SimulateOptions& options = {});
 
 struct ExperimentResult {
   nlohmann::json summary;

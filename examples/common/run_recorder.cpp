@@ -3,6 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "dac/systems/constraints/clearance_sensor.h"
+
 namespace dac::examples {
 
 namespace {
@@ -10,6 +12,7 @@ std::vector<std::string> Columns(int n) {
   std::vector<std::string> names = RunLogColumns(n);
   names.push_back("level_set_true");
   for (int i = 1; i <= n; ++i) names.push_back("q_" + std::to_string(i));
+  names.push_back("signed_clearance");
   return names;
 }
 
@@ -26,8 +29,10 @@ int CheckedNumJoints(int num_joints, double log_period) {
 }
 }  // namespace
 
-RunRecorder::RunRecorder(int num_joints, double log_period, bool with_switch_record)
+RunRecorder::RunRecorder(int num_joints, double log_period, bool with_switch_record,
+                         const Eigen::Vector3d& surface_normal)
     : n_(CheckedNumJoints(num_joints, log_period)),
+      normal_(constraints::UnitNormalOrZero(surface_normal)),
       tool_position_(DeclareVectorInputPort("tool_position", 3)),
       target_position_(DeclareVectorInputPort("target_position", 3)),
       user_force_(DeclareVectorInputPort("user_force", 3)),
@@ -99,7 +104,8 @@ void RunRecorder::Sample(const systems::Context& context) const {
   auto put = [&](double v) { r.row[k++] = v; };
   put(context.get_time());
   put(level_set_.Eval(context)[0]);
-  put(truth.NearestDistance(tool).distance);
+  const constraints::Clearance clearance = constraints::MeasureClearance(truth, tool, normal_);
+  put(clearance.distance);
   put(tool.x());
   put(tool.y());
   put(tool.z());
@@ -109,6 +115,7 @@ void RunRecorder::Sample(const systems::Context& context) const {
   for (int i = 0; i < n_; ++i) put(torque[i]);
   put(truth.Value(tool));
   for (int i = 0; i < n_; ++i) put(state.q.size() == n_ ? state.q[i] : std::nan(""));
+  put(clearance.signed_distance);
   r.log.Append(r.row);
 }
 

@@ -20,8 +20,13 @@
 ///   periodic publish (every log_period from 0): one row
 ///     t, level_set, clearance, ee_x, ee_y, ee_z, ee_x_des, user_force, engaged, tau_1…tau_n,
 ///     level_set_true, q_1…q_n
-///   with clearance = ‖x_tool − nearest true surface point‖ (ImplicitField::NearestDistance)
-///   and level_set_true = f of the true field at the tool point.
+///     , signed_clearance
+///   with clearance = ‖x_tool − nearest true surface point p‖ (ImplicitField::NearestDistance),
+///   level_set_true = f of the true field at the tool point, and signed_clearance = clearance
+///   with the sign of (x_tool − p)·n, n the surface normal given at construction (the
+///   experiment's surface_normal): negative once the tool is through the true surface; NaN
+///   when n is zero (unknown). Both are constraints::MeasureClearance, what the ClearanceSensor
+///   block outputs.
 ///   per-step publish (with_switch_record): a ModeSwitchEvent when the controller's switch count
 ///   grew, with the time and level it stored at the switch (the witness-located instant).
 ///   Without a switch record (the planar runs: `engaged` is the IF task's activity), the periodic
@@ -42,7 +47,8 @@ namespace dac::examples {
 
 class RunRecorder final : public systems::LeafSystem {
  public:
-  RunRecorder(int num_joints, double log_period, bool with_switch_record);
+  RunRecorder(int num_joints, double log_period, bool with_switch_record,
+              const Eigen::Vector3d& surface_normal = Eigen::Vector3d::Zero());
 
   const RunLog& GetLog(const systems::Context& context) const;
   const std::vector<ModeSwitchEvent>& GetSwitches(const systems::Context& context) const;
@@ -77,6 +83,7 @@ class RunRecorder final : public systems::LeafSystem {
   Record& Mutable(const systems::Context& context) const;
 
   int n_;
+  Eigen::Vector3d normal_;  // unit, or zero
   VectorInput tool_position_;
   VectorInput target_position_;
   VectorInput user_force_;

@@ -32,12 +32,46 @@ nlohmann::json ComputeSummary(const RunLog& log, const std::vector<ModeSwitchEve
   s["disengage_times_s"] = disengage;
   s["engage_levels"] = engage_levels;
   s["disengage_levels"] = disengage_levels;
+  s["first_engage_s"] = engage.empty() ? nlohmann::json(nullptr) : engage.front();
+  s["last_disengage_s"] = disengage.empty() ? nlohmann::json(nullptr) : disengage.back();
 
   double min_clearance = std::numeric_limits<double>::infinity();
   for (double c : clearance) {
     if (!std::isnan(c)) min_clearance = std::min(min_clearance, c);
   }
   s["min_clearance_m"] = OrNull(min_clearance);
+
+  s["min_signed_clearance_m"] = nullptr;
+  s["penetration"] = nullptr;
+  s["time_inside_s"] = nullptr;
+  if (log.HasColumn("signed_clearance")) {
+    const std::vector<double> signed_clearance = log.Column("signed_clearance");
+    double min_signed = std::numeric_limits<double>::infinity(), inside = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (std::isnan(signed_clearance[i])) continue;
+      min_signed = std::min(min_signed, signed_clearance[i]);
+      if (signed_clearance[i] < 0.0 && i + 1 < n) inside += t[i + 1] - t[i];
+    }
+    if (std::isfinite(min_signed)) {
+      s["min_signed_clearance_m"] = min_signed;
+      s["penetration"] = min_signed < 0.0;
+      s["time_inside_s"] = inside;
+    }
+  }
+
+  double max_torque = 0.0;
+  bool has_torque = false;
+  for (int c = 0; c < log.num_columns(); ++c) {
+    if (log.names()[static_cast<std::size_t>(c)].rfind("tau_", 0) != 0) continue;
+    for (int r = 0; r < log.num_rows(); ++r) {
+      const double tau = std::fabs(log.At(r, c));
+      if (!std::isnan(tau)) {
+        max_torque = std::max(max_torque, tau);
+        has_torque = true;
+      }
+    }
+  }
+  s["max_abs_torque_nm"] = has_torque ? OrNull(max_torque) : nlohmann::json(nullptr);
 
   double sum2 = 0.0, min_f = std::numeric_limits<double>::infinity();
   std::size_t count = 0;

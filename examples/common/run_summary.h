@@ -5,7 +5,14 @@
 ///
 ///   engage_times_s, disengage_times_s   mode switches free→constrained / constrained→free (s)
 ///   engage_levels, disengage_levels     level_set at those instants (checks the thresholds)
+///   first_engage_s, last_disengage_s    the first engage and the last disengage time (s)
 ///   min_clearance_m                     min over the rows of `clearance` (m)
+///   min_signed_clearance_m              min over the rows of `signed_clearance` (m; < 0: the
+///                                       tool went through the TRUE surface)
+///   penetration                         true when some row has signed_clearance < 0
+///   time_inside_s                       time with signed_clearance < 0, each such row held
+///                                       until the next row (s)
+///   max_abs_torque_nm                   max over the rows and joints of |tau_i| (N m)
 ///   level_set_rms_engaged               RMS of level_set over the rows with engaged = 1
 ///   level_set_min_engaged               min of level_set over those rows
 ///   tracking_rms_m                      RMS of ee_x − ee_x_des (runs with an x task only)
@@ -15,6 +22,8 @@
 ///                                       the first engaged row (same runs)
 ///   sim_time_s, wall_time_s, realtime_factor = sim_time_s / wall_time_s
 ///
+/// The signed-clearance figures are null for a log without a `signed_clearance` column or
+/// where it is NaN throughout (a surface without a known normal).
 /// Errors: a log without the required columns throws std::out_of_range naming the column.
 
 #include <string>

@@ -7,6 +7,13 @@
 //                  [--duration S] [--out DIR] [--config FILE] [--cycle-ms N]
 //                  [--startup-timeout S] [--timeout-cycles N] [--realtime MODE] [--priority N]
 //                  [--cpu N] [--stop-after-fault S] [--no-plots] [--inject-nan-torque-at S]
+//                  [--viewer [PORT]] [--viewer-host ADDR] [--viewer-keep S]
+//
+// --viewer [PORT] (alone: 7000; 0: a free port): the browser viewer, live, on
+// http://127.0.0.1:PORT/ (--viewer-host opens another address): a Visualizer in the real-time
+// diagram copies the robot, the field and the tool out of each 30 Hz tick (no allocation, no
+// lock), and a ViewerFeed thread outside the loop serves them; the run's replay is written to
+// DIR/lwr_deploy.html.
 //
 // Logging: every tick pushes one row into a LogRing (CsvLogWriter: no allocation, no blocking in
 // the tick; a drain thread writes DIR/lwr_deploy.csv). Columns: the experiments' run log (t,
@@ -59,6 +66,7 @@
 #include "examples/common/output_files.h"
 #include "examples/common/run_log.h"
 #include "examples/common/run_summary.h"
+#include "examples/common/viewer_attachment.h"
 
 namespace {
 
@@ -142,6 +150,9 @@ struct DeployOptions {
   double nan_at = -1;  ///< --inject-nan-torque-at; negative: no fault injection
   std::filesystem::path out = "out";
   bool no_plots = false;
+  int viewer_port = -1;  ///< --viewer: -1 without, 0 a free port
+  std::string viewer_host = "127.0.0.1";
+  double viewer_keep = 0;
 
   double cycle() const { return cycle_ms * 1e-3; }  ///< s
 };
@@ -176,10 +187,20 @@ std::optional<int> ParseCommandLine(int argc, char** argv, DeployOptions* option
       ->check(CLI::Range(0.0, 60.0));
   app.add_flag("--no-plots", o.no_plots, "skip the matplotlib plots");
   app.add_option("--inject-nan-torque-at", o.nan_at, "fault injection: NaN torque from this t (s)");
+  app.add_option("--viewer", "serve the live browser viewer on this port (alone: 7000; 0: any)")
+      ->expected(0, 1)
+      ->check(CLI::Range(0, 65535));
+  app.add_option("--viewer-host", o.viewer_host, "address the viewer binds (default 127.0.0.1)");
+  app.add_option("--viewer-keep", o.viewer_keep, "with --viewer: keep serving S s after the run")
+      ->check(CLI::Range(0.0, 86400.0));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
+  }
+  if (app.count("--viewer") > 0) {
+    const auto values = app.get_option("--viewer")->results();
+    o.viewer_port = values.empty() || values[0].empty() ? 7000 : std::stoi(values[0]);
   }
   return std::nullopt;
 }
@@ -204,6 +225,7 @@ DeployExampleConfig LoadConfig(const DeployOptions& options) {
     sc.marker_stream.sender = hw::Endpoint::Parse(options.marker_sender, 0);
   }
   sc.torque_offset_input = options.nan_at >= 0;
+  sc.visualizer = options.viewer_port >= 0;
   return config;
 }
 
@@ -623,6 +645,15 @@ int Run(int argc, char** argv) {
   DeployLogs logs(options.out);
   sc.on_safety_transition = logs.SafetyTransitionRecorder();
   const dac::diagrams::LwrPhantomDeployDiagram deploy = dac::diagrams::BuildLwrPhantomDeploy(sc);
+  // The browser viewer: its feed thread reads the Visualizer's channel outside the tick.
+  std::optional<ex::ViewerAttachment> viewer;
+  if (deploy.visualizer != nullptr) {
+    viewer.emplace(deploy.model, sc.arm.urdf,
+                   ex::ViewerAttachmentOptions{.port = options.viewer_port,
+                                               .host = options.viewer_host,
+                                               .keep_s = options.viewer_keep});
+    viewer->Start(*deploy.visualizer);
+  }
   std::vector<std::filesystem::path> files =
       WriteDiagramAndConfig(*deploy.diagram, config, options.out);
 
@@ -640,6 +671,8 @@ int Run(int argc, char** argv) {
     ReturnKrcToMonitorMode(&executor, *deploy.fri_robot, &monitor);
   }
   Append(&files, logs.Close());
+  if (viewer)
+    files.push_back(viewer->Finish(options.out, "lwr_deploy", "LWR 4+ on the phantom (FRI)"));
 
   PrintStatistics(executor, deploy, logs);
   const json summary = Summarize(executor, deploy, sc, logs, outcome, monitor.fault_seen());

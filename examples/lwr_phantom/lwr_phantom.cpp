@@ -3,6 +3,9 @@
 // operator brings the tool to the surface, pushes with up to 20 N, slides, and pulls away.
 // --predicted: the controller uses the phantom's known motion (eq. 15); --unpredicted (default):
 // the two markers, moving the phantom's rest surface, sampled at 40 Hz (eq. 17).
+// The config's plant section makes the simulated arm differ from the controller's model
+// (Simbody's dynamics, perturbed inertials, friction, torque noise, command jitter); --seed sets
+// the sensor's and the plant's seeds.
 // Writes DIR/lwr_phantom.{csv,summary.json,snapshots.json,config.json,dot} and the plots, and
 // prints the summary and where the files are.
 //
@@ -12,6 +15,7 @@
 
 #include "dac/diagrams/lwr_phantom.h"
 #include "examples/common/experiment_runner.h"
+#include "examples/common/plant_choice.h"
 
 int main(int argc, char** argv) {
   namespace ex = dac::examples;
@@ -22,7 +26,11 @@ int main(int argc, char** argv) {
   ex::FinishCommonOptions(app, &options);
   return ex::RunMain("dac_lwr_phantom", [&] {
     auto config = ex::LoadExampleConfig<ex::LwrPhantomExampleConfig>(options);
-    if (options.seed_given) config.scenario.sensor.seed = options.seed;
+    // One seed reproduces all of a run's randomness: the sensor's and the plant's.
+    if (options.seed_given) {
+      config.scenario.sensor.seed = options.seed;
+      config.scenario.plant.seed = options.seed;
+    }
     if (options.predicted) config.scenario.predicted = true;
     if (options.unpredicted) config.scenario.predicted = false;
     const bool predicted = config.scenario.predicted;
@@ -31,7 +39,8 @@ int main(int argc, char** argv) {
         .title = std::string("LWR 4+ on the moving phantom, ") +
                  (predicted ? "predicted motion (eq. 15)" : "unpredicted motion (eq. 17)"),
         .kind = "lwr",
-        .experiment = dac::diagrams::BuildLwrPhantom(config.scenario),
+        .experiment = dac::diagrams::BuildLwrPhantom(config.scenario,
+                                                     ex::PlantRobotChoice(config.scenario.plant)),
         .run = config.run,
         .has_tracking = false,
         .has_settling = false,

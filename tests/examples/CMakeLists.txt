@@ -4,6 +4,7 @@
 dac_add_test(test_config_io SOURCES config_io_test.cpp LIBS dac_experiment_io)
 dac_add_test(test_run_log SOURCES run_log_test.cpp LIBS dac_experiment_io)
 dac_add_test(test_run_summary SOURCES run_summary_test.cpp LIBS dac_experiment_io)
+dac_add_test(test_run_recorder SOURCES run_recorder_test.cpp LIBS dac_experiment_common)
 
 # Whole runs of the example executables (they must be built first).
 dac_add_test(test_experiments SOURCES experiments_test.cpp LIBS dac_experiment_io)
@@ -21,3 +22,20 @@ add_dependencies(test_lwr_deploy dac_lwr_deploy dac_krc_emulator dac_marker_send
 # The README's C++ example, compiled and run.
 dac_add_test(test_readme_example SOURCES readme_example_test.cpp
              LIBS dac::analysis dac::primitives dac::constraint_blocks dac::control dac::multibody)
+
+# The LWR phantom's plant section (model mismatch, friction, noise, jitter) and PlantRobotChoice:
+# the diagrams it builds and short runs of the first engage.
+if(TARGET dac_simbody)
+  dac_add_test(test_plant_choice SOURCES plant_choice_test.cpp LIBS dac_experiment_common)
+endif()
+
+# The browser viewer of the examples (--viewer, DIR/<name>.html) in headless Chromium: only
+# with chromium found (tests/systems/visualization/viewer_server_tests.cmake warns otherwise).
+find_program(DAC_CHROMIUM NAMES chromium chromium-browser)
+if(TARGET dac_viewer_server AND DAC_CHROMIUM)
+  dac_add_test(test_example_viewer SOURCES viewer_test.cpp
+               LIBS dac_experiment_io LABELS browser TIMEOUT 180 SERIAL)
+  target_compile_definitions(test_example_viewer PRIVATE DAC_CHROMIUM="${DAC_CHROMIUM}")
+  add_dependencies(test_example_viewer dac_lwr_phantom dac_lwr_deploy dac_krc_emulator
+                   dac_marker_sender)
+endif()

@@ -70,6 +70,49 @@ TEST(RunSummary, EngagedFiguresUseOnlyEngagedRowsAndSwitchesAreListed) {
   EXPECT_TRUE(s["realtime_factor"].is_null());  // no wall time given
 }
 
+// Two joints and a signed clearance: the tool goes 2 mm through the surface from t = 0.30 to
+// t = 0.50 (rows 30..49 inside: 20 rows of 0.01 s).
+TEST(RunSummary, SignedClearanceGivesPenetrationAndTimeInsideAndTorqueMaximum) {
+  std::vector<std::string> names = RunLogColumns(2);
+  names.push_back("signed_clearance");
+  RunLog log(names);
+  for (int i = 0; i < 100; ++i) {
+    const double t = 0.01 * i;
+    const double d = (i >= 30 && i < 50) ? -0.002 : 0.004;
+    const double tau2 = i == 70 ? -7.5 : 1.0;
+    log.Append({t, 0.1, std::fabs(d), 0, 0, 0, 0, 0, 0, 2.0 * std::sin(t), tau2, d});
+  }
+  const std::vector<ModeSwitchEvent> switches = {
+      {0.25, true, 0.08}, {0.55, false, 0.16}, {0.6, true, 0.08}, {0.8, false, 0.16}};
+  const auto s = ComputeSummary(log, switches, {.threshold = 0.3});
+  EXPECT_TRUE(s["penetration"].get<bool>());
+  EXPECT_NEAR(s["time_inside_s"].get<double>(), 0.20, 1e-12);
+  EXPECT_EQ(s["min_signed_clearance_m"].get<double>(), -0.002);
+  EXPECT_EQ(s["min_clearance_m"].get<double>(), 0.002);
+  EXPECT_EQ(s["max_abs_torque_nm"].get<double>(), 7.5);
+  EXPECT_EQ(s["first_engage_s"].get<double>(), 0.25);
+  EXPECT_EQ(s["last_disengage_s"].get<double>(), 0.8);
+}
+
+TEST(RunSummary, NoSignedClearanceColumnOrAllNanGivesNullPenetration) {
+  const RunLog plain = MakeLog(
+      10, [](double t) { return std::vector<double>{t, 0.1, 0.01, 0, 0, 0, 0, 0, 0, -3.0}; });
+  const auto s = ComputeSummary(plain, {}, {});
+  EXPECT_TRUE(s["penetration"].is_null());
+  EXPECT_TRUE(s["time_inside_s"].is_null());
+  EXPECT_TRUE(s["first_engage_s"].is_null());
+  EXPECT_TRUE(s["last_disengage_s"].is_null());
+  EXPECT_EQ(s["max_abs_torque_nm"].get<double>(), 3.0);
+
+  std::vector<std::string> names = RunLogColumns(1);
+  names.push_back("signed_clearance");
+  RunLog unknown_normal(names);
+  unknown_normal.Append({0.0, 0.1, 0.01, 0, 0, 0, 0, 0, 0, 0, std::nan("")});
+  const auto u = ComputeSummary(unknown_normal, {}, {});
+  EXPECT_TRUE(u["penetration"].is_null());
+  EXPECT_TRUE(u["min_signed_clearance_m"].is_null());
+}
+
 TEST(RunSummary, MissingColumnIsNamed) {
   RunLog log({"t", "level_set"});
   try {

@@ -1,0 +1,186 @@
+#include "dac/diagrams/plant_effects.h"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+#include "dac/systems/multibody/joint_friction.h"
+#include "dac/systems/multibody/multibody_plant.h"
+#include "dac/systems/multibody/robot_dynamics_evaluator.h"
+#include "dac/systems/multibody/urdf_perturbation.h"
+#include "dac/systems/primitives/adder.h"
+#include "dac/systems/primitives/gaussian_noise_source.h"
+#include "dac/systems/primitives/jittered_hold.h"
+#include "dac/systems/primitives/zero_order_hold.h"
+
+namespace dac::diagrams {
+
+namespace {
+
+bool AnyNonZero(const Eigen::VectorXd& v) { return v.size() > 0 && (v.array() != 0.0).any(); }
+
+[[noreturn]] void Bad(const std::string& scenario, const std::string& key,
+                      const std::string& message) {
+  throw std::invalid_argument(scenario + ": 'plant." + key + "' " + message);
+}
+
+void CheckRange(bool ok, const std::string& scenario, const std::string& key, double value,
+                const std::string& rule) {
+  if (!ok) Bad(scenario, key, "= " + std::to_string(value) + " must be " + rule);
+}
+
+void CheckJointValues(const Eigen::VectorXd& v, int n, const std::string& scenario,
+                      const std::string& key) {
+  try {
+    PerJoint(v, n, key);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(scenario + ": " + e.what());
+  }
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    if (!(std::isfinite(v[i]) && v[i] >= 0.0)) {
+      Bad(scenario, key + "[" + std::to_string(i) + "]",
+          "= " + std::to_string(v[i]) + " must be finite and >= 0");
+    }
+  }
+}
+
+}  // namespace
+
+bool PlantConfig::PerturbsModel() const {
+  return mass_percent != 0.0 || com_offset_m != 0.0 || inertia_percent != 0.0;
+}
+bool PlantConfig::HasNoise() const { return AnyNonZero(torque_noise_sigma); }
+bool PlantConfig::HasFriction() const {
+  return AnyNonZero(coulomb_friction) || AnyNonZero(viscous_friction);
+}
+bool PlantConfig::HasJitter() const { return period_jitter != 0.0; }
+
+Eigen::VectorXd PerJoint(const Eigen::VectorXd& value, int n, const std::string& key) {
+  if (value.size() == 0) return Eigen::VectorXd::Zero(n);
+  if (value.size() == 1) return Eigen::VectorXd::Constant(n, value[0]);
+  if (value.size() == n) return value;
+  throw std::invalid_argument("'plant." + key + "' has " + std::to_string(value.size()) +
+                              " entries: give one value (every joint) or " + std::to_string(n) +
+                              " (one per joint)");
+}
+
+void CheckPlantConfig(const PlantConfig& p, int n, double controller_period,
+                      const std::string& scenario) {
+  if (p.dynamics != "nominal" && p.dynamics != "simbody") {
+    Bad(scenario, "dynamics", "= '" + p.dynamics + "' must be one of 'nominal', 'simbody'");
+  }
+  CheckRange(std::isfinite(p.mass_percent) && p.mass_percent >= 0.0 && p.mass_percent < 100.0,
+             scenario, "mass_percent", p.mass_percent, "in [0, 100) (the mass must stay > 0)");
+  CheckRange(
+      std::isfinite(p.inertia_percent) && p.inertia_percent >= 0.0 && p.inertia_percent < 100.0,
+      scenario, "inertia_percent", p.inertia_percent, "in [0, 100)");
+  CheckRange(std::isfinite(p.com_offset_m) && p.com_offset_m >= 0.0, scenario, "com_offset_m",
+             p.com_offset_m, "finite and >= 0");
+  CheckJointValues(p.torque_noise_sigma, n, scenario, "torque_noise_sigma");
+  CheckJointValues(p.coulomb_friction, n, scenario, "coulomb_friction");
+  CheckJointValues(p.viscous_friction, n, scenario, "viscous_friction");
+  CheckRange(std::isfinite(p.friction_velocity) && p.friction_velocity > 0.0, scenario,
+             "friction_velocity", p.friction_velocity, "finite and > 0");
+  CheckRange(std::isfinite(p.period_jitter) && p.period_jitter >= 0.0 &&
+                 p.period_jitter < controller_period,
+             scenario, "period_jitter", p.period_jitter,
+             "in [0, controller_period = " + std::to_string(controller_period) + ")");
+}
+
+multibody::RobotModel LoadPlantModel(const ArmConfig& arm, const PlantConfig& plant,
+                                     const multibody::RobotModel& nominal,
+                                     const std::string& scenario) {
+  if (!plant.PerturbsModel()) return nominal;
+  std::ifstream file(arm.urdf);
+  if (!file) {
+    throw std::invalid_argument(scenario + ": 'arm.urdf' = '" + arm.urdf +
+                                "' cannot be read for the perturbed plant");
+  }
+  std::ostringstream text;
+  text << file.rdbuf();
+  const multibody::InertialPerturbation perturbation{.mass_percent = plant.mass_percent,
+                                                     .com_offset_m = plant.com_offset_m,
+                                                     .inertia_percent = plant.inertia_percent};
+  multibody::RobotModelOptions options;
+  options.gravity = nominal.gravity();
+  options.joint_damping = nominal.joint_damping();
+  options.armature = nominal.armature();
+  options.tool_link = nominal.link_names()[static_cast<std::size_t>(nominal.tool().link)];
+  options.tool_point = nominal.tool().point;
+  try {
+    return multibody::RobotModel::FromUrdfString(
+        multibody::PerturbUrdfInertials(text.str(), perturbation, plant.seed), options,
+        arm.urdf + " (inertials perturbed, seed " + std::to_string(plant.seed) + ")");
+  } catch (const std::exception& e) {
+    throw std::invalid_argument(scenario + ": the perturbed plant ('plant.mass_percent', " +
+                                "'plant.com_offset_m', 'plant.inertia_percent'): " + e.what());
+  }
+}
+
+void CheckPlantRobot(const PlantConfig& plant, const multibody::RobotSystem& robot,
+                     const std::string& scenario) {
+  if (plant.dynamics == "simbody" &&
+      dynamic_cast<const multibody::MultibodyPlant*>(&robot) != nullptr) {
+    Bad(scenario, "dynamics",
+        "= 'simbody' but the robot is a MultibodyPlant: build the RobotChoice from the "
+        "PlantConfig (examples/common/plant_choice.h, PlantRobotChoice)");
+  }
+}
+
+systems::OutputPortOf<multibody::RobotDynamics> AddControllerDynamics(
+    systems::DiagramBuilder* builder, const PlantConfig& plant,
+    const multibody::RobotModel& nominal, multibody::RobotSystem* robot) {
+  if (!plant.PerturbsModel()) return robot->get_dynamics_output_port();
+  auto* evaluator =
+      builder->AddNamedSystem<multibody::RobotDynamicsEvaluator>("controller_model", nominal);
+  builder->Connect(robot->get_robot_state_output_port(), evaluator->get_robot_state_input_port());
+  return evaluator->get_dynamics_output_port();
+}
+
+systems::OutputPortOf<Eigen::VectorXd> AddPlantTorquePath(
+    systems::DiagramBuilder* builder, const PlantConfig& plant,
+    const systems::OutputPortOf<Eigen::VectorXd>& command, double controller_period,
+    multibody::RobotSystem* robot) {
+  const int n = robot->num_joints();
+  std::vector<systems::OutputPortOf<Eigen::VectorXd>> terms;
+  if (plant.HasJitter()) {
+    auto* hold = builder->AddNamedSystem<systems::JitteredHold>("torque_hold", controller_period, n,
+                                                                plant.period_jitter, plant.seed);
+    builder->Connect(command, hold->get_input_port());
+    terms.push_back(hold->get_output_port());
+  } else {
+    auto* hold =
+        builder->AddNamedSystem<systems::ZeroOrderHold>("torque_hold", controller_period, n);
+    builder->Connect(command, hold->get_input_port());
+    terms.push_back(hold->get_output_port());
+  }
+  const systems::OutputPortOf<Eigen::VectorXd> delivered = terms.front();
+  if (plant.HasFriction()) {
+    auto* friction = builder->AddNamedSystem<multibody::JointFriction>(
+        "friction", PerJoint(plant.coulomb_friction, n, "coulomb_friction"),
+        PerJoint(plant.viscous_friction, n, "viscous_friction"), plant.friction_velocity);
+    builder->Connect(robot->get_velocities_output_port(), friction->get_velocity_input_port());
+    terms.push_back(friction->get_torque_output_port());
+  }
+  if (plant.HasNoise()) {
+    auto* noise = builder->AddNamedSystem<systems::GaussianNoiseSource>(
+        "torque_noise", PerJoint(plant.torque_noise_sigma, n, "torque_noise_sigma"),
+        controller_period, plant.seed);
+    terms.push_back(noise->get_output_port());
+  }
+  if (terms.size() == 1) {
+    builder->Connect(delivered, robot->get_torque_input_port());
+  } else {
+    auto* sum =
+        builder->AddNamedSystem<systems::Adder>("plant_torque", static_cast<int>(terms.size()), n);
+    for (std::size_t i = 0; i < terms.size(); ++i) {
+      builder->Connect(terms[i], sum->get_input_port(static_cast<int>(i)));
+    }
+    builder->Connect(sum->get_output_port(), robot->get_torque_input_port());
+  }
+  return delivered;
+}
+
+}  // namespace dac::diagrams
