@@ -24,6 +24,7 @@ packages=(
   rt-tests                   # cyclictest, the real-time latency baseline
   libcpp-httplib-dev libjs-three  # the browser viewer's server and its three.js
   chromium                   # the viewer's tests in a headless browser
+  openmpi-bin libopenmpi-dev # campaigns across MPI ranks (dac_campaign under mpirun; optional)
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -29,6 +29,9 @@ if(TARGET dac_simbody)
   dac_add_test(test_plant_choice SOURCES plant_choice_test.cpp LIBS dac_experiment_common)
 endif()
 
+# dac_campaign (examples/campaign).
+add_subdirectory(campaign)
+
 # The browser viewer of the examples (--viewer, DIR/<name>.html) in headless Chromium: only
 # with chromium found (tests/systems/visualization/viewer_server_tests.cmake warns otherwise).
 find_program(DAC_CHROMIUM NAMES chromium chromium-browser)

@@ -1,0 +1,76 @@
+// dac_campaign — robustness studies: one scenario (dac_lwr_phantom, dac_planar_known,
+// dac_planar_unknown) run over a design of parameter values and seeds, in process, on every
+// core (or across an MPI job), with a journal to resume from. See examples/README.md and
+// campaign.h for the spec and the outputs.
+//
+//   dac_campaign SPEC [--out DIR] [--workers N] [--resume] [--force] [--keep-logs]
+//                [--no-plots] [--limit K] [--dry-run]
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "examples/campaign/campaign.h"
+#include "examples/common/experiment_runner.h"
+#if __has_include("examples/campaign/mpi_engine.h") && defined(DAC_CAMPAIGN_WITH_MPI)
+#include "examples/campaign/mpi_engine.h"
+#define DAC_CAMPAIGN_MPI 1
+#endif
+
+namespace {
+
+namespace cp = dac::campaign;
+
+// The one place that picks the engine: MPI when launched by mpirun/srun (and built with MPI),
+// else a thread pool of `workers` (0: one per core).
+std::unique_ptr<cp::Engine> MakeEngine(int workers) {
+#ifdef DAC_CAMPAIGN_MPI
+  if (cp::LaunchedUnderMpi()) return cp::MakeMpiEngine(workers > 0 ? workers : 1);
+#endif
+  return cp::MakeLocalEngine(workers);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Robustness campaign: a scenario over a design of parameters and seeds"};
+  std::string spec_file;
+  cp::CampaignOptions options;
+  int workers = 0;
+  std::size_t limit = 0;
+  bool dry_run = false;
+  app.add_option("SPEC", spec_file, "campaign spec (.yaml, .yml or .json)")->required();
+  app.add_option("--out", options.out, "output folder (default: out)");
+  app.add_option("--workers", workers, "worker threads (0: one per core)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_flag("--resume", options.resume, "go on with DIR/<name>.journal");
+  app.add_flag("--force", options.force, "start over, replacing DIR/<name>.journal");
+  app.add_flag("--keep-logs", options.keep_logs, "write each run's log as DIR/<name>_logs/*.csv");
+  app.add_flag("--no-plots", options.no_plots, "skip the matplotlib plots");
+  app.add_option("--limit", limit, "run only the first K pending runs (tests)")
+      ->check(CLI::PositiveNumber);
+  app.add_flag("--dry-run", dry_run, "validate the spec and print the design's size");
+  CLI11_PARSE(app, argc, argv);
+  if (limit > 0) options.limit = limit;
+  options.progress = &std::cerr;
+  return dac::examples::RunMain("dac_campaign", [&] {
+    if (options.resume && options.force) {
+      throw std::invalid_argument("--resume and --force exclude each other");
+    }
+    const cp::Campaign campaign(cp::LoadSpec(spec_file));
+    if (dry_run) {
+      std::cout << "dac_campaign: " << campaign.spec().name << ": valid; "
+                << campaign.design().size() << " points x " << campaign.spec().seeds
+                << " seeds = " << campaign.num_runs() << " runs of "
+                << campaign.scenario().program() << "\n";
+      return;
+    }
+    const std::unique_ptr<cp::Engine> engine = MakeEngine(workers);
+    const cp::CampaignReport report = cp::RunCampaign(campaign, *engine, options);
+    if (!engine->is_root()) return;
+    std::cout << "dac_campaign: " << campaign.spec().name << ": " << report.ran << " runs now, "
+              << report.resumed << " from the journal, " << (report.ok + report.errors) << "/"
+              << report.total << " finished (" << report.errors << " errors, " << report.failures
+              << " failures)" << (report.complete ? "" : ", INCOMPLETE") << "\nfiles:\n";
+    for (const auto& f : report.files) std::cout << "  " << f.string() << "\n";
+  });
+}

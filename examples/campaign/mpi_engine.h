@@ -1,0 +1,50 @@
+#pragma once
+/// MpiEngine — the campaign's Engine across the ranks of an MPI job (`mpirun -n N dac_campaign
+/// SPEC`, or Slurm's `srun`), with dynamic load balancing: runs differ in cost, so rank 0 hands
+/// out one run index at a time to whichever worker asks next.
+///
+/// Design. Every rank has `threads_per_rank` worker threads that simulate, and its main thread
+/// (the one that constructed the engine) is the only one that calls MPI (MPI_THREAD_FUNNELED,
+/// checked against what the library provides). On rank 0 the main thread is the dispatcher: it
+/// answers the other ranks' requests from the list of pending indices and its own worker threads
+/// take indices from the same list, so rank 0 computes too (2 ranks on 2 cores = 2 workers).
+/// On ranks ≥ 1 the main thread keeps one request outstanding per idle worker thread; a finished
+/// run travels back to rank 0 as its encoded RunResult (RunResult::Encode), which also asks for
+/// the next index; rank 0 answers each request with an index or "stop" (a rank stops after one
+/// "stop" per worker thread). The main threads poll with MPI_Iprobe and sleep between polls
+/// (20 µs growing to 1 ms while idle) instead of blocking in MPI, whose waits spin: a waiting
+/// rank does not take the core its workers need.
+///
+/// Only rank 0 calls the sink (is_root()); on the other ranks Run ignores `pending` (rank 0 reads
+/// the journal and knows what is left) and returns when rank 0 has no more work. A run that
+/// throws is reported as a failed result naming the rank. An MPI call that fails throws
+/// std::runtime_error naming the rank, the call and MPI's error string. After a Run that
+/// completed on every rank the destructor calls MPI_Finalize; when it is destroyed by an
+/// exception it does not (MPI_Finalize would wait for ranks that are still running), so the
+/// process exits with its error and the launcher ends the other ranks.
+///
+/// Run must be called from the thread that constructed the engine.
+
+#include <memory>
+
+#include "examples/campaign/engine.h"
+
+namespace dac::campaign {
+
+/// True if this process was started by an MPI launcher: OMPI_COMM_WORLD_SIZE (OpenMPI's mpirun),
+/// PMI_SIZE / PMI_RANK (MPICH, Slurm's PMI2), PMIX_RANK (PMIx, Slurm's srun --mpi=pmix), or
+/// SLURM_PROCID with SLURM_NTASKS > 1. Reads the environment only; never touches MPI.
+bool LaunchedUnderMpi();
+
+/// True if this build has MPI (CMake found it).
+bool MpiAvailable();
+
+/// Initialises MPI (MPI_Init_thread, MPI_THREAD_FUNNELED) and returns the engine of this rank.
+/// `threads_per_rank` ≥ 1 worker threads on every rank. Throws std::runtime_error if the build
+/// has no MPI, if MPI cannot start, if it provides less than MPI_THREAD_FUNNELED, or if the
+/// launcher says it started N > 1 processes (OMPI_COMM_WORLD_SIZE, PMI_SIZE,
+/// SLURM_STEP_NUM_TASKS) while MPI sees a job of 1: N singletons would each run the whole
+/// campaign into the same files.
+std::unique_ptr<Engine> MakeMpiEngine(int threads_per_rank);
+
+}  // namespace dac::campaign

@@ -1,0 +1,39 @@
+#pragma once
+/// Scenario — a campaign's view of one experiment example (dac_lwr_phantom, dac_planar_known,
+/// dac_planar_unknown): its config (the example's config struct and field list, read through
+/// ConfigReader exactly as `--config FILE` is) and its run without files (SimulateExperiment).
+/// A config that a scenario reads here, written by Effective(), is a `--config` file for the
+/// example program, which then simulates the same run.
+///
+/// The LWR scenario's robot is the example's: PlantRobotChoice of its plant section
+/// (examples/common/plant_choice.h).
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "examples/common/config_io.h"
+#include "examples/common/experiment_runner.h"
+
+namespace dac::campaign {
+
+class Scenario {
+ public:
+  virtual ~Scenario() = default;
+  virtual const std::string& name() const = 0;  ///< e.g. "lwr_phantom"
+  std::string program() const { return "dac_" + name(); }
+  /// The effective config of the scenario's defaults (ConfigWriter).
+  virtual nlohmann::json DefaultConfig() const = 0;
+  /// Reads `tree` over the defaults (throws examples::ConfigError naming the key) and returns
+  /// the effective config.
+  virtual nlohmann::json Effective(const examples::ConfigTree& tree) const = 0;
+  /// Reads `tree`, builds the diagram and simulates it without files or snapshots.
+  virtual examples::SimulationResult Simulate(const examples::ConfigTree& tree) const = 0;
+};
+
+/// The scenario called `name`; throws std::invalid_argument listing the known ones.
+const Scenario& FindScenario(const std::string& name);
+std::vector<std::string> ScenarioNames();
+
+}  // namespace dac::campaign
