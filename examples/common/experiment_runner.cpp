@@ -183,14 +183,22 @@ ExperimentResult RunExperiment(ExperimentRun run, const CommonOptions& options) 
   const json config = run.config;
 
   // The browser viewer: the replay page always, the live server with --viewer. Its frames fall
-  // on controller ticks (30 Hz rounded to whole ticks), so its publishes add no integrator stop
-  // and the run's figures are those of the run without a viewer.
+  // on rows of the log (30 Hz rounded to whole log periods, 33 Hz at 10 ms) when those are whole
+  // controller ticks, else on ticks: its publishes then add no integrator stop (the run's figures
+  // are those of the run without a viewer), and at a log row the clearance it shows reuses the
+  // true field the recorder evaluated (the fine true surface is re-indexed as it moves).
   ViewerAttachmentOptions viewer_options = ViewerOptionsFrom(options);
   viewer_options.surface_normal = run.experiment.surface_normal;
   if (const auto tick = run.config.find("controller_period");
       tick != run.config.end() && tick->is_number()) {
+    const double controller_period = tick->get<double>();
+    const double on_log_rows =
+        visualization::PublishPeriodForTick(viewer_options.publish_period, run.run.log_period);
+    const double ticks = on_log_rows / controller_period;
     viewer_options.publish_period =
-        visualization::PublishPeriodForTick(viewer_options.publish_period, tick->get<double>());
+        std::abs(ticks - std::round(ticks)) < 1e-9 * ticks
+            ? on_log_rows
+            : visualization::PublishPeriodForTick(viewer_options.publish_period, controller_period);
   }
   ViewerAttachment viewer(run.experiment.model, UrdfFromConfig(run.config), viewer_options);
   SimulateOptions simulate_options;
