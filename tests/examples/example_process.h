@@ -1,8 +1,11 @@
 #pragma once
 // Test support: runs an example binary of the build tree and captures its exit code and output.
+#include <cctype>
 #include <cstdio>
 #include <filesystem>
 #include <string>
+
+#include <gtest/gtest.h>
 
 namespace dac::examples::testing {
 
@@ -26,9 +29,16 @@ inline ProcessResult RunProcess(const std::string& command) {
   return r;
 }
 
-// A fresh folder under the build tree for one test's outputs.
+// A fresh folder under the build tree for one test's outputs. ctest runs every test case in a
+// process of its own, several at once: cases that share a suite's SetUpTestSuite run it each, so
+// the folder also carries the process's test filter (one case's name under ctest), or two
+// processes would empty each other's folder.
 inline std::filesystem::path OutputDir(const std::string& test) {
-  const auto dir = std::filesystem::path(DAC_BINARY_DIR) / "test_outputs" / test;
+  std::string filter = GTEST_FLAG_GET(filter);
+  for (char& c : filter) {
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '.' && c != '_') c = '_';
+  }
+  const auto dir = std::filesystem::path(DAC_BINARY_DIR) / "test_outputs" / filter / test;
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
