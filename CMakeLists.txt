@@ -29,6 +29,9 @@ dac_create_include_tree(${PROJECT_BINARY_DIR}/include ${PROJECT_SOURCE_DIR})
 if(DAC_BUILD_TESTS)
   enable_testing()
 endif()
+# The Google Benchmark binaries (tests/benchmarks) are not part of `all`; this target builds them
+# (empty without DAC_BUILD_BENCHMARKS).
+add_custom_target(benchmarks)
 
 add_subdirectory(systems)
 foreach(dir diagrams hardware)

@@ -93,10 +93,13 @@ function(dac_add_test name)
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST PROPERTIES ${_properties})
 endfunction()
 
-# dac_add_benchmark(<name> SOURCES ... [LIBS ...]) — a Google Benchmark binary.
+# dac_add_benchmark(<name> SOURCES ... [LIBS ...]) — a Google Benchmark binary. Not part of
+# `all`: the `benchmarks` target builds them (the build preset "release" builds both; the test
+# workflow, which CI runs, builds `all` only and so stays within its time).
 function(dac_add_benchmark name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
-  add_executable(${name} ${ARG_SOURCES})
+  add_executable(${name} EXCLUDE_FROM_ALL ${ARG_SOURCES})
+  add_dependencies(benchmarks ${name})
   dac_link_executable(${name} ${ARG_LIBS} benchmark::benchmark)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/benchmarks)
 endfunction()
