@@ -8,6 +8,7 @@
 #include <variant>
 
 #include "dac/systems/framework/internal/context_builder.h"
+#include "dac/systems/framework/internal/html_escape.h"
 
 namespace dac::systems {
 
@@ -318,31 +319,6 @@ std::unique_ptr<Context> LeafSystem::AllocateContext(
   return node;
 }
 
-namespace {
-std::string HtmlEscape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
-}  // namespace
-
 // An HTML-like table (graphviz's record shapes break inside clusters with rankdir=LR): inputs
 // down the left column, the name in the middle, outputs down the right; ports u<i> and y<o>.
 void LeafSystem::WriteDotBody(std::string* out, const std::string& prefix) const {
@@ -352,18 +328,18 @@ void LeafSystem::WriteDotBody(std::string* out, const std::string& prefix) const
     table += "<TR>";
     if (r < num_input_ports()) {
       table += "<TD PORT=\"u" + std::to_string(r) + "\" ALIGN=\"LEFT\">" +
-               HtmlEscape(get_input_port(r).get_name()) + "</TD>";
+               internal::HtmlEscape(get_input_port(r).get_name()) + "</TD>";
     } else if (num_input_ports() > 0) {
       table += "<TD BORDER=\"0\"></TD>";
     }
     if (r == 0) {
       table += "<TD ROWSPAN=\"" + std::to_string(rows) + "\" BGCOLOR=\"lightgrey\"><B>" +
-               HtmlEscape(get_name()) + "</B><BR/><FONT POINT-SIZE=\"8\">" +
-               HtmlEscape(GetTypeName()) + "</FONT></TD>";
+               internal::HtmlEscape(get_name()) + "</B><BR/><FONT POINT-SIZE=\"8\">" +
+               internal::HtmlEscape(GetTypeName()) + "</FONT></TD>";
     }
     if (r < num_output_ports()) {
       table += "<TD PORT=\"y" + std::to_string(r) + "\" ALIGN=\"RIGHT\">" +
-               HtmlEscape(get_output_port(r).get_name()) + "</TD>";
+               internal::HtmlEscape(get_output_port(r).get_name()) + "</TD>";
     } else if (num_output_ports() > 0) {
       table += "<TD BORDER=\"0\"></TD>";
     }

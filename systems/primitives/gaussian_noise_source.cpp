@@ -40,17 +40,21 @@ GaussianNoiseSource::GaussianNoiseSource(const Eigen::VectorXd& sigma, double pe
       period_, offset_, [this](const Context& context, DiscreteValues* next) {
         const auto k =
             static_cast<std::int64_t>(std::llround((context.get_time() - offset_) / period_));
-        next->get_mutable_vector(0) = Sample(k);
+        SampleInto(k, &next->get_mutable_vector(0));  // in place: no allocation per tick
       });
 }
 
 Eigen::VectorXd GaussianNoiseSource::Sample(std::int64_t k) const {
   Eigen::VectorXd x(sigma_.size());
-  for (Eigen::Index i = 0; i < sigma_.size(); ++i) {
-    x[i] = sigma_[i] * internal::CounterNormal(seed_, static_cast<std::uint64_t>(i),
-                                               static_cast<std::uint64_t>(k));
-  }
+  SampleInto(k, &x);
   return x;
+}
+
+void GaussianNoiseSource::SampleInto(std::int64_t k, Eigen::VectorXd* x) const {
+  for (Eigen::Index i = 0; i < sigma_.size(); ++i) {
+    (*x)[i] = sigma_[i] * internal::CounterNormal(seed_, static_cast<std::uint64_t>(i),
+                                                  static_cast<std::uint64_t>(k));
+  }
 }
 
 void GaussianNoiseSource::CalcOutput(const Context& context, Eigen::VectorXd* y) const {

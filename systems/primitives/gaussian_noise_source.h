@@ -40,6 +40,7 @@ class GaussianNoiseSource final : public LeafSystem {
   Eigen::VectorXd Sample(std::int64_t k) const;
 
  private:
+  void SampleInto(std::int64_t k, Eigen::VectorXd* x) const;  ///< x sized; Sample(k) in place
   void CalcOutput(const Context& context, Eigen::VectorXd* y) const;
 
   Eigen::VectorXd sigma_;

@@ -4,6 +4,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "dac/systems/framework/internal/html_escape.h"
+
 namespace dac::visualization {
 
 namespace web {
@@ -43,29 +45,6 @@ void ReplaceAll(std::string* s, std::string_view from, std::string_view to) {
        at = s->find(from, at + to.size())) {
     s->replace(at, from.size(), to);
   }
-}
-
-std::string HtmlEscape(std::string_view text) {
-  std::string out;
-  for (char c : text) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
 }
 
 }  // namespace
@@ -127,7 +106,7 @@ std::string ReplayPage(std::string_view title, std::string_view messages_json) {
   scripts += "</script>\n<script>";
   scripts += EscapeScriptText(ViewerJs());
   scripts += "</script>";
-  return WithScripts(scripts, HtmlEscape(title));
+  return WithScripts(scripts, systems::internal::HtmlEscape(title));
 }
 
 }  // namespace dac::visualization

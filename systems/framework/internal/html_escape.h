@@ -1,0 +1,34 @@
+#pragma once
+/// HtmlEscape — text made safe inside HTML (and graphviz's HTML-like labels): & < > " escaped.
+/// Private to dac: used by the DOT output of LeafSystem and by the viewer's page.
+
+#include <string>
+#include <string_view>
+
+namespace dac::systems::internal {
+
+inline std::string HtmlEscape(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  for (char c : text) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+}  // namespace dac::systems::internal
