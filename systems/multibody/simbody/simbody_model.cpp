@@ -6,7 +6,7 @@
 
 #include <Simbody.h>
 
-#include <Eigen/LU>
+#include <Eigen/Cholesky>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -78,21 +78,22 @@ struct SimbodyWorkspace::Impl {
         body_forces(model->nb(), SimTK::SpatialVec(SimTK::Vec3(0), SimTK::Vec3(0))),
         coupling(model->n(), model->n()),
         accelerations(model->n()),
-        lu(model->n()) {}
+        llt(model->n()) {}
 
   std::shared_ptr<const SimbodyModel::Impl> model;
   SimTK::State state;
   Eigen::VectorXd q, v;  // what the state holds, once q_set / v_set
   bool q_set = false, v_set = false;
 
-  SimTK::Matrix mass, mass_inverse, jacobian;
+  SimTK::Matrix mass, jacobian;
   SimTK::Vector coriolis, gravity, mobility_forces, udot;
   SimTK::Vector_<SimTK::SpatialVec> body_forces, body_accelerations;
   const SimTK::Vector no_mobility_forces, no_udot;
   const SimTK::Vector_<SimTK::SpatialVec> no_body_forces;
-  Eigen::MatrixXd coupling;       // 1 + M⁻¹ I_a
-  Eigen::VectorXd accelerations;  // q̈₀ = M⁻¹ f
-  Eigen::PartialPivLU<Eigen::MatrixXd> lu;
+  SimTK::Vector residual;         // f_inertial − f_applied at q̈ = 0
+  Eigen::MatrixXd coupling;       // A + I_a
+  Eigen::VectorXd accelerations;  // f_applied − f_inertial, then q̈
+  Eigen::LLT<Eigen::MatrixXd> llt;
 };
 
 SimbodyWorkspace::SimbodyWorkspace(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -313,10 +314,10 @@ void SimbodyModel::ForwardDynamics(SimbodyWorkspace& ws_h,
          "qdd has size " + std::to_string(qdd.size()) + ", needs " + std::to_string(m.n()));
   SetPositions(ws, q);
   SetVelocities(ws, v);
-  m.system.realize(ws.state, SimTK::Stage::Dynamics);
   const int n = m.n();
   // Applied: τ − D q̇ at the mobilities, Force::Gravity and the tool wrench, shifted from the tool
-  // station to the body origin, as body forces; eq. (12) solved for q̈ by Simbody.
+  // station to the body origin, as body forces.
+  m.system.realize(ws.state, SimTK::Stage::Dynamics);
   for (int k = 0; k < n; ++k) ws.mobility_forces[k] = tau[k] - damping[k] * v[k];
   const SimTK::Vector_<SimTK::SpatialVec>& weights = m.gravity_force.getBodyForces(ws.state);
   for (int i = 0; i < m.nb(); ++i) ws.body_forces[i] = weights[i];
@@ -326,19 +327,27 @@ void SimbodyModel::ForwardDynamics(SimbodyWorkspace& ws_h,
   const SimTK::Vec3 f = ToSimTK(Vector3d(tool_wrench.tail<3>()));
   const SimTK::Vec3 t = ToSimTK(Vector3d(tool_wrench.head<3>()));
   ws.body_forces[tool.link] += SimTK::SpatialVec(t + r % f, f);
-  m.matter.calcAccelerationIgnoringConstraints(ws.state, ws.mobility_forces, ws.body_forces,
-                                               ws.udot, ws.body_accelerations);
-  for (int k = 0; k < n; ++k) qdd[k] = ws.udot[k];
-  if (!m.has_armature) return;
-  // (M + I_a) q̈ = M q̈₀  ⇔  (1 + M⁻¹ I_a) q̈ = q̈₀.
-  m.matter.calcMInv(ws.state, ws.mass_inverse);
+  if (!m.has_armature) {
+    // Eq. (12) solved for q̈ by Simbody's articulated-body recursion, O(n).
+    m.matter.calcAccelerationIgnoringConstraints(ws.state, ws.mobility_forces, ws.body_forces,
+                                                 ws.udot, ws.body_accelerations);
+    for (int k = 0; k < n; ++k) qdd[k] = ws.udot[k];
+    return;
+  }
+  // With armature I_a the rotor inertias are outside Simbody's bodies: eq. (12) becomes
+  // (A + I_a) q̈ = f_applied − f_inertial. Simbody gives A (calcM, no articulated-body inertias
+  // needed) and the right-hand side as minus the residual of q̈ = 0 (inverse dynamics, O(n)).
+  m.matter.calcM(ws.state, ws.mass);
+  m.matter.calcResidualForceIgnoringConstraints(ws.state, ws.mobility_forces, ws.body_forces,
+                                                ws.no_udot, ws.residual);
   const Eigen::VectorXd& armature = m.robot.armature();
-  for (int col = 0; col < n; ++col)
-    for (int row = 0; row < n; ++row)
-      ws.coupling(row, col) = (row == col ? 1.0 : 0.0) + ws.mass_inverse(row, col) * armature[col];
-  ws.lu.compute(ws.coupling);
-  ws.accelerations = qdd;
-  qdd = ws.lu.solve(ws.accelerations);
+  for (int col = 0; col < n; ++col) {
+    for (int row = 0; row < n; ++row) ws.coupling(row, col) = ws.mass(row, col);
+    ws.coupling(col, col) += armature[col];
+    ws.accelerations[col] = -ws.residual[col];
+  }
+  ws.llt.compute(ws.coupling);
+  qdd = ws.llt.solve(ws.accelerations);
 }
 
 void SimbodyModel::ForwardDynamics(SimbodyWorkspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q,

@@ -14,13 +14,14 @@
 ///   b     calcResidualForceIgnoringConstraints at q̈ = 0 with no applied force
 ///   g     −Jᵀ F_g: multiplyBySystemJacobianTranspose of Force::Gravity's body forces
 ///   J, J̇q̇  calcStationJacobian, calcBiasForStationJacobian; x, ẋ
-///   findStationLocation/VelocityInGround q̈     calcAccelerationIgnoringConstraints
-///   (articulated-body forward dynamics, O(n)) with the
-///         mobility forces τ − D q̇, Force::Gravity and the tool wrench at the tool station:
-///         q̈₀ = M⁻¹ (τ + J_toolᵀ w − b − g − D q̇)
+///   findStationLocation/VelocityInGround
+///   q̈     with the mobility forces τ − D q̇, Force::Gravity and the tool wrench w at the tool
+///         station, q̈ = M⁻¹ (τ + J_toolᵀ w − b − g − D q̇) by calcAccelerationIgnoringConstraints
+///         (articulated-body forward dynamics, O(n))
 ///   Armature (RobotModelOptions::armature): Simbody has no rotor inertia, so with a non-zero one
-///         (M + I_a) q̈ = M q̈₀ is solved as (1 + M⁻¹ I_a) q̈ = q̈₀, M⁻¹ from calcMInv (again the
-///         articulated-body recursion): the same equation of motion as RobotModel::ForwardDynamics.
+///         (M + I_a) q̈ = τ + J_toolᵀ w − b − g − D q̇ is solved by Cholesky, M from calcM and the
+///         right-hand side as minus calcResidualForceIgnoringConstraints at q̈ = 0 with those
+///         forces applied: the same equation of motion as RobotModel::ForwardDynamics.
 ///
 /// Constant model + mutable workspace, as RobotModel: a SimbodyModel is a cheap shared handle, and
 /// the SimTK::State with every buffer lives in a SimbodyWorkspace (one per thread or context). A

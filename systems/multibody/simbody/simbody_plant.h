@@ -17,10 +17,11 @@
 ///   state    x = (q, q̇), continuous, 2n
 ///   parameter 0  joint damping D (vector[n], N m s/rad, ≥ 0)
 ///
-///   ẋ = (q̇, q̈),  q̈ from Simbody's articulated-body forward dynamics of
+///   ẋ = (q̇, q̈),  q̈ from Simbody's forward dynamics of
 ///   A(q) q̈ + b(q, q̇) + g(q) = Γ + Jᵀ f − D q̇         eq. (12) with the hand force and friction
 ///   (SimbodyModel::ForwardDynamics: Γ − D q̇ as mobility forces, Force::Gravity, f at the tool
-///   station; the armature of the model through M⁻¹). The derivative never reads "dynamics".
+///   station; with the model's armature, (A + I_a) q̈ solved by Cholesky). The derivative never
+///   reads "dynamics".
 ///
 /// What "dynamics" reports. By default the physics being integrated, from Simbody: the flagship
 /// run on this plant is then Simbody's end to end, a check of the whole loop against an
