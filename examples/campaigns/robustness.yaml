@@ -10,7 +10,7 @@
 name: robustness
 scenario: lwr_phantom
 base:
-  run: {duration: 6.2}
+  run: {duration: 6.2, integrator: rk3}   # see README.md here: rk3 suits the plant effects
 parameters:
   sensor.latency: {range: [0.0, 0.15]}          # s (the paper's tracker: a few ms)
   sensor.noise_sigma: {range: [0.0, 0.001]}     # m per marker coordinate

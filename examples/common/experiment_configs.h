@@ -5,8 +5,8 @@
 /// and ConfigWriter (struct → DIR/<name>.config.json, the effective config of a run).
 ///
 /// Layout (JSON or YAML; every key optional, defaults = the scenario's Default()):
-///   run:       duration, log_period, relative_tolerance, snapshot_times, grid {lower, upper,
-///              counts}
+///   run:       duration, log_period, relative_tolerance, integrator, snapshot_times, grid {lower,
+///              upper, counts}
 ///   arm:       urdf, gravity, initial_positions, joint_damping, armature
 ///   …          the scenario's blocks (phantom, actuator, sensor, field, implicit_function,
 ///              x_task, posture, hierarchy, controller, hand, markers, marker_motion, …)
@@ -35,6 +35,13 @@ struct RunConfig {
   /// significant digits (the 1 kHz controller restarts the integrator every millisecond anyway)
   /// and the runs are about 25 % faster.
   double relative_tolerance = 1e-3;
+  /// The integrator: "adams" (CVODE Adams–Moulton with fixed-point iteration, NonStiffConfig) or
+  /// "rk3"/"rk4"/"rk5" (ARKODE explicit Runge–Kutta of that order). Adams is the cheapest for the
+  /// paper's runs; with joint friction and torque noise (plant.*) the joints' velocities carry
+  /// millisecond transients that an order-1 restart of Adams at every 1 kHz tick resolves only
+  /// with several small steps, while rk3 takes one step per tick: 2–3× fewer derivative
+  /// evaluations there.
+  std::string integrator = "adams";
   Eigen::VectorXd snapshot_times = Eigen::Vector2d(2.5, 7.5);  ///< s: instants of Figs. 2 / 4
   /// The box on which the field is evaluated for the snapshots' surface (counts[i] = 1: that
   /// coordinate is fixed at lower[i], e.g. z for the planar runs).
@@ -69,6 +76,7 @@ void VisitRun(V& v, RunConfig& r) {
     s.Number("duration", r.duration, Limits::Positive());
     s.Number("log_period", r.log_period, Limits::Positive());
     s.Number("relative_tolerance", r.relative_tolerance, Limits::OpenClosed(0.0, 0.1));
+    s.Choice("integrator", r.integrator, {"adams", "rk3", "rk4", "rk5"});
     s.Vector("snapshot_times", r.snapshot_times, kAnyLength, Limits::NonNegative());
     s.Section("grid", [&](V& g) {
       g.Vector3("lower", r.grid_lower);

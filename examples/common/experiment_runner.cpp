@@ -135,6 +135,10 @@ SimulationResult SimulateExperiment(ExperimentRun run, const SimulateOptions& op
 
   systems::SimulatorConfig sim_config = systems::NonStiffConfig();
   sim_config.relative_tolerance = run.run.relative_tolerance;
+  if (run.run.integrator != "adams") {  // "rk<order>"
+    sim_config.integrator = systems::IntegratorScheme::kArkodeExplicitRk;
+    sim_config.explicit_rk_order = std::stoi(run.run.integrator.substr(2));
+  }
   systems::Simulator simulator(diagram, nullptr, sim_config);
   const auto& root = simulator.get_context();
   recorder->GetLog(root);  // sized at construction

@@ -66,6 +66,8 @@ class OdeSolver {
             0.0);
       if (config.max_step > 0)
         Check(ERKStepSetMaxStep(mem_, config.max_step), "ERKStepSetMaxStep", 0.0);
+      if (config.explicit_rk_order != 0)
+        Check(ERKStepSetOrder(mem_, config.explicit_rk_order), "ERKStepSetOrder", 0.0);
       if (num_witnesses > 0)
         Check(ERKStepRootInit(mem_, num_witnesses, roots), "ERKStepRootInit", 0.0);
     } else {

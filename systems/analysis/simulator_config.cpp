@@ -20,6 +20,11 @@ void SimulatorConfig::Validate() const {
   if (!(max_step >= 0) || !std::isfinite(max_step)) {
     bad("max_step", max_step, "must be finite and >= 0 (0: no limit)");
   }
+  if (explicit_rk_order != 0 && explicit_rk_order != 2 && explicit_rk_order != 3 &&
+      explicit_rk_order != 4 && explicit_rk_order != 5 && explicit_rk_order != 6 &&
+      explicit_rk_order != 8) {
+    bad("explicit_rk_order", explicit_rk_order, "must be 0 (ARKODE's default), 2, 3, 4, 5, 6 or 8");
+  }
   if (max_steps_between_events <= 0) {
     bad("max_steps_between_events", static_cast<double>(max_steps_between_events), "must be > 0");
   }

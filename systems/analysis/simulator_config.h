@@ -24,6 +24,11 @@ struct SimulatorConfig {
   double relative_tolerance = 1e-6;
   double absolute_tolerance = 1e-8;
   double max_step = 0.0;  ///< 0: no limit
+  /// ARKODE ERKStep only: the order of the explicit Runge–Kutta method (2, 3, 4, 5, 6 or 8:
+  /// ARKODE's default table of that order); 0: ARKODE's default order (4). Under a 1 kHz event
+  /// rate every tick restarts the integrator, and a low-order method with few stages (3: 4-stage
+  /// Bogacki–Shampine) is then often the cheapest that still takes one step per tick.
+  int explicit_rk_order = 0;
   /// Guard against a run that makes no progress (e.g. Zeno behaviour): at most this many steps
   /// between two stops (events or the boundary time).
   long max_steps_between_events = 10000000;

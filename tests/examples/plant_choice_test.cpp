@@ -6,7 +6,9 @@
 //    1 cm CoM offsets, (c) friction + torque noise + command jitter: each engages and the tool
 //    stays on the near side of the true surface with a clearance of several millimetres (the
 //    paper's claim: the constraint holds under moderate model error);
-//  - the config reader names the plant keys at fault.
+//  - the config reader names the plant keys at fault;
+//  - run.integrator rk3 integrates friction and torque noise as Adams does, with fewer derivative
+//    evaluations, and the key takes only its listed names.
 #include "examples/common/plant_choice.h"
 
 #include <gmock/gmock.h>
@@ -15,6 +17,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <regex>
 #include <set>
 #include <string>
 
@@ -26,6 +29,7 @@
 #include "dac/systems/multibody/simbody/simbody_plant.h"
 #include "examples/common/config_io.h"
 #include "examples/common/experiment_configs.h"
+#include "examples/common/experiment_runner.h"
 
 namespace dac::examples {
 namespace {
@@ -216,6 +220,60 @@ TEST(PlantEffectsRun, FrictionNoiseAndJitter) {
   c.plant.period_jitter = 3e-4;
   c.plant.seed = 4;
   ExpectEngagesAndStaysOut(RunFirstEngage(c, kDuration), "friction + noise + jitter");
+}
+
+// The derivative evaluations of a run, from its summary's "simulator" line.
+long RhsEvaluations(const nlohmann::json& summary) {
+  const std::string line = summary.at("simulator").get<std::string>();
+  std::smatch m;
+  if (!std::regex_search(line, m, std::regex("rhs evaluations ([0-9]+)"))) {
+    ADD_FAILURE() << line;
+    return 0;
+  }
+  return std::stol(m[1]);
+}
+
+// Friction and torque noise put millisecond transients into the joints' velocities: Adams,
+// restarted at order 1 by every 1 kHz tick, needs several small steps through them, rk3 one. The
+// two agree on what the run reports.
+TEST(PlantEffectsRun, Rk3IntegratesFrictionAndNoiseLikeAdamsWithFewerEvaluations) {
+  LwrPhantomExampleConfig c = LwrPhantomExampleConfig::Default();
+  c.run.duration = 5.0;
+  c.scenario.plant.coulomb_friction = Eigen::VectorXd::Constant(1, 0.15);
+  c.scenario.plant.torque_noise_sigma = Eigen::VectorXd::Constant(1, 0.1);
+  c.scenario.plant.seed = 3;
+  nlohmann::json summary[2];
+  for (int k = 0; k < 2; ++k) {
+    c.run.integrator = k == 0 ? "adams" : "rk3";
+    ExperimentRun run{.name = "lwr_phantom",
+                      .title = "LWR",
+                      .kind = "lwr",
+                      .experiment = Build(c.scenario),
+                      .run = c.run,
+                      .has_tracking = false,
+                      .has_settling = false,
+                      .f_engage = c.scenario.controller.engage_level,
+                      .f_disengage = c.scenario.controller.disengage_level,
+                      .config = nlohmann::json::object()};
+    SimulateOptions options;
+    options.snapshots = false;
+    summary[k] = SimulateExperiment(std::move(run), options).summary;
+  }
+  EXPECT_LT(RhsEvaluations(summary[1]), RhsEvaluations(summary[0]) / 2);
+  EXPECT_NEAR(summary[1].at("min_signed_clearance_m").get<double>(),
+              summary[0].at("min_signed_clearance_m").get<double>(), 1e-4);
+  EXPECT_NEAR(summary[1].at("first_engage_s").get<double>(),
+              summary[0].at("first_engage_s").get<double>(), 0.01);
+
+  auto read = [](const std::string& text) {
+    LwrPhantomExampleConfig r = LwrPhantomExampleConfig::Default();
+    ConfigReader::Read(ParseConfigText(text, "yaml", "i.yaml"), r,
+                       [](auto& v, auto& x) { VisitFields(v, x); });
+    return r;
+  };
+  EXPECT_EQ(read("run:\n  integrator: rk5\n").run.integrator, "rk5");
+  EXPECT_THAT([&] { read("run:\n  integrator: euler\n"); },
+              ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("'run.integrator'")));
 }
 
 }  // namespace

@@ -290,6 +290,52 @@ TEST(Simulator, ReusedStepAfterReinitGrowsToOneStepPerTick) {
   }
 }
 
+// explicit_rk_order picks ARKODE's table of that order: the stages per step (derivative
+// evaluations per step) grow with the order, a higher order needs fewer steps at the same
+// tolerance, and every order is accurate on the oscillator.
+TEST(Simulator, ExplicitRungeKuttaOrderPicksTheMethod) {
+  Eigen::Matrix2d a;
+  a << 0, 1, -1, 0;
+  double last_rhs_per_step = 0.0;
+  long last_steps = 0;
+  for (int order : {2, 3, 4, 5}) {
+    SCOPED_TRACE(order);
+    LinearOde oscillator(a, Eigen::Vector2d::Zero(), Eigen::Vector2d(1, 0));
+    SimulatorConfig config = Accurate(IntegratorScheme::kArkodeExplicitRk);
+    config.relative_tolerance = 1e-7;
+    config.absolute_tolerance = 1e-9;
+    config.explicit_rk_order = order;
+    Simulator simulator(oscillator, nullptr, config);
+    simulator.AdvanceTo(2 * std::numbers::pi);
+    const auto x = simulator.get_context().get_continuous_state();
+    EXPECT_NEAR(x[0], 1.0, 1e-4);
+    EXPECT_NEAR(x[1], 0.0, 1e-4);
+    const auto& stats = simulator.get_statistics();
+    const double rhs_per_step =
+        static_cast<double>(stats.rhs_evaluations) / static_cast<double>(stats.steps);
+    EXPECT_GT(rhs_per_step, last_rhs_per_step);
+    if (last_steps != 0) {
+      EXPECT_LT(stats.steps, last_steps);
+    }
+    last_rhs_per_step = rhs_per_step;
+    last_steps = stats.steps;
+  }
+  for (int order : {1, 7, 9, -3}) {
+    SimulatorConfig bad;
+    bad.integrator = IntegratorScheme::kArkodeExplicitRk;
+    bad.explicit_rk_order = order;
+    try {
+      bad.Validate();
+      FAIL() << order;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("SimulatorConfig.explicit_rk_order = " +
+                                           std::to_string(order)),
+                std::string::npos)
+          << e.what();
+    }
+  }
+}
+
 class Exploding final : public LeafSystem {
  public:
   Exploding() { DeclareContinuousState(Eigen::VectorXd::Ones(3)); }
