@@ -81,13 +81,21 @@ constexpr int kTagRequest = 1;
 constexpr int kTagWork = 2;
 constexpr int kTagStop = 3;
 
-// Sleeps between polls, growing from 20 µs to 1 ms while nothing happens.
+// Each worker thread of a rank ≥ 1 holds this many request tokens: one for the run it computes
+// and one for the run queued behind it, so in the steady state a worker starts its next run at
+// once instead of waiting for a round trip to rank 0.
+constexpr int kTokensPerThread = 2;
+
+// How long the main thread waits between two MPI polls: from 20 µs, doubling to 5 ms while
+// nothing happens. A finished local run wakes it at once (Outbox::WaitFor); the MPI messages that
+// are not prefetched (start, tail) wait at most one interval.
 class Backoff {
  public:
   void Reset() { wait_ = std::chrono::microseconds(20); }
-  void Wait() {
-    std::this_thread::sleep_for(wait_);
-    wait_ = std::min<std::chrono::microseconds>(wait_ * 2, std::chrono::microseconds(1000));
+  std::chrono::microseconds Next() {
+    const auto w = wait_;
+    wait_ = std::min<std::chrono::microseconds>(wait_ * 2, std::chrono::microseconds(5000));
+    return w;
   }
 
  private:
@@ -98,8 +106,11 @@ class Backoff {
 class Outbox {
  public:
   void Push(RunResult r) {
-    std::lock_guard lock(mutex_);
-    results_.push_back(std::move(r));
+    {
+      std::lock_guard lock(mutex_);
+      results_.push_back(std::move(r));
+    }
+    ready_.notify_one();
   }
   std::vector<RunResult> Take() {
     std::lock_guard lock(mutex_);
@@ -108,9 +119,15 @@ class Outbox {
     results_.clear();
     return out;
   }
+  // Returns when a result is waiting, or after `timeout`.
+  void WaitFor(std::chrono::microseconds timeout) {
+    std::unique_lock lock(mutex_);
+    ready_.wait_for(lock, timeout, [&] { return !results_.empty(); });
+  }
 
  private:
   std::mutex mutex_;
+  std::condition_variable ready_;
   std::deque<RunResult> results_;
 };
 
@@ -239,8 +256,12 @@ class MpiEngine final : public Engine {
     };
     try {
       std::size_t remaining = pending.size();
-      int stops_owed = 0;  // one stop for every request slot of the other ranks
-      for (int r = 1; r < size_; ++r) stops_owed += slots_[static_cast<std::size_t>(r)];
+      // Runs handed to each rank and not reported yet, and the tokens not yet closed by a stop.
+      std::vector<int> in_flight(static_cast<std::size_t>(size_), 0);
+      int stops_owed = 0;
+      for (int r = 1; r < size_; ++r) {
+        stops_owed += kTokensPerThread * slots_[static_cast<std::size_t>(r)];
+      }
       Backoff backoff;
       std::string buffer;
       while (remaining > 0 || stops_owed > 0) {
@@ -259,30 +280,39 @@ class MpiEngine final : public Engine {
           Check(MPI_Get_count(&status, MPI_CHAR, &count), "MPI_Get_count");
           buffer.resize(static_cast<std::size_t>(count));
           const int source = status.MPI_SOURCE;
+          const auto src = static_cast<std::size_t>(source);
           Check(MPI_Recv(buffer.data(), count, MPI_CHAR, source, kTagRequest, comm_,
                          MPI_STATUS_IGNORE),
                 "MPI_Recv of a result from rank " + std::to_string(source));
-          if (count > 0) {
-            RunResult r = RunResult::Decode(buffer);
-            sink(r);
-            --remaining;
-          }
-          const std::size_t i = take();
+          if (count > 0) --in_flight[src];
+          // The answer first, the journal after: the rank is not kept waiting for the fsync.
+          // A request from a rank that already has a run for each of its threads asks for a
+          // queued one; near the end it gets a stop instead, so the last runs go to idle
+          // threads rather than into a queue.
+          const std::size_t handed = std::min(next.load(), pending.size());
+          const bool ahead = in_flight[src] >= slots_[src];
+          const bool tail = pending.size() - handed < static_cast<std::size_t>(total_workers_);
+          const std::size_t i = ahead && tail ? pending.size() : take();
           if (i < pending.size()) {
             const std::uint64_t index = pending[i];
             Check(
                 MPI_Send(&index, 1, MPI_UINT64_T, source, kTagWork, comm_),
                 "MPI_Send of run " + std::to_string(index) + " to rank " + std::to_string(source));
+            ++in_flight[src];
           } else {
             Check(MPI_Send(nullptr, 0, MPI_CHAR, source, kTagStop, comm_),
                   "MPI_Send of stop to rank " + std::to_string(source));
             --stops_owed;
           }
+          if (count > 0) {
+            sink(RunResult::Decode(buffer));
+            --remaining;
+          }
         }
         if (busy) {
           backoff.Reset();
         } else {
-          backoff.Wait();
+          outbox.WaitFor(backoff.Next());
         }
       }
     } catch (...) {
@@ -324,14 +354,17 @@ class MpiEngine final : public Engine {
       for (auto& t : local) t.join();
     };
     try {
-      for (int k = 0; k < threads_; ++k) {
+      // kTokensPerThread requests per thread: each finished run returns its token with the
+      // result; a stop closes one. Done when every token is closed (no run is then left).
+      const int tokens = kTokensPerThread * threads_;
+      for (int k = 0; k < tokens; ++k) {
         Check(MPI_Send(nullptr, 0, MPI_CHAR, 0, kTagRequest, comm_),
               "MPI_Send of a request to rank 0");
       }
       int stops = 0;
       int running = 0;
       Backoff backoff;
-      while (stops < threads_ || running > 0) {
+      while (stops < tokens || running > 0) {
         bool busy = false;
         for (const RunResult& r : outbox.Take()) {
           const std::string encoded = r.Encode();
@@ -365,7 +398,7 @@ class MpiEngine final : public Engine {
         if (busy) {
           backoff.Reset();
         } else {
-          backoff.Wait();
+          outbox.WaitFor(backoff.Next());
         }
       }
     } catch (...) {

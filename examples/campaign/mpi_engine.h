@@ -8,12 +8,17 @@
 /// checked against what the library provides). On rank 0 the main thread is the dispatcher: it
 /// answers the other ranks' requests from the list of pending indices and its own worker threads
 /// take indices from the same list, so rank 0 computes too (2 ranks on 2 cores = 2 workers).
-/// On ranks ≥ 1 the main thread keeps one request outstanding per idle worker thread; a finished
-/// run travels back to rank 0 as its encoded RunResult (RunResult::Encode), which also asks for
-/// the next index; rank 0 answers each request with an index or "stop" (a rank stops after one
-/// "stop" per worker thread). The main threads poll with MPI_Iprobe and sleep between polls
-/// (20 µs growing to 1 ms while idle) instead of blocking in MPI, whose waits spin: a waiting
-/// rank does not take the core its workers need.
+/// On ranks ≥ 1 the main thread keeps two request tokens per worker thread: one for the run the
+/// thread computes, one for the run queued behind it, so in the steady state a thread starts its
+/// next run at once instead of waiting for a round trip to rank 0. A finished run travels back to
+/// rank 0 as its encoded RunResult (RunResult::Encode), which returns its token as a request for
+/// the next index; rank 0 answers each request with an index or "stop" (which closes the token;
+/// a rank stops when all its tokens are closed). Near the end (fewer indices left than workers)
+/// rank 0 answers a request for a queued run with "stop", so the last runs go to idle threads
+/// rather than into a queue. Rank 0 answers before it journals the result it received. The main
+/// threads poll with MPI_Iprobe and wait between polls (20 µs growing to 5 ms while idle; a
+/// finished local run wakes them at once) instead of blocking in MPI, whose waits spin: a
+/// waiting rank does not take the core its workers need.
 ///
 /// Only rank 0 calls the sink (is_root()); on the other ranks Run ignores `pending` (rank 0 reads
 /// the journal and knows what is left) and returns when rank 0 has no more work. A run that

@@ -3,7 +3,9 @@
 # computing too) against the same campaign on the local engine with 2 worker threads, in
 # alternating rounds so both see the same background load. Prints each side's median wall time
 # (the whole process: start-up, spec, runs, outputs) and the ratio mpi / local (target <= 1.10),
-# and what the launch alone costs: each side with --dry-run (start-up and the spec's checks only).
+# and what a side costs with nothing to run (--resume of its finished campaign: the launch,
+# MPI_Init and MPI_Finalize, the spec, the journal and the outputs), which gives the ratio of the
+# runs alone.
 #
 #   tests/benchmarks/campaign_mpi.sh [--rounds N] [--spec FILE] [--bin PATH]
 #
@@ -43,10 +45,11 @@ seed: 5
 metrics: [min_clearance_m, first_engage_s, max_abs_torque_nm]
 EOF
 fi
-# As root in a container: allowed; no core binding (rank 0's dispatcher and worker threads);
+# As root in a container: allowed; no core binding (rank 0's dispatcher and worker threads); the
+# ob1 messaging layer (MPI_Init skips probing the high-speed network layers: 0.2 s less);
 # TCP over loopback.
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
-mpi=(mpirun -n 2 --oversubscribe --bind-to none --mca btl self,tcp --mca btl_tcp_if_include lo
+mpi=(mpirun -n 2 --oversubscribe --bind-to none --mca pml ob1 --mca btl self,tcp --mca btl_tcp_if_include lo
      --mca oob_tcp_if_include lo)
 
 seconds() {  # runs "$@" quietly, prints its wall time in seconds
@@ -61,13 +64,13 @@ median() { sort -g | awk '{ v[NR] = $1 } END { print (NR % 2) ? v[(NR + 1) / 2] 
 runs=$("$bin" "$spec" --dry-run | sed -n 's/.* = \([0-9]*\) runs.*/\1/p')
 : > "$tmp/local.txt"
 : > "$tmp/mpi.txt"
-: > "$tmp/local_dry.txt"
-: > "$tmp/mpi_dry.txt"
+: > "$tmp/local_fixed.txt"
+: > "$tmp/mpi_fixed.txt"
 for ((r = 0; r < rounds; r++)); do
   seconds "$bin" "$spec" --no-plots --force --workers 2 --out "$tmp/local" >> "$tmp/local.txt"
   seconds "${mpi[@]}" "$bin" "$spec" --no-plots --force --out "$tmp/mpi" >> "$tmp/mpi.txt"
-  seconds "$bin" "$spec" --dry-run >> "$tmp/local_dry.txt"
-  seconds "${mpi[@]}" "$bin" "$spec" --dry-run >> "$tmp/mpi_dry.txt"
+  seconds "$bin" "$spec" --no-plots --resume --workers 2 --out "$tmp/local" >> "$tmp/local_fixed.txt"
+  seconds "${mpi[@]}" "$bin" "$spec" --no-plots --resume --out "$tmp/mpi" >> "$tmp/mpi_fixed.txt"
 done
 name=$(sed -n 's/^name: *//p' "$spec" | head -1)
 same=yes  # the two tables, without the last column (wall_time_s)
@@ -80,6 +83,11 @@ verdict=$(awk -v r="$ratio" 'BEGIN { print (r <= 1.10) ? "met" : "NOT met" }')
 echo "campaign of ${runs} runs ($(basename "$spec")), ${rounds} alternating rounds, median wall time:"
 echo "  local engine, 2 workers: ${local_s} s   ($(tr '\n' ' ' < "$tmp/local.txt")s)"
 echo "  mpirun -n 2:             ${mpi_s} s   ($(tr '\n' ' ' < "$tmp/mpi.txt")s)"
-echo "  launch and spec checks only (--dry-run): local $(median < "$tmp/local_dry.txt") s, mpirun $(median < "$tmp/mpi_dry.txt") s"
+local_fixed=$(median < "$tmp/local_fixed.txt")
+mpi_fixed=$(median < "$tmp/mpi_fixed.txt")
+runs_ratio=$(awk -v a="$mpi_s" -v b="$local_s" -v c="$mpi_fixed" -v d="$local_fixed" \
+             'BEGIN { printf "%.3f", (a - c) / (b - d) }')
+echo "  nothing to run (--resume of the finished campaign): local ${local_fixed} s, mpirun ${mpi_fixed} s"
+echo "  the runs alone (total minus nothing-to-run): ratio mpi / local = ${runs_ratio}"
 echo "  same table row for row (without wall_time_s): ${same}"
 echo "  ratio mpi / local = ${ratio} (target <= 1.10: ${verdict})"

@@ -24,13 +24,15 @@ inline std::string MpiExec() { return DAC_MPIEXEC; }
 
 // `mpirun -n N` on this machine: allowed as root (containers), more ranks than cores allowed,
 // no core binding (a rank's worker threads would share one core), TCP over loopback only (shared
-// memory transports can fail in containers), and no leak check under AddressSanitizer (OpenMPI
+// memory transports can fail in containers), the ob1 messaging layer (MPI_Init then skips probing
+// the high-speed network layers, 0.2 s), and no leak check under AddressSanitizer (OpenMPI
 // keeps its allocations to the end).
 inline std::string MpiRun(int ranks) {
   return "env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
          "ASAN_OPTIONS=\"${ASAN_OPTIONS}:detect_leaks=0\" timeout 120 " +
          MpiExec() + " -n " + std::to_string(ranks) +
-         " --oversubscribe --bind-to none --mca btl self,tcp --mca btl_tcp_if_include lo"
+         " --oversubscribe --bind-to none --mca pml ob1 --mca btl self,tcp"
+         " --mca btl_tcp_if_include lo"
          " --mca oob_tcp_if_include lo ";
 }
 
