@@ -105,10 +105,18 @@ function(dac_add_benchmark name)
 endfunction()
 
 # dac_add_example(<name> SOURCES ... [LIBS ...]) — an installed executable.
+# An example's own sources are its command line and set-up (CLI11, config files, printing); what
+# it runs lives in the libraries, compiled at the build's level. Like the tests, they are compiled
+# at DAC_EXAMPLE_OPTIMIZATION in optimised builds: CLI11's header-only templates take most of
+# their compile time, a third less at -O1.
+set(DAC_EXAMPLE_OPTIMIZATION "-O1" CACHE STRING
+    "Optimisation flag of the examples' own sources (not their libraries) in optimised builds")
 function(dac_add_example name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   dac_link_executable(${name} ${ARG_LIBS})
+  target_compile_options(
+    ${name} PRIVATE "$<$<CONFIG:Release,RelWithDebInfo,MinSizeRel>:${DAC_EXAMPLE_OPTIMIZATION}>")
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
   install(TARGETS ${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endfunction()

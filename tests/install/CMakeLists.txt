@@ -6,9 +6,11 @@
 #                                           of the source tree (every .h of systems/, diagrams/,
 #                                           hardware/ outside internal/), and a public header
 #                                           includes only public headers
-#   install.EveryHeaderCompilesStandalone   each installed header alone in a translation unit
-#                                           (#include <dac/...h>), compiled (-fsyntax-only)
-#                                           against the prefix's find_package(dac) + dac::dac
+#   install.EveryHeaderCompilesStandalone   every installed header compiled (-fsyntax-only)
+#                                           against the prefix's find_package(dac) + dac::dac:
+#                                           all together in one translation unit, and each alone
+#                                           (#include <dac/...h>) unless the build already
+#                                           compiled it alone, first in its own source file
 #   install.DownstreamProjectBuildsAndRuns  a tiny project with find_package(dac) and
 #                                           target_link_libraries(app dac::dac), built and run
 # The projects get this build's global compiler and linker flags: a program linking the asan

@@ -1,8 +1,14 @@
 # cmake -P script: every header installed under PREFIX/include compiles on its own. A generated
-# project finds dac in PREFIX only and builds one translation unit per header, holding
-# `#include <dac/...>` and nothing else, with -fsyntax-only, JOBS at a time; every header that
-# fails is named. No include directory of the compile command may lie in the source or build tree
-# other than the prefix's own.
+# project finds dac in PREFIX only and compiles, with -fsyntax-only, JOBS at a time:
+#   - one translation unit holding every installed header: all of them against the prefix's
+#     include directories and usage requirements alone, and together (no clashes);
+#   - one translation unit per header, holding `#include <dac/...>` and nothing else, for every
+#     header that the build has not already compiled on its own: a header whose source file
+#     (the same path, .cpp) is in the build (BUILD_DIR/compile_commands.json) and includes it
+#     first, with only blank and // comment lines before, was compiled alone at the head of that
+#     translation unit.
+# Every header that fails is named. No include directory of the compile command may lie in the
+# source or build tree other than the prefix's own.
 #   -DPREFIX -DWORK_DIR -DSOURCE_DIR -DBUILD_DIR -DJOBS -DGENERATOR -DCXX_FLAGS
 cmake_minimum_required(VERSION 3.25)  # the policies of a script run with -P
 file(REAL_PATH "${PREFIX}" PREFIX)
@@ -18,12 +24,41 @@ if(count EQUAL 0)
   message(FATAL_ERROR "no headers under ${PREFIX}/include/dac")
 endif()
 
-set(sources)
+# True (in `out`) if SOURCE_DIR has the header's source file, the build compiles it (it is in
+# BUILD_DIR/compile_commands.json), and it includes the header first.
+file(READ ${BUILD_DIR}/compile_commands.json build_commands)
+function(compiled_first_by_its_source header out)
+  set(${out} FALSE PARENT_SCOPE)
+  string(REGEX REPLACE "^dac/(.*)\\.h$" "${SOURCE_DIR}/\\1.cpp" source "${header}")
+  if(NOT source MATCHES "\\.cpp$" OR NOT EXISTS "${source}")
+    return()
+  endif()
+  string(FIND "${build_commands}" "\"file\": \"${source}\"" compiled)
+  if(compiled EQUAL -1)
+    return()
+  endif()
+  # The first line that is neither blank nor a // comment.
+  file(STRINGS "${source}" first REGEX "^[ \t]*([^ \t/]|/[^/])" LIMIT_COUNT 1)
+  if(first STREQUAL "#include \"${header}\"")
+    set(${out} TRUE PARENT_SCOPE)
+  endif()
+endfunction()
+
+set(sources tu/all_headers.cpp)
+set(all_includes)
+set(alone 0)
 foreach(header ${headers})
+  string(APPEND all_includes "#include <${header}>\n")
+  compiled_first_by_its_source(${header} proven)
+  if(proven)
+    continue()
+  endif()
   set(source tu/${header}.cpp)  # tu/dac/systems/x/y.h.cpp
   file(WRITE ${WORK_DIR}/project/${source} "#include <${header}>\n")
   list(APPEND sources ${source})
+  math(EXPR alone "${alone} + 1")
 endforeach()
+file(WRITE ${WORK_DIR}/project/tu/all_headers.cpp "${all_includes}")
 list(JOIN sources "\n    " sources)
 file(WRITE ${WORK_DIR}/project/CMakeLists.txt "\
 cmake_minimum_required(VERSION 3.25)
@@ -79,8 +114,18 @@ if(NOT result EQUAL 0)
   list(SORT failed)
   list(LENGTH failed failed_count)
   list(JOIN failed "\n  " failed_list)
-  message(FATAL_ERROR "${failed_count} of the ${count} installed headers do not compile on their "
-                      "own (#include <header> alone, against ${PREFIX}):\n  ${failed_list}\n"
-                      "\n${out}\n${err}")
+  set(what "")
+  if(out MATCHES "tu/all_headers\\.cpp\\.o" OR err MATCHES "tu/all_headers\\.cpp\\.o")
+    string(CONCAT what "the translation unit of all ${count} installed headers together does not "
+                       "compile against ${PREFIX}\n")
+  endif()
+  if(failed_count GREATER 0)
+    string(APPEND what "${failed_count} of the ${alone} installed headers compiled alone do not "
+                       "compile on their own (#include <header> alone, against ${PREFIX}):\n  "
+                       "${failed_list}\n")
+  endif()
+  message(FATAL_ERROR "${what}\n${out}\n${err}")
 endif()
-message(STATUS "all ${count} installed headers compile on their own")
+math(EXPR by_source "${count} - ${alone}")
+message(STATUS "all ${count} installed headers compile together against the prefix; ${alone} "
+               "alone here, ${by_source} alone at the head of their own source file in the build")
