@@ -8,7 +8,7 @@ find_library(DAC_TINYXML_LIBRARY tinyxml REQUIRED)
 # RobotDynamicsEvaluator and JointFriction blocks on top of it, and PerturbUrdfInertials. No
 # Simbody here: plain C++20 (NDEBUG in Release).
 dac_add_library(multibody
-  SOURCES robot_model.cpp internal/urdf_spec.cpp robot_system.cpp multibody_plant.cpp
+  SOURCES robot_model.cpp internal/urdf_spec.cpp robot_system.cpp simulated_robot.cpp multibody_plant.cpp
           robot_dynamics_evaluator.cpp joint_friction.cpp urdf_perturbation.cpp
   DEPS Eigen3::Eigen dac::framework
   PRIVATE_DEPS ${urdfdom_LIBRARIES} ${DAC_TINYXML_LIBRARY})

@@ -14,7 +14,8 @@
 ///            "robot_state"    RobotState {q, v}
 ///            "dynamics"       RobotDynamics at (q, q̇): A, b, g, tool x, ẋ, J, J̇q̇
 ///                             (RobotModel::ComputeDynamics)
-///   state    x = (q, q̇), continuous, 2n
+///   state    x = (q, q̇), continuous, 2n (SimulatedRobot: the state, the damping parameter,
+///            the outputs that copy x and the context helpers)
 ///   parameter 0  joint damping D (vector[n], N m s/rad, ≥ 0)
 ///
 ///   A(q) q̈ + b(q, q̇) + g(q) = Γ + Jᵀ f − D q̇                         eq. (12) with the hand
@@ -38,6 +39,7 @@
 #include "dac/systems/multibody/robot_model.h"
 #include "dac/systems/multibody/robot_state.h"
 #include "dac/systems/multibody/robot_system.h"
+#include "dac/systems/multibody/simulated_robot.h"
 
 namespace dac::multibody {
 
@@ -51,27 +53,13 @@ struct MultibodyPlantOptions {
   Eigen::VectorXd initial_velocities;
 };
 
-class MultibodyPlant final : public RobotSystem {
+class MultibodyPlant final : public SimulatedRobot {
  public:
-  static constexpr int kJointDampingParameter = 0;
-
   explicit MultibodyPlant(RobotModel model, const MultibodyPlantOptions& options = {});
 
   const RobotModel& model() const { return model_; }
   /// False: the plant applies Γ as given; gravity is g(q) in eq. (12).
   bool gravity_compensated_by_robot() const final { return false; }
-
-  // ---- context helpers: `context` is this plant's context or a root context containing it ----
-  /// Sets q (size n, finite; else std::invalid_argument).
-  void SetPositions(systems::Context* context, const Eigen::Ref<const Eigen::VectorXd>& q) const;
-  /// Sets q̇ (size n, finite; else std::invalid_argument).
-  void SetVelocities(systems::Context* context, const Eigen::Ref<const Eigen::VectorXd>& v) const;
-  Eigen::VectorXd GetPositions(const systems::Context& context) const;
-  Eigen::VectorXd GetVelocities(const systems::Context& context) const;
-  /// Sets the joint damping parameter D (size n, finite, ≥ 0; else std::invalid_argument).
-  void SetJointDamping(systems::Context* context,
-                       const Eigen::Ref<const Eigen::VectorXd>& damping) const;
-  const Eigen::VectorXd& GetJointDamping(const systems::Context& context) const;
 
   /// ½ q̇ᵀ A q̇ at the context's state (J).
   double CalcKineticEnergy(const systems::Context& context) const;
@@ -83,11 +71,7 @@ class MultibodyPlant final : public RobotSystem {
                              Eigen::Ref<Eigen::VectorXd> derivatives) const final;
 
  private:
-  void CalcState(const systems::Context& context, Eigen::VectorXd* out) const final;
-  void CalcPositions(const systems::Context& context, Eigen::VectorXd* out) const final;
-  void CalcVelocities(const systems::Context& context, Eigen::VectorXd* out) const final;
   void CalcToolPosition(const systems::Context& context, Eigen::VectorXd* out) const final;
-  void CalcRobotState(const systems::Context& context, RobotState* out) const final;
   void CalcDynamics(const systems::Context& context, RobotDynamics* out) const final;
 
   RobotModel model_;

@@ -6,18 +6,14 @@
 #include <stdexcept>
 #include <string>
 #include <utility>
-#include "dac/systems/multibody/internal/joint_vector_checks.h"
 
 namespace dac::simbody {
 
 using multibody::RobotDynamics;
 using multibody::RobotModel;
-using multibody::RobotState;
-using multibody::RobotSystem;
 using multibody::RobotWorkspace;
 using multibody::Vector6d;
 using systems::Context;
-using systems::DependencyTicket;
 
 namespace {
 
@@ -25,42 +21,11 @@ namespace {
   throw std::invalid_argument("SimbodyPlant: " + what);
 }
 
-void CheckJointVector(const char* what, const Eigen::Ref<const Eigen::VectorXd>& x, int n,
-                      const std::string& model_name, bool allow_empty, bool nonnegative) {
-  multibody::internal::CheckJointVector("SimbodyPlant", what, x, n, model_name, allow_empty,
-                                        nonnegative);
-}
-
-int CheckedNumJoints(const RobotModel& model) {
-  if (model.num_joints() < 1) Fail("model '" + model.name() + "' has no movable joint");
-  return model.num_joints();
-}
-
 SimbodyModel MakeSimbodyModel(RobotModel model, const SimbodyPlantOptions& options) {
   if (options.gravity && !options.gravity->allFinite()) Fail("options.gravity is not finite");
   SimbodyModelOptions simbody_options;
   simbody_options.gravity = options.gravity;
   return SimbodyModel(std::move(model), simbody_options);
-}
-
-Eigen::VectorXd InitialState(const RobotModel& model, const SimbodyPlantOptions& options) {
-  const int n = model.num_joints();
-  CheckJointVector("options.initial_positions", options.initial_positions, n, model.name(), true,
-                   false);
-  CheckJointVector("options.initial_velocities", options.initial_velocities, n, model.name(), true,
-                   false);
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(2 * n);
-  if (options.initial_positions.size() != 0) x.head(n) = options.initial_positions;
-  if (options.initial_velocities.size() != 0) x.tail(n) = options.initial_velocities;
-  return x;
-}
-
-// Every output depends on the continuous state only: no direct feedthrough.
-RobotSystem::OutputPrerequisites StateOnly() {
-  const systems::Prerequisites xc{DependencyTicket::xc()};
-  RobotSystem::OutputPrerequisites p;
-  p.state = p.positions = p.velocities = p.tool_position = p.robot_state = p.dynamics = xc;
-  return p;
 }
 
 // The per-context buffers: a Simbody workspace (and one of the dynamics model, if any). A copy
@@ -99,53 +64,18 @@ class PlantScratch {
 }  // namespace
 
 SimbodyPlant::SimbodyPlant(RobotModel model, const SimbodyPlantOptions& options)
-    : RobotSystem(CheckedNumJoints(model), StateOnly()),
-      simbody_model_(MakeSimbodyModel(model, options)),
+    : SimulatedRobot("SimbodyPlant", model, options.initial_positions, options.initial_velocities,
+                     options.joint_damping),
+      simbody_model_(MakeSimbodyModel(std::move(model), options)),
       dynamics_model_(options.dynamics_model),
-      n_(model.num_joints()) {
+      n_(num_joints()) {
   const RobotModel& m = simbody_model_.robot_model();
-  CheckJointVector("options.joint_damping", options.joint_damping, n_, m.name(), true, true);
   if (dynamics_model_ && dynamics_model_->num_joints() != n_) {
     Fail("options.dynamics_model '" + dynamics_model_->name() + "' has " +
          std::to_string(dynamics_model_->num_joints()) + " joints, model '" + m.name() + "' has " +
          std::to_string(n_));
   }
-  DeclareContinuousState(InitialState(m, options));
-  const int parameter = DeclareNumericParameter(
-      options.joint_damping.size() != 0 ? options.joint_damping : m.joint_damping());
-  if (parameter != kJointDampingParameter) throw std::logic_error("SimbodyPlant: parameter index");
   scratch_ = DeclareScratch(PlantScratch(simbody_model_, dynamics_model_));
-}
-
-void SimbodyPlant::SetPositions(Context* context,
-                                const Eigen::Ref<const Eigen::VectorXd>& q) const {
-  CheckJointVector("SetPositions: q", q, n_, model().name(), false, false);
-  GetMyMutableContextFromRoot(context).get_mutable_continuous_state().head(n_) = q;
-}
-
-void SimbodyPlant::SetVelocities(Context* context,
-                                 const Eigen::Ref<const Eigen::VectorXd>& v) const {
-  CheckJointVector("SetVelocities: v", v, n_, model().name(), false, false);
-  GetMyMutableContextFromRoot(context).get_mutable_continuous_state().tail(n_) = v;
-}
-
-Eigen::VectorXd SimbodyPlant::GetPositions(const Context& context) const {
-  return GetMyContextFromRoot(context).get_continuous_state().head(n_);
-}
-
-Eigen::VectorXd SimbodyPlant::GetVelocities(const Context& context) const {
-  return GetMyContextFromRoot(context).get_continuous_state().tail(n_);
-}
-
-void SimbodyPlant::SetJointDamping(Context* context,
-                                   const Eigen::Ref<const Eigen::VectorXd>& damping) const {
-  CheckJointVector("SetJointDamping: damping", damping, n_, model().name(), false, true);
-  GetMyMutableContextFromRoot(context).get_mutable_numeric_parameter(kJointDampingParameter) =
-      damping;
-}
-
-const Eigen::VectorXd& SimbodyPlant::GetJointDamping(const Context& context) const {
-  return GetMyContextFromRoot(context).get_numeric_parameter(kJointDampingParameter);
 }
 
 double SimbodyPlant::CalcKineticEnergy(const Context& root_or_own) const {
@@ -186,28 +116,10 @@ void SimbodyPlant::DoCalcTimeDerivatives(const Context& context,
   derivatives.tail(n_) = scratch.qdd;
 }
 
-void SimbodyPlant::CalcState(const Context& context, Eigen::VectorXd* out) const {
-  *out = context.get_continuous_state();
-}
-
-void SimbodyPlant::CalcPositions(const Context& context, Eigen::VectorXd* out) const {
-  *out = context.get_continuous_state().head(n_);
-}
-
-void SimbodyPlant::CalcVelocities(const Context& context, Eigen::VectorXd* out) const {
-  *out = context.get_continuous_state().tail(n_);
-}
-
 void SimbodyPlant::CalcToolPosition(const Context& context, Eigen::VectorXd* out) const {
   auto& scratch = context.get_mutable_scratch<PlantScratch>(scratch_);
   *out = simbody_model_.StationPosition(scratch.workspace(),
                                         context.get_continuous_state().head(n_), model().tool());
-}
-
-void SimbodyPlant::CalcRobotState(const Context& context, RobotState* out) const {
-  const auto x = context.get_continuous_state();
-  out->q = x.head(n_);
-  out->v = x.tail(n_);
 }
 
 void SimbodyPlant::CalcDynamics(const Context& context, RobotDynamics* out) const {

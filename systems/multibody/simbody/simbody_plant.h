@@ -14,7 +14,8 @@
 ///            "dynamics"       RobotDynamics at (q, q̇): A, b, g, tool x, ẋ, J, J̇q̇ — by default
 ///                             Simbody's operators (SimbodyModel::ComputeDynamics); with
 ///                             SimbodyPlantOptions::dynamics_model, that model's recursions
-///   state    x = (q, q̇), continuous, 2n
+///   state    x = (q, q̇), continuous, 2n (SimulatedRobot: the state, the damping parameter,
+///            the outputs that copy x and the context helpers)
 ///   parameter 0  joint damping D (vector[n], N m s/rad, ≥ 0)
 ///
 ///   ẋ = (q̇, q̈),  q̈ from Simbody's forward dynamics of
@@ -47,6 +48,7 @@
 #include "dac/systems/multibody/robot_state.h"
 #include "dac/systems/multibody/robot_system.h"
 #include "dac/systems/multibody/simbody/simbody_model.h"
+#include "dac/systems/multibody/simulated_robot.h"
 
 namespace dac::simbody {
 
@@ -65,10 +67,8 @@ struct SimbodyPlantOptions {
   std::optional<multibody::RobotModel> dynamics_model;
 };
 
-class SimbodyPlant final : public multibody::RobotSystem {
+class SimbodyPlant final : public multibody::SimulatedRobot {
  public:
-  static constexpr int kJointDampingParameter = 0;
-
   explicit SimbodyPlant(multibody::RobotModel model, const SimbodyPlantOptions& options = {});
 
   /// The model the Simbody tree was built from.
@@ -78,18 +78,6 @@ class SimbodyPlant final : public multibody::RobotSystem {
   bool reports_dynamics_model() const { return dynamics_model_.has_value(); }
   /// False: the plant applies Γ as given; gravity is g(q) in eq. (12).
   bool gravity_compensated_by_robot() const final { return false; }
-
-  // ---- context helpers: `context` is this plant's context or a root context containing it ----
-  /// Sets q (size n, finite; else std::invalid_argument).
-  void SetPositions(systems::Context* context, const Eigen::Ref<const Eigen::VectorXd>& q) const;
-  /// Sets q̇ (size n, finite; else std::invalid_argument).
-  void SetVelocities(systems::Context* context, const Eigen::Ref<const Eigen::VectorXd>& v) const;
-  Eigen::VectorXd GetPositions(const systems::Context& context) const;
-  Eigen::VectorXd GetVelocities(const systems::Context& context) const;
-  /// Sets the joint damping parameter D (size n, finite, ≥ 0; else std::invalid_argument).
-  void SetJointDamping(systems::Context* context,
-                       const Eigen::Ref<const Eigen::VectorXd>& damping) const;
-  const Eigen::VectorXd& GetJointDamping(const systems::Context& context) const;
 
   /// Simbody's kinetic energy at the context's state, with the armature's (J).
   double CalcKineticEnergy(const systems::Context& context) const;
@@ -101,11 +89,7 @@ class SimbodyPlant final : public multibody::RobotSystem {
                              Eigen::Ref<Eigen::VectorXd> derivatives) const final;
 
  private:
-  void CalcState(const systems::Context& context, Eigen::VectorXd* out) const final;
-  void CalcPositions(const systems::Context& context, Eigen::VectorXd* out) const final;
-  void CalcVelocities(const systems::Context& context, Eigen::VectorXd* out) const final;
   void CalcToolPosition(const systems::Context& context, Eigen::VectorXd* out) const final;
-  void CalcRobotState(const systems::Context& context, multibody::RobotState* out) const final;
   void CalcDynamics(const systems::Context& context, multibody::RobotDynamics* out) const final;
 
   SimbodyModel simbody_model_;

@@ -15,6 +15,15 @@ if(TARGET dac_inspect_model)
 endif()
 dac_add_test(test_multibody_plant SOURCES multibody_plant_test.cpp
              LIBS dac::analysis dac::primitives dac::multibody)
+# SimulatedRobot's contract on MultibodyPlant and, with Simbody, on SimbodyPlant.
+if(TARGET dac_simbody)
+  dac_add_test(test_simulated_robot SOURCES simulated_robot_test.cpp
+               LIBS dac::primitives dac::multibody dac::simbody)
+  target_compile_definitions(test_simulated_robot PRIVATE DAC_TEST_WITH_SIMBODY=1)
+else()
+  dac_add_test(test_simulated_robot SOURCES simulated_robot_test.cpp
+               LIBS dac::primitives dac::multibody)
+endif()
 dac_add_test(test_robot_dynamics_evaluator SOURCES robot_dynamics_evaluator_test.cpp
              LIBS dac::multibody)
 # RobotSystem's ports, shared by MultibodyPlant and FriRobot (constructed only, never opened).
