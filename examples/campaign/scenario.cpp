@@ -3,55 +3,14 @@
 #include <memory>
 #include <stdexcept>
 
-#include "dac/diagrams/lwr_phantom.h"
-#include "dac/diagrams/planar_known_motion.h"
-#include "dac/diagrams/planar_unknown_motion.h"
 #include "examples/common/experiment_configs.h"
-#include "examples/common/plant_choice.h"
+#include "examples/common/experiment_runs.h"
 
 namespace dac::campaign {
 
 namespace {
 
 namespace ex = examples;
-
-// The ExperimentRun of each example program, as its main makes it (without the files' fields).
-ex::ExperimentRun MakeRun(const ex::LwrPhantomExampleConfig& c) {
-  diagrams::ExperimentDiagram experiment =
-      diagrams::BuildLwrPhantom(c.scenario, ex::PlantRobotChoice(c.scenario.plant));
-  return ex::ExperimentRun{.name = "lwr_phantom",
-                           .title = "LWR 4+ on the moving phantom",
-                           .kind = "lwr",
-                           .experiment = std::move(experiment),
-                           .run = c.run,
-                           .has_tracking = false,
-                           .has_settling = false,
-                           .f_engage = c.scenario.controller.engage_level,
-                           .f_disengage = c.scenario.controller.disengage_level,
-                           .config = nlohmann::json::object()};
-}
-
-ex::ExperimentRun MakeRun(const ex::PlanarKnownExampleConfig& c) {
-  return ex::ExperimentRun{.name = "planar_known",
-                           .title = "Planar arm, known surface motion",
-                           .kind = "planar",
-                           .experiment = diagrams::BuildPlanarKnownMotion(c.scenario),
-                           .run = c.run,
-                           .has_tracking = true,
-                           .has_settling = true,
-                           .config = nlohmann::json::object()};
-}
-
-ex::ExperimentRun MakeRun(const ex::PlanarUnknownExampleConfig& c) {
-  return ex::ExperimentRun{.name = "planar_unknown",
-                           .title = "Planar arm, unknown surface motion",
-                           .kind = "planar",
-                           .experiment = diagrams::BuildPlanarUnknownMotion(c.scenario),
-                           .run = c.run,
-                           .has_tracking = true,
-                           .has_settling = true,
-                           .config = nlohmann::json::object()};
-}
 
 template <class Config>
 class ScenarioOf final : public Scenario {
@@ -68,7 +27,7 @@ class ScenarioOf final : public Scenario {
   ex::SimulationResult Simulate(const ex::ConfigTree& tree) const override {
     ex::SimulateOptions options;
     options.snapshots = false;
-    return ex::SimulateExperiment(MakeRun(Read(tree)), options);
+    return ex::SimulateExperiment(ex::MakeExperimentRun(Read(tree)), options);
   }
 
  private:

@@ -32,7 +32,7 @@ target_include_directories(dac_experiment_io PUBLIC ${DAC_EXAMPLES_INCLUDE_DIR})
 dac_set_warnings(dac_experiment_io)
 
 add_library(dac_experiment_common STATIC run_recorder.cpp experiment_configs.cpp
-                                         experiment_runner.cpp plant_choice.cpp)
+                                         experiment_runner.cpp experiment_runs.cpp plant_choice.cpp)
 target_link_libraries(dac_experiment_common
   PUBLIC dac_experiment_io dac_example_common dac::diagrams dac::analysis)
 # plant.dynamics = "simbody" (plant_choice.cpp): SimbodyPlant's header has no Simbody type, so

@@ -13,9 +13,8 @@
 //                   [--predicted | --unpredicted] [--no-plots]
 #include <CLI/CLI.hpp>
 
-#include "dac/diagrams/lwr_phantom.h"
 #include "examples/common/experiment_runner.h"
-#include "examples/common/plant_choice.h"
+#include "examples/common/experiment_runs.h"
 
 int main(int argc, char** argv) {
   namespace ex = dac::examples;
@@ -33,20 +32,6 @@ int main(int argc, char** argv) {
     }
     if (options.predicted) config.scenario.predicted = true;
     if (options.unpredicted) config.scenario.predicted = false;
-    const bool predicted = config.scenario.predicted;
-    ex::ExperimentRun run{
-        .name = "lwr_phantom",
-        .title = std::string("LWR 4+ on the moving phantom, ") +
-                 (predicted ? "predicted motion (eq. 15)" : "unpredicted motion (eq. 17)"),
-        .kind = "lwr",
-        .experiment = dac::diagrams::BuildLwrPhantom(config.scenario,
-                                                     ex::PlantRobotChoice(config.scenario.plant)),
-        .run = config.run,
-        .has_tracking = false,
-        .has_settling = false,
-        .f_engage = config.scenario.controller.engage_level,
-        .f_disengage = config.scenario.controller.disengage_level,
-        .config = ex::DumpConfig(config)};
-    ex::PrintResult("dac_lwr_phantom", ex::RunExperiment(std::move(run), options));
+    ex::PrintResult("dac_lwr_phantom", ex::RunExperiment(ex::MakeExperimentRun(config), options));
   });
 }

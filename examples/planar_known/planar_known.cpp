@@ -7,8 +7,8 @@
 // (--seed is accepted for a uniform command line; this scenario has no random element.)
 #include <CLI/CLI.hpp>
 
-#include "dac/diagrams/planar_known_motion.h"
 #include "examples/common/experiment_runner.h"
+#include "examples/common/experiment_runs.h"
 
 int main(int argc, char** argv) {
   namespace ex = dac::examples;
@@ -19,14 +19,6 @@ int main(int argc, char** argv) {
   ex::FinishCommonOptions(app, &options);
   return ex::RunMain("dac_planar_known", [&] {
     auto config = ex::LoadExampleConfig<ex::PlanarKnownExampleConfig>(options);
-    ex::ExperimentRun run{.name = "planar_known",
-                          .title = "Planar arm, known surface motion (eq. 15-16)",
-                          .kind = "planar",
-                          .experiment = dac::diagrams::BuildPlanarKnownMotion(config.scenario),
-                          .run = config.run,
-                          .has_tracking = true,
-                          .has_settling = true,
-                          .config = ex::DumpConfig(config)};
-    ex::PrintResult("dac_planar_known", ex::RunExperiment(std::move(run), options));
+    ex::PrintResult("dac_planar_known", ex::RunExperiment(ex::MakeExperimentRun(config), options));
   });
 }

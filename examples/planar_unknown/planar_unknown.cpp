@@ -6,8 +6,8 @@
 //   dac_planar_unknown [--duration S] [--out DIR] [--config FILE] [--seed N] [--no-plots]
 #include <CLI/CLI.hpp>
 
-#include "dac/diagrams/planar_unknown_motion.h"
 #include "examples/common/experiment_runner.h"
+#include "examples/common/experiment_runs.h"
 
 int main(int argc, char** argv) {
   namespace ex = dac::examples;
@@ -19,14 +19,7 @@ int main(int argc, char** argv) {
   return ex::RunMain("dac_planar_unknown", [&] {
     auto config = ex::LoadExampleConfig<ex::PlanarUnknownExampleConfig>(options);
     if (options.seed_given) config.scenario.sensor.seed = options.seed;
-    ex::ExperimentRun run{.name = "planar_unknown",
-                          .title = "Planar arm, unknown surface motion (40 Hz updates, eq. 17)",
-                          .kind = "planar",
-                          .experiment = dac::diagrams::BuildPlanarUnknownMotion(config.scenario),
-                          .run = config.run,
-                          .has_tracking = true,
-                          .has_settling = false,
-                          .config = ex::DumpConfig(config)};
-    ex::PrintResult("dac_planar_unknown", ex::RunExperiment(std::move(run), options));
+    ex::PrintResult("dac_planar_unknown",
+                    ex::RunExperiment(ex::MakeExperimentRun(config), options));
   });
 }

@@ -30,6 +30,7 @@
 #include "examples/common/config_io.h"
 #include "examples/common/experiment_configs.h"
 #include "examples/common/experiment_runner.h"
+#include "examples/common/experiment_runs.h"
 
 namespace dac::examples {
 namespace {
@@ -245,19 +246,9 @@ TEST(PlantEffectsRun, Rk3IntegratesFrictionAndNoiseLikeAdamsWithFewerEvaluations
   nlohmann::json summary[2];
   for (int k = 0; k < 2; ++k) {
     c.run.integrator = k == 0 ? "adams" : "rk3";
-    ExperimentRun run{.name = "lwr_phantom",
-                      .title = "LWR",
-                      .kind = "lwr",
-                      .experiment = Build(c.scenario),
-                      .run = c.run,
-                      .has_tracking = false,
-                      .has_settling = false,
-                      .f_engage = c.scenario.controller.engage_level,
-                      .f_disengage = c.scenario.controller.disengage_level,
-                      .config = nlohmann::json::object()};
     SimulateOptions options;
     options.snapshots = false;
-    summary[k] = SimulateExperiment(std::move(run), options).summary;
+    summary[k] = SimulateExperiment(MakeExperimentRun(c), options).summary;
   }
   EXPECT_LT(RhsEvaluations(summary[1]), RhsEvaluations(summary[0]) / 2);
   EXPECT_NEAR(summary[1].at("min_signed_clearance_m").get<double>(),

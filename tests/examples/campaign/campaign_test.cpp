@@ -1,7 +1,8 @@
 // Tiny campaigns of the LWR scenario (0.3 s and 5 s runs): identical tables for 1 and 2 workers, a
 // run that fails at build time is recorded while the others finish, a resume after a journal torn
 // mid-line redoes no finished run, a worst run's config reruns with dac_lwr_phantom to the same
-// metric, and the program's --dry-run and refusal of a bad spec.
+// metric, a planar run reports what its example reports, and the program's --dry-run and refusal
+// of a bad spec.
 #include "examples/campaign/campaign.h"
 
 #include <gtest/gtest.h>
@@ -73,6 +74,29 @@ std::vector<std::vector<std::string>> Untimed(const fs::path& path) {
     row = kept;
   }
   return rows;
+}
+
+// Runs campaign `c` on 2 workers into `out`, then its worst run alone with the example program
+// (`scenario`: dac_<scenario> --config DIR/<name>_worst/run_<i>.json). Returns the campaign's
+// summary entry of that run and the example's summary.
+struct WorstRerun {
+  nlohmann::json worst;
+  nlohmann::json example;
+};
+WorstRerun RunAndRerunWorst(const Campaign& c, const std::string& scenario, const fs::path& out) {
+  const auto engine = MakeLocalEngine(2);
+  RunCampaign(c, *engine, Options(out));
+  const auto summary = examples::ReadJson((out / "tiny.summary.json").string());
+  WorstRerun r;
+  r.worst = summary["worst"][0];
+  const fs::path rerun = out / "rerun";
+  const auto p = examples::testing::RunProcess(
+      examples::testing::ExamplePath("dac_" + scenario) + " --no-plots --config " +
+      r.worst["config"].get<std::string>() + " --out " + rerun.string());
+  EXPECT_EQ(p.exit_code, 0) << p.output;
+  if (p.exit_code == 0)
+    r.example = examples::ReadJson((rerun / (scenario + ".summary.json")).string());
+  return r;
 }
 
 TEST(Campaign, OneAndTwoWorkersGiveTheSameTableRowForRow) {
@@ -205,16 +229,10 @@ metrics: [min_clearance_m]
 worst: 1
 )");
   const fs::path out = OutputDir("campaign_worst");
-  const auto engine = MakeLocalEngine(2);
-  RunCampaign(c, *engine, Options(out));
-  const auto summary = examples::ReadJson((out / "tiny.summary.json").string());
-  const auto& worst = summary["worst"][0];
-  const fs::path rerun = out / "rerun";
-  const auto p = examples::testing::RunProcess(
-      examples::testing::ExamplePath("dac_lwr_phantom") + " --no-plots --config " +
-      worst["config"].get<std::string>() + " --out " + rerun.string());
-  ASSERT_EQ(p.exit_code, 0) << p.output;
-  const auto s = examples::ReadJson((rerun / "lwr_phantom.summary.json").string());
+  const WorstRerun r = RunAndRerunWorst(c, "lwr_phantom", out);
+  ASSERT_FALSE(r.example.is_null());
+  const auto& worst = r.worst;
+  const auto& s = r.example;
   // The same run to the integrator's accuracy: the example also records its replay page, whose
   // publish instants move the integrator's step boundaries (≈ 5e-6 relative here).
   const double expected = worst["min_clearance_m"].get<double>();
@@ -225,6 +243,47 @@ worst: 1
   for (std::size_t i = 1; i < table.size(); ++i) {
     if (table[i][0] == std::to_string(run)) continue;
     EXPECT_GT(std::fabs(std::stod(table[i][5]) - expected), 1e-2 * expected) << table[i][0];
+  }
+}
+
+// A campaign run of each planar scenario reports what its example reports, metric for metric,
+// including which metrics it reports at all (null in the example's summary: NaN in the table).
+TEST(Campaign, APlanarRunReportsWhatItsExampleReports) {
+  for (const std::string scenario : {"planar_known", "planar_unknown"}) {
+    SCOPED_TRACE(scenario);
+    const Campaign c = Make("name: tiny\nscenario: " + scenario +
+                            "\nbase: {run: {duration: 2, snapshot_times: [1]}}\n"
+                            "parameters:\n  x_task.amplitude: {values: [0.08, 0.1]}\n"
+                            "design: {type: grid}\n"
+                            "metrics: [min_clearance_m, tracking_rms_m, settling_time_s, "
+                            "overshoot_frac, "
+                            "level_set_rms_engaged, max_abs_torque_nm]\n"
+                            "worst: 1\n");
+    const fs::path out = OutputDir("campaign_" + scenario);
+    const WorstRerun rerun = RunAndRerunWorst(c, scenario, out);
+    ASSERT_FALSE(rerun.example.is_null());
+    const auto& worst = rerun.worst;
+    const auto& s = rerun.example;
+    const auto table = ReadCsv(out / "tiny.csv");
+    const auto& header = table[0];
+    const auto row = std::find_if(table.begin() + 1, table.end(), [&](const auto& r) {
+      return r[0] == std::to_string(worst["run"].get<int>());
+    });
+    ASSERT_NE(row, table.end());
+    for (const std::string metric :
+         {"min_clearance_m", "tracking_rms_m", "settling_time_s", "overshoot_frac",
+          "level_set_rms_engaged", "max_abs_torque_nm"}) {
+      SCOPED_TRACE(metric);
+      const auto column = std::find(header.begin(), header.end(), metric) - header.begin();
+      const std::string cell = (*row)[static_cast<std::size_t>(column)];
+      if (s[metric].is_null()) {
+        EXPECT_EQ(cell, "nan");
+      } else {
+        ASSERT_NE(cell, "nan");
+        const double expected = s[metric].get<double>();
+        EXPECT_NEAR(std::stod(cell), expected, 1e-4 * std::fabs(expected) + 1e-12);
+      }
+    }
   }
 }
 

@@ -16,6 +16,7 @@
 #include "dac/diagrams/simbody_robot_choice.h"
 #include "examples/common/experiment_configs.h"
 #include "examples/common/experiment_runner.h"
+#include "examples/common/experiment_runs.h"
 
 namespace dac::examples {
 namespace {
@@ -24,16 +25,10 @@ namespace fs = std::filesystem;
 
 nlohmann::json RunFlagship(const diagrams::RobotChoice& robot, const std::string& tag) {
   const LwrPhantomExampleConfig config = LwrPhantomExampleConfig::Default();
-  ExperimentRun run{.name = "lwr_phantom",
-                    .title = "LWR 4+ on the moving phantom (" + tag + ")",
-                    .kind = "lwr",
-                    .experiment = diagrams::BuildLwrPhantom(config.scenario, robot),
-                    .run = config.run,
-                    .has_tracking = false,
-                    .has_settling = false,
-                    .f_engage = config.scenario.controller.engage_level,
-                    .f_disengage = config.scenario.controller.disengage_level,
-                    .config = DumpConfig(config)};
+  // The example's run, on `robot` instead of the config's plant choice.
+  ExperimentRun run = MakeExperimentRun(config);
+  run.title += " (" + tag + ")";
+  run.experiment = diagrams::BuildLwrPhantom(config.scenario, robot);
   CommonOptions options;
   options.out = fs::path(DAC_BINARY_DIR) / "tests" / "simbody_plant_flagship" / tag;
   options.no_plots = true;
