@@ -136,9 +136,13 @@ TEST(CampaignMpi, SingletonsOfALauncherMpiCannotReachStopBeforeAnyRun) {
   DAC_SKIP_WITHOUT_MPI();
   const auto dir = OutputDir("campaign_mpi_singleton");
   WriteText(dir / "tiny.yaml", kSpec);
-  const auto r = RunProcess("env SLURM_PROCID=0 SLURM_NTASKS=2 SLURM_STEP_NUM_TASKS=2 timeout 60 " +
-                            ExamplePath("dac_campaign") + " " + (dir / "tiny.yaml").string() +
-                            " --no-plots --out " + (dir / "out").string());
+  // No leak check under AddressSanitizer, as under MpiRun: the singleton's MPI_Init allocates
+  // (OpenMPI, PMIx, hwloc) and the process exits with its error before MPI_Finalize.
+  const auto r = RunProcess(
+      "env SLURM_PROCID=0 SLURM_NTASKS=2 SLURM_STEP_NUM_TASKS=2 "
+      "ASAN_OPTIONS=\"${ASAN_OPTIONS}:detect_leaks=0\" timeout 60 " +
+      ExamplePath("dac_campaign") + " " + (dir / "tiny.yaml").string() + " --no-plots --out " +
+      (dir / "out").string());
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("launched as one of 2 processes, but MPI sees a job of 1"),
             std::string::npos)
