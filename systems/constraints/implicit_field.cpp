@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <utility>
 
 #include <Eigen/LU>
@@ -126,12 +127,20 @@ void AccumulateValueAndGradient(const IndexT& index, const double* current,
                                 const Eigen::Vector3d& x, double* f, Eigen::Vector3d* gradient) {
   double sum_psi = 0.0;
   Eigen::Vector3d sum_gd = Eigen::Vector3d::Zero();
-  auto use = [&](std::uint32_t, const Eigen::Vector3d& d, double r2) {
-    const double r = std::sqrt(r2);
-    sum_psi += kernel.Value(r);
-    sum_gd += kernel.FirstDerivativeOverR(r) * d;
+  // The value alone (gradient == nullptr) skips the kernel's derivative; f is the same sum.
+  auto accumulate = [&](auto with_gradient) {
+    auto use = [&](std::uint32_t, [[maybe_unused]] const Eigen::Vector3d& d, double r2) {
+      const double r = std::sqrt(r2);
+      sum_psi += kernel.Value(r);
+      if constexpr (decltype(with_gradient)::value) sum_gd += kernel.FirstDerivativeOverR(r) * d;
+    };
+    index.ForEachWithin(x, WithinR(current, x, kernel.radius() * kernel.radius(), use));
   };
-  index.ForEachWithin(x, WithinR(current, x, kernel.radius() * kernel.radius(), use));
+  if (gradient != nullptr) {
+    accumulate(std::true_type{});
+  } else {
+    accumulate(std::false_type{});
+  }
   *f = threshold - sum_psi;  // eq. (2)
   if (gradient != nullptr) *gradient = -sum_gd;
 }
