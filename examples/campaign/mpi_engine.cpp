@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <deque>
 #include <exception>
+#include <functional>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -86,22 +87,6 @@ constexpr int kTagStop = 3;
 // once instead of waiting for a round trip to rank 0.
 constexpr int kTokensPerThread = 2;
 
-// How long the main thread waits between two MPI polls: from 20 µs, doubling to 5 ms while
-// nothing happens. A finished local run wakes it at once (Outbox::WaitFor); the MPI messages that
-// are not prefetched (start, tail) wait at most one interval.
-class Backoff {
- public:
-  void Reset() { wait_ = std::chrono::microseconds(20); }
-  std::chrono::microseconds Next() {
-    const auto w = wait_;
-    wait_ = std::min<std::chrono::microseconds>(wait_ * 2, std::chrono::microseconds(5000));
-    return w;
-  }
-
- private:
-  std::chrono::microseconds wait_{20};
-};
-
 // Results the worker threads hand to the main thread (the only one that calls MPI or the sink).
 class Outbox {
  public:
@@ -119,16 +104,38 @@ class Outbox {
     results_.clear();
     return out;
   }
-  // Returns when a result is waiting, or after `timeout`.
-  void WaitFor(std::chrono::microseconds timeout) {
+  // The main thread's pause after one poll. After work (`busy`) none, and the interval starts
+  // again at 20 µs; otherwise it waits until a result is pushed or the interval passes, and the
+  // interval doubles up to 5 ms. The MPI messages that are not prefetched (start, tail) wait at
+  // most one interval.
+  void Pause(bool busy) {
+    if (busy) {
+      wait_ = std::chrono::microseconds(20);
+      return;
+    }
     std::unique_lock lock(mutex_);
-    ready_.wait_for(lock, timeout, [&] { return !results_.empty(); });
+    ready_.wait_for(lock, wait_, [&] { return !results_.empty(); });
+    wait_ = std::min<std::chrono::microseconds>(wait_ * 2, std::chrono::microseconds(5000));
   }
 
  private:
   std::mutex mutex_;
   std::condition_variable ready_;
   std::deque<RunResult> results_;
+  std::chrono::microseconds wait_{20};
+};
+
+// Calls `join` when the main thread's loop ends, by return or by exception: the worker threads
+// finish their runs before the engine returns or rethrows.
+class JoinOnExit {
+ public:
+  explicit JoinOnExit(std::function<void()> join) : join_(std::move(join)) {}
+  JoinOnExit(const JoinOnExit&) = delete;
+  JoinOnExit& operator=(const JoinOnExit&) = delete;
+  ~JoinOnExit() { join_(); }
+
+ private:
+  std::function<void()> join_;
 };
 
 // One run, never throwing: an exception becomes a failed result naming the rank.
@@ -254,7 +261,8 @@ class MpiEngine final : public Engine {
       quit = true;
       for (auto& t : local) t.join();
     };
-    try {
+    {
+      const JoinOnExit joiner(join);
       std::size_t remaining = pending.size();
       // Runs handed to each rank and not reported yet, and the tokens not yet closed by a stop.
       std::vector<int> in_flight(static_cast<std::size_t>(size_), 0);
@@ -262,7 +270,6 @@ class MpiEngine final : public Engine {
       for (int r = 1; r < size_; ++r) {
         stops_owed += kTokensPerThread * slots_[static_cast<std::size_t>(r)];
       }
-      Backoff backoff;
       std::string buffer;
       while (remaining > 0 || stops_owed > 0) {
         bool busy = false;
@@ -309,17 +316,9 @@ class MpiEngine final : public Engine {
             --remaining;
           }
         }
-        if (busy) {
-          backoff.Reset();
-        } else {
-          outbox.WaitFor(backoff.Next());
-        }
+        outbox.Pause(busy);
       }
-    } catch (...) {
-      join();
-      throw;
     }
-    join();
   }
 
   // Ranks ≥ 1: this thread talks to rank 0, threads_ workers run what it receives.
@@ -353,7 +352,8 @@ class MpiEngine final : public Engine {
       cv.notify_all();
       for (auto& t : local) t.join();
     };
-    try {
+    {
+      const JoinOnExit joiner(join);
       // kTokensPerThread requests per thread: each finished run returns its token with the
       // result; a stop closes one. Done when every token is closed (no run is then left).
       const int tokens = kTokensPerThread * threads_;
@@ -363,7 +363,6 @@ class MpiEngine final : public Engine {
       }
       int stops = 0;
       int running = 0;
-      Backoff backoff;
       while (stops < tokens || running > 0) {
         bool busy = false;
         for (const RunResult& r : outbox.Take()) {
@@ -395,17 +394,9 @@ class MpiEngine final : public Engine {
             ++stops;
           }
         }
-        if (busy) {
-          backoff.Reset();
-        } else {
-          outbox.WaitFor(backoff.Next());
-        }
+        outbox.Pause(busy);
       }
-    } catch (...) {
-      join();
-      throw;
     }
-    join();
   }
 
   int threads_ = 1;

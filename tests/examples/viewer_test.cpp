@@ -12,28 +12,19 @@
 #include <nlohmann/json.hpp>
 
 #include "examples/example_process.h"
+#include "support/text_file.h"
 #include "systems/visualization/headless_chromium.h"
 
 namespace dac::examples {
 namespace {
 
+using test_support::CountOccurrences;
+using test_support::ReadFile;
+
 using nlohmann::json;
 namespace vt = dac::visualization::testing;
 
 constexpr int kFrame = 10;
-
-std::string ReadFile(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::size_t Count(const std::string& s, const std::string& what) {
-  std::size_t n = 0;
-  for (std::size_t at = s.find(what); at != std::string::npos; at = s.find(what, at + 1)) ++n;
-  return n;
-}
 
 // The messages inlined in a replay page.
 json ReplayMessages(const std::filesystem::path& page) {
@@ -54,7 +45,7 @@ json FrameK(const json& messages, int k) {
 
 void CheckReport(const json& r, const json& frame, const std::string& where) {
   SCOPED_TRACE(where);
-  const int links = static_cast<int>(Count(
+  const int links = static_cast<int>(CountOccurrences(
       ReadFile(std::string(DAC_SOURCE_DIR) + "/systems/multibody/models/lwr4plus.urdf"), "<link "));
   EXPECT_EQ(r["links"], links);
   EXPECT_GT(r["points"].get<int>(), 100);

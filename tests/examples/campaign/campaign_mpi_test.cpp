@@ -18,7 +18,7 @@ using testing::ExamplePath;
 using testing::MpiExec;
 using testing::MpiRun;
 using testing::OutputDir;
-using testing::ReadText;
+using testing::ReadFile;
 using testing::RunProcess;
 using testing::SplitLines;
 using testing::TableWithoutTiming;
@@ -197,7 +197,7 @@ TEST(CampaignMpi, ABadSpecStopsEveryRankBeforeAnyRun) {
     EXPECT_NE(each.exit_code, 124) << "timed out (a rank hung)\n" << each.output;
     for (int rank = 0; rank < 2; ++rank) {
       const std::string err =
-          ReadText(dir / "ranks" / "1" / ("rank." + std::to_string(rank)) / "stderr");
+          ReadFile(dir / "ranks" / "1" / ("rank." + std::to_string(rank)) / "stderr");
       EXPECT_NE(err.find("dac_campaign: error: "), std::string::npos)
           << "rank " << rank << ": " << err;
       EXPECT_NE(err.find(c.what), std::string::npos) << "rank " << rank << ": " << err;

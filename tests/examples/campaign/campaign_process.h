@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "examples/example_process.h"
+#include "support/text_file.h"
 
 namespace dac::examples::testing {
 
@@ -42,12 +43,7 @@ inline void WriteText(const std::filesystem::path& path, const std::string& text
   if (!f) throw std::runtime_error("cannot write " + path.string());
 }
 
-inline std::string ReadText(const std::filesystem::path& path) {
-  std::ifstream f(path);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
+using test_support::ReadFile;
 
 inline std::vector<std::string> SplitLines(const std::string& text) {
   std::vector<std::string> lines;
@@ -68,7 +64,7 @@ inline std::vector<std::string> SplitCells(const std::string& line) {
 // The campaign's table without its timing column (wall_time_s): one string per row, header
 // first. The specs of these tests ask for no timing metric.
 inline std::vector<std::string> TableWithoutTiming(const std::filesystem::path& csv) {
-  const std::vector<std::string> lines = SplitLines(ReadText(csv));
+  const std::vector<std::string> lines = SplitLines(ReadFile(csv));
   std::vector<std::string> rows;
   if (lines.empty()) return rows;
   const std::vector<std::string> header = SplitCells(lines[0]);
@@ -90,7 +86,7 @@ inline std::vector<std::string> TableWithoutTiming(const std::filesystem::path& 
 
 // The journal's complete run lines (after its header line; a torn last line is not counted).
 inline std::vector<std::string> JournalRuns(const std::filesystem::path& journal) {
-  const std::string text = ReadText(journal);
+  const std::string text = ReadFile(journal);
   std::vector<std::string> lines = SplitLines(text);
   if (!text.empty() && text.back() != '\n' && !lines.empty()) lines.pop_back();  // torn
   if (!lines.empty()) lines.erase(lines.begin());                                // header

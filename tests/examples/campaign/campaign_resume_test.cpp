@@ -21,7 +21,7 @@ namespace {
 using testing::ExamplePath;
 using testing::JournalRuns;
 using testing::OutputDir;
-using testing::ReadText;
+using testing::ReadFile;
 using testing::RunProcess;
 using testing::Spawn;
 using testing::TableWithoutTiming;

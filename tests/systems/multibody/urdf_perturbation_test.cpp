@@ -17,20 +17,16 @@
 
 #include "dac/systems/multibody/internal/urdf_spec.h"
 #include "dac/systems/multibody/robot_model.h"
+#include "support/text_file.h"
 
 namespace dac::multibody {
 namespace {
 
+using test_support::ReadFile;
+
 using ::testing::HasSubstr;
 
 const std::string kModels = std::string(DAC_SOURCE_DIR) + "/systems/multibody/models/";
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 const std::string& Lwr() {
   static const std::string text = ReadFile(kModels + "lwr4plus.urdf");

@@ -14,16 +14,12 @@
 #include <Eigen/Eigenvalues>
 
 #include "dac/systems/multibody/robot_model.h"
+#include "support/text_file.h"
 
 namespace dac::multibody::internal {
 namespace {
 
-std::string ReadFile(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using test_support::ReadFile;
 
 template <typename F>
 void ExpectUrdfError(F f, const std::string& pattern) {

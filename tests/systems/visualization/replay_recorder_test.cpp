@@ -10,29 +10,20 @@
 #include <rapidcheck/gtest.h>
 
 #include "dac/systems/visualization/viewer_page.h"
+#include "support/text_file.h"
 #include "systems/visualization/test_output_dir.h"
 #include "systems/visualization/viewer_messages.h"
 
 namespace dac::visualization {
 namespace {
 
+using test_support::CountOccurrences;
+using test_support::ReadFile;
+
 using nlohmann::json;
 namespace t = testing;
 
 void Publish(ViewerSink& s, const json& m) { s.Publish(m["type"].get<std::string>(), m.dump()); }
-
-std::string ReadFile(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::size_t Count(const std::string& s, const std::string& what) {
-  std::size_t n = 0;
-  for (std::size_t at = s.find(what); at != std::string::npos; at = s.find(what, at + 1)) ++n;
-  return n;
-}
 
 // The inlined messages of a replay page.
 json InlinedMessages(const std::string& page) {
@@ -132,8 +123,8 @@ TEST(ReplayRecorder, WritesOneSelfContainedPageThatNothingInTheDataCanBreak) {
   EXPECT_EQ(page.find("https://cdn"), std::string::npos);
   EXPECT_NE(page.find("a &lt;run&gt; &amp; its title"), std::string::npos);
   // Four script elements (data, three.js, OrbitControls, viewer.js): nothing else closes one.
-  EXPECT_EQ(Count(page, "</script"), 4u);
-  EXPECT_EQ(Count(page, "<script"), 4u);
+  EXPECT_EQ(CountOccurrences(page, "</script"), 4u);
+  EXPECT_EQ(CountOccurrences(page, "<script"), 4u);
   const json messages = InlinedMessages(page);
   ASSERT_EQ(messages.size(), 4u);
   EXPECT_EQ(messages[0]["warnings"][0], hostile);

@@ -14,10 +14,13 @@
 #include <gtest/gtest.h>
 
 #include "dac/systems/visualization/viewer_page.h"
+#include "support/text_file.h"
 #include "systems/visualization/viewer_messages.h"
 
 namespace dac::visualization {
 namespace {
+
+using test_support::ReadFile;
 
 using testing::CloudMessage;
 using testing::FrameMessage;
@@ -27,13 +30,6 @@ using testing::SurfaceMessage;
 
 void Publish(ViewerServer& s, const nlohmann::json& m) {
   s.Publish(m["type"].get<std::string>(), m.dump());
-}
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 // A raw TCP connection to the server.
