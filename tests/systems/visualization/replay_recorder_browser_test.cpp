@@ -44,16 +44,7 @@ TEST(ReplayRecorderBrowser, TheReplayPageFromDiskShowsFrameKWithTheLatestCloudBe
   const std::string text = t::TestReportFromDom(dom);
   ASSERT_FALSE(text.empty()) << "no report in the DOM:\n" << dom.substr(0, 2000);
   const json r = json::parse(text);
-  EXPECT_EQ(r["links"], kLinks);
-  EXPECT_EQ(r["points"], GridAt(45) * GridAt(45));
-  EXPECT_EQ(r["surface_triangles"], 2);
-  EXPECT_EQ(r["frame"], kFrame);
-  const json expected = t::FrameMessage(kFrame, kLinks);
-  EXPECT_DOUBLE_EQ(r["t"].get<double>(), expected["t"].get<double>());
-  for (int i = 0; i < 3; ++i) {
-    EXPECT_NEAR(r["tool"][i].get<double>(), expected["tool"][i].get<double>(), 1e-6) << i;
-  }
-  EXPECT_GT(r["nonblank_pixels"].get<long>(), 0);
+  t::ExpectReportShowsFrame(r, kFrame, kLinks, GridAt(45) * GridAt(45));
 }
 
 // The fraction of a PNG's pixels that differ from its most common colour (Debian's python3 with

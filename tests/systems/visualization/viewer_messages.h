@@ -1,5 +1,6 @@
 #pragma once
-// Test support: hand-made viewer messages (the ViewerFeed's formats) and an SSE client.
+// Test support: hand-made viewer messages (the ViewerFeed's formats), the check of the page's
+// test report against them, and an SSE client.
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -9,6 +10,7 @@
 #include <thread>
 #include <vector>
 
+#include <gtest/gtest.h>
 #include <httplib.h>
 #include <nlohmann/json.hpp>
 
@@ -78,6 +80,22 @@ inline json FrameMessage(int k, int links, double dt = 1.0 / 30.0) {
           {"level_set", 0.1 * std::sin(t)},
           {"clearance", k % 3 == 0 ? json(nullptr) : json(0.01 * std::cos(t))},
           {"dropped", 0}};
+}
+
+/// The page's test report (`?test=1&frame=K`) shows FrameMessage(frame, links) of a run whose
+/// cloud has `points` points and whose surface is SurfaceMessage's two triangles, on a canvas
+/// that is not blank.
+inline void ExpectReportShowsFrame(const json& r, int frame, int links, int points) {
+  EXPECT_EQ(r["links"], links);
+  EXPECT_EQ(r["points"], points);
+  EXPECT_EQ(r["surface_triangles"], 2);
+  EXPECT_EQ(r["frame"], frame);
+  const json expected = FrameMessage(frame, links);
+  EXPECT_DOUBLE_EQ(r["t"].get<double>(), expected["t"].get<double>());
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(r["tool"][i].get<double>(), expected["tool"][i].get<double>(), 1e-6) << i;
+  }
+  EXPECT_GT(r["nonblank_pixels"].get<long>(), 0);
 }
 
 /// Reads /events of a server in a thread (httplib client): every event's data, in order.

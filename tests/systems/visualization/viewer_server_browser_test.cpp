@@ -36,16 +36,7 @@ TEST(ViewerServerBrowser, TheLivePageShowsWhatWasPublishedAndReportsFrameK) {
   ASSERT_TRUE(report.has_value()) << "no test report in 60 s\n" << browser.Log();
   browser.Kill();
   const json r = json::parse(*report);
-  EXPECT_EQ(r["links"], kLinks);
-  EXPECT_EQ(r["points"], kGrid * kGrid);
-  EXPECT_EQ(r["surface_triangles"], 2);
-  EXPECT_EQ(r["frame"], kFrame);
-  const json expected = t::FrameMessage(kFrame, kLinks);
-  EXPECT_DOUBLE_EQ(r["t"].get<double>(), expected["t"].get<double>());
-  for (int i = 0; i < 3; ++i) {
-    EXPECT_NEAR(r["tool"][i].get<double>(), expected["tool"][i].get<double>(), 1e-6) << i;
-  }
-  EXPECT_GT(r["nonblank_pixels"].get<long>(), 0);
+  t::ExpectReportShowsFrame(r, kFrame, kLinks, kGrid * kGrid);
   EXPECT_EQ(server.ignored_messages(), 0u);
 }
 
