@@ -13,6 +13,8 @@ dac_add_library(constraints
     brute_force_index.cpp
     kd_tree_index.cpp
     implicit_field.cpp
+    motion_predictor.cpp
+    rigid_point_fit.cpp
   DEPS Eigen3::Eigen nanoflann::nanoflann
   PRIVATE_DEPS assimp::assimp)
 
@@ -24,6 +26,8 @@ dac_add_library(constraint_blocks
     metaball_field.cpp
     point_cloud_source.cpp
     marker_template_source.cpp
+    surface_motion_predictor.cpp
+    uncertainty_margin.cpp
     phantom_dynamics.cpp
     sampled_cloud_sensor.cpp
     clearance_sensor.cpp

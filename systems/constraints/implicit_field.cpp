@@ -148,7 +148,10 @@ void AccumulateValueAndGradient(const IndexT& index, const double* current,
 }  // namespace
 
 ImplicitField::ImplicitField(PointCloud cloud, const ImplicitFieldOptions& options)
-    : options_(options), kernel_(MakeKernel(options)), threshold_(MakeThreshold(kernel_, options)) {
+    : options_(options),
+      kernel_(MakeKernel(options)),
+      nominal_threshold_(MakeThreshold(kernel_, options)),
+      threshold_(nominal_threshold_) {
   if (!(std::isfinite(options.skin) && options.skin >= 0.0)) {
     std::ostringstream msg;
     msg << "ImplicitField: options.skin = " << options.skin
@@ -248,6 +251,23 @@ void ImplicitField::SetFrameMotion(const FrameMotion& motion) {
         motion.rotation_acceleration.isZero(0.0) && motion.translation_acceleration.isZero(0.0));
 }
 
+void ImplicitField::SetThresholdMotion(const ThresholdMotion& t) {
+  const auto bad = [](const char* member, double value, const char* why) {
+    std::ostringstream msg;
+    msg << "ImplicitField::SetThresholdMotion: " << member << " = " << value << " " << why;
+    throw std::invalid_argument(msg.str());
+  };
+  const double top = kernel_.Value(0.0);  // ψ(0): a larger T would make f > 0 nowhere
+  if (!std::isfinite(t.value) || !(t.value > 0.0) || t.value > top) {
+    bad("value", t.value, ("must be in (0, psi(0) = " + std::to_string(top) + "]").c_str());
+  }
+  if (!std::isfinite(t.rate)) bad("rate", t.rate, "is not finite");
+  if (!std::isfinite(t.acceleration)) bad("acceleration", t.acceleration, "is not finite");
+  threshold_ = t.value;
+  threshold_rate_ = t.rate;
+  threshold_acceleration_ = t.acceleration;
+}
+
 Eigen::Matrix3Xd ImplicitField::WorldPositions() const {
   Eigen::Matrix3Xd world = motion_.rotation * cloud_.positions();
   world.colwise() += motion_.translation;
@@ -265,6 +285,11 @@ void ImplicitField::Evaluate(const Eigen::Vector3d& x, FieldSample* out) const {
       },
       index_);
   out->has_motion = out->has_motion || motion_.has_rates;
+  if (threshold_rate_ != 0.0 || threshold_acceleration_ != 0.0) {
+    out->df_dt += threshold_rate_;            // ∂f/∂t of T(t) − Σ ψ
+    out->d2f_dt2 += threshold_acceleration_;  // ∂²f/∂t²
+    out->has_motion = true;
+  }
   if (!moved_) return;
   // The body-frame sample at y = Rᵀ (x − c), into the world (header comment).
   const Eigen::Matrix3d& rot = motion_.rotation;

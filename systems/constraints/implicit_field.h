@@ -33,6 +33,14 @@
 /// a rigid motion these equal the sums above over the moved points xᵢ with ẋᵢ = Ṙ qᵢ + ċ and
 /// ẍᵢ = R̈ qᵢ + c̈ (tested); distances, hence neighbours and nearest_distance, are unchanged.
 ///
+/// Moving threshold (SetThresholdMotion): T may follow a path T(t) with rates Ṫ, T̈ (an
+/// uncertainty margin: T below ψ(r_min) moves the zero set outward, away from the points). Then
+///
+///   f = T(t) − Σ ψ,   ∂f/∂t += Ṫ,   ∂²f/∂t² += T̈                    (eqs. 2–3, 11, 16)
+///
+/// and ∇f, ∇²f are unchanged, so the tasks built on the sample see the threshold's motion as a
+/// motion of the surface (eqs. 13–17 stay consistent).
+///
 /// Cost: Evaluate is O(points within ~R) with the hash grid (O(N) with kBruteForce); building is
 /// O(N) (grid) or O(N log N) (k-d tree). NearestDistance is O(neighbours) near the cloud and at
 /// most O(N) far from it (see SpatialHashGrid::Nearest).
@@ -96,6 +104,13 @@ struct FrameMotion {
   bool has_rates = false;
 };
 
+/// A path of the threshold T(t): its value now and its first two time derivatives.
+struct ThresholdMotion {
+  double value = 0.0;         ///< T (> 0)
+  double rate = 0.0;          ///< Ṫ (1/s)
+  double acceleration = 0.0;  ///< T̈ (1/s²)
+};
+
 class ImplicitField {
  public:
   /// Builds the index over `cloud`. Throws std::invalid_argument for R ≤ 0 or r_min ∉ (0, R)
@@ -118,6 +133,10 @@ class ImplicitField {
   /// a rotation that is not orthonormal with det +1 (to 1e-9); on error nothing changes.
   void SetFrameMotion(const FrameMotion& motion);
   const FrameMotion& frame_motion() const { return motion_; }
+  /// Moves the threshold (see the header comment); O(1), the index is not rebuilt. Kept across
+  /// Rebuild. Throws std::invalid_argument, naming the member and its value, for a non-finite
+  /// entry or a value outside (0, ψ(0)]; on error nothing changes.
+  void SetThresholdMotion(const ThresholdMotion& threshold);
   /// The cloud's points in the world, R qᵢ + c (allocates: for plots and logs, not a tick).
   Eigen::Matrix3Xd WorldPositions() const;
 
@@ -147,7 +166,10 @@ class ImplicitField {
   const WendlandKernel& kernel() const { return kernel_; }
   const ImplicitFieldOptions& options() const { return options_; }
   double radius() const { return kernel_.radius(); }
-  double threshold() const { return threshold_; }  ///< T, eq. (3)
+  double threshold() const { return threshold_; }  ///< T now, eq. (3) (ψ(r_min) unless moved)
+  double nominal_threshold() const { return nominal_threshold_; }            ///< ψ(r_min), eq. (3)
+  double threshold_rate() const { return threshold_rate_; }                  ///< Ṫ
+  double threshold_acceleration() const { return threshold_acceleration_; }  ///< T̈
   /// How many times the index was built (a Rebuild within the skin keeps it): diagnostics.
   std::int64_t num_index_builds() const { return index_builds_; }
 
@@ -168,7 +190,10 @@ class ImplicitField {
 
   ImplicitFieldOptions options_;
   WendlandKernel kernel_;
+  double nominal_threshold_;
   double threshold_;
+  double threshold_rate_ = 0.0;
+  double threshold_acceleration_ = 0.0;
   PointCloud cloud_;
   Index index_;
   FrameMotion motion_;

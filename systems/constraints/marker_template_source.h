@@ -59,6 +59,7 @@
 
 #include "dac/systems/constraints/implicit_field.h"
 #include "dac/systems/constraints/point_cloud.h"
+#include "dac/systems/constraints/rigid_point_fit.h"
 #include "dac/systems/framework/leaf_system.h"
 
 namespace dac::constraints {
@@ -69,18 +70,6 @@ struct MarkerTemplateOptions {
   /// Declare input "marker_accelerations" (cloud with accelerations: the known-motion law,
   /// eq. 15-16, needs ẍᵢ). Needs velocity_input, and M = 1 or M >= 3.
   bool acceleration_input = false;
-};
-
-/// A rigid transform x ↦ R (p − c_ref) + c and its rate.
-struct MarkerTransform {
-  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();           ///< R
-  Eigen::Matrix3d rotation_rate = Eigen::Matrix3d::Zero();          ///< Ṙ
-  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();               ///< c
-  Eigen::Vector3d centroid_velocity = Eigen::Vector3d::Zero();      ///< ċ
-  Eigen::Matrix3d rotation_acceleration = Eigen::Matrix3d::Zero();  ///< R̈
-  Eigen::Vector3d centroid_acceleration = Eigen::Vector3d::Zero();  ///< c̈
-  double time = -std::numeric_limits<double>::infinity();           ///< when it was measured
-  bool valid = false;                                               ///< from real markers
 };
 
 class MarkerTemplateSource final : public systems::LeafSystem {
@@ -106,9 +95,9 @@ class MarkerTemplateSource final : public systems::LeafSystem {
     return frame_motion_output_;
   }
 
-  int num_markers() const { return static_cast<int>(reference_.cols()); }
+  int num_markers() const { return fit_.num_points(); }
   const PointCloud& template_cloud() const { return template_; }
-  const Eigen::Matrix3Xd& reference_markers() const { return reference_; }
+  const Eigen::Matrix3Xd& reference_markers() const { return fit_.reference(); }
 
   /// The transform fitted to measured markers (3M) and optional velocities (3M or size 0).
   /// Returns false (and leaves *out unchanged) when an entry is non-finite. Allocates nothing.
@@ -130,10 +119,8 @@ class MarkerTemplateSource final : public systems::LeafSystem {
   int DeclareMotionCache();
 
   PointCloud template_;
-  Eigen::Matrix3Xd reference_;
-  Eigen::Vector3d reference_centroid_;
+  RigidPointFit fit_;                  // the reference markers and the fit
   Eigen::Matrix3Xd template_centred_;  // pᵢ − c_ref
-  Eigen::Vector3d reference_axis_;     // M = 2: unit d_ref
   MarkerTemplateOptions options_;
   systems::InputPortOf<Eigen::VectorXd> markers_;
   std::optional<systems::InputPortOf<Eigen::VectorXd>> velocities_;     // velocity_input

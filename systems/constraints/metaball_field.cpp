@@ -1,6 +1,7 @@
 #include "dac/systems/constraints/metaball_field.h"
 
 #include <stdexcept>
+#include <utility>
 
 namespace dac::constraints {
 
@@ -8,10 +9,20 @@ using systems::Context;
 using systems::DependencyTicket;
 
 MetaballField::MetaballField(const ImplicitFieldOptions& options, bool with_frame_motion_input)
+    : MetaballField(options, MetaballFieldInputs{.frame_motion = with_frame_motion_input}) {}
+
+MetaballField::MetaballField(const ImplicitFieldOptions& options, const MetaballFieldInputs& inputs)
     : options_(options),
       cloud_(DeclareAbstractInputPort<PointCloud>("cloud", PointCloud())),
-      frame_motion_(DeclareFrameMotionInput(with_frame_motion_input)),
+      frame_motion_(DeclareFrameMotionInput(inputs.frame_motion)),
+      threshold_(DeclareThresholdInput(inputs.threshold)),
       field_(DeclareFieldOutput()) {}
+
+std::optional<systems::InputPortOf<Eigen::VectorXd>> MetaballField::DeclareThresholdInput(
+    bool declare) {
+  if (!declare) return std::nullopt;
+  return DeclareVectorInputPort("threshold", 3);
+}
 
 std::optional<systems::InputPortOf<FrameMotion>> MetaballField::DeclareFrameMotionInput(
     bool declare) {
@@ -23,7 +34,7 @@ systems::OutputPortOf<ImplicitField> MetaballField::DeclareFieldOutput() {
   // The model value validates the options (ImplicitField names the option and value).
   const ImplicitField model(options_);
   rebuild_counter_ = DeclareScratch<std::int64_t>(0);
-  if (!frame_motion_) {
+  if (!frame_motion_ && !threshold_) {
     // Depends on the cloud only: rebuilt exactly when the cloud changes.
     return DeclareAbstractOutputPort<ImplicitField>("field", model, &MetaballField::CalcField,
                                                     {DependencyTicket::input(cloud_)});
@@ -34,9 +45,26 @@ systems::OutputPortOf<ImplicitField> MetaballField::DeclareFieldOutput() {
       "cloud_revision", 0, [](const Context&, std::int64_t* revision) { ++*revision; },
       {DependencyTicket::input(cloud_)});
   built_revision_ = DeclareScratch<std::int64_t>(0);  // revisions start at 1: not built yet
-  return DeclareAbstractOutputPort<ImplicitField>(
-      "field", model, &MetaballField::CalcMovedField,
-      {DependencyTicket::cache_entry(cloud_revision_), DependencyTicket::input(*frame_motion_)});
+  const DependencyTicket cloud = DependencyTicket::cache_entry(cloud_revision_);
+  systems::Prerequisites prerequisites{cloud};
+  if (frame_motion_ && threshold_) {
+    prerequisites = {cloud, DependencyTicket::input(*frame_motion_),
+                     DependencyTicket::input(*threshold_)};
+  } else if (frame_motion_) {
+    prerequisites = {cloud, DependencyTicket::input(*frame_motion_)};
+  } else {
+    prerequisites = {cloud, DependencyTicket::input(*threshold_)};
+  }
+  return DeclareAbstractOutputPort<ImplicitField>("field", model, &MetaballField::CalcMovedField,
+                                                  std::move(prerequisites));
+}
+
+const systems::InputPortOf<Eigen::VectorXd>& MetaballField::get_threshold_input_port() const {
+  if (!threshold_) {
+    throw std::logic_error("MetaballField '" + get_name() +
+                           "': no 'threshold' input (made without inputs.threshold)");
+  }
+  return *threshold_;
 }
 
 const systems::InputPortOf<FrameMotion>& MetaballField::get_frame_motion_input_port() const {
@@ -60,7 +88,16 @@ void MetaballField::CalcMovedField(const Context& context, ImplicitField* field)
     built = revision;
   }
   // xᵢ = R qᵢ + c: the field's frame follows the body, the index stays.
-  field->SetFrameMotion(frame_motion_->Eval(context));
+  if (frame_motion_) field->SetFrameMotion(frame_motion_->Eval(context));
+  if (threshold_) {
+    const Eigen::VectorXd& t = threshold_->Eval(context);
+    try {
+      field->SetThresholdMotion({.value = t[0], .rate = t[1], .acceleration = t[2]});
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("MetaballField '" + get_name() +
+                                  "': input 'threshold': " + e.what());
+    }
+  }
 }
 
 std::int64_t MetaballField::num_rebuilds(const Context& context) const {

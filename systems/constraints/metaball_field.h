@@ -9,6 +9,9 @@
 ///                          with_frame_motion_input): the cloud is a body's template in its
 ///                          own frame, moved by this rigid motion (MarkerTemplateSource's
 ///                          template and frame_motion outputs)
+///            threshold (vector[3]: T, Ṫ, T̈; only with inputs.threshold): the threshold's
+///                          path, e.g. UncertaintyMargin's (T below ψ(r_min) moves the zero
+///                          set outward; ImplicitField::SetThresholdMotion)
 ///   output:  field (ImplicitField)
 ///   state:   none
 ///
@@ -18,7 +21,8 @@
 ///   40 Hz sensor: at 40 Hz; a phantom with continuous state: at every new state). With
 ///   options.skin > 0 a rebuild keeps the index while the points stay within the skin.
 ///   With a frame_motion input a new motion only moves the field's frame (O(1), no rebuild);
-///   the index is rebuilt only when the cloud itself changes (a fixed template: once).
+///   the index is rebuilt only when the cloud itself changes (a fixed template: once). A
+///   threshold input likewise only sets the field's T(t) (O(1), no rebuild).
 ///   Consumers query it with Evaluate / ValueAndGradient (f, ∇f, ∇²f and, for clouds with
 ///   velocities and accelerations, ∂f/∂t, ∂∇f/∂t, ∂²f/∂t², the known-motion terms of eqs.
 ///   (15)–(16)).
@@ -38,14 +42,23 @@
 
 namespace dac::constraints {
 
+/// The optional inputs of a MetaballField.
+struct MetaballFieldInputs {
+  bool frame_motion = false;  ///< declare "frame_motion"
+  bool threshold = false;     ///< declare "threshold"
+};
+
 class MetaballField final : public systems::LeafSystem {
  public:
   explicit MetaballField(const ImplicitFieldOptions& options = {},
                          bool with_frame_motion_input = false);
+  MetaballField(const ImplicitFieldOptions& options, const MetaballFieldInputs& inputs);
 
   const systems::InputPortOf<PointCloud>& get_cloud_input_port() const { return cloud_; }
   /// Only with with_frame_motion_input; otherwise throws std::logic_error naming the block.
   const systems::InputPortOf<FrameMotion>& get_frame_motion_input_port() const;
+  /// Only with inputs.threshold; otherwise throws std::logic_error naming the block.
+  const systems::InputPortOf<Eigen::VectorXd>& get_threshold_input_port() const;
   const systems::OutputPortOf<ImplicitField>& get_field_output_port() const { return field_; }
   const ImplicitFieldOptions& options() const { return options_; }
 
@@ -57,14 +70,16 @@ class MetaballField final : public systems::LeafSystem {
   void CalcField(const systems::Context& context, ImplicitField* field) const;
   void CalcMovedField(const systems::Context& context, ImplicitField* field) const;
   std::optional<systems::InputPortOf<FrameMotion>> DeclareFrameMotionInput(bool declare);
+  std::optional<systems::InputPortOf<Eigen::VectorXd>> DeclareThresholdInput(bool declare);
   systems::OutputPortOf<ImplicitField> DeclareFieldOutput();
 
   ImplicitFieldOptions options_;
   systems::InputPortOf<PointCloud> cloud_;
   std::optional<systems::InputPortOf<FrameMotion>> frame_motion_;
+  std::optional<systems::InputPortOf<Eigen::VectorXd>> threshold_;
   int rebuild_counter_ = -1;
-  // With a frame_motion input: a cache entry that depends on the cloud only and counts its own
-  // recomputations (the cloud's revision), and the revision the field was last built from.
+  // With a frame_motion or threshold input: a cache entry that depends on the cloud only and counts
+  // its own recomputations (the cloud's revision), and the revision the field was last built from.
   int cloud_revision_ = -1;
   int built_revision_ = -1;
   systems::OutputPortOf<ImplicitField> field_;

@@ -274,6 +274,71 @@ TEST(ImplicitField, FrameMotionRejectsWhatIsNotARigidMotionAndKeepsTheOldOne) {
   EXPECT_FALSE(field.Evaluate(Eigen::Vector3d(1.0, 0.0, 0.0)).has_motion);  // no rates given
 }
 
+// A moving threshold T(t) = T₀ − a (1 + sin ω t) − b t² (an uncertainty margin's path, T ≤ T₀)
+// over a cloud
+// moving along its own motion: ∂f/∂t and ∂²f/∂t² of the sample match central differences of f at
+// a fixed point, with the field at t ± h built with T(t ± h); ∇f and ∇²f do not see T.
+RC_GTEST_PROP(ImplicitField, MovingThresholdEntersTheTimeDerivatives, ()) {
+  const Scene s = GenScene();
+  const double t0 = ImplicitField(Options(s.R, s.r_min)).nominal_threshold();
+  const double a = GenReal(0.0, 0.2) * t0, w = GenReal(0.5, 10.0), b = GenReal(0.0, 0.1) * t0;
+  const double t = GenReal(-1.0, 1.0);
+  const auto path = [&](double tau) {
+    return ThresholdMotion{.value = t0 - a * (1.0 + std::sin(w * tau)) - b * tau * tau,
+                           .rate = -a * w * std::cos(w * tau) - 2.0 * b * tau,
+                           .acceleration = a * w * w * std::sin(w * tau) - 2.0 * b};
+  };
+  const auto field_at = [&](double tau) {
+    ImplicitField f = Moved(s, tau - t);
+    f.SetThresholdMotion(path(tau));
+    return f;
+  };
+  const Eigen::Vector3d x = s.p.col(0) + GenX(s.R, 0.5);
+  const ImplicitField now = field_at(t);
+  const FieldSample sample = now.Evaluate(x);
+  RC_ASSERT(sample.has_motion);
+  RC_ASSERT(now.threshold() == path(t).value);
+  const ImplicitField nominal = Moved(s, 0.0);
+  const FieldSample fixed = nominal.Evaluate(x);
+  RC_ASSERT(std::abs(sample.f - (fixed.f - t0 + path(t).value)) <= 1e-12 * (1 + std::abs(fixed.f)));
+  RC_ASSERT(sample.gradient == fixed.gradient);
+  RC_ASSERT(sample.hessian == fixed.hessian);
+  const double h = 1e-4;
+  const double fp = field_at(t + h).Value(x), fm = field_at(t - h).Value(x);
+  const double fd1 = (fp - fm) / (2 * h);
+  const double fd2 = (fp - 2 * sample.f + fm) / (h * h);
+  const double n = 1.0 + static_cast<double>(s.p.cols());
+  RC_ASSERT(std::abs(fd1 - sample.df_dt) <= 1e-5 * n * (1 + std::abs(sample.df_dt)));
+  RC_ASSERT(std::abs(fd2 - sample.d2f_dt2) <= 1e-3 * n * (1 + std::abs(sample.d2f_dt2)));
+}
+
+TEST(ImplicitField, ThresholdMotionRejectsBadValuesAndKeepsTheOldOne) {
+  ImplicitField field(PointCloud::FromPoints({Eigen::Vector3d(0.0, 0.0, 0.0)}),
+                      Options(0.01, 0.005));
+  field.SetThresholdMotion({.value = 0.1, .rate = -0.5, .acceleration = 0.0});
+  EXPECT_THAT(ErrorOf([&] { field.SetThresholdMotion({.value = 0.0}); }),
+              ::testing::HasSubstr("value = 0 must be in (0, psi(0)"));
+  EXPECT_THAT(ErrorOf([&] { field.SetThresholdMotion({.value = 3.5}); }),
+              ::testing::HasSubstr("value = 3.5"));
+  EXPECT_THAT(ErrorOf([&] { field.SetThresholdMotion({.value = 0.1, .rate = std::nan("")}); }),
+              ::testing::HasSubstr("rate = nan is not finite"));
+  EXPECT_THAT(ErrorOf([&] {
+                field.SetThresholdMotion(
+                    {.value = 0.1, .acceleration = std::numeric_limits<double>::infinity()});
+              }),
+              ::testing::HasSubstr("acceleration = inf is not finite"));
+  EXPECT_EQ(field.threshold(), 0.1);
+  EXPECT_EQ(field.threshold_rate(), -0.5);
+  // Far from the point f = T, the moved threshold; ∂f/∂t = Ṫ there too.
+  const FieldSample far = field.Evaluate(Eigen::Vector3d(1.0, 0.0, 0.0));
+  EXPECT_EQ(far.f, 0.1);
+  EXPECT_EQ(far.df_dt, -0.5);
+  EXPECT_TRUE(far.has_motion);
+  // A rebuild keeps it.
+  field.Rebuild(PointCloud::FromPoints({Eigen::Vector3d(0.0, 0.0, 0.001)}));
+  EXPECT_EQ(field.threshold(), 0.1);
+}
+
 RC_GTEST_PROP(ImplicitField, VelocitiesWithoutAccelerationsMeanZeroAcceleration, ()) {
   Scene s = GenScene();
   const ImplicitField without(PointCloud(s.p, s.v, Eigen::Matrix3Xd()), Options(s.R, s.r_min));

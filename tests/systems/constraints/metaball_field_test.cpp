@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
 #include <Eigen/Geometry>
@@ -83,6 +84,28 @@ TEST(MetaballField, FrameMotionMovesTheFieldWithoutRebuilding) {
   auto copy = context->Clone();
   EXPECT_EQ(block.get_field_output_port().Eval(*copy).cloud().size(), 16u);
   EXPECT_EQ(block.num_rebuilds(*copy), 1);
+}
+
+TEST(MetaballField, ThresholdInputMovesTheLevelWithoutRebuilding) {
+  const ImplicitFieldOptions options{.radius = 0.005, .r_min = 0.0025};
+  const MetaballField block(options, MetaballFieldInputs{.threshold = true});
+  EXPECT_THROW(block.get_frame_motion_input_port(), std::logic_error);
+  auto context = block.CreateDefaultContext();
+  block.get_cloud_input_port().FixValue(context.get(), Grid(0.002, 5));
+  const Eigen::Vector3d query(0.004, 0.003, 0.001);
+  const ImplicitField nominal(Grid(0.002, 5), options);
+  for (int k = 1; k <= 4; ++k) {
+    const double t = nominal.nominal_threshold() * (1.0 - 0.1 * k);
+    block.get_threshold_input_port().FixValue(context.get(), Eigen::Vector3d(t, -0.5 * k, 0.25));
+    const ImplicitField& field = block.get_field_output_port().Eval(*context);
+    EXPECT_DOUBLE_EQ(field.Value(query), nominal.Value(query) - nominal.nominal_threshold() + t);
+    EXPECT_EQ(field.Evaluate(query).df_dt, -0.5 * k);
+    EXPECT_EQ(field.Evaluate(query).d2f_dt2, 0.25);
+  }
+  EXPECT_EQ(block.num_rebuilds(*context), 1);
+  block.get_threshold_input_port().FixValue(context.get(), Eigen::Vector3d(-1.0, 0.0, 0.0));
+  EXPECT_THAT(ThrowMessage([&] { block.get_field_output_port().Eval(*context); }),
+              ::testing::HasSubstr("input 'threshold': ImplicitField::SetThresholdMotion: value"));
 }
 
 TEST(MetaballField, FixedSourceInADiagramBuildsOnce) {

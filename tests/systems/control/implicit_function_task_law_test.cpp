@@ -129,6 +129,67 @@ RC_GTEST_PROP(ImplicitFunctionTaskLaw, DesiredAccelerationAndBiasMatchFiniteDiff
   RC_ASSERT(std::abs(fd_vel - predicted_vel) <= 1e-5 * scale);
 }
 
+RC_GTEST_PROP(ImplicitFunctionTaskLaw, DerivativesHoldWithAMovingThreshold, ()) {
+  // An uncertainty margin moves the threshold: f = T(t) − Σψ, i.e. the sample's value gains
+  // T(t) − T₀, ∂f/∂t gains Ṫ and ∂²f/∂t² gains T̈ (ImplicitField::SetThresholdMotion). Along
+  // q(τ) the law's ẍ_IF^des is still d/dτ ẋ_IF^des and J̇_IF q̇ + J_IF q̈ still d/dτ ẋ_IF
+  // (eqs. 13–17 with the moving threshold), and ẋ_IF − ẋ_IF^des is df/dτ / s.
+  const TwoLinkArm arm;
+  MovingSphere sphere = RandomSphere();
+  const Eigen::Vector2d q = M_PI * RandomVector(2);
+  const Eigen::Vector2d qd = RandomVector(2);
+  const Eigen::Vector2d qdd = RandomVector(2);
+  const double t = 3.0 * RandomVector(1)(0);
+  Eigen::Vector3d dir = RandomVector(3);
+  RC_PRE(dir.norm() > 0.1);
+  sphere.center0 = arm.Position(q) -
+                   (sphere.radius + 0.05 * RandomVector(1)(0)) * dir.normalized() -
+                   (sphere.Center(t) - sphere.center0);
+  const double a = 0.02 * RandomVector(1)(0), w = 2.0 + 10.0 * std::abs(RandomVector(1)(0));
+  const auto threshold = [&](double tau) {  // T(τ) − T₀ and its rates
+    return Eigen::Vector3d(a * std::sin(w * tau), a * w * std::cos(w * tau),
+                           -a * w * w * std::sin(w * tau));
+  };
+  const ImplicitFunctionTaskLaw law(2, {.kp = 25.0, .kd = 10.0});
+  auto evaluate = [&](double tau, TaskSpec* task) {
+    const Eigen::Vector2d qt = q + qd * tau + 0.5 * qdd * tau * tau;
+    const Eigen::Vector2d vt = qd + qdd * tau;
+    multibody::RobotDynamics d(2);
+    arm.Fill(qt, vt, &d);
+    const Eigen::Matrix<double, 3, Eigen::Dynamic> jdot = arm.JacobianDerivative(qt, vt);
+    ImplicitFieldSample sample = sphere.Sample(d.tool_position, t + tau);
+    const Eigen::Vector3d moved = threshold(t + tau);
+    sample.value += moved[0];
+    sample.time_derivative += moved[1];
+    sample.second_time_derivative += moved[2];
+    return std::pair(law.Compute(sample, d, task, &jdot), sample.value);
+  };
+  TaskSpec task = law.MakeTaskSpec(), scratch = law.MakeTaskSpec();
+  const auto [s0, f0] = evaluate(0.0, &task);
+  RC_PRE(s0.active && s0.jacobian_norm > 0.05);
+  RC_ASSERT(s0.feed_forward);
+  const double h = 1e-5;
+  auto central = [&](double step, double* des, double* vel, double* level) {
+    const auto [sp, fp] = evaluate(step, &scratch);
+    const auto [sm, fm] = evaluate(-step, &scratch);
+    *des = (sp.desired_velocity - sm.desired_velocity) / (2 * step);
+    *vel = (sp.velocity - sm.velocity) / (2 * step);
+    *level = (fp - fm) / (2 * step);
+    return sp.active && sm.active;
+  };
+  double des_h = 0, vel_h = 0, f_h = 0, des_h2 = 0, vel_h2 = 0, f_h2 = 0;
+  RC_PRE(central(h, &des_h, &vel_h, &f_h) && central(h / 2, &des_h2, &vel_h2, &f_h2));
+  const double fd_des = (4 * des_h2 - des_h) / 3;
+  const double fd_vel = (4 * vel_h2 - vel_h) / 3;
+  const double fd_level = (4 * f_h2 - f_h) / 3;
+  const double predicted_vel = (task.jacobian * qdd)(0) + task.bias_acceleration(0);
+  const double scale = 1.0 + std::abs(fd_des) + std::abs(fd_vel);
+  RC_ASSERT(std::abs(fd_des - s0.desired_acceleration) <= 1e-5 * scale);
+  RC_ASSERT(std::abs(fd_vel - predicted_vel) <= 1e-5 * scale);
+  RC_ASSERT(std::abs(fd_level - s0.jacobian_norm * (s0.velocity - s0.desired_velocity)) <=
+            1e-6 * (1.0 + std::abs(fd_level)));
+}
+
 /// Closed loop on a point mass (J = I, A = m I, gravity compensated): RK4 of the IF task through
 /// the hierarchy. Returns f at each step.
 std::vector<double> SimulatePointMass(const MovingSphere& sphere, bool has_motion,
