@@ -9,6 +9,7 @@ dac_add_library(diagrams
     planar_scenario.cpp
     planar_unknown_motion.cpp
     planar_known_motion.cpp
+    surface_compensation.cpp
     lwr_phantom.cpp
     lwr_phantom_deploy.cpp
   DEPS dac::framework dac::primitives dac::multibody dac::constraints dac::constraint_blocks

@@ -107,9 +107,18 @@ ExperimentDiagram BuildLwrPhantom(const LwrPhantomConfig& c, const RobotChoice& 
   b.Connect(true_surface->get_cloud_output_port(), true_field->get_cloud_input_port());
 
   // What the controller sees.
-  auto* field = b.AddNamedSystem<constraints::MetaballField>("field", c.field);
+  const bool compensated = !c.predicted && c.compensation.Enabled(c.sensor.latency);
+  if (compensated && c.sensor.point_dropout > 0.0) {
+    throw std::invalid_argument(
+        "lwr_phantom: 'compensation.model' needs the sensor's points to correspond to the "
+        "template's ('sensor.point_dropout' = 0, got " +
+        std::to_string(c.sensor.point_dropout) + "); set 'compensation.model: off'");
+  }
+  const systems::OutputPortOf<constraints::ImplicitField>* field_output = nullptr;
   if (c.predicted) {
+    auto* field = b.AddNamedSystem<constraints::MetaballField>("field", c.field);
     b.Connect(phantom->get_cloud_output_port(), field->get_cloud_input_port());
+    field_output = &field->get_field_output_port();
   } else {
     Eigen::Matrix3Xd reference(3, phantom->num_markers());
     for (int k = 0; k < phantom->num_markers(); ++k) {
@@ -118,23 +127,36 @@ ExperimentDiagram BuildLwrPhantom(const LwrPhantomConfig& c, const RobotChoice& 
     }
     constraints::MarkerTemplateOptions marker_options = c.markers;
     marker_options.velocity_input = false;
-    auto* surface = b.AddNamedSystem<constraints::MarkerTemplateSource>(
-        "surface", constraints::PointCloud(phantom->rest_positions()), reference, marker_options);
+    const constraints::PointCloud rest(phantom->rest_positions());
+    auto* surface = b.AddNamedSystem<constraints::MarkerTemplateSource>("surface", rest, reference,
+                                                                        marker_options);
     b.Connect(phantom->get_markers_output_port(), surface->get_markers_input_port());
     auto* sensor = b.AddNamedSystem<constraints::SampledCloudSensor>("sensor", c.sensor);
     b.Connect(surface->get_cloud_output_port(), sensor->get_cloud_input_port());
-    b.Connect(sensor->get_cloud_output_port(), field->get_cloud_input_port());
+    if (compensated) {
+      // The sensor's points are the template's, moved: the template is its own reference.
+      const CompensatedField compensation =
+          AddCompensatedField(&b, sensor->get_cloud_output_port(), rest, rest.positions(), c.field,
+                              c.compensation, phantom->RestPoint(0.0, 0.0),
+                              c.phantom.normal.normalized(), c.controller.disengage_level);
+      field_output = &compensation.field->get_field_output_port();
+    } else {
+      auto* field = b.AddNamedSystem<constraints::MetaballField>("field", c.field);
+      b.Connect(sensor->get_cloud_output_port(), field->get_cloud_input_port());
+      field_output = &field->get_field_output_port();
+    }
   }
 
   // The hands-on controller (eq. 20 / 21), sampled at the controller period.
   control::HandsOnControllerOptions controller_options = c.controller;
-  controller_options.implicit_function.use_feed_forward = c.predicted;
+  controller_options.implicit_function.use_feed_forward =
+      c.predicted || (compensated && c.compensation.feed_forward);
   auto* controller =
       b.AddNamedSystem<control::HandsOnController>("controller", n, controller_options);
   b.Connect(AddControllerDynamics(&b, c.plant, model, robot),
             controller->get_dynamics_input_port());
   b.Connect(robot->get_robot_state_output_port(), controller->get_robot_state_input_port());
-  b.Connect(field->get_field_output_port(), controller->get_field_input_port());
+  b.Connect(*field_output, controller->get_field_input_port());
   // torque_hold → robot.torque, with the plant's torque effects when on (plant_effects.h).
   const systems::OutputPortOf<Eigen::VectorXd> delivered_torque = AddPlantTorquePath(
       &b, c.plant, controller->get_torque_output_port(), c.controller_period, robot);
@@ -162,7 +184,7 @@ ExperimentDiagram BuildLwrPhantom(const LwrPhantomConfig& c, const RobotChoice& 
   b.ExportOutput(controller->get_last_switch_output_port(), "last_switch");
   b.ExportOutput(delivered_torque, "torque");
   b.ExportOutput(true_field->get_field_output_port(), "true_field");
-  b.ExportOutput(field->get_field_output_port(), "field");
+  b.ExportOutput(*field_output, "field");
   b.ExportOutput(robot->get_robot_state_output_port(), "robot_state");
 
   const double threshold = constraints::ImplicitField(c.field).threshold();

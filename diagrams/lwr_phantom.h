@@ -8,7 +8,13 @@
 ///   predicted   (eq. 15): phantom.cloud → field (MetaballField)
 ///   unpredicted (eq. 17): phantom.markers → surface (MarkerTemplateSource: the phantom's rest
 ///                         surface moved rigidly with the two markers) → sensor
-///                         (SampledCloudSensor, 40 Hz) → field (MetaballField)
+///                         (SampledCloudSensor, 40 Hz, its latency) → field (MetaballField)
+///     compensated (compensation: on, or auto — the default — with sensor.latency > 0): sensor →
+///                         predictor
+///                         (SurfaceMotionPredictor: the surface predicted from its capture time
+///                         to now, with rates) → field, and predictor.uncertainty → margin
+///                         (UncertaintyMargin) → field.threshold (surface_compensation.h); the
+///                         controller then uses eq. (15) on the prediction
 ///   actuator → true_surface (PhantomDynamics, same dynamics, finer points) → true_field
 ///                         (measurement of the clearance only)
 ///   robot.dynamics, robot.robot_state, field → controller (HandsOnController: free ↔
@@ -29,6 +35,7 @@
 
 #include "dac/diagrams/experiment_diagram.h"
 #include "dac/diagrams/plant_effects.h"
+#include "dac/diagrams/surface_compensation.h"
 #include "dac/systems/constraints/implicit_field.h"
 #include "dac/systems/constraints/marker_template_source.h"
 #include "dac/systems/constraints/phantom_dynamics.h"
@@ -55,6 +62,9 @@ struct LwrPhantomConfig {
   bool predicted = false;        ///< true: eq. (15) on the phantom's motion; false: eq. (17)
   constraints::MarkerTemplateOptions markers;
   constraints::SampledCloudSensorOptions sensor;
+  /// Latency compensation of the sensed surface (unpredicted only; by default wherever
+  /// sensor.latency > 0); needs corresponding points (sensor.point_dropout = 0).
+  CompensationConfig compensation;
   constraints::ImplicitFieldOptions field;
   control::HandsOnControllerOptions controller;
   HandConfig hand;

@@ -11,9 +11,10 @@ name: robustness
 scenario: lwr_phantom
 base:
   run: {duration: 6.2, integrator: rk3}   # see README.md here: rk3 suits the plant effects
+  compensation: {model: constant_acceleration}  # the latency compensation (the default where latency > 0)
 parameters:
   sensor.latency: {range: [0.0, 0.15]}          # s (the paper's tracker: a few ms)
-  sensor.noise_sigma: {range: [0.0, 0.001]}     # m per marker coordinate
+  sensor.noise_sigma: {range: [0.0, 0.001]}     # m per coordinate of each sensed point
   sensor.frame_dropout: {range: [0.0, 0.3]}     # probability a 40 Hz frame is lost
   actuator.amplitude: {range: [0.005, 0.02]}    # m (the paper's: 0.01)
   actuator.frequency_hz: {range: [0.2, 0.9]}    # Hz (the paper's: 0.45)

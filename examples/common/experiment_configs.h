@@ -176,6 +176,30 @@ void VisitSensor(V& v, constraints::SampledCloudSensorOptions& o) {
   });
 }
 
+/// Latency compensation of a tracked surface (diagrams/surface_compensation.h).
+template <class V>
+void VisitCompensation(V& v, diagrams::CompensationConfig& c) {
+  v.Section("compensation", [&](V& s) {
+    std::string model = diagrams::CompensationModelName(c);
+    s.Choice("model", model, {"auto", "off", "constant_acceleration", "quasi_periodic"});
+    diagrams::SetCompensationModel(model, &c);
+    s.Boolean("feed_forward", c.feed_forward);
+    auto& f = c.predictor.filter;
+    s.Number("measurement_sigma", f.measurement_sigma, Limits::Positive());
+    s.Number("jerk_psd", f.jerk_psd, Limits::NonNegative());
+    s.Integer("harmonics", f.harmonics);
+    s.Check(f.harmonics >= 1 && f.harmonics <= 4, "harmonics",
+            "must be 1 to 4, got " + std::to_string(f.harmonics));
+    s.Number("initial_frequency_hz", f.initial_frequency_hz, Limits::Positive());
+    s.Number("max_horizon", f.max_horizon, Limits::Positive());
+    s.Number("restart_after", f.restart_after, Limits::Positive());
+    s.Number("max_future", c.predictor.max_future, Limits::NonNegative());
+    s.Number("blend_time", c.predictor.blend_time, Limits::NonNegative());
+    s.Number("margin_gain", c.margin_gain, Limits::NonNegative());
+    s.Number("max_margin", c.max_margin, Limits::Positive());
+  });
+}
+
 template <class V>
 void VisitImplicitFunction(V& v, control::ImplicitFunctionTaskLaw::Parameters& p) {
   v.Section("implicit_function", [&](V& s) {
@@ -290,6 +314,12 @@ void VisitFields(V& v, LwrPhantomExampleConfig& c) {
   v.Section("markers",
             [&](V& m) { m.Number("hold_period", s.markers.hold_period, Limits::NonNegative()); });
   VisitSensor(v, s.sensor);
+  VisitCompensation(v, s.compensation);
+  v.Check(!s.compensation.Enabled(s.sensor.latency) || s.predicted || s.sensor.point_dropout == 0.0,
+          "compensation",
+          "'compensation.model' needs corresponding points: 'sensor.point_dropout' must be 0 "
+          "(got " +
+              std::to_string(s.sensor.point_dropout) + "), or set 'compensation.model: off'");
   VisitField(v, s.field);
   const double threshold = constraints::ImplicitField(s.field).threshold();
   auto& o = s.controller;

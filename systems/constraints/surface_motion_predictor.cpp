@@ -1,5 +1,6 @@
 #include "dac/systems/constraints/surface_motion_predictor.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -29,6 +30,9 @@ const SurfaceMotionPredictorOptions& Validated(const SurfaceMotionPredictorOptio
   }
   if (!(std::isfinite(o.max_future) && o.max_future >= 0.0)) {
     bad("max_future", o.max_future, "must be finite and >= 0");
+  }
+  if (!(std::isfinite(o.blend_time) && o.blend_time >= 0.0)) {
+    bad("blend_time", o.blend_time, "must be finite and >= 0");
   }
   return o;
 }
@@ -144,8 +148,24 @@ void SurfaceMotionPredictor::Update(const Context& context, State* next) const {
     ++s.invalid;
     return;
   }
+  // The output now, which the correction fades out.
+  std::array<ChannelPrediction, kChannels> now{};
+  const bool was_initialised = s.filter.initialised();
+  for (int j = 0; j < kChannels; ++j) {
+    ChannelPrediction& n = now[static_cast<std::size_t>(j)];
+    PredictChannel(s, j, context.get_time(), &n);
+    ChannelPrediction raw;
+    s.filter.Predict(j, context.get_time(), &raw);
+    n.acceleration = raw.acceleration;  // the model's, without the blend's own terms
+  }
   switch (s.filter.Update(stamp, z)) {
     case SampleVerdict::kAccepted:
+      ++s.accepted;
+      if (was_initialised) {
+        s.blend_from = now;
+        s.blend_start = context.get_time();
+      }
+      break;
     case SampleVerdict::kInitialised:
       ++s.accepted;
       break;
@@ -163,8 +183,47 @@ void SurfaceMotionPredictor::Update(const Context& context, State* next) const {
   }
 }
 
+namespace {
+
+// The quintic smoothstep w(s) = 10s³ − 15s⁴ + 6s⁵ on [0, 1] and its first two derivatives in t
+// (s = τ / T): w(0) = 0, w(1) = 1, ẇ and ẅ zero at both ends (C²).
+Eigen::Vector3d Smoothstep(double tau, double duration) {
+  if (!(tau < duration)) return {1.0, 0.0, 0.0};
+  const double x = std::max(tau, 0.0) / duration;
+  const double x2 = x * x;
+  return {x2 * x * (10.0 - 15.0 * x + 6.0 * x2), 30.0 * x2 * (1.0 - x) * (1.0 - x) / duration,
+          60.0 * x * (1.0 - x) * (1.0 - 2.0 * x) / (duration * duration)};
+}
+
+}  // namespace
+
+void SurfaceMotionPredictor::PredictChannel(const SurfaceMotionPredictorState& state, int channel,
+                                            double t, ChannelPrediction* out) const {
+  state.filter.Predict(channel, t, out);
+  const double tau = t - state.blend_start;
+  if (!(options_.blend_time > 0.0) || !(tau < options_.blend_time)) return;
+  const Eigen::Vector3d w = Smoothstep(tau, options_.blend_time);
+  const ChannelPrediction& b = state.blend_from[static_cast<std::size_t>(channel)];
+  // y = w y_new + (1 − w) y_old, y_old = y_b + ẏ_b τ + ½ a_b τ² (header), a_b the old filter's
+  // own acceleration (the output's, mid-blend, holds ẅ Δy, which continued would drift by cm).
+  // The variance's old path only grows, V_old = V_b + max(V̇_b, 0) τ.
+  const auto mix = [&](double y_old, double r_old, double a_old, double& value, double& rate,
+                       double& accel) {
+    const double dy = value - y_old, dr = rate - r_old;
+    accel = w[2] * dy + 2.0 * w[1] * dr + w[0] * accel + (1.0 - w[0]) * a_old;
+    rate = w[1] * dy + w[0] * rate + (1.0 - w[0]) * r_old;
+    value = w[0] * value + (1.0 - w[0]) * y_old;
+  };
+  mix(b.value + b.rate * tau + 0.5 * b.acceleration * tau * tau, b.rate + b.acceleration * tau,
+      b.acceleration, out->value, out->rate, out->acceleration);
+  const double v_rate = std::max(b.variance_rate, 0.0);
+  mix(b.variance + v_rate * tau, v_rate, 0.0, out->variance, out->variance_rate,
+      out->variance_acceleration);
+}
+
 void SurfaceMotionPredictor::CalcPrediction(const Context& context, Prediction* out) const {
-  const MotionPredictor& filter = GetState(context).filter;
+  const SurfaceMotionPredictorState& state = GetState(context);
+  const MotionPredictor& filter = state.filter;
   FrameMotion& motion = out->motion;
   motion.has_rates = true;
   if (!filter.initialised()) {  // the reference pose, at rest, unknown
@@ -179,14 +238,14 @@ void SurfaceMotionPredictor::CalcPrediction(const Context& context, Prediction* 
   double v_c = 0.0, vdot_c = 0.0, vddot_c = 0.0, v_r = 0.0, vdot_r = 0.0, vddot_r = 0.0;
   ChannelPrediction p;
   for (int j = 0; j < 3; ++j) {
-    filter.Predict(j, t, &p);
+    PredictChannel(state, j, t, &p);
     motion.translation[j] = p.value;
     motion.translation_rate[j] = p.rate;
     motion.translation_acceleration[j] = p.acceleration;
     v_c += p.variance;
     vdot_c += p.variance_rate;
     vddot_c += p.variance_acceleration;
-    filter.Predict(3 + j, t, &p);
+    PredictChannel(state, 3 + j, t, &p);
     const double to_a = 0.5 / radius_;  // channel = 2ρ a
     a[j] = to_a * p.value;
     adot[j] = to_a * p.rate;

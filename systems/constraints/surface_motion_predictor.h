@@ -32,6 +32,14 @@
 ///                time; R = (I − A)⁻¹ (I + A), A = [a]×, and exactly
 ///                Ṙ = (I − A)⁻¹ Ȧ (I + R),   R̈ = (I − A)⁻¹ (Ä (I + R) + 2 Ȧ Ṙ).
 ///   uncertainty  σ_c = √(Σ V(cⱼ)), σ_r = √(Σ V(2ρaⱼ)), with their exact time derivatives.
+///   blend        a frame's correction does not jump the surface: for τ = t − t_u < blend_time
+///                after the update at t_u every channel (value, rates, variance) is
+///                y = w y_new + (1 − w) y_old, where y_old continues the output as it was at t_u
+///                (y_old = y + ẏ τ + ½ a τ², a the old filter's acceleration: value and rate
+///                stay continuous across the update, also when frames come within a blend, and a
+///                constant-acceleration path stays exact) and the quintic smoothstep
+///                w(τ/blend_time) fades it out (exact derivatives):
+///                ẏ = ẇ Δy + w ẏ_new + (1 − w) ẏ_old,  ÿ = ẅ Δy + 2 ẇ Δẏ + w ÿ_new + (1 − w) ÿ_old.
 ///
 /// Bad frames never move the forbidden region; each is counted and ignored: a size other than
 /// the reference's M or a fit that fails (kInvalid), a capture time older than the last
@@ -44,7 +52,9 @@
 /// max_future < 0 or not finite, the filter's options (MotionPredictor), the reference's
 /// geometry (RigidPointFit), a reference of more than max points.
 
+#include <array>
 #include <cstdint>
+#include <limits>
 
 #include <Eigen/Core>
 
@@ -60,12 +70,19 @@ struct SurfaceMotionPredictorOptions {
   MotionPredictorOptions filter;  ///< the motion model and its noise (channel units: m)
   double update_period = 1e-3;    ///< s; how often the input is checked for a new frame
   double max_future = 0.005;      ///< s; a capture time further ahead of the clock is ignored
+  /// s; each frame's correction is blended in over this time (0: the output jumps by the
+  /// innovation at the update, e.g. several mm after lost frames)
+  double blend_time = 0.05;
 };
 
 /// The predictor's abstract state (public so tests and loggers can read it).
 struct SurfaceMotionPredictorState {
   MotionPredictor filter;
-  bool has_stamp = false;   ///< a frame has been seen
+  /// Each channel's output (value, rates, variance and its rates) when the last frame was
+  /// accepted: the trajectory the blend fades out, continued as its second-order Taylor series.
+  std::array<ChannelPrediction, 6> blend_from{};
+  double blend_start = -std::numeric_limits<double>::infinity();  ///< when that frame came
+  bool has_stamp = false;                                         ///< a frame has been seen
   double last_stamp = 0.0;  ///< the timestamp of the last frame seen (accepted or not)
   std::int64_t accepted = 0;
   std::int64_t invalid = 0;
@@ -123,6 +140,9 @@ class SurfaceMotionPredictor final : public systems::LeafSystem {
   };
   int DeclarePredictionCache();
   void Update(const systems::Context& context, systems::State* next) const;
+  /// Channel j's output at t from a state (the filter's prediction blended with blend_from).
+  void PredictChannel(const SurfaceMotionPredictorState& state, int channel, double t,
+                      ChannelPrediction* out) const;
   void CalcPrediction(const systems::Context& context, Prediction* out) const;
   void CalcStatus(const systems::Context& context, Eigen::VectorXd* status) const;
 

@@ -91,22 +91,32 @@ TEST(PlanarUnknownMotion, ErrorDecaysAfterEachSensorUpdateAndXTracksTheSinusoid)
 }
 
 // One 30 s run of each kind: the operator's script engages near 4 s and pulls away near 25.5 s.
+// The markers' run as the paper's (eq. 17 on the last frame: the default, the tracker has no
+// latency), the same with the latency compensation switched on, and the known motion (eq. 15).
 class LwrPhantom : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
+    const auto on = OutputDir("lwr_compensation_on") / "on.yaml";
+    std::ofstream(on) << "compensation: {model: constant_acceleration}\n";
     unpredicted_ = new ExampleRun(RunExample("dac_lwr_phantom", "lwr_phantom",
                                              "--duration 30 --unpredicted", "lwr_unpredicted"));
+    compensated_ = new ExampleRun(RunExample("dac_lwr_phantom", "lwr_phantom",
+                                             "--duration 30 --unpredicted --config " + on.string(),
+                                             "lwr_compensated"));
     predicted_ = new ExampleRun(
         RunExample("dac_lwr_phantom", "lwr_phantom", "--duration 30 --predicted", "lwr_predicted"));
   }
   static void TearDownTestSuite() {
     delete unpredicted_;
+    delete compensated_;
     delete predicted_;
   }
   static ExampleRun* unpredicted_;
+  static ExampleRun* compensated_;
   static ExampleRun* predicted_;
 };
 ExampleRun* LwrPhantom::unpredicted_ = nullptr;
+ExampleRun* LwrPhantom::compensated_ = nullptr;
 ExampleRun* LwrPhantom::predicted_ = nullptr;
 
 TEST_F(LwrPhantom, EngagesAndDisengagesAtTheLevelSetThresholds) {
@@ -123,7 +133,8 @@ TEST_F(LwrPhantom, EngagesAndDisengagesAtTheLevelSetThresholds) {
     EXPECT_GT(last_disengage, 23.0);
     EXPECT_LT(last_disengage, 28.0);  // while the hand pulls away (25.5-27 s)
     // A switch happens at the threshold (the witness locates it), or, when the 40 Hz field
-    // jumped across it, at the controller tick after that sensor frame (within 1 ms), past it.
+    // jumped across it, at the controller tick after that sensor frame (within 1 ms), past it;
+    const double jump_lag = 1e-3;
     auto check = [&](const char* times_key, const char* levels_key, double level_threshold,
                      double side) {
       for (std::size_t i = 0; i < s[levels_key].size(); ++i) {
@@ -132,7 +143,7 @@ TEST_F(LwrPhantom, EngagesAndDisengagesAtTheLevelSetThresholds) {
         if (std::abs(level - level_threshold) <= 1e-3 * threshold) continue;
         EXPECT_GT(side * (level - level_threshold), 0.0) << levels_key << " at t = " << time;
         const double since_frame = time - std::floor(time * 40.0 + 1e-9) / 40.0;
-        EXPECT_LE(since_frame, 1e-3 + 1e-6) << levels_key << " " << level << " at t = " << time;
+        EXPECT_LE(since_frame, jump_lag + 1e-6) << levels_key << " " << level << " at t = " << time;
       }
     };
     check("engage_times_s", "engage_levels", f_engage, -1.0);
@@ -151,7 +162,7 @@ TEST_F(LwrPhantom, EngagesAndDisengagesAtTheLevelSetThresholds) {
 }
 
 TEST_F(LwrPhantom, ToolNeverReachesTheTrueSurfaceEvenUnderTheTwentyNewtonPush) {
-  for (const ExampleRun* run : {unpredicted_, predicted_}) {
+  for (const ExampleRun* run : {unpredicted_, compensated_, predicted_}) {
     EXPECT_GT(run->summary["min_clearance_m"].get<double>(), 0.0);
     const std::vector<double> clearance = run->log.Column("clearance");
     const std::vector<double> force = run->log.Column("user_force");
@@ -168,6 +179,25 @@ TEST_F(LwrPhantom, KnownMotionTracksTheSurfaceBetterThanTheMarkers) {
   const double predicted = predicted_->summary["level_set_rms_engaged"].get<double>();
   const double unpredicted = unpredicted_->summary["level_set_rms_engaged"].get<double>();
   EXPECT_LT(predicted, unpredicted);
+}
+
+TEST_F(LwrPhantom, CompensationTracksTheSurfaceAsTheKnownMotionDoesAndKeepsTheFigures) {
+  const nlohmann::json& on = compensated_->summary;
+  const nlohmann::json& off = unpredicted_->summary;
+  // The predicted surface with eq. (15)'s feed-forward: the level set as steady as with the known
+  // motion (0.16 vs 0.28; the markers' eq. 17 alone: 0.76).
+  EXPECT_LT(on["level_set_rms_engaged"].get<double>(),
+            predicted_->summary["level_set_rms_engaged"].get<double>());
+  EXPECT_LT(on["level_set_rms_engaged"].get<double>(),
+            0.5 * off["level_set_rms_engaged"].get<double>());
+  // The flagship's figures: the engage within 50 ms of the paper's markers run, the clearance
+  // to the true surface at least 9 mm. The 20 N pull-away does not escape the steadier
+  // constraint (the markers' run escapes on its lag at 25.63 s, the known motion's at 26.9 s):
+  // no release before the hand pulls away (25.5 s).
+  ASSERT_GE(on["engage_times_s"].size(), 1u);
+  EXPECT_NEAR(on["engage_times_s"][0].get<double>(), off["engage_times_s"][0].get<double>(), 0.05);
+  EXPECT_GE(on["min_clearance_m"].get<double>(), 0.009);
+  for (const auto& t : on["disengage_times_s"]) EXPECT_GT(t.get<double>(), 25.5);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 // never move the surface; a restarted sender restarts the filter.
 #include "dac/systems/constraints/surface_motion_predictor.h"
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -258,6 +259,43 @@ TEST(SurfaceMotionPredictor, AFrameGapGrowsSigmaAndItShrinksBackWhenFramesReturn
   EXPECT_LT(rig.sigma()[0], 1.5 * before);
 }
 
+// The largest change of the predicted points from one 1 ms update to the next, over [from, to].
+double LargestStep(Rig* rig, double from, double to) {
+  rig->sim->AdvanceTo(from);
+  Eigen::Matrix3Xd last = rig->Predicted();
+  double largest = 0.0;
+  for (double t = from + 1e-3; t <= to + 1e-9; t += 1e-3) {
+    rig->sim->AdvanceTo(t);
+    const Eigen::Matrix3Xd now = rig->Predicted();
+    largest = std::max(largest, (now - last).colwise().norm().maxCoeff());
+    last = now;
+  }
+  return largest;
+}
+
+TEST(SurfaceMotionPredictor, TheCorrectionAfterLostFramesIsBlendedInNotJumped) {
+  // A fast motion (2 cm at 0.9 Hz, 0.11 m/s: 0.11 mm per ms) through 100 ms of latency and 8
+  // lost frames: the prediction over the gap drifts, and the next frame corrects it.
+  const Path c = [](double t) { return Eigen::Vector3d(0, 0, 0.02 * std::sin(5.65 * t)); };
+  const Path a = [](double) { return Eigen::Vector3d::Zero(); };
+  const auto lose = [](Tracker* t) { t->drop = [](long k) { return k >= 80 && k < 88; }; };
+  SurfaceMotionPredictorOptions jump;
+  jump.blend_time = 0.0;
+  Rig jumping(c, a, 0.1, jump, lose);
+  Rig blended(c, a, 0.1, {}, lose);
+  // Frame 88 (captured at 2.2 s) arrives at 2.3 s.
+  const double jumped = LargestStep(&jumping, 2.25, 2.35);
+  const double smooth = LargestStep(&blended, 2.25, 2.35);
+  EXPECT_GT(jumped, 1e-3);  // the innovation, in one update
+  EXPECT_LT(smooth, 4e-4);  // the surface's own 0.11 mm and ≤ 3.75 % of the innovation per ms
+  // and both are back on the surface within the constant-acceleration model's error over the
+  // 100–125 ms horizon (A ω³ Δ³ / 6 ≈ 1.3 mm here; the blend's fading adds ≤ 1 mm)
+  blended.sim->AdvanceTo(3.0);
+  jumping.sim->AdvanceTo(3.0);
+  EXPECT_LT((blended.Predicted() - blended.tracker->Pose(3.0)).colwise().norm().maxCoeff(), 2.5e-3);
+  EXPECT_LT((jumping.Predicted() - jumping.tracker->Pose(3.0)).colwise().norm().maxCoeff(), 1.5e-3);
+}
+
 TEST(SurfaceMotionPredictor, BadFramesAreCountedAndNeverMoveTheSurface) {
   const Path c = [](double t) { return Eigen::Vector3d(0.02 * t, 0, 0); };
   const Path a = [](double) { return Eigen::Vector3d::Zero(); };
@@ -310,6 +348,10 @@ TEST(SurfaceMotionPredictor, BadOptionsNameTheOption) {
   o.max_future = -1.0;
   EXPECT_THAT(ThrowMessage([&] { SurfaceMotionPredictor(PointCloud(Patch()), Patch(), o); }),
               ::testing::HasSubstr("options.max_future = -1"));
+  o = {};
+  o.blend_time = std::nan("");
+  EXPECT_THAT(ThrowMessage([&] { SurfaceMotionPredictor(PointCloud(Patch()), Patch(), o); }),
+              ::testing::HasSubstr("options.blend_time = nan"));
   EXPECT_THAT(ThrowMessage([&] {
                 SurfaceMotionPredictor(PointCloud(Patch()), Eigen::Matrix3Xd::Zero(3, 2));
               }),

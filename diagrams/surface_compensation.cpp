@@ -1,0 +1,79 @@
+#include "dac/diagrams/surface_compensation.h"
+
+#include <stdexcept>
+
+namespace dac::diagrams {
+
+constraints::SurfaceMotionPredictorOptions DefaultSurfacePredictorOptions() {
+  constraints::SurfaceMotionPredictorOptions o;
+  o.filter.model = constraints::MotionModel::kConstantAcceleration;
+  o.filter.measurement_sigma = 1e-5;
+  o.filter.jerk_psd = 0.1;
+  return o;
+}
+
+std::string CompensationModelName(const CompensationConfig& config) {
+  if (config.mode == CompensationMode::kAuto) return "auto";
+  if (config.mode == CompensationMode::kOff) return "off";
+  return std::string(constraints::ToString(config.predictor.filter.model));
+}
+
+void SetCompensationModel(const std::string& name, CompensationConfig* config) {
+  using constraints::MotionModel;
+  for (const MotionModel model :
+       {MotionModel::kConstantAcceleration, MotionModel::kQuasiPeriodic}) {
+    if (name == constraints::ToString(model)) {
+      config->mode = CompensationMode::kOn;
+      config->predictor.filter.model = model;
+      return;
+    }
+  }
+  if (name == "auto") {
+    config->mode = CompensationMode::kAuto;
+    config->predictor.filter.model = constraints::MotionModel::kConstantAcceleration;
+    return;
+  }
+  if (name != "off") {
+    throw std::invalid_argument("compensation model '" + name +
+                                "' is not one of auto, off, constant_acceleration, quasi_periodic");
+  }
+  config->mode = CompensationMode::kOff;
+}
+
+CompensatedField AddCompensatedField(systems::DiagramBuilder* b,
+                                     const systems::OutputPortOf<constraints::PointCloud>& measured,
+                                     const constraints::PointCloud& body,
+                                     const Eigen::Matrix3Xd& reference,
+                                     const constraints::ImplicitFieldOptions& field_options,
+                                     const CompensationConfig& config,
+                                     const Eigen::Vector3d& inside, const Eigen::Vector3d& outward,
+                                     double min_threshold, const std::string& prefix) {
+  CompensatedField out;
+  out.predictor = b->AddNamedSystem<constraints::SurfaceMotionPredictor>(
+      prefix + "predictor", body, reference, config.predictor);
+  b->Connect(measured, out.predictor->get_measured_input_port());
+
+  // s₀ = ‖∇f‖ on the zero set of the body's own field (measured once, at the body's pose).
+  const constraints::ImplicitField body_field(body, field_options);
+  constraints::UncertaintyMarginOptions margin_options;
+  margin_options.gain = config.margin_gain;
+  margin_options.max_margin = config.max_margin;
+  margin_options.nominal_threshold = body_field.nominal_threshold();
+  margin_options.gradient_scale =
+      constraints::UncertaintyMargin::GradientScaleAlong(body_field, inside, outward);
+  margin_options.min_threshold = min_threshold;
+  out.margin = b->AddNamedSystem<constraints::UncertaintyMargin>(prefix + "margin", margin_options);
+  b->Connect(out.predictor->get_uncertainty_output_port(),
+             out.margin->get_uncertainty_input_port());
+
+  out.field = b->AddNamedSystem<constraints::MetaballField>(
+      prefix + "field", field_options,
+      constraints::MetaballFieldInputs{.frame_motion = true, .threshold = true});
+  b->Connect(out.predictor->get_template_output_port(), out.field->get_cloud_input_port());
+  b->Connect(out.predictor->get_frame_motion_output_port(),
+             out.field->get_frame_motion_input_port());
+  b->Connect(out.margin->get_threshold_output_port(), out.field->get_threshold_input_port());
+  return out;
+}
+
+}  // namespace dac::diagrams

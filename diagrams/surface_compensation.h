@@ -1,0 +1,78 @@
+#pragma once
+/// AddCompensatedField — the constraint field of a tracked surface, compensated for the
+/// tracker's latency: the sub-diagram that the LWR scenarios (simulated and deployed) put between
+/// what the sensor delivers and the controller.
+///
+///   measured (PointCloud: the body's reference points, timestamp = capture time)
+///     → predictor (SurfaceMotionPredictor: the body's rigid motion, predicted to now)
+///     → field (MetaballField over predictor.template, moved by predictor.frame_motion)
+///   predictor.uncertainty → margin (UncertaintyMargin: m ≈ k σ) → field.threshold
+///
+/// The field then carries the prediction's rates (eq. 15's ∂f/∂t terms: the controller should
+/// use its feed-forward) and the margin's moving threshold (the zero set ≈ m further out).
+
+#include <string>
+
+#include <Eigen/Core>
+
+#include "dac/systems/constraints/implicit_field.h"
+#include "dac/systems/constraints/metaball_field.h"
+#include "dac/systems/constraints/point_cloud.h"
+#include "dac/systems/constraints/surface_motion_predictor.h"
+#include "dac/systems/constraints/uncertainty_margin.h"
+#include "dac/systems/framework/diagram_builder.h"
+
+namespace dac::diagrams {
+
+/// The predictor's defaults for a tracked rigid surface: a constant-acceleration filter whose
+/// white jerk (0.1 m²/s⁵) follows the LWR phantom's fastest studied motion (2 cm at 0.9 Hz:
+/// jerk amplitude 0.6 m/s³) and whose 10 µm per frame is what a fit over many tracked points
+/// leaves of their noise (e.g. 0.2 mm per point over the phantom's 1681 points: 5 µm).
+constraints::SurfaceMotionPredictorOptions DefaultSurfacePredictorOptions();
+
+/// Whether a scenario compensates: kAuto where its sensor path has a latency to compensate (the
+/// paper's runs, whose tracker lags by a few ms, stay eq. 17 on the last frame), kOff never,
+/// kOn always.
+enum class CompensationMode { kAuto, kOff, kOn };
+
+/// The `compensation` config section of the scenarios that track a surface.
+struct CompensationConfig {
+  CompensationMode mode = CompensationMode::kAuto;
+  /// Whether it compensates, given the latency its sensor path is known to have (s).
+  bool Enabled(double latency) const {
+    return mode == CompensationMode::kOn || (mode == CompensationMode::kAuto && latency > 0.0);
+  }
+  constraints::SurfaceMotionPredictorOptions predictor = DefaultSurfacePredictorOptions();
+  /// Use the prediction's rates as eq. (15)'s feed-forward (ẋ_IF^des, ẍ_IF^des); false: eq. (17)
+  /// on the predicted surface (the feedback alone, as the paper's unknown-motion controller).
+  bool feed_forward = true;
+  double margin_gain = 2.0;  ///< k (standard deviations)
+  double max_margin = 5e-4;  ///< M (m); bounded by the controller's disengage level
+};
+
+/// "auto", "off", or the model's name (constraints::ToString(MotionModel)) when on.
+std::string CompensationModelName(const CompensationConfig& config);
+/// Sets the mode and the model from a name; throws std::invalid_argument listing the names.
+void SetCompensationModel(const std::string& name, CompensationConfig* config);
+
+struct CompensatedField {
+  constraints::SurfaceMotionPredictor* predictor = nullptr;
+  constraints::UncertaintyMargin* margin = nullptr;
+  constraints::MetaballField* field = nullptr;
+};
+
+/// Adds "predictor", "margin" and "field" (names prefixed by `prefix`) and connects `measured`.
+/// body: the template's points; reference: the points `measured` delivers (3×M) in the same
+/// pose. The margin's gradient scale is measured on the template's field along `outward` from
+/// `inside` (a point of the forbidden region, e.g. a template point); min_threshold is the level
+/// the margin's threshold must stay above (the controller's disengage level).
+CompensatedField AddCompensatedField(systems::DiagramBuilder* builder,
+                                     const systems::OutputPortOf<constraints::PointCloud>& measured,
+                                     const constraints::PointCloud& body,
+                                     const Eigen::Matrix3Xd& reference,
+                                     const constraints::ImplicitFieldOptions& field_options,
+                                     const CompensationConfig& config,
+                                     const Eigen::Vector3d& inside, const Eigen::Vector3d& outward,
+                                     double min_threshold, const std::string& prefix = "");
+
+}  // namespace dac::diagrams
