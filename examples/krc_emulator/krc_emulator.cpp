@@ -5,7 +5,7 @@
 //                    [--reorder-rate p] [--corrupt-rate p] [--wrong-size-rate p]
 //                    [--late-send-ms d] [--late-send-rate p] [--force-mon-at S] [--faults-from S]
 //                    [--seed N] [--urdf PATH] [--q0 a,b,c,d,e,f,g]
-//                    [--armature-estimate]
+//                    [--armature-estimate] [--answer-wait-ms D]
 //
 // Sends a measurement to the PC at HOST:PORT every cycle, applies the PC's torque commands to
 // the simulated robot (plus its own gravity compensation, as the KRC does) and stops by itself
@@ -13,7 +13,10 @@
 // end. --armature-estimate adds the LWR's rotor inertia estimate (multibody::
 // Lwr4PlusArmatureEstimate, as the simulated experiments do) to the emulated arm: without it the
 // wrist's inertia is the link's alone (≈ 1e-4 kg m²) and a controller written for the real arm
-// can make it chatter. Exit status: 0 after a run, 2 for bad arguments, 1 for any other error.
+// can make it chatter. --answer-wait-ms D (tests only: lockstep) lets a cycle whose answer has not
+// arrived wait up to D ms more for it, so that a stalled host never makes an answer late and two
+// runs are the same cycle for cycle (KrcEmulatorConfig::answer_wait). Exit status: 0 after a run, 2
+// for bad arguments, 1 for any other error.
 #include <csignal>
 #include <cstdio>
 #include <exception>
@@ -82,6 +85,10 @@ int main(int argc, char** argv) {
   app.add_option("--urdf", urdf, "robot model (7 joints)")->check(CLI::ExistingFile);
   app.add_option("--q0", q0, "initial joint positions (rad), 7 values")->delimiter(',');
   app.add_flag("--armature-estimate", armature, "add the LWR's rotor inertia estimate");
+  double answer_wait_ms = 0;
+  app.add_option("--answer-wait-ms", answer_wait_ms,
+                 "lockstep for tests: wait this long more for a late answer (a real KRC: 0)")
+      ->check(CLI::Range(0.0, 10000.0));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -97,6 +104,7 @@ int main(int argc, char** argv) {
     faults.late_send = late_send_ms * 1e-3;
     faults.force_monitor_at = force_mon_at;
     cfg.faults = faults;
+    cfg.answer_wait = answer_wait_ms * 1e-3;
     cfg.record = false;
     if (!q0.empty()) {
       cfg.initial_positions =

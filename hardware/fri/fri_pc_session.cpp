@@ -3,7 +3,10 @@
 namespace dac::hardware {
 
 FriPcSession::FriPcSession(const FriPcSessionConfig& config)
-    : socket_(config.bind), client_(config.client), t0_(std::chrono::steady_clock::now()) {
+    : socket_(config.bind),
+      client_(config.client),
+      t0_(std::chrono::steady_clock::now()),
+      accept_any_(config.accept_any_sender) {
   socket_.SetPeerFilter(config.krc);
 }
 
@@ -17,6 +20,10 @@ FriPcSession::Event FriPcSession::Receive(std::chrono::nanoseconds timeout) {
   if (r.status == UdpSocket::Status::kOk) {
     const auto d = fri::DecodeMeasurement(std::span<const std::uint8_t>(rx_.data(), r.size));
     if (d.ok()) {
+      if (!accept_any_ && !locked_) {  // the first valid sender: answer only it from now on
+        locked_ = r.from;
+        socket_.SetPeerFilter(r.from);
+      }
       if (client_.OnMeasurement(d.value(), now()) == FriClient::MeasurementVerdict::kAccepted) {
         reply_to_ = r.from;
         ev = Event::kMeasurement;

@@ -9,9 +9,17 @@
 ///     }
 ///   }
 ///
-/// Receive() decodes each datagram from the KRC (peer filter: krc address, any port if its port is
-/// 0); a datagram of the wrong size (including truncated ones), id or content is rejected with its
-/// DecodeError (last_error(), rejected(code)) and never reaches the client. After every wait it
+/// One KRC (secure by default): the session answers a single peer. With config.krc it takes
+/// datagrams from that address only (and that port, if not 0); the first datagram that passes the
+/// codec's checks (from config.krc, or from anyone without it) locks the session to its sender's
+/// address AND port, from then on. Datagrams from any other address or port are dropped by the
+/// socket before decoding and counted (socket().stats().dropped_foreign); locked_peer() says who.
+/// config.accept_any_sender = true keeps the old behaviour: every sender that passes config.krc's
+/// filter is decoded, and each measurement is answered to its own sender (never by default).
+///
+/// Receive() decodes each datagram from the accepted peer; a datagram of the wrong size (including
+/// truncated ones), id or content is rejected with its DecodeError (last_error(), rejected(code))
+/// and never reaches the client (nor locks the session). After every wait it
 /// runs FriClient::CheckTimeout, so a silent KRC latches kTimeout. Time is the steady clock in
 /// seconds since construction (now()). Allocation-free after construction; one thread.
 
@@ -30,6 +38,8 @@ namespace dac::hardware {
 struct FriPcSessionConfig {
   Endpoint bind = Endpoint::Any(49938);  ///< FRI's default PC port; port 0 = ephemeral
   std::optional<Endpoint> krc;           ///< accept measurements only from here (port 0 = any)
+  /// Decode datagrams from every sender (that config.krc lets through), never locking to one.
+  bool accept_any_sender = false;
   FriClientConfig client;
 };
 
@@ -56,6 +66,10 @@ class FriPcSession {
   const FriClient& client() const { return client_; }
   const UdpSocket& socket() const { return socket_; }
   const std::optional<fri::DecodeError>& last_error() const { return last_error_; }
+  /// The KRC the session is locked to (its first valid sender); nullopt before one, and always
+  /// with accept_any_sender.
+  const std::optional<Endpoint>& locked_peer() const { return locked_; }
+  bool accepts_any_sender() const { return accept_any_; }
   std::uint64_t rejected(fri::DecodeErrorCode code) const {
     return rejected_[static_cast<int>(code)];
   }
@@ -69,6 +83,8 @@ class FriPcSession {
   std::array<std::uint8_t, fri::kCommandPacketSize> tx_{};
   fri::CommandPacket command_{};
   std::optional<Endpoint> reply_to_;
+  std::optional<Endpoint> locked_;
+  bool accept_any_ = false;
   std::optional<fri::DecodeError> last_error_;
   std::array<std::uint64_t, 5> rejected_{};
 };

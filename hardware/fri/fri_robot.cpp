@@ -197,6 +197,7 @@ std::unique_ptr<FriRobotSession> FriRobot::OpenSession() const {
   FriPcSessionConfig sc;
   sc.bind = cfg_.bind;
   sc.krc = cfg_.krc;
+  sc.accept_any_sender = cfg_.accept_any_sender;
   sc.client.cycle_time = cfg_.cycle;
   sc.client.timeout_cycles = cfg_.timeout_cycles;
   sc.client.request_command = cfg_.request_command;
@@ -354,8 +355,15 @@ void FriRobot::FillStatus(const FriRobotSession& rt, FriRobotMeasurement& s) con
   st.krc_time = s.packet.intf.timestamp;
   st.sequence = s.packet.header.send_seq_count;
 
-  FriLinkStats& ls = s.stats;
-  const auto& ks = s.packet.intf.stats;
+  FillLinkStats(rt, s.packet, &s.stats);
+}
+
+void FriRobot::FillLinkStats(const FriRobotSession& rt, const fri::MeasurementPacket& newest,
+                             FriLinkStats* out) const {
+  const FriPcSession& session = rt.session;
+  const FriClient& client = session.client();
+  FriLinkStats& ls = *out;
+  const auto& ks = newest.intf.stats;
   ls.answer_rate = ks.answer_rate;
   ls.latency = ks.latency;
   ls.jitter = ks.jitter;
@@ -373,10 +381,19 @@ void FriRobot::FillStatus(const FriRobotSession& rt, FriRobotMeasurement& s) con
         session.rejected(static_cast<fri::DecodeErrorCode>(c));
   }
   ls.foreign = session.socket().stats().dropped_foreign;
+  ls.locked = session.locked_peer().has_value();
+  ls.peer = session.locked_peer().value_or(Endpoint{});
   ls.commands_sent = rt.sent;
   ls.send_failures = rt.send_failures;
   ls.clamped = client.clamped_torques();
   ls.max_wait = rt.max_wait;
+}
+
+FriLinkStats FriRobot::CurrentLinkStats(const Context& context) const {
+  const Context& mine = MyContext(context);
+  FriLinkStats ls;
+  FillLinkStats(GetResource(mine, session_), GetMeasurement(mine).packet, &ls);
+  return ls;
 }
 
 void FriRobot::Send(const Context& context) const {

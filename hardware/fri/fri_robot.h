@@ -77,7 +77,11 @@
 ///                        block never re-enters CMD by itself (there is no reset in the block).
 ///   wrong size / id /    dropped with the decoder's reason (FriPcSession::last_error()),
 ///   content              counted per DecodeErrorCode in link_stats.rejected.
-///   foreign sender       dropped by the socket's peer filter (config.krc), counted.
+///   foreign sender       FriRobot answers one KRC: config.krc's address (and port, if not 0),
+///                        locked to the address and port of the first datagram that passes the
+///                        codec's checks; every other sender's datagrams are dropped before
+///                        decoding and counted (link_stats.foreign; link_stats.peer says who it
+///                        is locked to). config.accept_any_sender (explicit) decodes them all.
 ///   duplicate/reordered  ignored (not answered), counted.
 /// A fault never throws: the outputs keep the last measurement and the status says why. Stop the
 /// Simulator with a monitor that watches "interface_state" if the diagram must end on a fault.
@@ -131,8 +135,13 @@ const char* ToString(FriRobotFault f);
 
 struct FriRobotConfig {
   Endpoint bind = Endpoint::Any(49938);  ///< the PC's FRI port (port 0: ephemeral)
-  std::optional<Endpoint> krc;           ///< accept measurements only from here (port 0 = any)
-  double cycle = 0.001;                  ///< s: the KRC's friOpen cycle, the events' period
+  /// Accept measurements only from here (port 0: any port of that address until the first valid
+  /// measurement locks it); nullopt: the first valid sender, locked from then on.
+  std::optional<Endpoint> krc;
+  /// Decode measurements from any sender (config.krc still filters), never locking to one: an
+  /// intruder on the network can then feed the controller. Off unless set on purpose.
+  bool accept_any_sender = false;
+  double cycle = 0.001;  ///< s: the KRC's friOpen cycle, the events' period
   /// Bound (s) on each cycle's wait for a measurement; 0 = timeout_cycles × cycle.
   double receive_timeout = 0;
   /// FriClient latches kTimeout after this many cycles without a measurement.
@@ -172,7 +181,9 @@ struct FriLinkStats {
   std::uint64_t gaps = 0;           ///< measurements missing from the sequence (lost)
   std::uint64_t duplicates = 0, reordered = 0;  ///< stale measurements, ignored
   std::array<std::uint64_t, 5> rejected{};      ///< per fri::DecodeErrorCode
-  std::uint64_t foreign = 0;                    ///< datagrams from other senders
+  std::uint64_t foreign = 0;  ///< datagrams from other senders, dropped before decoding
+  bool locked = false;        ///< the session answers one KRC, `peer`, only
+  Endpoint peer;              ///< the KRC it is locked to (when locked)
   std::uint64_t commands_sent = 0, send_failures = 0;
   std::uint64_t clamped = 0;  ///< joint torques clamped to the limit
   double max_wait = 0;        ///< s: longest wait for a measurement
@@ -233,8 +244,13 @@ class FriRobot final : public multibody::RobotSystem {
   }
 
   // ---- context helpers: this block's context or a root context containing it ----
-  /// The newest measurement and status.
+  /// The newest measurement and status. Its stats are the snapshot the cycle's receive took, so
+  /// they lack that cycle's answer (commands_sent); CurrentLinkStats has them all.
   const FriRobotMeasurement& GetMeasurement(const systems::Context& context) const;
+  /// The link statistics as they are now, read from the open session: every counter exact,
+  /// including the answer the last cycle sent after its receive (what a run's summary reports).
+  /// Throws std::logic_error as GetSession when the session is not open.
+  FriLinkStats CurrentLinkStats(const systems::Context& context) const;
   /// The open session of `context` (use local() for the bound port). It never opens one: before a
   /// driver's Initialize (or System::OpenResources), or after CloseResources, it throws
   /// std::logic_error naming the block and the resource "fri_session".
@@ -266,6 +282,8 @@ class FriRobot final : public multibody::RobotSystem {
   void Receive(const systems::Context& context, systems::State* next) const;
   void Send(const systems::Context& context) const;
   void FillStatus(const internal::FriRobotSession& rt, FriRobotMeasurement& s) const;
+  void FillLinkStats(const internal::FriRobotSession& rt, const fri::MeasurementPacket& newest,
+                     FriLinkStats* out) const;
 
   multibody::RobotModel model_;
   FriRobotConfig cfg_;

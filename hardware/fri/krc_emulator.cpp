@@ -66,6 +66,9 @@ KrcEmulator::KrcEmulator(multibody::RobotModel model, const KrcEmulatorConfig& c
   if (!(cfg_.duration >= 0) || !std::isfinite(cfg_.duration)) {
     Fail("duration " + std::to_string(cfg_.duration) + " s must be finite and >= 0");
   }
+  if (!(cfg_.answer_wait >= 0) || !std::isfinite(cfg_.answer_wait)) {
+    Fail("answer_wait " + std::to_string(cfg_.answer_wait) + " s must be finite and >= 0");
+  }
   if (cfg_.substeps < 1 || cfg_.substeps > 100) {
     Fail("substeps " + std::to_string(cfg_.substeps) + " is outside 1..100");
   }
@@ -254,7 +257,7 @@ void KrcEmulator::FlushDelayed(std::int64_t now_ns) {
   }
 }
 
-void KrcEmulator::ReceiveUntil(std::int64_t deadline_ns) {
+void KrcEmulator::ReceiveUntil(std::int64_t deadline_ns, bool until_answered) {
   for (;;) {
     std::int64_t now = MonotonicNs();
     FlushDelayed(now);
@@ -285,7 +288,7 @@ void KrcEmulator::ReceiveUntil(std::int64_t deadline_ns) {
     }
     now = MonotonicNs();
     FlushDelayed(now);
-    if (now >= deadline_ns) return;
+    if (now >= deadline_ns || (until_answered && link_.answered())) return;
   }
 }
 
@@ -376,6 +379,10 @@ void KrcEmulator::Run() {
         std::max(deadline + cycle_ns, now + cycle_ns - cycle_ns / kLateSendCatchUp);
     if (next > deadline + cycle_ns) ++stats_.late_sends;
     ReceiveUntil(next);
+    if (cfg_.answer_wait > 0 && !link_.answered() && link_.state() != InterfaceState::kOff) {
+      ReceiveUntil(MonotonicNs() + static_cast<std::int64_t>(std::llround(cfg_.answer_wait * 1e9)),
+                   /*until_answered=*/true);
+    }
     link_.EndCycle();
     const bool cmd = link_.state() == InterfaceState::kCommand;
     if (!was_cmd && cmd) {

@@ -24,6 +24,8 @@
 ///      back onto the grid d_k): every wait bounded by that deadline (or the release time of a
 ///      delayed packet), decode each command (rejected ones counted per DecodeErrorCode),
 ///      KrcLink::OnCommand;
+///      With answer_wait > 0 (lockstep, for tests) an unanswered cycle then waits up to
+///      answer_wait s more, until the answer arrives;
 ///   4. KrcLink::EndCycle (quality, handshake, MON ⇄ CMD); check limits (joint position and
 ///      velocity limits of the URDF → ForceMonitor(kLimitExceeded)); --force-mon-at;
 ///   5. integrate [t_k, t_{k+1}] with classical RK4 (substeps per cycle):
@@ -97,6 +99,11 @@ struct KrcEmulatorConfig {
   KrcFaultInjection faults;
   bool enforce_joint_limits = true;  ///< URDF position/velocity limits force MON
   bool record = true;                ///< keep a KrcSample per cycle (trajectory())
+  /// s: lockstep for tests. When > 0, a cycle whose measurement is not answered by the end of
+  /// step 3 waits up to this long more for the answer (and ends as soon as it arrives), so that a
+  /// stalled host never makes an answer late: runs are then the same, cycle for cycle, whatever
+  /// the timing. A real KRC never waits (0, the default).
+  double answer_wait = 0;
 };
 
 /// The robot at the start of one cycle.
@@ -171,7 +178,8 @@ class KrcEmulator {
   void FillMeasurement();
   void SendMeasurement(std::int64_t now_ns);
   void SendBytes(const std::uint8_t* data, std::size_t size);
-  void ReceiveUntil(std::int64_t deadline_ns);
+  /// Takes commands until `deadline_ns` (or, with until_answered, until the cycle is answered).
+  void ReceiveUntil(std::int64_t deadline_ns, bool until_answered = false);
   void FlushDelayed(std::int64_t now_ns);
   void ComputeTorque(const Eigen::VectorXd& q, const Eigen::VectorXd& v, Eigen::VectorXd& tau);
   void Derivative(const Eigen::VectorXd& q, const Eigen::VectorXd& v, Eigen::VectorXd& qdd);

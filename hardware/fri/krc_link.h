@@ -104,6 +104,8 @@ class KrcLink {
 
   /// True in CMD once a command was accepted since friStart.
   bool has_active_command() const { return has_active_; }
+  /// True while a cycle is open and its measurement has been answered in time.
+  bool answered() const { return cycle_open_ && answered_; }
   const fri::CommandData& active_command() const { return active_; }
   int cycles_since_command() const { return cycles_since_command_; }
 

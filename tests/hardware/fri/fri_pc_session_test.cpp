@@ -187,5 +187,88 @@ TEST(FriPcSession, RejectsWrongSizeAndForeignDatagramsAndTimesOut) {
   EXPECT_EQ(pc.client().fault(), FriFault::kTimeout);
 }
 
+// ---- one KRC: the lock ----
+
+fri::MeasurementPacket Measurement(std::uint16_t seq) {
+  fri::MeasurementPacket m;
+  m.header.send_seq_count = seq;
+  m.intf.state = InterfaceState::kMonitor;
+  m.intf.desired_msr_sample_time = 0.001f;
+  return m;
+}
+
+TEST(FriPcSession, WithoutAConfiguredKrcTheFirstValidSenderIsLockedAndOthersDroppedBeforeDecoding) {
+  FriPcSessionConfig cfg;
+  cfg.bind = Endpoint::Loopback(0);
+  FriPcSession pc(cfg);
+  UdpSocket garbage(Endpoint::Loopback(0));
+  UdpSocket krc(Endpoint::Loopback(0));
+  UdpSocket intruder(Endpoint::Loopback(0));
+  EXPECT_FALSE(pc.locked_peer().has_value());
+
+  // A datagram that fails the codec does not lock: its sender may still become the KRC later.
+  ASSERT_TRUE(garbage.Send(std::vector<std::uint8_t>(10, 0), pc.local()));
+  EXPECT_EQ(pc.Receive(1s), FriPcSession::Event::kRejected);
+  EXPECT_FALSE(pc.locked_peer().has_value());
+
+  ASSERT_TRUE(krc.Send(fri::Encode(Measurement(1)), pc.local()));
+  EXPECT_EQ(pc.Receive(1s), FriPcSession::Event::kMeasurement);
+  ASSERT_TRUE(pc.locked_peer().has_value());
+  EXPECT_EQ(*pc.locked_peer(), krc.local());
+
+  // The intruder (another port of the same address) sends valid, newer measurements: dropped
+  // before decoding (no rejection, no stale), counted; the KRC's next one goes through.
+  for (std::uint16_t k = 0; k < 5; ++k) {
+    ASSERT_TRUE(
+        intruder.Send(fri::Encode(Measurement(static_cast<std::uint16_t>(100 + k))), pc.local()));
+  }
+  ASSERT_TRUE(garbage.Send(fri::Encode(Measurement(200)), pc.local()));
+  ASSERT_TRUE(krc.Send(fri::Encode(Measurement(2)), pc.local()));
+  EXPECT_EQ(pc.Receive(1s), FriPcSession::Event::kMeasurement);
+  EXPECT_EQ(pc.client().last_measurement().header.send_seq_count, 2);
+  EXPECT_EQ(pc.socket().stats().dropped_foreign, 6u);
+  EXPECT_EQ(pc.rejected(fri::DecodeErrorCode::kWrongSize), 1u);  // the garbage before the lock
+  // The answer goes to the KRC.
+  ASSERT_TRUE(pc.Answer(kTorque));
+  std::array<std::uint8_t, 512> buf{};
+  EXPECT_EQ(krc.Receive(buf, 1s).status, UdpSocket::Status::kOk);
+  EXPECT_EQ(intruder.Receive(buf, 0ns).status, UdpSocket::Status::kTimeout);
+}
+
+TEST(FriPcSession, AConfiguredAddressWithPortZeroLocksToTheFirstValidPortFromIt) {
+  FriPcSessionConfig cfg;
+  cfg.bind = Endpoint::Loopback(0);
+  cfg.krc = Endpoint::Loopback(0);  // the KRC's address, its port not known in advance
+  FriPcSession pc(cfg);
+  UdpSocket krc(Endpoint::Loopback(0));
+  UdpSocket intruder(Endpoint::Loopback(0));
+  ASSERT_TRUE(krc.Send(fri::Encode(Measurement(1)), pc.local()));
+  EXPECT_EQ(pc.Receive(1s), FriPcSession::Event::kMeasurement);
+  EXPECT_EQ(*pc.locked_peer(), krc.local());
+  ASSERT_TRUE(intruder.Send(fri::Encode(Measurement(50)), pc.local()));
+  EXPECT_EQ(pc.Receive(30ms), FriPcSession::Event::kTimeout);
+  EXPECT_EQ(pc.socket().stats().dropped_foreign, 1u);
+  EXPECT_EQ(pc.client().last_measurement().header.send_seq_count, 1);
+}
+
+TEST(FriPcSession, AcceptAnySenderDecodesEverySenderAndAnswersEachItsOwn) {
+  FriPcSessionConfig cfg;
+  cfg.bind = Endpoint::Loopback(0);
+  cfg.accept_any_sender = true;
+  FriPcSession pc(cfg);
+  EXPECT_TRUE(pc.accepts_any_sender());
+  UdpSocket a(Endpoint::Loopback(0));
+  UdpSocket b(Endpoint::Loopback(0));
+  ASSERT_TRUE(a.Send(fri::Encode(Measurement(1)), pc.local()));
+  EXPECT_EQ(pc.Receive(1s), FriPcSession::Event::kMeasurement);
+  ASSERT_TRUE(b.Send(fri::Encode(Measurement(2)), pc.local()));
+  EXPECT_EQ(pc.Receive(1s), FriPcSession::Event::kMeasurement);  // not locked
+  EXPECT_FALSE(pc.locked_peer().has_value());
+  EXPECT_EQ(pc.socket().stats().dropped_foreign, 0u);
+  ASSERT_TRUE(pc.Answer(kTorque));
+  std::array<std::uint8_t, 512> buf{};
+  EXPECT_EQ(b.Receive(buf, 1s).status, UdpSocket::Status::kOk);
+}
+
 }  // namespace
 }  // namespace dac::hardware

@@ -21,6 +21,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <array>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -568,6 +569,102 @@ TEST_F(FriRobotTest, NonFiniteTorqueIsRefusedAndTheRobotStops) {
     for (double t : s.add_torque) ASSERT_TRUE(std::isfinite(t));
   }
   EXPECT_TRUE(std::isfinite(res.krc.max_torque));
+}
+
+// ---- one KRC: the lock, and counts that include the last answer ----
+
+/// A measurement as a KRC in MON sends it, with msrJntPos = q everywhere.
+fri::MeasurementPacket MonMeasurement(std::uint16_t seq, float q) {
+  fri::MeasurementPacket m;
+  m.header.send_seq_count = seq;
+  m.intf.state = InterfaceState::kMonitor;
+  m.intf.quality = fri::Quality::kPerfect;
+  m.intf.desired_msr_sample_time = static_cast<float>(kCycle);
+  for (auto& x : m.data.msr_jnt_pos) x = q;
+  return m;
+}
+
+// An intruder on another port of the same host sends valid measurements while the emulator runs:
+// locked (the default), they are dropped before decoding, counted, never answered, and no
+// measurement the controller saw is theirs; with accept_any_sender (explicit) they get in.
+TEST_F(FriRobotTest, AnIntruderOnAnotherPortIsDroppedAndCountedUnlessAnySenderIsAccepted) {
+  for (const bool any : {false, true}) {
+    SCOPED_TRACE(any ? "accept_any_sender" : "locked (default)");
+    auto cfg = testing::LoopbackRobotConfig(kCycle);
+    cfg.krc = std::nullopt;  // no address given: the first valid sender is the KRC
+    cfg.accept_any_sender = any;
+    cfg.bind = Endpoint::Loopback(FreeLoopbackPort());
+    UdpSocket intruder(Endpoint::Loopback(0));
+    constexpr int kInjected = 40;
+    constexpr float kIntruderQ = 0.777f;
+    int injected = 0;
+    std::uint16_t seq = 20000;
+    auto res = RunLoopback(model_, cfg, EmulatorConfig(0.6), law_, -1,
+                           [&](const FriRobotMeasurement& m, bool done) {
+                             if (m.valid && m.status.krc_time > 0.1 && injected < kInjected) {
+                               fri::MeasurementPacket fake = MonMeasurement(seq++, kIntruderQ);
+                               fake.intf.timestamp = 100.0f;  // its own clock, far ahead
+                               if (intruder.Send(fri::Encode(fake), cfg.bind)) {
+                                 ++injected;
+                               }
+                             }
+                             return done && !m.status.fresh;
+                           });
+    ASSERT_EQ(injected, kInjected);
+    int intruder_samples = 0;
+    for (const auto& p : res.pc) intruder_samples += p.q[0] == static_cast<double>(kIntruderQ);
+    std::array<std::uint8_t, 512> buf{};
+    int answers_to_intruder = 0;
+    while (intruder.Receive(buf, std::chrono::milliseconds(0)).status == UdpSocket::Status::kOk) {
+      ++answers_to_intruder;
+    }
+    if (!any) {
+      EXPECT_EQ(res.last.stats.foreign, static_cast<std::uint64_t>(kInjected));
+      EXPECT_TRUE(res.last.stats.locked);
+      EXPECT_EQ(res.last.stats.peer.address, Endpoint::Loopback(0).address);
+      EXPECT_NE(res.last.stats.peer.port, intruder.local().port);
+      EXPECT_EQ(intruder_samples, 0);
+      EXPECT_EQ(answers_to_intruder, 0);
+      EXPECT_EQ(res.last.stats.rejected_total(), 0u);
+      EXPECT_EQ(res.krc.cmd_entries, 1u);
+    } else {
+      EXPECT_EQ(res.last.stats.foreign, 0u);
+      EXPECT_FALSE(res.last.stats.locked);
+      EXPECT_GT(intruder_samples + answers_to_intruder, 0) << "the intruder never got in";
+    }
+  }
+}
+
+// The state's link_stats is the snapshot the cycle's receive took, before that cycle's answer;
+// CurrentLinkStats counts it (the deploy summary's commands_sent was one short of what the KRC
+// received).
+TEST_F(FriRobotTest, CurrentLinkStatsCountTheAnswerTheSnapshotLacks) {
+  auto cfg = testing::LoopbackRobotConfig(kCycle);
+  cfg.krc = std::nullopt;
+  systems::DiagramBuilder b;
+  auto* robot = b.AddNamedSystem<FriRobot>("robot", model_, cfg);
+  b.FixInput(robot->get_torque_input_port(), Eigen::VectorXd(Eigen::VectorXd::Zero(7)));
+  b.FixInput(robot->get_tool_force_input_port(), Eigen::VectorXd(Eigen::Vector3d::Zero()));
+  auto d = b.Build("one_answer");
+  systems::Simulator sim(*d);
+  sim.Initialize();
+  const Endpoint pc = robot->GetSession(sim.get_context()).local();
+  UdpSocket krc(Endpoint::Loopback(0));
+  std::array<std::uint8_t, 512> buf{};
+  int received = 0;
+  for (std::uint16_t k = 0; k < 3; ++k) {
+    ASSERT_TRUE(krc.Send(fri::Encode(MonMeasurement(k, 0.1f)), pc));
+    sim.AdvanceTo(k * kCycle);  // the cycle at t = k: receive, then answer
+    if (krc.Receive(buf, std::chrono::seconds(1)).status == UdpSocket::Status::kOk) ++received;
+  }
+  ASSERT_EQ(received, 3);
+  const FriRobotMeasurement& m = robot->GetMeasurement(sim.get_context());
+  EXPECT_EQ(m.stats.commands_sent, 2u);  // the snapshot of the third cycle's receive
+  const FriLinkStats now = robot->CurrentLinkStats(sim.get_context());
+  EXPECT_EQ(now.commands_sent, 3u);
+  EXPECT_EQ(now.measurements, 3u);
+  EXPECT_TRUE(now.locked);
+  EXPECT_EQ(now.peer, krc.local());
 }
 
 // The real executable as a separate process, for about two seconds.

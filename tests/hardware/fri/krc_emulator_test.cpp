@@ -257,6 +257,37 @@ TEST_F(KrcEmulatorTest, ALateSendDoesNotCostThePcItsAnswer) {
   EXPECT_GT(cycles, 0.9 * c.duration / kSlowCycle);
 }
 
+// Lockstep (answer_wait, for tests): a PC that answers every measurement 1.5 cycles late never
+// misses one, and the cycles wait for it; without it the same PC misses every cycle.
+TEST_F(KrcEmulatorTest, AnswerWaitMakesEveryLateAnswerTimely) {
+  for (const double wait : {0.0, 0.5}) {
+    SCOPED_TRACE(wait > 0 ? "answer_wait 0.5 s" : "no answer_wait");
+    FriPcSessionConfig pc_cfg = SessionConfig(false);
+    pc_cfg.client.timeout_cycles = 1000;
+    FriPcSession pc(pc_cfg);
+    KrcEmulatorConfig c = EmulatorConfig(pc, 0.4);
+    c.answer_wait = wait;
+    KrcEmulator krc(model_, c);
+    const auto r = Exchange(krc, pc, [](const fri::MeasurementPacket&) {
+      std::this_thread::sleep_for(std::chrono::duration<double>(1.5 * kCycle));
+      return std::array<double, 7>{};
+    });
+    const auto& s = krc.stats();
+    ASSERT_GT(r.answered, 20);
+    if (wait > 0) {
+      EXPECT_EQ(s.commands_late, 0u);
+      EXPECT_EQ(s.interface_stats.miss_counter, 0u);
+      EXPECT_GE(s.commands_timely + 1, s.cycles);  // the last may be in flight at the end
+    } else {
+      EXPECT_GT(s.interface_stats.miss_counter, s.cycles / 2);
+    }
+  }
+  KrcEmulatorConfig bad;
+  bad.remote = Endpoint::Loopback(1);
+  bad.answer_wait = -1;
+  EXPECT_THROW(KrcEmulator(model_, bad), std::invalid_argument);
+}
+
 TEST_F(KrcEmulatorTest, StopsAfterItsDurationAndOnStop) {
   FriPcSession pc(SessionConfig(false));
   {
