@@ -9,6 +9,11 @@ if(DAC_WITH_SIMBODY)
 endif()
 find_package(urdfdom REQUIRED)
 find_package(Threads REQUIRED)
+# libsodium (Debian libsodium-dev): the marker stream's message authentication code
+# (hardware/markers/marker_key.h, crypto_auth). Linked by name, so the installed package needs no
+# CMake module for it (libsodium ships none).
+find_library(DAC_SODIUM_LIBRARY NAMES sodium REQUIRED)
+find_path(DAC_SODIUM_INCLUDE_DIR sodium.h REQUIRED)
 
 set(DAC_SUNDIALS_TARGETS
     SUNDIALS::cvode SUNDIALS::arkode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense

@@ -138,6 +138,10 @@ std::filesystem::path ViewerAttachment::Finish(const std::filesystem::path& out,
       }
     }
     server_->Stop();
+    if (server_->refused_requests() > 0) {
+      std::cout << "viewer: " << server_->refused_requests()
+                << " requests refused (403: without the token)" << std::endl;
+    }
     if (server_->dropped_frames() > 0) {
       std::cout << "viewer: " << server_->dropped_frames()
                 << " frames not delivered to slow browsers" << std::endl;

@@ -34,6 +34,6 @@ add_custom_command(
 dac_add_library(viewer_server
   SOURCES viewer_page.cpp viewer_server.cpp replay_recorder.cpp ${_assets}
   DEPS Threads::Threads
-  PRIVATE_DEPS cpp-httplib $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+  PRIVATE_DEPS cpp-httplib $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> ${DAC_SODIUM_LIBRARY})
 target_compile_definitions(dac_viewer_server PRIVATE ${DAC_HTTPLIB_CFLAGS_OTHER}
                            DAC_THREE_JS_DIR="${DAC_THREE_JS_DIR}")

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include <httplib.h>
+#include <sodium.h>
 #include <nlohmann/json.hpp>
 
 #include "dac/systems/visualization/viewer_page.h"
@@ -82,6 +83,39 @@ struct Client {
   bool closed = false;  // the stream ended (client gone or server stopping)
 };
 
+bool IsLoopback(const std::string& address) {
+  return address.rfind("127.", 0) == 0 || address == "localhost" || address == "::1";
+}
+
+/// 32 hex digits from libsodium's CSPRNG.
+std::string RandomToken() {
+  if (sodium_init() < 0) throw std::runtime_error("ViewerServer: libsodium failed to initialise");
+  unsigned char bytes[16];
+  randombytes_buf(bytes, sizeof bytes);
+  char hex[2 * sizeof bytes + 1];
+  sodium_bin2hex(hex, sizeof hex, bytes, sizeof bytes);
+  return hex;
+}
+
+bool SameToken(std::string_view a, const std::string& b) {
+  return a.size() == b.size() && sodium_memcmp(a.data(), b.data(), b.size()) == 0;
+}
+
+constexpr std::string_view kCookie = "dac_viewer_token=";
+
+/// The value of the cookie dac_viewer_token in a Cookie header, "" without one.
+std::string_view CookieToken(std::string_view header) {
+  std::size_t at = 0;
+  while (at < header.size()) {
+    while (at < header.size() && (header[at] == ' ' || header[at] == ';')) ++at;
+    const std::size_t end = std::min(header.find(';', at), header.size());
+    const std::string_view pair = header.substr(at, end - at);
+    if (pair.substr(0, kCookie.size()) == kCookie) return pair.substr(kCookie.size());
+    at = end;
+  }
+  return {};
+}
+
 }  // namespace
 
 struct ViewerServer::Impl {
@@ -103,6 +137,8 @@ struct ViewerServer::Impl {
   std::atomic<std::uint64_t> dropped{0};
   std::atomic<std::uint64_t> ignored{0};
   std::atomic<std::uint64_t> rejected{0};
+  std::atomic<std::uint64_t> refused{0};  ///< 403: no or a wrong token
+  std::string token;                      ///< "" when none is asked
   std::atomic<std::uint64_t> published{0};
   std::atomic<std::uint64_t> total_clients{0};
 
@@ -261,6 +297,29 @@ ViewerServer::ViewerServer(ViewerServerOptions options) : impl_(std::make_unique
   http.set_write_timeout(2, 0);
   http.set_payload_max_length(1 << 20);
 
+  // The token beyond loopback, checked before any route.
+  s.token = !options.token.empty()             ? options.token
+            : IsLoopback(options.bind_address) ? std::string()
+                                               : RandomToken();
+  if (!s.token.empty()) {
+    http.set_pre_routing_handler([&s](const httplib::Request& req, httplib::Response& res) {
+      if (req.has_param("token") && SameToken(req.get_param_value("token"), s.token)) {
+        res.set_header("Set-Cookie",
+                       std::string(kCookie) + s.token + "; Path=/; HttpOnly; SameSite=Strict");
+        return httplib::Server::HandlerResponse::Unhandled;
+      }
+      if (req.has_header("Cookie") &&
+          SameToken(CookieToken(req.get_header_value("Cookie")), s.token)) {
+        return httplib::Server::HandlerResponse::Unhandled;
+      }
+      s.refused.fetch_add(1, std::memory_order_relaxed);
+      res.status = 403;
+      res.set_content("forbidden: this viewer needs its token (the URL it printed)\n",
+                      "text/plain");
+      return httplib::Server::HandlerResponse::Handled;
+    });
+  }
+
   http.Get("/", [page](const httplib::Request&, httplib::Response& res) {
     Impl::Serve(res, page, "text/html; charset=utf-8");
   });
@@ -360,8 +419,13 @@ std::string ViewerServer::url() const {
   // Bound to every interface: this host's browser reaches it on the loopback address.
   const std::string& a = impl_->options.bind_address;
   const std::string host = a == "0.0.0.0" || a == "::" ? "127.0.0.1" : a;
-  return "http://" + host + ":" + std::to_string(impl_->port) + "/";
+  std::string url = "http://" + host + ":" + std::to_string(impl_->port) + "/";
+  if (!impl_->token.empty()) url += "?token=" + impl_->token;
+  return url;
 }
+bool ViewerServer::requires_token() const { return !impl_->token.empty(); }
+const std::string& ViewerServer::token() const { return impl_->token; }
+std::uint64_t ViewerServer::refused_requests() const { return impl_->refused.load(); }
 std::uint64_t ViewerServer::dropped_frames() const { return impl_->dropped.load(); }
 std::uint64_t ViewerServer::ignored_messages() const { return impl_->ignored.load(); }
 std::uint64_t ViewerServer::rejected_requests() const { return impl_->rejected.load(); }

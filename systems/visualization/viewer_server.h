@@ -18,9 +18,16 @@
 /// queued; a scene is always delivered. Each client's queue is drained by its own server thread.
 ///
 /// The server binds 127.0.0.1 unless `bind_address` says otherwise (opening the viewer to other
-/// hosts is explicit). Port 0 picks a free port (port() is the bound one); a port in use throws
-/// std::runtime_error naming the address and the port. Stop() (also the destructor) ends every
-/// stream and joins the server's threads.
+/// hosts is explicit). Beyond loopback it is closed by a token, as Jupyter does: bound to any
+/// other address (0.0.0.0 included), every request must carry the token, in the query
+/// (`?token=…`, which url() includes) or in the cookie `dac_viewer_token` that the server sets
+/// when a request brings it in the query (so the page's own requests, /events included, carry it).
+/// Others get 403 and are counted (refused_requests()). The token is 32 random hex digits
+/// (libsodium's randombytes), or `token` if given; on loopback no token is asked unless `token`
+/// is given. Tokens are compared in constant time. Request bodies are bounded (1 MiB) and SSE
+/// clients too (max_clients). Port 0 picks a free port (port() is the bound one); a port in use
+/// throws std::runtime_error naming the address and the port. Stop() (also the destructor) ends
+/// every stream and joins the server's threads.
 
 #include <cstddef>
 #include <cstdint>
@@ -38,6 +45,8 @@ struct ViewerServerOptions {
   int port = 0;                    ///< 0: a free port
   std::size_t client_queue = 256;  ///< messages queued per client before frames are dropped
   int max_clients = 8;             ///< SSE clients at once; more get 503
+  /// The access token; empty: a random one beyond loopback, none on loopback.
+  std::string token;
   /// The server threads' nice value (Linux, 0..19; best effort): serving a browser must not
   /// take the CPU from the loop on a busy machine.
   int thread_nice = 10;
@@ -59,8 +68,15 @@ class ViewerServer final : public ViewerSink {
 
   int port() const;
   const std::string& bind_address() const;
-  /// http://ADDRESS:PORT/ (ADDRESS 127.0.0.1 when bound to every interface, 0.0.0.0 or ::).
+  /// http://ADDRESS:PORT/ (ADDRESS 127.0.0.1 when bound to every interface, 0.0.0.0 or ::),
+  /// followed by ?token=… when the server asks for one.
   std::string url() const;
+  /// True when every request must carry token().
+  bool requires_token() const;
+  /// The token ("" when none is asked).
+  const std::string& token() const;
+  /// Requests refused with 403 for a missing or wrong token.
+  std::uint64_t refused_requests() const;
 
   /// Frames not delivered to some client because its queue was full (summed over clients).
   std::uint64_t dropped_frames() const;

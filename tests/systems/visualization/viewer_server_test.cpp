@@ -1,6 +1,7 @@
 // ViewerServer over real sockets on 127.0.0.1: the page and scripts it serves, the SSE stream (a
 // late client's catch-up, two clients at once), the port rules, bad input on POST /message and
-// on the socket, and a client that stops reading while 10 000 frames are published.
+// on the socket, a client that stops reading while 10 000 frames are published, and the token
+// beyond loopback (refused without it, served with it in the query or its cookie).
 #include "dac/systems/visualization/viewer_server.h"
 
 #include <arpa/inet.h>
@@ -100,6 +101,96 @@ TEST(ViewerServer, BindsLoopbackAndPortZeroPicksAFreePort) {
   EXPECT_GT(b.port(), 0);
   EXPECT_NE(a.port(), b.port());
   EXPECT_EQ(a.url(), "http://127.0.0.1:" + std::to_string(a.port()) + "/");
+}
+
+TEST(ViewerServer, BeyondLoopbackEveryRequestNeedsTheTokenOthersGet403AndAreCounted) {
+  ViewerServerOptions o;
+  o.bind_address = "0.0.0.0";  // every interface: reachable from other hosts
+  ViewerServer server(o);
+  ASSERT_TRUE(server.requires_token());
+  const std::string token = server.token();
+  EXPECT_EQ(token.size(), 32u);
+  EXPECT_EQ(token.find_first_not_of("0123456789abcdef"), std::string::npos) << token;
+  EXPECT_EQ(server.url(), "http://127.0.0.1:" + std::to_string(server.port()) + "/?token=" + token);
+  EXPECT_NE(ViewerServer(o).token(), token);  // each server its own
+
+  httplib::Client client("127.0.0.1", server.port());
+  client.set_read_timeout(2, 0);
+  for (const char* path : {"/", "/index.html", "/viewer.js", "/three.min.js"}) {
+    const auto r = client.Get(path);
+    ASSERT_TRUE(r) << path;
+    EXPECT_EQ(r->status, 403) << path;
+    EXPECT_EQ(r->body.find("<html"), std::string::npos) << path;
+  }
+  // The stream: only its status is read (a stream that were served would never end).
+  int events_status = 0;
+  client.Get(
+      "/events",
+      [&events_status](const httplib::Response& r) {
+        events_status = r.status;
+        return false;
+      },
+      [](const char*, std::size_t) { return false; });
+  EXPECT_EQ(events_status, 403);
+  const auto wrong = client.Get(("/?token=" + std::string(32, '0')).c_str());
+  ASSERT_TRUE(wrong);
+  EXPECT_EQ(wrong->status, 403);
+  const auto shorter = client.Get(("/?token=" + token.substr(0, 31)).c_str());
+  ASSERT_TRUE(shorter);
+  EXPECT_EQ(shorter->status, 403);
+  const httplib::Headers bad_cookie = {{"Cookie", "dac_viewer_token=" + std::string(32, 'f')}};
+  const auto cookie_refused = client.Get("/viewer.js", bad_cookie);
+  ASSERT_TRUE(cookie_refused);
+  EXPECT_EQ(cookie_refused->status, 403);
+  const auto post = client.Post("/message", R"({"type":"test_report"})", "application/json");
+  ASSERT_TRUE(post);
+  EXPECT_EQ(post->status, 403);
+  EXPECT_EQ(server.refused_requests(), 9u);
+  EXPECT_FALSE(server.last_test_report().has_value());
+
+  // With the token in the query (the printed URL): served, and the cookie set for the page.
+  const auto page = client.Get(("/?token=" + token).c_str());
+  ASSERT_TRUE(page);
+  EXPECT_EQ(page->status, 200);
+  EXPECT_NE(page->body.find("<html"), std::string::npos);
+  const std::string set_cookie = page->get_header_value("Set-Cookie");
+  EXPECT_NE(set_cookie.find("dac_viewer_token=" + token), std::string::npos) << set_cookie;
+  EXPECT_NE(set_cookie.find("HttpOnly"), std::string::npos) << set_cookie;
+  // The page's own requests carry the cookie.
+  const httplib::Headers cookie = {{"Cookie", "other=1; dac_viewer_token=" + token}};
+  const auto script = client.Get("/viewer.js", cookie);
+  ASSERT_TRUE(script);
+  EXPECT_EQ(script->status, 200);
+  const auto report =
+      client.Post("/message", cookie, R"({"type":"test_report","ok":true})", "application/json");
+  ASSERT_TRUE(report);
+  EXPECT_EQ(report->status, 204);
+  EXPECT_TRUE(server.last_test_report().has_value());
+  EXPECT_EQ(server.refused_requests(), 9u);
+}
+
+TEST(ViewerServer, OnLoopbackNoTokenIsAskedUnlessOneIsGiven) {
+  ViewerServer open;
+  EXPECT_FALSE(open.requires_token());
+  EXPECT_EQ(open.token(), "");
+  httplib::Client a("127.0.0.1", open.port());
+  const auto served = a.Get("/");
+  ASSERT_TRUE(served);
+  EXPECT_EQ(served->status, 200);
+  EXPECT_EQ(open.refused_requests(), 0u);
+
+  ViewerServerOptions o;
+  o.token = "a-token-of-my-own";
+  ViewerServer closed(o);
+  EXPECT_TRUE(closed.requires_token());
+  httplib::Client b("127.0.0.1", closed.port());
+  const auto refused = b.Get("/");
+  ASSERT_TRUE(refused);
+  EXPECT_EQ(refused->status, 403);
+  const auto with = b.Get("/?token=a-token-of-my-own");
+  ASSERT_TRUE(with);
+  EXPECT_EQ(with->status, 200);
+  EXPECT_EQ(closed.refused_requests(), 1u);
 }
 
 TEST(ViewerServer, APortInUseThrowsNamingTheAddressAndThePort) {
