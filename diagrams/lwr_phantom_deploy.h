@@ -61,10 +61,13 @@ struct LwrPhantomDeployConfig {
   constraints::ImplicitFieldOptions field;
   control::HandsOnControllerOptions controller;  ///< use_witnesses and mode_update_period are set
   hardware::FriRobotConfig fri;                  ///< its cycle is the period of every block
-  hardware::MarkerReceiverConfig marker_stream;  ///< period set to fri.cycle
-  double max_cloud_age = 0.1;                    ///< s: older markers → safe hold
-  bool torque_offset_input = false;              ///< export "torque_offset" (fault injection)
-  bool visualizer = false;                       ///< add the browser viewer's Visualizer
+  /// period set to fri.cycle. Default: no key and version 1 not accepted, so building the
+  /// diagram throws until the caller sets marker_stream.key (the authenticated stream) or, on
+  /// purpose, marker_stream.accept_unauthenticated (MarkerReceiver's "secure by default").
+  hardware::MarkerReceiverConfig marker_stream;
+  double max_cloud_age = 0.1;        ///< s: older markers → safe hold
+  bool torque_offset_input = false;  ///< export "torque_offset" (fault injection)
+  bool visualizer = false;           ///< add the browser viewer's Visualizer
   /// Called by the safety monitor for each transition, from the real-time tick (must not block).
   std::function<void(const hardware::SafetyTransition&)> on_safety_transition;
 

@@ -2,8 +2,9 @@
 #   fri/  FRI 1.x codec, sequence tracking, KRC interface logic, PC client and session,
 #         the FriRobot block and the emulated KRC (KrcEmulator)
 #   net/  POSIX UDP socket
-#   markers/  the marker stream datagram (codec), the MarkerReceiver and MarkerPositions blocks,
-#             the phantom marker motion dac_marker_sender streams
+#   markers/  the marker stream datagram (codec; version 2 authenticated with MarkerKey, libsodium),
+#             the MarkerReceiver and MarkerPositions blocks, the phantom marker motion
+#             dac_marker_sender streams
 #   safety/   the SafetyMonitor block (torque clamp, limits, stale cloud, FRI faults)
 # dac_realtime: hardware/realtime/ (namespace dac::hardware too), a library of its own because it
 #   needs only the framework (no Simbody): the RealtimeExecutor, the LogRing and the CsvLogWriter.
@@ -19,11 +20,13 @@ dac_add_library(hardware
     fri/krc_emulator.cpp
     net/udp_socket.cpp
     markers/marker_packet.cpp
+    markers/marker_key.cpp
     markers/marker_receiver.cpp
     markers/marker_positions.cpp
     markers/phantom_marker_motion.cpp
     safety/safety_monitor.cpp
-  DEPS dac::framework dac::constraints dac::multibody Threads::Threads)
+  DEPS dac::framework dac::constraints dac::multibody Threads::Threads
+  PRIVATE_DEPS ${DAC_SODIUM_LIBRARY})
 
 dac_add_library(realtime
   SOURCES

@@ -3,14 +3,33 @@
 // hands-on controller → safety monitor → FriRobot) stepped by the RealtimeExecutor, each tick
 // paced by the KRC's FRI measurement (TickSource::kExternal).
 //
-//   dac_lwr_deploy [--fri-port P] [--krc-address HOST] [--marker-port P] [--marker-sender HOST]
-//                  [--duration S] [--out DIR] [--config FILE] [--cycle-ms N]
+//   dac_lwr_deploy (--marker-key FILE | --marker-accept-unauthenticated)
+//                  [--fri-bind ADDR] [--fri-port P] [--krc-address HOST] [--fri-accept-any-sender]
+//                  [--marker-bind ADDR] [--marker-port P] [--marker-sender HOST] [--duration S]
+//                  [--out DIR] [--config FILE] [--cycle-ms N]
 //                  [--startup-timeout S] [--timeout-cycles N] [--realtime MODE] [--priority N]
 //                  [--cpu N] [--stop-after-fault S] [--no-plots] [--inject-nan-torque-at S]
 //                  [--viewer [PORT]] [--viewer-host ADDR] [--viewer-keep S]
 //
+// Exposure (secure by default; printed at the start, "exposure: ..." lines, and in the summary):
+//   FRI       bound on --fri-bind (default 0.0.0.0, every interface) port --fri-port. It answers
+//             ONE KRC: --krc-address's (the first port from it that sends a valid measurement),
+//             or without it the first sender whose datagram passes the codec's checks; locked
+//             from then on, every other address or port dropped before decoding and counted
+//             (summary fri.foreign). --fri-accept-any-sender decodes every sender (never locks).
+//   markers   bound on --marker-bind (default 0.0.0.0) port --marker-port. With --marker-key
+//             FILE (32 bytes, mode 600: `head -c 32 /dev/urandom > marker.key && chmod 600
+//             marker.key`, the same file as dac_marker_sender --key) only authenticated frames
+//             (version 2, a crypto_auth tag) move the constraint; forged, altered, truncated,
+//             other-key and version 1 datagrams are dropped and counted by reason, and old frames
+//             replayed are ignored (frame numbers). --marker-accept-unauthenticated takes version
+//             1 (no tag: anyone who reaches the port moves the forbidden region); one of the two
+//             is required. --marker-sender HOST also filters the sender's address.
+//   viewer    see --viewer below; loopback by default, a token beyond it.
+//
 // --viewer [PORT] (alone: 7000; 0: a free port): the browser viewer, live, on
-// http://127.0.0.1:PORT/ (--viewer-host opens another address): a Visualizer in the real-time
+// http://127.0.0.1:PORT/ (--viewer-host opens another address, closed by a random token that the
+// printed URL carries: requests without it get 403 and are counted): a Visualizer in the real-time
 // diagram copies the robot, the field and the tool out of each 30 Hz tick (no allocation, no
 // lock), and a ViewerFeed thread outside the loop serves them; the run's replay is written to
 // DIR/lwr_deploy.html.
@@ -30,9 +49,10 @@
 // joint, value; codes of SafetyMode / SafetyCause) and are printed at the end.
 //
 // Also writes DIR/lwr_deploy.summary.json (examples/common/run_summary.h's figures, plus the
-// executor's timing statistics, the FRI link and marker stream counters and the safety
-// transitions), DIR/lwr_deploy.config.json, the diagram (DOT, PNG) and the plots
-// (examples/plots/plot_experiment.py) unless --no-plots.
+// executor's timing statistics, the FRI link and marker stream counters — exact at the end of
+// the run, rejected datagrams by reason, foreign ones, the peer FRI was locked to and whether the
+// markers were authenticated — and the safety transitions), DIR/lwr_deploy.config.json, the diagram
+// (DOT, PNG) and the plots (examples/plots/plot_experiment.py) unless --no-plots.
 //
 // End of a run: at --duration, on SIGINT/SIGTERM, or --stop-after-fault s after the safety
 // monitor or FriRobot latched a fault. The PC then withdraws its request for command mode and
@@ -49,6 +69,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <limits>
 #include <optional>
 #include <string>
@@ -58,6 +79,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dac/diagrams/lwr_phantom_deploy.h"
+#include "dac/hardware/markers/marker_key.h"
 #include "dac/hardware/realtime/csv_log_writer.h"
 #include "dac/hardware/realtime/realtime_executor.h"
 #include "dac/systems/framework/context.h"
@@ -141,6 +163,11 @@ struct DeployOptions {
   int cpu = -1;
   std::string krc_address;
   std::string marker_sender;
+  std::string fri_bind = "0.0.0.0";
+  std::string marker_bind = "0.0.0.0";
+  std::string marker_key;  ///< --marker-key FILE
+  bool marker_accept_unauthenticated = false;
+  bool fri_accept_any_sender = false;
   std::string config_file;
   std::string realtime = "best-effort";
   double duration = 30;
@@ -168,6 +195,16 @@ std::optional<int> ParseCommandLine(int argc, char** argv, DeployOptions* option
   app.add_option("--marker-port", o.marker_port, "UDP port of the marker stream")
       ->check(CLI::Range(1, 65535));
   app.add_option("--marker-sender", o.marker_sender, "accept markers only from this address");
+  app.add_option("--fri-bind", o.fri_bind, "address the FRI port binds (default 0.0.0.0)");
+  app.add_option("--marker-bind", o.marker_bind, "address the marker port binds (default 0.0.0.0)");
+  app.add_flag("--fri-accept-any-sender", o.fri_accept_any_sender,
+               "decode FRI datagrams from any sender (never lock to one KRC)");
+  auto* key_opt = app.add_option("--marker-key", o.marker_key,
+                                 "32-byte key file (mode 600) of the authenticated marker stream");
+  auto* unauth_opt =
+      app.add_flag("--marker-accept-unauthenticated", o.marker_accept_unauthenticated,
+                   "take version 1 marker frames, which carry no authentication");
+  key_opt->excludes(unauth_opt);
   app.add_option("--duration", o.duration, "run time in s (FRI cycles x cycle)")
       ->check(CLI::Range(0.001, 1e6));
   app.add_option("--out", o.out, "output folder (created)");
@@ -198,11 +235,29 @@ std::optional<int> ParseCommandLine(int argc, char** argv, DeployOptions* option
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
+  if (o.marker_key.empty() && !o.marker_accept_unauthenticated) {
+    std::fprintf(stderr,
+                 "dac_lwr_deploy: error: the marker stream moves the forbidden region: give "
+                 "--marker-key FILE (authenticated frames; the sender's --key) or, on purpose, "
+                 "--marker-accept-unauthenticated\n");
+    return 2;
+  }
   if (app.count("--viewer") > 0) {
     const auto values = app.get_option("--viewer")->results();
     o.viewer_port = values.empty() || values[0].empty() ? 7000 : std::stoi(values[0]);
   }
   return std::nullopt;
+}
+
+/// An address option ("localhost" or a dotted quad) with `port`; a bad one is an
+/// std::invalid_argument naming the option (exit status 2).
+hw::Endpoint ParseAddress(const std::string& text, const char* option, int port) {
+  try {
+    return hw::Endpoint::Parse(text == "localhost" ? "127.0.0.1" : text,
+                               static_cast<std::uint16_t>(port));
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string(option) + ": " + e.what());
+  }
 }
 
 /// The default scenario, then the --config file (if any), then what the command line sets: the
@@ -216,14 +271,21 @@ DeployExampleConfig LoadConfig(const DeployOptions& options) {
   }
   auto& sc = config.scenario;
   sc.fri.cycle = options.cycle();
-  sc.fri.bind = hw::Endpoint::Any(static_cast<std::uint16_t>(options.fri_port));
-  if (!options.krc_address.empty()) sc.fri.krc = hw::Endpoint::Parse(options.krc_address, 0);
+  sc.fri.bind = ParseAddress(options.fri_bind, "--fri-bind", options.fri_port);
+  if (!options.krc_address.empty()) {
+    sc.fri.krc = ParseAddress(options.krc_address, "--krc-address", 0);
+  }
+  sc.fri.accept_any_sender = options.fri_accept_any_sender;
   sc.fri.startup_timeout = options.startup_timeout;
   sc.fri.timeout_cycles = options.timeout_cycles;
-  sc.marker_stream.bind = hw::Endpoint::Any(static_cast<std::uint16_t>(options.marker_port));
+  sc.marker_stream.bind = ParseAddress(options.marker_bind, "--marker-bind", options.marker_port);
   if (!options.marker_sender.empty()) {
-    sc.marker_stream.sender = hw::Endpoint::Parse(options.marker_sender, 0);
+    sc.marker_stream.sender = ParseAddress(options.marker_sender, "--marker-sender", 0);
   }
+  // The key file is checked here (mode, size): a bad one ends the run before any port is bound.
+  if (!options.marker_key.empty())
+    sc.marker_stream.key = hw::MarkerKey::FromFile(options.marker_key);
+  sc.marker_stream.accept_unauthenticated = options.marker_accept_unauthenticated;
   sc.torque_offset_input = options.nan_at >= 0;
   sc.visualizer = options.viewer_port >= 0;
   return config;
@@ -309,6 +371,62 @@ int InitializeExecutor(hw::RealtimeExecutor* executor,
               options.out.string().c_str());
   std::fflush(stdout);
   return offset_input;
+}
+
+/// Who can reach the arm and the forbidden region, and how (issue: secure by default).
+struct Exposure {
+  std::string fri, markers, viewer;
+};
+
+Exposure DescribeExposure(const hw::RealtimeExecutor& executor,
+                          const dac::diagrams::LwrPhantomDeployDiagram& deploy,
+                          const dac::diagrams::LwrPhantomDeployConfig& sc,
+                          const DeployOptions& options, const ex::ViewerAttachment* viewer) {
+  const dac::systems::Context& root = executor.get_context();
+  const hw::Endpoint fri = deploy.fri_robot->GetSession(root).local();
+  const hw::Endpoint markers = deploy.receiver->GetSocket(root).local();
+  const auto everywhere = [](const hw::Endpoint& e) {
+    return e.address == 0 ? " (every interface)" : "";
+  };
+  Exposure x;
+  x.fri = "listens on " + fri.ToString() + everywhere(fri) + "; ";
+  if (sc.fri.accept_any_sender) {
+    x.fri += "decodes ANY sender (--fri-accept-any-sender)";
+  } else if (sc.fri.krc) {
+    const std::string krc = sc.fri.krc->ToString();  // "a.b.c.d:0"
+    x.fri += "answers one KRC: " + krc.substr(0, krc.rfind(':')) +
+             " (--krc-address), locked to the port of its first valid measurement";
+  } else {
+    x.fri += "answers one KRC: the first sender whose datagram decodes, locked from then on";
+  }
+  x.markers = "listen on " + markers.ToString() + everywhere(markers) + "; ";
+  if (sc.marker_stream.key) {
+    x.markers += "authenticated (version 2, crypto_auth, key " + options.marker_key + ")";
+    if (sc.marker_stream.accept_unauthenticated) x.markers += " and ";
+  }
+  if (sc.marker_stream.accept_unauthenticated) {
+    x.markers += "UNAUTHENTICATED version 1 accepted (--marker-accept-unauthenticated)";
+  }
+  if (sc.marker_stream.sender) {
+    x.markers += "; only from " + sc.marker_stream.sender->ToString();
+  }
+  if (viewer == nullptr || viewer->server() == nullptr) {
+    x.viewer = "off";
+  } else {
+    const std::string url = viewer->server()->url();
+    x.viewer = url.substr(0, url.find('?'));  // the token only in the "viewer:" line
+    x.viewer += viewer->server()->requires_token()
+                    ? " (beyond loopback: every request needs the token of the viewer: URL)"
+                    : " (loopback only)";
+  }
+  return x;
+}
+
+void PrintExposure(const Exposure& x) {
+  std::printf("dac_lwr_deploy: exposure: FRI %s\n", x.fri.c_str());
+  std::printf("dac_lwr_deploy: exposure: markers %s\n", x.markers.c_str());
+  std::printf("dac_lwr_deploy: exposure: viewer %s\n", x.viewer.c_str());
+  std::fflush(stdout);
 }
 
 /// The tick's monitor: one log row per tick, the fault watch (stop --stop-after-fault s after a
@@ -440,11 +558,21 @@ struct RunOutcome {
 
 /// Runs --duration s of FRI cycles, or until a signal or a latched fault stops the executor.
 /// The first tick waits for the KRC's first measurement (up to --startup-timeout): it is kept
-/// out of the timing statistics.
-RunOutcome RunForDuration(hw::RealtimeExecutor* executor, const DeployOptions& options) {
+/// out of the timing statistics. After it, prints the KRC the FRI session locked to.
+RunOutcome RunForDuration(hw::RealtimeExecutor* executor, const hw::FriRobot& robot,
+                          const DeployOptions& options) {
   const auto wall_start = std::chrono::steady_clock::now();
   hw::ExecutorStatus status = executor->Run(options.cycle());
   executor->ResetStatistics();
+  const auto& locked = robot.GetSession(executor->get_context()).locked_peer();
+  if (locked) {
+    std::printf("dac_lwr_deploy: exposure: FRI locked to the KRC at %s\n",
+                locked->ToString().c_str());
+  } else {
+    std::printf("dac_lwr_deploy: exposure: FRI not locked to a KRC after the first cycle%s\n",
+                options.fri_accept_any_sender ? " (--fri-accept-any-sender)" : "");
+  }
+  std::fflush(stdout);
   if (status == hw::ExecutorStatus::kReachedDuration) {
     status = executor->Run(options.duration - options.cycle());
   }
@@ -469,7 +597,7 @@ void PrintStatistics(const hw::RealtimeExecutor& executor,
   const dac::systems::Context& root = executor.get_context();
   const hw::RealtimeStatistics& st = executor.statistics();
   const hw::FriRobotMeasurement& m = deploy.fri_robot->GetMeasurement(root);
-  const hw::FriLinkStats& ls = m.stats;
+  const hw::FriLinkStats ls = deploy.fri_robot->CurrentLinkStats(root);  // with the last answer
   const hw::MarkerStreamStats& mk = deploy.receiver->GetState(root).status.stats;
   const hw::SafetyMonitorState& safety = deploy.safety->GetState(root);
   std::printf(
@@ -484,21 +612,28 @@ void PrintStatistics(const hw::RealtimeExecutor& executor,
           : "not attempted");
   std::printf(
       "fri: measurements %llu, missed cycles %llu, gaps %llu, superseded %llu, "
-      "duplicates %llu, reordered %llu, rejected %llu, commands %llu, clamped %llu, "
+      "duplicates %llu, reordered %llu, rejected %llu, foreign %llu, commands %llu, clamped %llu, "
       "answer rate %.3f, latency %.1f us, jitter %.1f us, fault: %s\n",
       static_cast<unsigned long long>(ls.measurements),
       static_cast<unsigned long long>(ls.missed_cycles), static_cast<unsigned long long>(ls.gaps),
       static_cast<unsigned long long>(ls.superseded),
       static_cast<unsigned long long>(ls.duplicates), static_cast<unsigned long long>(ls.reordered),
       static_cast<unsigned long long>(ls.rejected_total()),
+      static_cast<unsigned long long>(ls.foreign),
       static_cast<unsigned long long>(ls.commands_sent),
       static_cast<unsigned long long>(ls.clamped), ls.answer_rate, 1e6 * ls.latency,
       1e6 * ls.jitter, hw::ToString(m.status.fault));
-  std::printf("markers: accepted %llu, lost %llu, stale %llu, rejected %llu\n",
-              static_cast<unsigned long long>(mk.accepted),
-              static_cast<unsigned long long>(mk.frames_lost),
-              static_cast<unsigned long long>(mk.stale_frames()),
-              static_cast<unsigned long long>(mk.rejected_total()));
+  std::printf(
+      "markers: accepted %llu (authenticated %llu, unauthenticated %llu), lost %llu, stale %llu, "
+      "rejected %llu (bad tag %llu), foreign %llu\n",
+      static_cast<unsigned long long>(mk.accepted),
+      static_cast<unsigned long long>(mk.accepted_authenticated),
+      static_cast<unsigned long long>(mk.accepted_unauthenticated),
+      static_cast<unsigned long long>(mk.frames_lost),
+      static_cast<unsigned long long>(mk.stale_frames()),
+      static_cast<unsigned long long>(mk.rejected_total()),
+      static_cast<unsigned long long>(mk.rejected_of(hw::MarkerDecodeErrorCode::kBadTag)),
+      static_cast<unsigned long long>(mk.foreign));
   std::printf("log: %llu rows, %llu dropped\n",
               static_cast<unsigned long long>(logs.log.rows_written()),
               static_cast<unsigned long long>(logs.log.dropped()));
@@ -526,17 +661,39 @@ std::vector<ex::ModeSwitchEvent> ModeSwitches(const ex::RunLog& run_log) {
   return switches;
 }
 
+/// FRI datagrams rejected, by fri::DecodeErrorCode.
+json FriRejectedByReason(const hw::FriLinkStats& ls) {
+  static constexpr const char* kKeys[] = {"wrong_size", "wrong_datagram_id", "packet_size_mismatch",
+                                          "non_finite_float", "invalid_enum_value"};
+  static_assert(std::size(kKeys) == sizeof(ls.rejected) / sizeof(ls.rejected[0]));
+  json j = json::object();
+  for (std::size_t c = 0; c < std::size(kKeys); ++c) j[kKeys[c]] = ls.rejected[c];
+  return j;
+}
+
+/// Marker datagrams rejected, by hw::MarkerDecodeErrorCode.
+json MarkerRejectedByReason(const hw::MarkerStreamStats& mk) {
+  static constexpr const char* kKeys[] = {
+      "too_short",     "bad_magic", "unsupported_version", "unauthenticated",   "too_many_markers",
+      "size_mismatch", "bad_tag",   "non_finite",          "visibility_padding"};
+  static_assert(std::size(kKeys) == hw::kNumMarkerDecodeErrorCodes);
+  json j = json::object();
+  for (std::size_t c = 0; c < std::size(kKeys); ++c) j[kKeys[c]] = mk.rejected[c];
+  return j;
+}
+
 /// The summary: the experiments' figures from the CSV log (examples/common/run_summary.h), plus
 /// the deployment's own (how the run ended, whether it faulted, the executor's timing, the FRI
 /// link and marker stream counters, the safety monitor's transitions, the log's counts).
 json Summarize(const hw::RealtimeExecutor& executor,
                const dac::diagrams::LwrPhantomDeployDiagram& deploy,
                const dac::diagrams::LwrPhantomDeployConfig& sc, const DeployLogs& logs,
-               const RunOutcome& outcome, bool fault_seen) {
+               const RunOutcome& outcome, bool fault_seen, const Exposure& exposure) {
   const dac::systems::Context& root = executor.get_context();
   const hw::RealtimeStatistics& st = executor.statistics();
   const hw::FriRobotMeasurement& m = deploy.fri_robot->GetMeasurement(root);
-  const hw::FriLinkStats& ls = m.stats;
+  // Read from the session now: the state's snapshot lacks the last cycle's answer.
+  const hw::FriLinkStats ls = deploy.fri_robot->CurrentLinkStats(root);
   const hw::MarkerStreamStats& mk = deploy.receiver->GetState(root).status.stats;
   const hw::SafetyMonitorState& safety = deploy.safety->GetState(root);
 
@@ -567,15 +724,33 @@ json Summarize(const hw::RealtimeExecutor& executor,
                         {"duplicates", ls.duplicates},
                         {"reordered", ls.reordered},
                         {"rejected", ls.rejected_total()},
+                        {"rejected_by_reason", FriRejectedByReason(ls)},
+                        {"foreign", ls.foreign},
+                        {"locked_to", ls.locked ? json(ls.peer.ToString()) : json(nullptr)},
+                        {"accept_any_sender", sc.fri.accept_any_sender},
                         {"commands_sent", ls.commands_sent},
+                        {"send_failures", ls.send_failures},
                         {"clamped", ls.clamped},
                         {"answer_rate", ls.answer_rate},
                         {"fault", hw::ToString(m.status.fault)},
                         {"fault_code", static_cast<int>(m.status.fault)}};
-  summary["markers"] = json{{"accepted", mk.accepted},
-                            {"frames_lost", mk.frames_lost},
-                            {"stale", mk.stale_frames()},
-                            {"rejected", mk.rejected_total()}};
+  summary["markers"] =
+      json{{"authentication",
+            sc.marker_stream.key
+                ? (sc.marker_stream.accept_unauthenticated ? "version 2 and 1" : "version 2")
+                : "none (version 1)"},
+           {"accepted", mk.accepted},
+           {"accepted_authenticated", mk.accepted_authenticated},
+           {"accepted_unauthenticated", mk.accepted_unauthenticated},
+           {"frames_lost", mk.frames_lost},
+           {"stale", mk.stale_frames()},
+           {"duplicates", mk.duplicates},
+           {"out_of_order", mk.out_of_order},
+           {"rejected", mk.rejected_total()},
+           {"rejected_by_reason", MarkerRejectedByReason(mk)},
+           {"foreign", mk.foreign}};
+  summary["exposure"] =
+      json{{"fri", exposure.fri}, {"markers", exposure.markers}, {"viewer", exposure.viewer}};
   json transitions = json::array();
   for (std::size_t i = 0; i < safety.log.size(); ++i) {
     transitions.push_back(safety.log.at(i).Describe());
@@ -659,6 +834,9 @@ int Run(int argc, char** argv) {
 
   hw::RealtimeExecutor executor(*deploy.diagram, nullptr, ExecutorConfig(options));
   const int offset_input = InitializeExecutor(&executor, deploy, sc, options);
+  const Exposure exposure =
+      DescribeExposure(executor, deploy, sc, options, viewer ? &*viewer : nullptr);
+  PrintExposure(exposure);
   TickMonitor monitor(deploy, &executor, &logs, offset_input, options);
   executor.set_monitor([&monitor](const hw::TickInfo& info, const dac::systems::Context& root) {
     return monitor.OnTick(info, root);
@@ -667,7 +845,7 @@ int Run(int argc, char** argv) {
   RunOutcome outcome;
   {
     const StopOnSignal stop_on_signal(&executor);
-    outcome = RunForDuration(&executor, options);
+    outcome = RunForDuration(&executor, *deploy.fri_robot, options);
     ReturnKrcToMonitorMode(&executor, *deploy.fri_robot, &monitor);
   }
   Append(&files, logs.Close());
@@ -675,7 +853,8 @@ int Run(int argc, char** argv) {
     files.push_back(viewer->Finish(options.out, "lwr_deploy", "LWR 4+ on the phantom (FRI)"));
 
   PrintStatistics(executor, deploy, logs);
-  const json summary = Summarize(executor, deploy, sc, logs, outcome, monitor.fault_seen());
+  const json summary =
+      Summarize(executor, deploy, sc, logs, outcome, monitor.fault_seen(), exposure);
   files.push_back(WriteSummary(summary, options.out));
   if (!options.no_plots) Append(&files, PlotRun(options.out, logs.csv_path, deploy, sc));
   PrintSummaryAndFiles(summary, files);

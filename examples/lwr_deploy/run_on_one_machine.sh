@@ -29,6 +29,12 @@ for exe in dac_krc_emulator dac_marker_sender dac_lwr_deploy; do
   [[ -x "$bin/$exe" ]] || { echo "run_on_one_machine.sh: $bin/$exe is missing (cmake --build build/release --target $exe)" >&2; exit 1; }
 done
 mkdir -p "$out"
+# The marker stream is authenticated (secure by default): a fresh key shared by the sender and the
+# controller, private to this user (dac_lwr_deploy and dac_marker_sender refuse a key others can
+# read). Everything binds loopback only.
+key="$out/marker.key"
+(umask 077 && head -c 32 /dev/urandom > "$key")
+chmod 600 "$key"
 
 # The scenario of diagrams/lwr_phantom.cpp: tool at rest at (x0, 0, 0.457), the phantom's
 # patch centred at (x0, 0, 0.39), its constraint surface about 5 cm below the tool.
@@ -44,18 +50,20 @@ trap cleanup EXIT INT TERM
 #    desktop or a shared VM the emulator itself stalls for milliseconds now and then: an FRI
 #    timeout of 200 cycles (TIMEOUT_CYCLES) instead of the real KRC's 3 keeps such a stall from
 #    ending the run (the stalls still show in the FRI statistics).
-"$bin/dac_lwr_deploy" --fri-port "$fri_port" --marker-port "$marker_port" \
+"$bin/dac_lwr_deploy" --fri-bind 127.0.0.1 --fri-port "$fri_port" --krc-address 127.0.0.1 \
+  --marker-bind 127.0.0.1 --marker-port "$marker_port" --marker-key "$key" \
   --duration "$duration" --out "$out" --cycle-ms "${CYCLE_MS:-1}" --startup-timeout 10 --timeout-cycles "${TIMEOUT_CYCLES:-200}" "$@" > "$out/lwr_deploy.log" 2>&1 &
 deploy=$!
 pids+=("$deploy")
 sleep 1
 # 2. The markers: the patch rises 6 cm over 3 s from t = 1 s, and moves 1 cm at 0.45 Hz.
-"$bin/dac_marker_sender" --remote "127.0.0.1:$marker_port" --rate 100 --duration "$tail_s" \
+"$bin/dac_marker_sender" --key "$key" --remote "127.0.0.1:$marker_port" --bind 127.0.0.1:0 \
+  --rate 100 --duration "$tail_s" \
   --centre "$x0,0,0.39" --rise 0.06 --rise-start 1 --rise-time 3 ${SENDER_ARGS:-} \
   > "$out/marker_sender.log" 2>&1 &
 pids+=("$!")
 # 3. The KRC: the LWR with its rotor inertia estimate, as the simulated experiments model it.
-"$bin/dac_krc_emulator" --remote "127.0.0.1:$fri_port" --cycle-ms "${CYCLE_MS:-1}" --duration "$tail_s" \
+"$bin/dac_krc_emulator" --remote "127.0.0.1:$fri_port" --bind 127.0.0.1:0 --cycle-ms "${CYCLE_MS:-1}" --duration "$tail_s" \
   --q0 "$q0" --armature-estimate ${EMULATOR_ARGS:-} > "$out/krc_emulator.log" 2>&1 &
 pids+=("$!")
 

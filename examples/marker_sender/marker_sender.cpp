@@ -2,16 +2,27 @@
 // (hardware/markers/marker_packet.h), as the Optotrak stream of the paper (§III.D), for
 // MarkerReceiver on the controller's side.
 //
-//   dac_marker_sender --remote HOST:PORT [--bind HOST:PORT] [--rate HZ] [--duration S]
+//   dac_marker_sender --remote HOST:PORT (--key FILE | --unauthenticated)
+//                     [--bind HOST:PORT] [--rate HZ] [--duration S]
 //                     [--drop-after S] [--first-frame N]
 //                     [--csv FILE [--loop]]
 //                     [--markers N] [--amplitude M] [--frequency HZ] [--centre x,y,z]
 //                     [--rise M] [--rise-start S] [--rise-time S]
 //
+// Authentication, one of (required):
+//   --key FILE         sign every frame: version 2 of the datagram, a crypto_auth tag with the
+//                      32-byte key in FILE (hardware/markers/marker_key.h; refused if its group or
+//                      others may read it). The receiver needs the same file (--marker-key).
+//   --unauthenticated  send version 1, without a tag: any host that reaches the receiver's port
+//                      can then send frames too. Only for receivers configured to take it.
+//
 // Frames are sent at --rate Hz (default 100) from t = 0 until --duration s (default 10), frame
-// numbers counting up from --first-frame (default 0); each packet's timestamp is t, the seconds
-// since the sender started (its own clock). With --drop-after S it sends nothing from t = S on
-// but keeps running until --duration (a stream that stops: the stale-stream fault test).
+// numbers counting up from --first-frame: by default 0 unsigned, and, signed, the wall clock in
+// µs since 1970 at the start, so a restarted sender continues above the frames it sent before
+// (a receiver never takes an authenticated frame below its newest: the replay guard). Each
+// packet's timestamp is t, the seconds since the sender started (its own clock). With --drop-after
+// S it sends nothing from t = S on but keeps running until --duration (a stream that stops: the
+// stale-stream fault test).
 //
 // Motion, one of:
 //   --csv FILE   a text file of rows "t, x1, y1, z1, x2, y2, z2, …" (comma or whitespace
@@ -46,6 +57,7 @@
 #include <exception>
 #include <fstream>
 #include <numbers>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -55,6 +67,7 @@
 #include <CLI/CLI.hpp>
 #include <Eigen/Core>
 
+#include "dac/hardware/markers/marker_key.h"
 #include "dac/hardware/markers/marker_packet.h"
 #include "dac/hardware/markers/phantom_marker_motion.h"
 #include "dac/hardware/net/udp_socket.h"
@@ -174,7 +187,8 @@ std::vector<Row> ReadCsv(const std::string& path) {
 
 int main(int argc, char** argv) {
   CLI::App app{"Streams marker frames over UDP (the dac marker datagram)"};
-  std::string remote, bind = "0.0.0.0:0", csv;
+  std::string remote, bind = "0.0.0.0:0", csv, key_file;
+  bool unauthenticated = false;
   double rate = 100, duration = 10, drop_after = -1, amplitude = 0.01, frequency = 0.45;
   double rise = 0, rise_start = 0, rise_time = 2;
   std::uint64_t first_frame = 0;
@@ -187,7 +201,11 @@ int main(int argc, char** argv) {
   app.add_option("--duration", duration, "run time in s, then exit")->check(CLI::Range(0.0, 1e6));
   app.add_option("--drop-after", drop_after, "stop sending after this many s (keep running)")
       ->check(CLI::Range(0.0, 1e6));
-  app.add_option("--first-frame", first_frame, "number of the first frame");
+  auto* key_opt = app.add_option("--key", key_file, "sign frames with this 32-byte key file (v2)");
+  auto* unauth_opt =
+      app.add_flag("--unauthenticated", unauthenticated, "send version 1, without a tag");
+  key_opt->excludes(unauth_opt);
+  auto* first_opt = app.add_option("--first-frame", first_frame, "number of the first frame");
   auto* csv_opt =
       app.add_option("--csv", csv, "rows t,x1,y1,z1,x2,... (m)")->check(CLI::ExistingFile);
   app.add_flag("--loop", loop, "repeat the CSV file")->needs(csv_opt);
@@ -218,8 +236,22 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
+  if (key_file.empty() && !unauthenticated) {
+    std::fprintf(stderr,
+                 "dac_marker_sender: error: give --key FILE (signed frames, version 2) or, on "
+                 "purpose, --unauthenticated (version 1: anyone on the network can send frames)\n");
+    return 2;
+  }
   try {
     const auto to = ParseEndpoint(remote, "--remote");
+    std::optional<dac::hardware::MarkerKey> key;
+    if (!key_file.empty()) key = dac::hardware::MarkerKey::FromFile(key_file);
+    if (key && first_opt->count() == 0) {
+      first_frame =
+          static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(
+                                         std::chrono::system_clock::now().time_since_epoch())
+                                         .count());
+    }
     dac::hardware::UdpSocket socket(ParseEndpoint(bind, "--bind"));
 
     std::vector<Row> rows;
@@ -260,8 +292,9 @@ int main(int argc, char** argv) {
     std::signal(SIGINT, OnSignal);
     std::signal(SIGTERM, OnSignal);
     std::printf(
-        "dac_marker_sender: bound %s, sending %s to %s at %g Hz for %g s%s\n",
+        "dac_marker_sender: bound %s, sending %s %s to %s at %g Hz for %g s%s\n",
         socket.local().ToString().c_str(),
+        key ? ("signed (version 2, key " + key_file + ")").c_str() : "UNAUTHENTICATED (version 1)",
         csv.empty() ? ("a phantom of " + std::to_string(motion.rest.cols()) + " markers").c_str()
                     : ("'" + csv + "'").c_str(),
         to.ToString().c_str(), rate, duration,
@@ -272,7 +305,7 @@ int main(int argc, char** argv) {
     const auto start = Clock::now();
     dac::hardware::MarkerPacket packet;
     Eigen::VectorXd positions;
-    std::vector<std::uint8_t> buffer(dac::hardware::kMaxMarkerPacketSize);
+    std::vector<std::uint8_t> buffer(dac::hardware::kMaxAuthenticatedMarkerPacketSize);
     std::uint64_t sent = 0, failures = 0, frame = first_frame;
     bool any = false;
     for (std::uint64_t k = 0; !g_stop; ++k) {
@@ -304,7 +337,8 @@ int main(int argc, char** argv) {
                      static_cast<float>(positions[3 * i + 2]));
         }
       }
-      const std::size_t size = dac::hardware::Encode(packet, buffer);
+      const std::size_t size =
+          key ? dac::hardware::Encode(packet, *key, buffer) : dac::hardware::Encode(packet, buffer);
       if (socket.Send(std::span<const std::uint8_t>(buffer.data(), size), to)) {
         ++sent;
       } else {

@@ -80,10 +80,14 @@ std::string_view ToString(MarkerDecodeErrorCode code) {
       return "bad magic";
     case MarkerDecodeErrorCode::kUnsupportedVersion:
       return "unsupported version";
+    case MarkerDecodeErrorCode::kUnauthenticated:
+      return "unauthenticated version 1 where version 2 (authenticated) is required";
     case MarkerDecodeErrorCode::kTooManyMarkers:
       return "marker count over the limit";
     case MarkerDecodeErrorCode::kSizeMismatch:
       return "datagram size does not match the marker count";
+    case MarkerDecodeErrorCode::kBadTag:
+      return "authentication tag does not verify";
     case MarkerDecodeErrorCode::kNonFinite:
       return "non-finite value";
     case MarkerDecodeErrorCode::kVisibilityPadding:
@@ -113,6 +117,15 @@ std::string MarkerDecodeError::Message() const {
       std::snprintf(buf, sizeof buf, "marker datagram: %.*s %llu at byte %llu, expected %llu", w,
                     what.data(), u(actual), u(byte_offset), u(expected));
       break;
+    case MarkerDecodeErrorCode::kUnauthenticated:
+      std::snprintf(buf, sizeof buf, "marker datagram: %.*s (version at byte %llu)", w, what.data(),
+                    u(byte_offset));
+      break;
+    case MarkerDecodeErrorCode::kBadTag:
+      std::snprintf(buf, sizeof buf,
+                    "marker datagram: %.*s (tag at byte %llu: forged, altered or another key)", w,
+                    what.data(), u(byte_offset));
+      break;
     case MarkerDecodeErrorCode::kTooManyMarkers:
       std::snprintf(buf, sizeof buf, "marker datagram: %.*s: %llu markers at byte %llu, limit %llu",
                     w, what.data(), u(actual), u(byte_offset), u(expected));
@@ -141,19 +154,20 @@ std::string MarkerDecodeError::Message() const {
   return buf;
 }
 
-std::size_t Encode(const MarkerPacket& p, std::span<std::uint8_t> out) {
+namespace {
+
+void CheckCount(const MarkerPacket& p) {
   if (p.count > kMaxMarkers) {
     throw std::invalid_argument("Encode(MarkerPacket): " + std::to_string(p.count) +
                                 " markers, at most " + std::to_string(kMaxMarkers));
   }
-  const std::size_t size = MarkerPacketSize(p.count);
-  if (out.size() < size) {
-    throw std::invalid_argument("Encode(MarkerPacket): buffer of " + std::to_string(out.size()) +
-                                " bytes, the datagram needs " + std::to_string(size));
-  }
+}
+
+/// The version 1 layout with `version` in its field; `out` holds MarkerPacketSize(p.count) bytes.
+void EncodeBody(const MarkerPacket& p, std::uint16_t version, std::span<std::uint8_t> out) {
   std::uint8_t* b = out.data();
   for (std::size_t i = 0; i < kMarkerMagic.size(); ++i) b[kMarkerMagicOffset + i] = kMarkerMagic[i];
-  PutLe<std::uint16_t>(p.version, b + kMarkerVersionOffset);
+  PutLe<std::uint16_t>(version, b + kMarkerVersionOffset);
   PutLe<std::uint16_t>(static_cast<std::uint16_t>(p.count), b + kMarkerCountOffset);
   PutLe<std::uint64_t>(p.frame, b + kMarkerFrameOffset);
   PutLe<std::uint64_t>(std::bit_cast<std::uint64_t>(p.timestamp), b + kMarkerTimestampOffset);
@@ -168,22 +182,62 @@ std::size_t Encode(const MarkerPacket& p, std::span<std::uint8_t> out) {
   for (std::size_t i = 0; i < p.count; ++i) {
     if (p.visible[i]) vis[i / 8] = static_cast<std::uint8_t>(vis[i / 8] | (1u << (i % 8)));
   }
+}
+
+void CheckBuffer(std::size_t have, std::size_t need) {
+  if (have < need) {
+    throw std::invalid_argument("Encode(MarkerPacket): buffer of " + std::to_string(have) +
+                                " bytes, the datagram needs " + std::to_string(need));
+  }
+}
+
+}  // namespace
+
+std::size_t Encode(const MarkerPacket& p, std::span<std::uint8_t> out) {
+  CheckCount(p);
+  if (p.version != kMarkerProtocolVersion) {
+    throw std::invalid_argument("Encode(MarkerPacket): version " + std::to_string(p.version) +
+                                " without a key; version 2 is Encode(packet, key, out)");
+  }
+  const std::size_t size = MarkerPacketSize(p.count);
+  CheckBuffer(out.size(), size);
+  EncodeBody(p, kMarkerProtocolVersion, out);
   return size;
 }
 
 std::vector<std::uint8_t> Encode(const MarkerPacket& p) {
-  if (p.count > kMaxMarkers) {
-    throw std::invalid_argument("Encode(MarkerPacket): " + std::to_string(p.count) +
-                                " markers, at most " + std::to_string(kMaxMarkers));
-  }
+  CheckCount(p);
   std::vector<std::uint8_t> out(MarkerPacketSize(p.count));
   Encode(p, out);
   return out;
 }
 
+std::size_t Encode(const MarkerPacket& p, const MarkerKey& key, std::span<std::uint8_t> out) {
+  CheckCount(p);
+  const std::size_t body = MarkerPacketSize(p.count);
+  const std::size_t size = AuthenticatedMarkerPacketSize(p.count);
+  CheckBuffer(out.size(), size);
+  EncodeBody(p, kMarkerAuthenticatedVersion, out);
+  key.Sign(out.first(body), out.subspan(body).first<kMarkerTagSize>());
+  return size;
+}
+
+std::vector<std::uint8_t> Encode(const MarkerPacket& p, const MarkerKey& key) {
+  CheckCount(p);
+  std::vector<std::uint8_t> out(AuthenticatedMarkerPacketSize(p.count));
+  Encode(p, key, out);
+  return out;
+}
+
 bool DecodeMarkerPacket(std::span<const std::uint8_t> bytes, std::size_t max_markers,
                         MarkerPacket* out, MarkerDecodeError* error) {
+  return DecodeMarkerPacket(bytes, MarkerDecodeOptions{max_markers, nullptr, true}, out, error);
+}
+
+bool DecodeMarkerPacket(std::span<const std::uint8_t> bytes, const MarkerDecodeOptions& options,
+                        MarkerPacket* out, MarkerDecodeError* error) {
   using Code = MarkerDecodeErrorCode;
+  const std::size_t max_markers = options.max_markers;
   const std::size_t size = bytes.size();
   const std::uint8_t* b = bytes.data();
   if (size < kMarkerHeaderSize) return Fail(error, Code::kTooShort, 0, kMarkerHeaderSize, size);
@@ -194,15 +248,28 @@ bool DecodeMarkerPacket(std::span<const std::uint8_t> bytes, std::size_t max_mar
     }
   }
   const auto version = GetLe<std::uint16_t>(b + kMarkerVersionOffset);
-  if (version != kMarkerProtocolVersion) {
-    return Fail(error, Code::kUnsupportedVersion, kMarkerVersionOffset, kMarkerProtocolVersion,
+  const bool authenticated = version == kMarkerAuthenticatedVersion && options.key != nullptr;
+  if (version == kMarkerProtocolVersion && !options.accept_unauthenticated) {
+    return Fail(error, options.key != nullptr ? Code::kUnauthenticated : Code::kUnsupportedVersion,
+                kMarkerVersionOffset, kMarkerAuthenticatedVersion, version);
+  }
+  if (version != kMarkerProtocolVersion && !authenticated) {
+    return Fail(error, Code::kUnsupportedVersion, kMarkerVersionOffset,
+                options.key != nullptr ? kMarkerAuthenticatedVersion : kMarkerProtocolVersion,
                 version);
   }
   const std::size_t limit = max_markers < kMaxMarkers ? max_markers : kMaxMarkers;
   const std::size_t n = GetLe<std::uint16_t>(b + kMarkerCountOffset);
   if (n > limit) return Fail(error, Code::kTooManyMarkers, kMarkerCountOffset, limit, n);
-  if (size != MarkerPacketSize(n))
-    return Fail(error, Code::kSizeMismatch, 0, MarkerPacketSize(n), size);
+  const std::size_t expected_size =
+      authenticated ? AuthenticatedMarkerPacketSize(n) : MarkerPacketSize(n);
+  if (size != expected_size) return Fail(error, Code::kSizeMismatch, 0, expected_size, size);
+  if (authenticated) {
+    const std::size_t body = MarkerPacketSize(n);
+    if (!options.key->Verify(bytes.first(body), bytes.subspan(body).first<kMarkerTagSize>())) {
+      return Fail(error, Code::kBadTag, body, 0, 0);
+    }
+  }
 
   const auto ts_bits = GetLe<std::uint64_t>(b + kMarkerTimestampOffset);
   const double ts = std::bit_cast<double>(ts_bits);
@@ -241,9 +308,14 @@ bool DecodeMarkerPacket(std::span<const std::uint8_t> bytes, std::size_t max_mar
 
 MarkerDecodeResult DecodeMarkerPacket(std::span<const std::uint8_t> bytes,
                                       std::size_t max_markers) {
+  return DecodeMarkerPacket(bytes, MarkerDecodeOptions{max_markers, nullptr, true});
+}
+
+MarkerDecodeResult DecodeMarkerPacket(std::span<const std::uint8_t> bytes,
+                                      const MarkerDecodeOptions& options) {
   MarkerPacket p;
   MarkerDecodeError e;
-  if (DecodeMarkerPacket(bytes, max_markers, &p, &e)) return p;
+  if (DecodeMarkerPacket(bytes, options, &p, &e)) return p;
   return e;
 }
 

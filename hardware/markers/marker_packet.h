@@ -21,12 +21,28 @@
 /// missing marker as −3.7e28, which is finite: a sender must translate it into "invisible".)
 /// The timestamp must be finite.
 ///
+/// Version 2, the authenticated stream: the version 1 layout with version = 2, followed by a
+/// 32-byte message authentication code over everything before it (bytes 0 .. 24 + 12 N + V − 1):
+///
+///   0           24 + 12 N + V   as version 1, with version = 2 at byte 4
+///   24 + 12 N + V   32  u8[32]  tag = crypto_auth(key, bytes 0 .. 24 + 12 N + V − 1), libsodium's
+///                               HMAC-SHA-512-256 (hardware/markers/marker_key.h)
+///   total       24 + 12 N + V + 32 bytes (N = 2: 81 bytes; N = 256: 3160 bytes)
+///
+/// The tag covers the version field too, so a version 2 datagram cut down to version 1 (tag
+/// stripped, version rewritten) is a version 1 datagram, refused by a receiver that requires
+/// version 2. Frame numbers are inside the tag: they are the replay guard (MarkerReceiver).
+///
 /// Contract (as the FRI codec, hardware/fri/fri_packet.h):
 ///  - Encode() writes the packet as it is; it never allocates (the span overload) and throws
 ///    std::invalid_argument only for a programming error (N > kMaxMarkers, buffer too small).
 ///  - DecodeMarkerPacket() is a pure function bytes → packet or MarkerDecodeError: it never
 ///    throws and never allocates, checks in the order of the error codes below, and accepts
-///    exactly what Encode() produces from a valid packet: Encode(Decode(bytes)) == bytes.
+///    exactly what Encode() produces from a valid packet: Encode(Decode(bytes)) == bytes (with
+///    the same key for version 2). Which versions it accepts is MarkerDecodeOptions': version 1
+///    when accept_unauthenticated, version 2 when it has a key. The tag is verified (constant
+///    time) before any field past the header is read: a datagram whose tag fails is kBadTag,
+///    whatever it holds. The overloads without options accept version 1 only.
 
 #include <array>
 #include <cstddef>
@@ -37,10 +53,14 @@
 #include <variant>
 #include <vector>
 
+#include "dac/hardware/markers/marker_key.h"
+
 namespace dac::hardware {
 
 inline constexpr std::array<std::uint8_t, 4> kMarkerMagic = {0x44, 0x41, 0x43, 0x4D};  // "DACM"
-inline constexpr std::uint16_t kMarkerProtocolVersion = 1;
+inline constexpr std::uint16_t kMarkerProtocolVersion = 1;       ///< no authentication
+inline constexpr std::uint16_t kMarkerAuthenticatedVersion = 2;  ///< followed by a 32-byte tag
+inline constexpr std::size_t kMarkerTagSize = MarkerKey::kTagSize;
 inline constexpr std::size_t kMaxMarkers = 256;
 
 // Byte offsets of the layout above.
@@ -66,6 +86,12 @@ constexpr std::size_t MarkerPacketSize(std::size_t n) {
   return MarkerVisibilityOffset(n) + MarkerVisibilityBytes(n);
 }
 inline constexpr std::size_t kMaxMarkerPacketSize = MarkerPacketSize(kMaxMarkers);
+/// Size of an N-marker version 2 datagram (the tag after the version 1 layout).
+constexpr std::size_t AuthenticatedMarkerPacketSize(std::size_t n) {
+  return MarkerPacketSize(n) + kMarkerTagSize;
+}
+inline constexpr std::size_t kMaxAuthenticatedMarkerPacketSize =
+    AuthenticatedMarkerPacketSize(kMaxMarkers);
 
 static_assert(kMarkerVersionOffset == kMarkerMagicOffset + kMarkerMagic.size());
 static_assert(kMarkerCountOffset == kMarkerVersionOffset + sizeof(std::uint16_t));
@@ -78,6 +104,7 @@ static_assert(sizeof(float) == 4 && sizeof(double) == 8, "IEEE-754 binary32/bina
 static_assert(MarkerPacketSize(0) == 24 && MarkerPacketSize(1) == 37 && MarkerPacketSize(2) == 49);
 static_assert(MarkerPacketSize(8) == 24 + 96 + 1 && MarkerPacketSize(9) == 24 + 108 + 2);
 static_assert(kMaxMarkerPacketSize == 3128);
+static_assert(AuthenticatedMarkerPacketSize(2) == 81 && kMaxAuthenticatedMarkerPacketSize == 3160);
 static_assert(MarkerPacketSize(119) <= 1472 && MarkerPacketSize(120) > 1472,
               "119 markers fit one Ethernet frame (1500 − 20 IP − 8 UDP bytes)");
 static_assert(kMaxMarkers <= 0xFFFF, "the count is a u16");
@@ -102,13 +129,16 @@ struct MarkerPacket {
 enum class MarkerDecodeErrorCode {
   kTooShort,            ///< fewer than the 24 header bytes (includes an empty datagram)
   kBadMagic,            ///< bytes 0..3 are not "DACM"
-  kUnsupportedVersion,  ///< version ≠ 1
+  kUnsupportedVersion,  ///< a version the decoder does not take (2 without a key, or not 1/2)
+  kUnauthenticated,     ///< version 1 (no tag) where only version 2 is accepted
   kTooManyMarkers,      ///< N above the decoder's limit (≤ kMaxMarkers)
-  kSizeMismatch,        ///< datagram size ≠ 24 + 12 N + ⌈N/8⌉ (includes truncated datagrams)
+  kSizeMismatch,        ///< datagram size ≠ 24 + 12 N + ⌈N/8⌉ (+ 32 in version 2; includes
+                        ///< truncated datagrams and truncated tags)
+  kBadTag,              ///< version 2 whose tag does not verify (forged, altered, other key)
   kNonFinite,           ///< NaN or ±Inf in the timestamp or a coordinate
   kVisibilityPadding,   ///< an unused bit of the visibility bitset is set
 };
-inline constexpr int kNumMarkerDecodeErrorCodes = 7;
+inline constexpr int kNumMarkerDecodeErrorCodes = 9;
 std::string_view ToString(MarkerDecodeErrorCode code);
 
 /// Why a datagram was rejected. Holds no heap memory; Message() formats it (allocates).
@@ -138,10 +168,22 @@ class MarkerDecodeResult {
   std::variant<MarkerPacket, MarkerDecodeError> v_;
 };
 
-/// Writes MarkerPacketSize(p.count) bytes into `out` and returns that size. Throws
-/// std::invalid_argument if p.count > kMaxMarkers or `out` is too small.
+/// Which datagrams a decode accepts.
+struct MarkerDecodeOptions {
+  std::size_t max_markers = kMaxMarkers;  ///< kTooManyMarkers above (capped at kMaxMarkers)
+  const MarkerKey* key = nullptr;         ///< version 2 is accepted, verified with it; null: not
+  bool accept_unauthenticated = false;    ///< version 1 is accepted
+};
+
+/// Writes a version 1 datagram, MarkerPacketSize(p.count) bytes, into `out` and returns that size.
+/// Throws std::invalid_argument if p.count > kMaxMarkers, p.version is not 1 (version 2 needs
+/// the overload with a key) or `out` is too small.
 std::size_t Encode(const MarkerPacket& p, std::span<std::uint8_t> out);
 std::vector<std::uint8_t> Encode(const MarkerPacket& p);
+/// Writes a version 2 datagram (whatever p.version says), AuthenticatedMarkerPacketSize(p.count)
+/// bytes, the tag computed with `key`, and returns that size; throws as above. No allocation.
+std::size_t Encode(const MarkerPacket& p, const MarkerKey& key, std::span<std::uint8_t> out);
+std::vector<std::uint8_t> Encode(const MarkerPacket& p, const MarkerKey& key);
 
 /// Decodes one datagram; `max_markers` (≤ kMaxMarkers, larger values are taken as kMaxMarkers)
 /// is the receiver's limit on N (kTooManyMarkers above it).
@@ -150,6 +192,11 @@ MarkerDecodeResult DecodeMarkerPacket(std::span<const std::uint8_t> bytes,
 /// The same, writing into `out` (no copy of the 3 KB packet). Returns true on success; on
 /// failure returns false, fills `*error` and leaves `*out` unspecified.
 bool DecodeMarkerPacket(std::span<const std::uint8_t> bytes, std::size_t max_markers,
+                        MarkerPacket* out, MarkerDecodeError* error);
+/// Version 1 and/or 2 as `options` say (the overloads above: version 1 only).
+MarkerDecodeResult DecodeMarkerPacket(std::span<const std::uint8_t> bytes,
+                                      const MarkerDecodeOptions& options);
+bool DecodeMarkerPacket(std::span<const std::uint8_t> bytes, const MarkerDecodeOptions& options,
                         MarkerPacket* out, MarkerDecodeError* error);
 
 }  // namespace dac::hardware

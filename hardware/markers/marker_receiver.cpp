@@ -47,6 +47,10 @@ MarkerReceiver::MarkerReceiver(const MarkerReceiverConfig& config)
     Fail("max_markers " + std::to_string(cfg_.max_markers) + " must be in 1.." +
          std::to_string(kMaxMarkers));
   }
+  if (cfg_.max_authenticated_per_update < 1) {
+    Fail("max_authenticated_per_update " + std::to_string(cfg_.max_authenticated_per_update) +
+         " must be >= 1");
+  }
   if (cfg_.max_datagrams_per_update < 1) {
     Fail("max_datagrams_per_update " + std::to_string(cfg_.max_datagrams_per_update) +
          " must be >= 1");
@@ -54,6 +58,14 @@ MarkerReceiver::MarkerReceiver(const MarkerReceiverConfig& config)
   if (!(cfg_.restart_after >= 0)) {
     Fail("restart_after " + std::to_string(cfg_.restart_after) + " s must be >= 0 (or +inf)");
   }
+  if (!cfg_.key && !cfg_.accept_unauthenticated) {
+    Fail(
+        "no key: set config.key for the authenticated stream (version 2), or "
+        "accept_unauthenticated = true to take version 1, which anyone on the network can send");
+  }
+  decode_.max_markers = cfg_.max_markers;
+  decode_.key = cfg_.key ? &*cfg_.key : nullptr;
+  decode_.accept_unauthenticated = cfg_.accept_unauthenticated;
 
   state_index_ = DeclareAbstractState(MarkerReceiverState{});
   socket_ = DeclareResource<MarkerReceiverSocket>("marker_socket", [this](const Context&) {
@@ -90,7 +102,10 @@ void MarkerReceiver::Drain(const Context& context, systems::State* next) const {
   ++stats.updates;
   st.fresh = false;
   bool accepted_now = false;
-  for (int k = 0; k < cfg_.max_datagrams_per_update; ++k) {
+  const int limit = cfg_.key
+                        ? std::min(cfg_.max_datagrams_per_update, cfg_.max_authenticated_per_update)
+                        : cfg_.max_datagrams_per_update;
+  for (int k = 0; k < limit; ++k) {
     const auto r = rt.socket.Receive(rt.buffer, std::chrono::nanoseconds(0));
     if (r.status == UdpSocket::Status::kTimeout) break;
     if (r.status == UdpSocket::Status::kError) {
@@ -106,7 +121,7 @@ void MarkerReceiver::Drain(const Context& context, systems::State* next) const {
       continue;
     }
     const std::span<const std::uint8_t> bytes(rt.buffer.data(), r.size);
-    if (!DecodeMarkerPacket(bytes, cfg_.max_markers, &rt.decoded, &rt.error)) {
+    if (!DecodeMarkerPacket(bytes, decode_, &rt.decoded, &rt.error)) {
       ++stats.rejected[static_cast<std::size_t>(rt.error.code)];
       st.has_error = true;
       st.last_error = rt.error;
@@ -117,8 +132,9 @@ void MarkerReceiver::Drain(const Context& context, systems::State* next) const {
       ++stats.duplicates;
       continue;
     }
+    const bool authenticated = rt.decoded.version == kMarkerAuthenticatedVersion;
     if (st.has_frame && f < st.frame) {
-      if (!(now - st.receive_time > cfg_.restart_after)) {
+      if (authenticated || !(now - st.receive_time > cfg_.restart_after)) {
         ++stats.out_of_order;
         continue;
       }
@@ -129,6 +145,7 @@ void MarkerReceiver::Drain(const Context& context, systems::State* next) const {
     if (accepted_now) ++stats.superseded;
     accepted_now = true;
     ++stats.accepted;
+    ++(authenticated ? stats.accepted_authenticated : stats.accepted_unauthenticated);
     s.packet = rt.decoded;
     st.has_frame = true;
     st.fresh = true;

@@ -19,18 +19,33 @@
 /// Before the first frame: the cloud is empty (timestamp 0), age = +inf, status.has_frame false.
 /// A downstream SafetyMonitor therefore holds the robot until the stream starts.
 ///
+/// Authentication (secure by default). With config.key the receiver takes version 2 datagrams
+/// (marker_packet.h: a MAC over the whole datagram) whose tag verifies with that key; a bad tag
+/// (forged, altered, another key) is rejected as kBadTag, a truncated one as kSizeMismatch, a
+/// version 1 datagram as kUnauthenticated. Version 1 (no MAC) is taken only with
+/// config.accept_unauthenticated = true, set explicitly; with both, both are taken (a migration).
+/// With neither, the constructor throws: a receiver that would take nothing, or anything, is not
+/// built by default. stats.accepted_authenticated / accepted_unauthenticated say which arrived.
+///
 /// Update (periodic unrestricted event, config.period, default 1 ms, offset 0): drains the socket
-/// without blocking (at most max_datagrams_per_update datagrams; the rest wait for the next
-/// update) and, for each datagram:
+/// without blocking (at most max_datagrams_per_update datagrams, and with a key at most
+/// max_authenticated_per_update: a tag check costs about 1 µs, so a flood of forged datagrams
+/// adds at most that many µs to a tick; the rest wait in the socket for the next update) and, for
+/// each datagram:
 ///   - from a sender other than config.sender (if set): dropped by the socket's peer filter,
 ///     counted (stats.foreign);
-///   - not a valid datagram: rejected, counted per MarkerDecodeErrorCode (stats.rejected) and
-///     kept as status.last_error; nothing else changes (a marker count above
-///     config.max_markers is kTooManyMarkers);
+///   - not a valid datagram (including one whose tag does not verify, or of a version not
+///     accepted): rejected, counted per MarkerDecodeErrorCode (stats.rejected) and kept as
+///     status.last_error; nothing else changes (a marker count above config.max_markers is
+///     kTooManyMarkers);
 ///   - frame number = the newest's: a duplicate, ignored and counted (stats.duplicates);
 ///   - frame number < the newest's: out of order, ignored and counted (stats.out_of_order),
-///     UNLESS the newest is older than config.restart_after: then the sender is taken to have
-///     restarted its counter, the frame is accepted and counted (stats.restarts);
+///     UNLESS the frame is version 1 and the newest is older than config.restart_after: then the
+///     sender is taken to have restarted its counter, the frame is accepted and counted
+///     (stats.restarts). A version 2 frame is never taken as a restart: the frame number is the
+///     replay guard (an authenticated datagram recorded and sent again later is older than the
+///     newest, so it is ignored and counted), and a signing sender numbers its frames so that a
+///     restarted sender continues above (dac_marker_sender: the wall clock in µs);
 ///   - otherwise accepted: it becomes the newest (stats.accepted; skipped frame numbers are
 ///     added to stats.frames_lost; a frame accepted and replaced in the same update counts as
 ///     superseded).
@@ -52,7 +67,8 @@
 /// frame of a given visible count. One thread.
 ///
 /// Errors (std::invalid_argument naming the option): period ≤ 0 or not finite, max_markers 0 or
-/// above kMaxMarkers, max_datagrams_per_update < 1, restart_after < 0 or NaN.
+/// above kMaxMarkers, max_datagrams_per_update or max_authenticated_per_update < 1, restart_after <
+/// 0 or NaN, neither key nor accept_unauthenticated.
 
 #include <array>
 #include <cstddef>
@@ -62,6 +78,7 @@
 #include <optional>
 #include <string>
 
+#include "dac/hardware/markers/marker_key.h"
 #include "dac/hardware/markers/marker_packet.h"
 #include "dac/hardware/net/udp_socket.h"
 #include "dac/systems/constraints/point_cloud.h"
@@ -80,16 +97,25 @@ struct MarkerReceiverConfig {
   std::size_t max_markers = kMaxMarkers;  ///< frames with more markers are rejected
   double period = 0.001;                  ///< s, of the draining update
   int max_datagrams_per_update = 1024;    ///< bound on one update's work
+  /// With a key: bound on the datagrams (each a tag check, ~1 µs) one update reads.
+  int max_authenticated_per_update = 4;
   MarkerTimestamp timestamp = MarkerTimestamp::kReceiveTime;
   /// s: a frame number below the newest is a sender restart (accepted) when the newest frame
   /// is older than this; +inf = never (a restarted sender then needs a new context).
   double restart_after = 1.0;
   std::string frame = "world";  ///< frame name given to the output cloud
+  /// The key of the authenticated stream (version 2 datagrams, verified); none: version 2 refused.
+  std::optional<MarkerKey> key;
+  /// Take version 1 datagrams (no authentication: anyone who can reach the port moves the
+  /// cloud). Off unless set on purpose.
+  bool accept_unauthenticated = false;
 };
 
 struct MarkerStreamStats {
-  std::uint64_t datagrams = 0;     ///< datagrams read from the socket (accepted sender)
-  std::uint64_t accepted = 0;      ///< frames that became the newest
+  std::uint64_t datagrams = 0;                 ///< datagrams read from the socket (accepted sender)
+  std::uint64_t accepted = 0;                  ///< frames that became the newest
+  std::uint64_t accepted_authenticated = 0;    ///< of which version 2 (tag verified)
+  std::uint64_t accepted_unauthenticated = 0;  ///< of which version 1
   std::uint64_t superseded = 0;    ///< accepted, then replaced by a newer one in the same update
   std::uint64_t duplicates = 0;    ///< frame number equal to the newest's, ignored
   std::uint64_t out_of_order = 0;  ///< frame number below the newest's, ignored
@@ -136,7 +162,9 @@ struct MarkerReceiverSocket;
 
 class MarkerReceiver final : public systems::LeafSystem {
  public:
-  explicit MarkerReceiver(const MarkerReceiverConfig& config = {});
+  explicit MarkerReceiver(const MarkerReceiverConfig& config);
+  MarkerReceiver(const MarkerReceiver&) = delete;
+  MarkerReceiver& operator=(const MarkerReceiver&) = delete;
 
   const MarkerReceiverConfig& config() const { return cfg_; }
   const systems::OutputPortOf<constraints::PointCloud>& get_cloud_output_port() const {
@@ -162,6 +190,7 @@ class MarkerReceiver final : public systems::LeafSystem {
   void CalcStatus(const systems::Context& context, MarkerStreamStatus* status) const;
 
   MarkerReceiverConfig cfg_;
+  MarkerDecodeOptions decode_;  ///< points into cfg_.key
   int state_index_ = -1;
   systems::ResourceIndex<internal::MarkerReceiverSocket> socket_;
   systems::OutputPortOf<constraints::PointCloud> cloud_output_;

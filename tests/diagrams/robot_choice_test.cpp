@@ -169,6 +169,7 @@ TEST(RobotChoice, LwrScenariosRunWithFriRobotAgainstAnEmulatedKrc) {
     LwrPhantomDeployConfig c = LwrPhantomDeployConfig::Default();
     c.fri = LoopbackFri();
     c.marker_stream.bind = hardware::Endpoint::Loopback(0);      // no sender: a safe hold, no fault
+    c.marker_stream.accept_unauthenticated = true;               // (no stream to authenticate)
     const LwrPhantomDeployDiagram d = BuildLwrPhantomDeploy(c);  // FriRobot by default
     ASSERT_NE(d.fri_robot, nullptr);
     RunAgainstEmulatedKrc(*d.diagram, d.model, c.arm.initial_positions, 0.25);

@@ -12,6 +12,14 @@
 //   dac_lwr_deploy --inject-nan-torque-at, a test hook):
 //     MarkerStreamStopsSafeHold, DroppedKrcPacketsAreCountedAndHandledAsDocumented,
 //     KrcFallsToMonitorLatchesAFault, NanTorqueNeverReachesTheRobot
+//   secure by default (every run binds 127.0.0.1 and authenticates the markers with a key file):
+//     AnIntruderChangesNothingAndEveryInjectedDatagramIsCounted  a second sender on other ports
+//       injects valid FRI measurements and marker datagrams (another key, forged, truncated,
+//       version 1, an authentic old frame) while a deploy runs against the emulator in lockstep
+//       (--answer-wait-ms) on a still phantom; the torques and the level set are bitwise those of
+//       the same run without it, and the counts are what it injected. The summary's
+//       commands_sent is what the emulator received.
+//     BadSecuritySettingsAreRefusedWithExitStatus2
 //
 // The FRI cycle of these runs is DAC_HIL_CYCLE_MS (default 5 ms; the deploy's own default, and
 // the robot's, is 1 ms). This CI host is a 2-core VM without real time: it stalls a process for
@@ -28,6 +36,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -35,6 +45,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -42,7 +53,11 @@
 #include <vector>
 
 #include "dac/diagrams/lwr_phantom_deploy.h"
+#include "dac/hardware/fri/fri_packet.h"
+#include "dac/hardware/markers/marker_key.h"
+#include "dac/hardware/markers/marker_packet.h"
 #include "dac/hardware/markers/phantom_marker_motion.h"
+#include "dac/hardware/net/udp_socket.h"
 #include "dac/hardware/realtime/realtime_executor.h"
 #include "dac/systems/analysis/simulator.h"
 #include "dac/systems/analysis/simulator_config.h"
@@ -126,11 +141,29 @@ std::string Slurp(const fs::path& p) {
   return s.str();
 }
 
+/// The intruder of a run: called in a thread after the deploy's first cycle (once its FRI session
+/// is locked to the emulator: the deploy prints it), with the deploy's ports and the run's key.
+using Intruder = std::function<void(int fri_port, int marker_port, const fs::path& key)>;
+
 struct Scenario {
   int fri_port = 0, marker_port = 0;
   double duration = 10;
   std::vector<std::string> emulator_extra, sender_extra, deploy_extra;
+  double emulator_delay = 0;   ///< s between the sender's start and the emulator's
+  bool still_phantom = false;  ///< the sender's plate neither rises nor moves
+  Intruder intruder;
 };
+
+/// A fresh 32-byte key, mode 600, in `dir` (as the README's `head -c 32 /dev/urandom`).
+fs::path MakeKey(const fs::path& dir) {
+  const fs::path key = dir / "marker.key";
+  std::ifstream random("/dev/urandom", std::ios::binary);
+  char bytes[32];
+  random.read(bytes, sizeof bytes);
+  std::ofstream(key, std::ios::binary).write(bytes, sizeof bytes);
+  fs::permissions(key, fs::perms::owner_read | fs::perms::owner_write, fs::perm_options::replace);
+  return key;
+}
 
 struct DeployRun {
   int exit_code = -1;
@@ -142,8 +175,15 @@ struct DeployRun {
 
 DeployRun RunDeploy(const std::string& test, const Scenario& s) {
   const fs::path out = OutDir(test);
+  const fs::path key = MakeKey(out);
   const std::string tail = std::to_string(static_cast<int>(s.duration) + 3);
   std::vector<std::string> deploy = {Exe("dac_lwr_deploy"),
+                                     "--fri-bind",
+                                     "127.0.0.1",
+                                     "--marker-bind",
+                                     "127.0.0.1",
+                                     "--marker-key",
+                                     key.string(),
                                      "--fri-port",
                                      std::to_string(s.fri_port),
                                      "--krc-address",
@@ -165,6 +205,8 @@ DeployRun RunDeploy(const std::string& test, const Scenario& s) {
                                      "--no-plots"};
   deploy.insert(deploy.end(), s.deploy_extra.begin(), s.deploy_extra.end());
   std::vector<std::string> sender = {Exe("dac_marker_sender"),
+                                     "--key",
+                                     key.string(),
                                      "--remote",
                                      "127.0.0.1:" + std::to_string(s.marker_port),
                                      "--bind",
@@ -174,13 +216,13 @@ DeployRun RunDeploy(const std::string& test, const Scenario& s) {
                                      "--duration",
                                      tail,
                                      "--centre",
-                                     std::to_string(kX0) + ",0,0.39",
-                                     "--rise",
-                                     std::to_string(kRise),
-                                     "--rise-start",
-                                     std::to_string(kRiseStart),
-                                     "--rise-time",
-                                     std::to_string(kRiseTime)};
+                                     std::to_string(kX0) + ",0,0.39"};
+  const std::vector<std::string> motion =
+      s.still_phantom ? std::vector<std::string>{"--amplitude", "0"}
+                      : std::vector<std::string>{"--rise",       std::to_string(kRise),
+                                                 "--rise-start", std::to_string(kRiseStart),
+                                                 "--rise-time",  std::to_string(kRiseTime)};
+  sender.insert(sender.end(), motion.begin(), motion.end());
   sender.insert(sender.end(), s.sender_extra.begin(), s.sender_extra.end());
   // --armature-estimate: the same model as the deploy's controller and the simulated comparison
   // (LwrPhantomConfig's arm). Without the rotor inertia the emulated wrist is ~500x lighter than
@@ -204,10 +246,30 @@ DeployRun RunDeploy(const std::string& test, const Scenario& s) {
   EXPECT_GT(d, 0);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // it binds its ports
   const pid_t m = Spawn(sender, out / "marker_sender.log");
+  if (s.emulator_delay > 0) {
+    std::this_thread::sleep_for(std::chrono::duration<double>(s.emulator_delay));
+  }
   const pid_t k = Spawn(emulator, out / "krc_emulator.log");
   EXPECT_GT(m, 0);
   EXPECT_GT(k, 0);
+  std::thread intruder;
+  if (s.intruder) {
+    intruder = std::thread([&] {
+      // After the deploy's first cycle: its FRI session is then locked to the emulator (or, with
+      // --fri-accept-any-sender, says it is not). Bounded: 20 s.
+      for (int i = 0; i < 2000; ++i) {
+        const std::string log = Slurp(out / "lwr_deploy.log");
+        if (log.find("exposure: FRI locked to") != std::string::npos ||
+            log.find("exposure: FRI not locked") != std::string::npos) {
+          break;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      }
+      s.intruder(s.fri_port, s.marker_port, key);
+    });
+  }
   r.exit_code = Wait(d, s.duration + 20);
+  if (intruder.joinable()) intruder.join();
   if (m > 0) {
     kill(m, SIGTERM);
     Wait(m, 5);
@@ -320,6 +382,7 @@ TEST(LwrDeploy, TheDeployDiagramHasNoContinuousStateSoTheExecutorTakesIt) {
   diagrams::LwrPhantomDeployConfig c = diagrams::LwrPhantomDeployConfig::Default();
   c.fri.bind = hardware::Endpoint::Loopback(0);
   c.marker_stream.bind = hardware::Endpoint::Loopback(0);
+  c.marker_stream.accept_unauthenticated = true;  // (no stream here)
   const diagrams::LwrPhantomDeployDiagram d = diagrams::BuildLwrPhantomDeploy(c);
   EXPECT_EQ(d.diagram->num_continuous_states(), 0);
   ASSERT_NE(d.fri_robot, nullptr);
@@ -373,6 +436,7 @@ TEST(LwrDeploy, TheFieldFollowsTheMarkersWithoutReindexing) {
 TEST(LwrDeploy, WithTheSimulatedPlantTheExecutorRefusesIt) {
   diagrams::LwrPhantomDeployConfig c = diagrams::LwrPhantomDeployConfig::Default();
   c.marker_stream.bind = hardware::Endpoint::Loopback(0);
+  c.marker_stream.accept_unauthenticated = true;  // (no stream here)
   const diagrams::RobotChoice plant = diagrams::RobotChoice::SimulatedPlant();
   const diagrams::LwrPhantomDeployDiagram d = diagrams::BuildLwrPhantomDeploy(c, &plant);
   EXPECT_EQ(d.fri_robot, nullptr);
@@ -550,6 +614,207 @@ TEST(LwrDeploy, NanTorqueNeverReachesTheRobot) {
   EXPECT_EQ(r.summary["fri"]["fault_code"].get<int>(), 0);  // FriRobot never saw a NaN
   for (int j = 1; j <= 7; ++j) {
     for (double v : r.log.Column("tau_" + std::to_string(j))) ASSERT_TRUE(std::isfinite(v));
+  }
+}
+
+// ---- secure by default ----
+
+/// What the intruder sent.
+struct Injected {
+  int fri = 0;               ///< valid FRI measurements, from its own port
+  int marker_wrong_key = 0;  ///< version 2 signed with another key
+  int marker_forged = 0;     ///< version 2 with the run's key, one tag bit flipped
+  int marker_truncated = 0;  ///< version 2 with the run's key, the tag cut short
+  int marker_v1 = 0;         ///< version 1 (no tag)
+  int marker_replayed = 0;   ///< authentic (the run's key), but an old frame number
+};
+
+/// Sends, for about 2 s at 100 Hz, one valid FRI measurement and one marker datagram of each kind
+/// per round, every datagram with positions far from the phantom's (had one been taken, the arm
+/// or the constraint would have moved).
+Intruder MakeIntruder(Injected* sent) {
+  return [sent](int fri_port, int marker_port, const fs::path& key_file) {
+    hardware::UdpSocket socket(hardware::Endpoint::Loopback(0));
+    const hardware::Endpoint fri =
+        hardware::Endpoint::Loopback(static_cast<std::uint16_t>(fri_port));
+    const hardware::Endpoint markers =
+        hardware::Endpoint::Loopback(static_cast<std::uint16_t>(marker_port));
+    const hardware::MarkerKey key = hardware::MarkerKey::FromFile(key_file);
+    std::array<std::uint8_t, hardware::MarkerKey::kSize> other_bytes{};
+    other_bytes.fill(0x42);
+    const hardware::MarkerKey other = hardware::MarkerKey::FromBytes(other_bytes);
+    hardware::fri::MeasurementPacket m;
+    m.intf.state = hardware::fri::InterfaceState::kCommand;
+    m.intf.quality = hardware::fri::Quality::kPerfect;
+    m.intf.desired_msr_sample_time = static_cast<float>(kCycle);
+    for (auto& q : m.data.msr_jnt_pos) q = 0.9f;
+    hardware::MarkerPacket p;
+    p.Add(0.1f, 0.2f, 0.1f);
+    p.Add(0.2f, 0.2f, 0.1f);
+    for (int k = 0; k < 200; ++k) {
+      // Ahead of the emulator's count (< 1000 in this run) by less than half the 16-bit range:
+      // newer measurements, which a session that took them would answer instead of the KRC's.
+      m.header.send_seq_count = static_cast<std::uint16_t>(20000 + 10 * k);
+      sent->fri += socket.Send(hardware::fri::Encode(m), fri) ? 1 : 0;
+      p.frame = 0xFFFFFFFF00000000ull + static_cast<std::uint64_t>(k);  // far ahead
+      sent->marker_wrong_key += socket.Send(hardware::Encode(p, other), markers) ? 1 : 0;
+      auto forged = hardware::Encode(p, key);
+      forged[forged.size() - 3] ^= 0x04;
+      sent->marker_forged += socket.Send(forged, markers) ? 1 : 0;
+      auto truncated = hardware::Encode(p, key);
+      truncated.resize(truncated.size() - 16);
+      sent->marker_truncated += socket.Send(truncated, markers) ? 1 : 0;
+      sent->marker_v1 += socket.Send(hardware::Encode(p), markers) ? 1 : 0;
+      hardware::MarkerPacket old = p;
+      old.frame = static_cast<std::uint64_t>(k);  // below the sender's (the wall clock in µs)
+      sent->marker_replayed += socket.Send(hardware::Encode(old, key), markers) ? 1 : 0;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  };
+}
+
+/// The emulator's "stats ..." line: the value of `key=`.
+std::uint64_t EmulatorStat(const std::string& output, const std::string& key) {
+  const auto at = output.find(" " + key + "=");
+  if (at == std::string::npos) return ~0ull;
+  return std::stoull(output.substr(at + key.size() + 2));
+}
+
+TEST(LwrDeploy, AnIntruderChangesNothingAndEveryInjectedDatagramIsCounted) {
+  // A still phantom (no rise, no motion: every frame the same), the emulator in lockstep (an
+  // answer is never late, so the run does not depend on this host's timing) and a loose marker
+  // age limit (a stalled sender is not a safety hold): two runs are then the same, tick for tick.
+  // The posture target is 0.15 rad from the start on joint 1, so the arm is driven (non-zero
+  // torques, a moving tool and level set) once the KRC is in command mode.
+  const fs::path cfg_dir = OutDir("intruder_config");
+  const fs::path config = cfg_dir / "intruder.json";
+  std::ofstream(config) << R"({"safety": {"max_cloud_age": 2.0},
+    "controller": {"posture": {"kp": 30, "target": [0.15, 0.5, 0, -1.4, 0, 1.2, 0]}}})"
+                        << '\n';
+  const auto scenario = [&](int fri_port, int marker_port) {
+    Scenario s;
+    s.fri_port = fri_port;
+    s.marker_port = marker_port;
+    s.duration = 4;
+    s.emulator_delay = 0.5;  // the markers are there at the first tick
+    s.emulator_extra = {"--answer-wait-ms", "2000"};
+    s.still_phantom = true;
+    s.deploy_extra = {"--config", config.string()};
+    return s;
+  };
+  const DeployRun quiet = RunDeploy("intruder_none", scenario(49761, 49762));
+  Injected sent;
+  Scenario attacked = scenario(49771, 49772);
+  attacked.intruder = MakeIntruder(&sent);
+  const DeployRun run = RunDeploy("intruder", attacked);
+  ASSERT_EQ(quiet.exit_code, 0) << quiet.output;
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  ASSERT_EQ(sent.fri, 200);
+  ASSERT_EQ(sent.marker_replayed, 200);
+
+  // The exposure, stated at the start.
+  EXPECT_NE(run.output.find("exposure: FRI listens on 127.0.0.1:49771; answers one KRC: 127.0.0.1"),
+            std::string::npos)
+      << run.output;
+  EXPECT_NE(run.output.find("exposure: markers listen on 127.0.0.1:49772; authenticated"),
+            std::string::npos)
+      << run.output;
+  EXPECT_NE(run.output.find("exposure: viewer off"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("exposure: FRI locked to the KRC at 127.0.0.1:"), std::string::npos);
+
+  // Every injected datagram counted, by reason.
+  const json& fri = run.summary["fri"];
+  const json& mk = run.summary["markers"];
+  EXPECT_EQ(fri["foreign"].get<int>(), sent.fri);
+  EXPECT_EQ(fri["rejected"].get<int>(), 0);
+  EXPECT_EQ(quiet.summary["fri"]["foreign"].get<int>(), 0);
+  EXPECT_EQ(mk["authentication"].get<std::string>(), "version 2");
+  EXPECT_EQ(mk["rejected_by_reason"]["bad_tag"].get<int>(),
+            sent.marker_wrong_key + sent.marker_forged);
+  EXPECT_EQ(mk["rejected_by_reason"]["size_mismatch"].get<int>(), sent.marker_truncated);
+  EXPECT_EQ(mk["rejected_by_reason"]["unauthenticated"].get<int>(), sent.marker_v1);
+  EXPECT_EQ(mk["rejected"].get<int>(),
+            sent.marker_wrong_key + sent.marker_forged + sent.marker_truncated + sent.marker_v1);
+  EXPECT_EQ(mk["out_of_order"].get<int>(), sent.marker_replayed);
+  EXPECT_EQ(mk["accepted_unauthenticated"].get<int>(), 0);
+  EXPECT_GT(mk["accepted_authenticated"].get<int>(), 300);
+  EXPECT_EQ(quiet.summary["markers"]["rejected"].get<int>(), 0);
+
+  // The KRC received exactly the commands the summary counts (it was one short).
+  for (const DeployRun* r : {&quiet, &run}) {
+    const std::uint64_t received = EmulatorStat(r->emulator_output, "timely") +
+                                   EmulatorStat(r->emulator_output, "late") +
+                                   EmulatorStat(r->emulator_output, "duplicate_cmds") +
+                                   EmulatorStat(r->emulator_output, "rejected_cmds");
+    EXPECT_EQ(r->summary["fri"]["commands_sent"].get<std::uint64_t>(), received)
+        << r->emulator_output;
+  }
+
+  // The arm's torques and the constraint: bitwise those of the run without the intruder.
+  const auto t0 = quiet.log.Column("t"), t1 = run.log.Column("t");
+  std::vector<std::string> columns = {"level_set", "engaged", "safety_mode",
+                                      "ee_x",      "ee_y",    "ee_z"};
+  for (int j = 1; j <= 7; ++j) {
+    columns.push_back("tau_" + std::to_string(j));
+    columns.push_back("q_" + std::to_string(j));
+  }
+  std::size_t rows = 0;
+  for (std::size_t i = 0; i < std::min(t0.size(), t1.size()) && t0[i] <= attacked.duration; ++i) {
+    ASSERT_EQ(t0[i], t1[i]) << "row " << i;
+    ++rows;
+  }
+  ASSERT_GT(rows, static_cast<std::size_t>(0.9 * attacked.duration / kCycle));
+  for (const auto& c : columns) {
+    const auto a = quiet.log.Column(c), b = run.log.Column(c);
+    for (std::size_t i = 0; i < rows; ++i) {
+      ASSERT_EQ(std::bit_cast<std::uint64_t>(a[i]), std::bit_cast<std::uint64_t>(b[i]))
+          << c << " at t = " << t0[i] << ": " << a[i] << " vs " << b[i];
+    }
+  }
+  // The arm was driven during the compared rows: torques, and the tool moved (the level set, far
+  // from the phantom, stays at the field's outside value).
+  double largest = 0;
+  for (int j = 1; j <= 7; ++j) {
+    for (double v : run.log.Column("tau_" + std::to_string(j)))
+      largest = std::max(largest, std::abs(v));
+  }
+  EXPECT_GT(largest, 0.1);
+  const auto ee_y = run.log.Column("ee_y");
+  EXPECT_GT(std::abs(ee_y[rows - 1] - ee_y.front()), 1e-3);
+}
+
+TEST(LwrDeploy, BadSecuritySettingsAreRefusedWithExitStatus2) {
+  const fs::path out = OutDir("bad_security");
+  const fs::path readable = out / "readable.key";
+  std::ofstream(readable, std::ios::binary) << std::string(32, 'k');
+  fs::permissions(readable, fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read,
+                  fs::perm_options::replace);
+  const fs::path short_key = out / "short.key";
+  std::ofstream(short_key, std::ios::binary) << std::string(20, 'k');
+  fs::permissions(short_key, fs::perms::owner_read | fs::perms::owner_write,
+                  fs::perm_options::replace);
+  struct Case {
+    std::vector<std::string> args;
+    std::string says;
+  };
+  const std::vector<Case> cases = {
+      {{}, "--marker-key FILE"},
+      {{"--marker-key", readable.string()}, "chmod 600"},
+      {{"--marker-key", short_key.string()}, "20 bytes, a key is exactly 32"},
+      {{"--marker-key", (out / "absent.key").string()}, "absent.key"},
+      {{"--marker-accept-unauthenticated", "--fri-bind", "300.1.2.3"}, "--fri-bind"},
+      {{"--marker-accept-unauthenticated", "--marker-bind", "eth0"}, "--marker-bind"},
+      {{"--marker-accept-unauthenticated", "--krc-address", "1.2.3"}, "--krc-address"},
+  };
+  for (const Case& c : cases) {
+    std::vector<std::string> args = {Exe("dac_lwr_deploy"), "--out",      (out / "run").string(),
+                                     "--no-plots",          "--duration", "0.1"};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    const pid_t pid = Spawn(args, out / "deploy.log");
+    ASSERT_GT(pid, 0);
+    EXPECT_EQ(Wait(pid, 30), 2) << c.says;
+    EXPECT_NE(Slurp(out / "deploy.log").find(c.says), std::string::npos)
+        << c.says << ": " << Slurp(out / "deploy.log");
   }
 }
 

@@ -1,6 +1,6 @@
-# libFuzzer targets for the FRI decoders and the marker stream decoder: a small CMake project of its own, because the fuzzers
-# need clang++ (-fsanitize=fuzzer) while dac builds with g++ by default. Driven from ctest by
-# run_fuzzers.cmake (test fuzz.fri_decoders); by hand:
+# libFuzzer targets for the FRI decoders and the marker stream decoder (versions 1 and 2): a small
+# CMake project of its own, because the fuzzers need clang++ (-fsanitize=fuzzer) while dac builds
+# with g++ by default. Driven from ctest by run_fuzzers.cmake (test fuzz.fri_decoders); by hand:
 #   cmake -S tests/fuzz -B build/fuzz -G Ninja -DCMAKE_CXX_COMPILER=clang++
 #   cmake --build build/fuzz -j2
 #   build/fuzz/fuzz_fri_measurement -runs=1000000 build/fuzz/work tests/fuzz/corpus/measurement
@@ -41,9 +41,13 @@ foreach(kind measurement command)
   target_link_libraries(fuzz_fri_${kind} PRIVATE dac_fri_codec_fuzz)
 endforeach()
 
-# The marker stream decoder (hardware/markers/marker_packet.h).
-add_library(dac_marker_codec_fuzz STATIC ${DAC_SOURCE_DIR}/hardware/markers/marker_packet.cpp)
+# The marker stream decoder (hardware/markers/marker_packet.h), versions 1 and 2 (the MAC:
+# marker_key.cpp, libsodium).
+find_library(DAC_SODIUM_LIBRARY NAMES sodium REQUIRED)
+add_library(dac_marker_codec_fuzz STATIC ${DAC_SOURCE_DIR}/hardware/markers/marker_packet.cpp
+                                         ${DAC_SOURCE_DIR}/hardware/markers/marker_key.cpp)
 target_include_directories(dac_marker_codec_fuzz PUBLIC ${CMAKE_BINARY_DIR}/include)
+target_link_libraries(dac_marker_codec_fuzz PUBLIC ${DAC_SODIUM_LIBRARY})
 target_compile_options(dac_marker_codec_fuzz PUBLIC ${_san} PRIVATE -fsanitize=fuzzer-no-link ${_warn})
 target_link_options(dac_marker_codec_fuzz PUBLIC ${_san})
 add_executable(fuzz_marker_packet marker_packet_fuzz.cpp)
@@ -53,6 +57,8 @@ target_link_libraries(fuzz_marker_packet PRIVATE dac_marker_codec_fuzz)
 
 # Writes the seed corpus (committed under corpus/); run_fuzzers.cmake checks it has not drifted.
 add_executable(make_fri_seed_corpus make_seed_corpus.cpp ${DAC_SOURCE_DIR}/hardware/fri/fri_packet.cpp
-                                    ${DAC_SOURCE_DIR}/hardware/markers/marker_packet.cpp)
+                                    ${DAC_SOURCE_DIR}/hardware/markers/marker_packet.cpp
+                                    ${DAC_SOURCE_DIR}/hardware/markers/marker_key.cpp)
 target_include_directories(make_fri_seed_corpus PRIVATE ${CMAKE_BINARY_DIR}/include)
+target_link_libraries(make_fri_seed_corpus PRIVATE ${DAC_SODIUM_LIBRARY})
 target_compile_options(make_fri_seed_corpus PRIVATE ${_warn})

@@ -13,6 +13,7 @@
 
 #include "dac/hardware/fri/fri_packet.h"
 #include "dac/hardware/markers/marker_packet.h"
+#include "fuzz_marker_key.h"
 
 namespace fri = dac::hardware::fri;
 namespace fs = std::filesystem;
@@ -187,5 +188,18 @@ int main(int argc, char** argv) {
   auto kpad = kgood;
   kpad.back() |= 0x80;
   Write(kd, "bad_padding", kpad);
+  // Version 2 (authenticated with the fuzz target's key): valid, then each way it is refused.
+  const hw::MarkerKey key = dac::fuzz::FuzzMarkerKey();
+  Write(kd, "v2_valid_two", hw::Encode(two, key));
+  Write(kd, "v2_valid_nine_hidden", hw::Encode(nine, key));
+  const auto v2good = hw::Encode(nine, key);
+  auto v2forged = v2good;
+  v2forged[v2forged.size() - 5] ^= 0x10;
+  Write(kd, "v2_bad_tag", v2forged);
+  Write(kd, "v2_bad_truncated_tag", v2good, v2good.size() - 1);
+  auto v2altered = v2good;
+  v2altered[hw::MarkerPositionOffset(1)] ^= 0x01;  // a coordinate changed after signing
+  Write(kd, "v2_bad_altered", v2altered);
+  Write(kd, "v2_bad_nan", hw::Encode(knan, key));  // signed, but a NaN behind the tag
   return 0;
 }

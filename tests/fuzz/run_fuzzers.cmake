@@ -54,7 +54,7 @@ set(fuzzer_command fuzz_fri_command)
 set(fuzzer_markers fuzz_marker_packet)
 set(max_len_measurement 2048)
 set(max_len_command 2048)
-set(max_len_markers 4096)  # the largest marker datagram is 3128 bytes
+set(max_len_markers 4096)  # the largest marker datagram is 3160 bytes (version 2, 256 markers)
 foreach(kind measurement command markers)
   set(exe ${fuzzer_${kind}})
   set(work ${BINARY_DIR}/work/${kind})

@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -303,6 +305,140 @@ TEST(MarkerPacket, EncodeRefusesProgrammingErrors) {
   for (std::size_t i = 0; i < kMaxMarkers; ++i) full.Add(0, 0, 0);
   EXPECT_THROW(full.Add(0, 0, 0), std::length_error);
   EXPECT_EQ(Encode(full).size(), kMaxMarkerPacketSize);
+}
+
+// ---- version 2: the authenticated datagram ----
+
+MarkerKey TestKey(std::uint8_t seed) {
+  std::array<std::uint8_t, MarkerKey::kSize> k{};
+  for (std::size_t i = 0; i < k.size(); ++i) k[i] = static_cast<std::uint8_t>(seed + 7 * i);
+  return MarkerKey::FromBytes(k);
+}
+
+MarkerDecodeOptions V2Only(const MarkerKey& key) {
+  MarkerDecodeOptions o;
+  o.key = &key;
+  return o;
+}
+
+TEST(MarkerPacket, Version2IsVersion1WithItsNumberAndATagOverEverythingBefore) {
+  const MarkerKey key = TestKey(1);
+  const MarkerPacket p = ThreeMarkers();
+  const auto v1 = Encode(p);
+  const auto v2 = Encode(p, key);
+  ASSERT_EQ(v2.size(), 61u + 32u);
+  EXPECT_EQ(AuthenticatedMarkerPacketSize(3), 93u);
+  EXPECT_EQ(Le(v2, 4, 2), 2u);  // version
+  // Bytes 0..60 are version 1's but for the version field; bytes 61..92 are the tag.
+  for (std::size_t i = 0; i < v1.size(); ++i) {
+    if (i == 4) continue;
+    EXPECT_EQ(v2[i], v1[i]) << "byte " << i;
+  }
+  std::array<std::uint8_t, kMarkerTagSize> tag{};
+  key.Sign(std::span<const std::uint8_t>(v2.data(), 61), tag);
+  EXPECT_TRUE(std::equal(tag.begin(), tag.end(), v2.begin() + 61));
+  const auto d = DecodeMarkerPacket(v2, V2Only(key));
+  ASSERT_TRUE(d.ok()) << d.error().Message();
+  EXPECT_EQ(d.value().version, kMarkerAuthenticatedVersion);
+  EXPECT_EQ(d.value().frame, p.frame);
+}
+
+RC_GTEST_PROP(MarkerPacket, Version2RoundTrip, ()) {
+  const MarkerKey key = TestKey(*rc::gen::arbitrary<std::uint8_t>());
+  const MarkerPacket p = *ArbitraryValidPacket();
+  const auto bytes = Encode(p, key);
+  RC_ASSERT(bytes.size() == AuthenticatedMarkerPacketSize(p.count));
+  const auto d = DecodeMarkerPacket(bytes, V2Only(key));
+  RC_ASSERT(d.ok());
+  MarkerPacket expected = p;
+  expected.version = kMarkerAuthenticatedVersion;
+  RC_ASSERT(d.value() == expected);
+  RC_ASSERT(Encode(d.value(), key) == bytes);
+}
+
+RC_GTEST_PROP(MarkerPacket, AnySingleBitFlipOfAVersion2DatagramIsRejected, ()) {
+  const MarkerKey key = TestKey(3);
+  const MarkerPacket p = *ArbitraryValidPacket();
+  auto bytes = Encode(p, key);
+  const auto bit = *rc::gen::inRange<std::size_t>(0, 8 * bytes.size());
+  bytes[bit / 8] = static_cast<std::uint8_t>(bytes[bit / 8] ^ (1u << (bit % 8)));
+  const auto d = DecodeMarkerPacket(bytes, V2Only(key));
+  RC_ASSERT(!d.ok());
+  // A flip in the tag or the payload fails the tag; one in the magic, version or count fails
+  // before it (the layout no longer says version 2 of this size).
+  const std::size_t byte = bit / 8;
+  if (byte >= kMarkerFrameOffset) RC_ASSERT(d.error().code == Code::kBadTag);
+}
+
+TEST(MarkerPacket, AForgedTagATruncatedTagAndAnotherKeyAreEachRefusedForTheirReason) {
+  const MarkerKey key = TestKey(5);
+  const auto good = Encode(ThreeMarkers(), key);
+  auto forged = good;
+  forged.back() ^= 0x01;
+  auto d = DecodeMarkerPacket(forged, V2Only(key));
+  EXPECT_EQ(d.error().code, Code::kBadTag);
+  EXPECT_EQ(d.error().byte_offset, 61u);
+  EXPECT_THAT(d.error().Message(), HasSubstr("tag does not verify"));
+  EXPECT_THAT(d.error().Message(), HasSubstr("byte 61"));
+
+  auto truncated = good;
+  truncated.pop_back();
+  d = DecodeMarkerPacket(truncated, V2Only(key));
+  EXPECT_EQ(d.error().code, Code::kSizeMismatch);
+  EXPECT_EQ(d.error().expected, 93u);
+  EXPECT_EQ(d.error().actual, 92u);
+
+  const MarkerKey other = TestKey(6);
+  EXPECT_EQ(DecodeMarkerPacket(good, V2Only(other)).error().code, Code::kBadTag);
+
+  // A tag that verifies is checked before the content: a NaN under a good tag is kNonFinite.
+  MarkerPacket nan = ThreeMarkers();
+  nan.positions[1][2] = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_EQ(DecodeMarkerPacket(Encode(nan, key), V2Only(key)).error().code, Code::kNonFinite);
+  // … and under a bad tag it is kBadTag: nothing past the header is read before the tag verifies.
+  auto nan_forged = Encode(nan, key);
+  nan_forged.back() ^= 0x80;
+  EXPECT_EQ(DecodeMarkerPacket(nan_forged, V2Only(key)).error().code, Code::kBadTag);
+}
+
+TEST(MarkerPacket, WhichVersionsADecoderTakesIsItsOptions) {
+  const MarkerKey key = TestKey(9);
+  const auto v1 = Encode(ThreeMarkers());
+  const auto v2 = Encode(ThreeMarkers(), key);
+  // With a key only: version 1 is refused as unauthenticated.
+  auto d = DecodeMarkerPacket(v1, V2Only(key));
+  EXPECT_EQ(d.error().code, Code::kUnauthenticated);
+  EXPECT_EQ(d.error().byte_offset, kMarkerVersionOffset);
+  EXPECT_THAT(d.error().Message(), HasSubstr("unauthenticated version 1"));
+  // Without a key (the default overloads): version 2 is an unsupported version.
+  d = DecodeMarkerPacket(v2);
+  EXPECT_EQ(d.error().code, Code::kUnsupportedVersion);
+  EXPECT_EQ(d.error().actual, 2u);
+  // Both, explicitly.
+  MarkerDecodeOptions both = V2Only(key);
+  both.accept_unauthenticated = true;
+  EXPECT_TRUE(DecodeMarkerPacket(v1, both).ok());
+  EXPECT_TRUE(DecodeMarkerPacket(v2, both).ok());
+  // Neither: nothing.
+  EXPECT_FALSE(DecodeMarkerPacket(v1, MarkerDecodeOptions{}).ok());
+  EXPECT_FALSE(DecodeMarkerPacket(v2, MarkerDecodeOptions{}).ok());
+  // A downgrade (version rewritten to 1, tag stripped) is a version 1 datagram: refused.
+  auto downgraded = v2;
+  downgraded.resize(v1.size());
+  PutLe(downgraded, kMarkerVersionOffset, 1, 2);
+  EXPECT_EQ(DecodeMarkerPacket(downgraded, V2Only(key)).error().code, Code::kUnauthenticated);
+}
+
+TEST(MarkerPacket, Version2EncodeNeedsTheKeyedOverload) {
+  MarkerPacket p = ThreeMarkers();
+  p.version = kMarkerAuthenticatedVersion;
+  EXPECT_THROW(Encode(p), std::invalid_argument);
+  const MarkerKey key = TestKey(2);
+  std::vector<std::uint8_t> small(AuthenticatedMarkerPacketSize(3) - 1);
+  EXPECT_THROW(Encode(p, key, small), std::invalid_argument);
+  MarkerPacket full;
+  for (std::size_t i = 0; i < kMaxMarkers; ++i) full.Add(0, 0, 0);
+  EXPECT_EQ(Encode(full, key).size(), kMaxAuthenticatedMarkerPacketSize);
 }
 
 TEST(MarkerPacket, EveryCodeHasAName) {

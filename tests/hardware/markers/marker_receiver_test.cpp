@@ -1,8 +1,9 @@
 // MarkerReceiver on real loopback UDP: frames become the cloud, the age grows when the stream
-// stops, garbage is counted and ignored, frame order is enforced; the socket's lifecycle (a
-// resource of the context: opened by the drivers' Initialize, never by a getter, a clone opens
-// its own, closing frees the port, a port in use fails Initialize); and against the
-// dac_marker_sender process (phantom motion, --drop-after, a CSV file).
+// stops, garbage is counted and ignored, frame order is enforced; the authenticated stream
+// (version 2: forged, truncated, replayed and wrong-key datagrams each dropped and counted); the
+// socket's lifecycle (a resource of the context: opened by the drivers' Initialize, never by a
+// getter, a clone opens its own, closing frees the port, a port in use fails Initialize); and
+// against the dac_marker_sender process (phantom motion, --drop-after, a CSV file).
 #include "dac/hardware/markers/marker_receiver.h"
 
 #include <gmock/gmock.h>
@@ -10,6 +11,7 @@
 #include <poll.h>
 #include <rapidcheck/gtest.h>
 #include <spawn.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -51,9 +53,12 @@ MarkerPacket Frame(std::uint64_t number, std::initializer_list<std::array<float,
   return p;
 }
 
+/// The fixture's receiver takes the unauthenticated version 1 (set explicitly) unless the test
+/// gives it a key: most tests below are about the stream's logic, not its authentication.
 class MarkerReceiverTest : public ::testing::Test {
  protected:
   void Start(MarkerReceiverConfig cfg = {}) {
+    if (!cfg.key) cfg.accept_unauthenticated = true;
     cfg.bind = Endpoint::Loopback(0);
     cfg.period = kPeriod;
     rx_ = std::make_unique<MarkerReceiver>(cfg);
@@ -96,6 +101,7 @@ TEST_F(MarkerReceiverTest, ConstructorRejectsBadConfigNamingTheOption) {
   const auto bad = [](auto edit, const char* option) {
     MarkerReceiverConfig c;
     c.bind = Endpoint::Loopback(0);
+    c.accept_unauthenticated = true;
     edit(c);
     try {
       MarkerReceiver r(c);
@@ -109,7 +115,11 @@ TEST_F(MarkerReceiverTest, ConstructorRejectsBadConfigNamingTheOption) {
   bad([](MarkerReceiverConfig& c) { c.max_markers = 0; }, "max_markers");
   bad([](MarkerReceiverConfig& c) { c.max_markers = kMaxMarkers + 1; }, "max_markers");
   bad([](MarkerReceiverConfig& c) { c.max_datagrams_per_update = 0; }, "max_datagrams");
+  bad([](MarkerReceiverConfig& c) { c.max_authenticated_per_update = 0; }, "max_authenticated");
   bad([](MarkerReceiverConfig& c) { c.restart_after = -1; }, "restart_after");
+  // Neither a key nor an explicit opt-in to version 1: refused (secure by default).
+  bad([](MarkerReceiverConfig& c) { c.accept_unauthenticated = false; }, "no key");
+  bad([](MarkerReceiverConfig& c) { c.accept_unauthenticated = false; }, "accept_unauthenticated");
 }
 
 TEST_F(MarkerReceiverTest, HasItsPortsAndNoInputs) {
@@ -232,7 +242,10 @@ TEST_F(MarkerReceiverTest, GarbageDatagramsAreCountedPerReasonAndIgnored) {
   EXPECT_EQ(st.datagrams, 8u);
   EXPECT_EQ(st.rejected_total(), 7u);
   for (int c = 0; c < kNumMarkerDecodeErrorCodes; ++c) {
-    EXPECT_EQ(st.rejected[static_cast<std::size_t>(c)], 1u) << ToString(static_cast<Code>(c));
+    const auto code = static_cast<Code>(c);
+    // A version 1 receiver has no tag to check (the authenticated tests below count those).
+    const bool v2_only = code == Code::kUnauthenticated || code == Code::kBadTag;
+    EXPECT_EQ(st.rejected[static_cast<std::size_t>(c)], v2_only ? 0u : 1u) << ToString(code);
   }
   EXPECT_EQ(st.accepted, 1u);
   EXPECT_TRUE(state().status.has_error);
@@ -327,11 +340,135 @@ TEST_F(MarkerReceiverTest, SenderFilterDropsOtherSenders) {
   EXPECT_EQ(state().status.frame, 2u);
 }
 
+// ---- the authenticated stream (version 2) ----
+
+MarkerKey TestKey(std::uint8_t seed) {
+  std::array<std::uint8_t, MarkerKey::kSize> k{};
+  for (std::size_t i = 0; i < k.size(); ++i) k[i] = static_cast<std::uint8_t>(seed ^ (31 * i));
+  return MarkerKey::FromBytes(k);
+}
+
+TEST_F(MarkerReceiverTest,
+       WithAKeyForgedTruncatedWrongKeyAndVersion1DatagramsAreDroppedAndCounted) {
+  const MarkerKey key = TestKey(1);
+  MarkerReceiverConfig cfg;
+  cfg.key = key;
+  Start(cfg);
+  SendBytes(Encode(Frame(5, {{1, 1, 1, 1}, {2, 2, 2, 1}}), key));
+  Step();
+  ASSERT_EQ(stats().accepted, 1u);
+  EXPECT_EQ(stats().accepted_authenticated, 1u);
+  EXPECT_EQ(state().status.frame, 5u);
+
+  // Each with a higher frame number and other positions: had one been taken, the cloud moved.
+  auto forged = Encode(Frame(9, {{9, 9, 9, 1}, {9, 9, 9, 1}}), key);
+  forged[forged.size() - 1] ^= 0x01;
+  auto altered = Encode(Frame(10, {{9, 9, 9, 1}, {9, 9, 9, 1}}), key);
+  altered[MarkerPositionOffset(0)] ^= 0x40;  // a coordinate changed after signing
+  auto truncated = Encode(Frame(11, {{9, 9, 9, 1}, {9, 9, 9, 1}}), key);
+  truncated.resize(truncated.size() - 7);
+  const auto wrong_key = Encode(Frame(12, {{9, 9, 9, 1}, {9, 9, 9, 1}}), TestKey(2));
+  const auto v1 = Encode(Frame(13, {{9, 9, 9, 1}, {9, 9, 9, 1}}));
+  for (const auto& g : {forged, altered, truncated, wrong_key, v1}) SendBytes(g);
+  Step();
+  for (int k = 0; k < 20 && stats().datagrams < 6; ++k) Step();
+
+  const auto& st = stats();
+  EXPECT_EQ(st.datagrams, 6u);
+  EXPECT_EQ(st.rejected_of(Code::kBadTag), 3u);  // forged, altered, wrong key
+  EXPECT_EQ(st.rejected_of(Code::kSizeMismatch), 1u);
+  EXPECT_EQ(st.rejected_of(Code::kUnauthenticated), 1u);
+  EXPECT_EQ(st.rejected_total(), 5u);
+  EXPECT_EQ(st.accepted, 1u);
+  EXPECT_EQ(state().status.frame, 5u);
+  ASSERT_EQ(cloud().size(), 2u);
+  EXPECT_EQ(cloud().position(0), Eigen::Vector3d(1, 1, 1));
+  EXPECT_EQ(state().status.last_error.code, Code::kUnauthenticated);
+}
+
+TEST_F(MarkerReceiverTest, AReplayedAuthenticatedDatagramIsIgnoredAndCountedEvenAfterASilence) {
+  const MarkerKey key = TestKey(3);
+  MarkerReceiverConfig cfg;
+  cfg.key = key;
+  cfg.restart_after = 0.05;  // a version 1 frame this far back would be taken as a restart
+  Start(cfg);
+  const auto recorded = Encode(Frame(100, {{1, 1, 1, 1}}), key);  // what an eavesdropper keeps
+  SendBytes(recorded);
+  Step();
+  SendBytes(Encode(Frame(101, {{2, 2, 2, 1}}), key));
+  Step();
+  ASSERT_EQ(state().status.frame, 101u);
+  SendBytes(recorded);  // replayed at once
+  Step();
+  EXPECT_EQ(stats().out_of_order, 1u);
+  Advance(0.2);         // the sender falls silent for longer than restart_after
+  SendBytes(recorded);  // replayed later
+  Step();
+  SendBytes(Encode(Frame(101, {{2, 2, 2, 1}}), key));  // the newest, replayed
+  Step();
+  EXPECT_EQ(stats().out_of_order, 2u);
+  EXPECT_EQ(stats().duplicates, 1u);
+  EXPECT_EQ(stats().restarts, 0u);
+  EXPECT_EQ(stats().accepted, 2u);
+  EXPECT_EQ(state().status.frame, 101u);
+  ASSERT_EQ(cloud().size(), 1u);
+  EXPECT_EQ(cloud().position(0), Eigen::Vector3d(2, 2, 2));
+}
+
+// A flood of forged datagrams costs each update at most max_authenticated_per_update tag checks;
+// the rest wait in the socket, and the next genuine frame is taken once they are drained.
+TEST_F(MarkerReceiverTest, AFloodOfForgedDatagramsIsCheckedAFewPerUpdate) {
+  const MarkerKey key = TestKey(7);
+  MarkerReceiverConfig cfg;
+  cfg.key = key;
+  cfg.max_authenticated_per_update = 3;
+  Start(cfg);
+  auto forged = Encode(Frame(50, {{9, 9, 9, 1}}), key);
+  forged.back() ^= 0x20;
+  for (int i = 0; i < 30; ++i) SendBytes(forged);
+  SendBytes(Encode(Frame(7, {{1, 1, 1, 1}}), key));
+  Step();
+  EXPECT_EQ(stats().datagrams, 3u);  // one update: three checks
+  std::uint64_t before = stats().datagrams;
+  for (int k = 0; k < 40 && !state().status.has_frame; ++k) {
+    Step();
+    EXPECT_LE(stats().datagrams - before, 3u);
+    before = stats().datagrams;
+  }
+  EXPECT_EQ(stats().rejected_of(Code::kBadTag), 30u);
+  EXPECT_EQ(state().status.frame, 7u);
+}
+
+TEST_F(MarkerReceiverTest, BothVersionsOnlyWhenConfiguredForBothAndTheCountsSayWhichArrived) {
+  const MarkerKey key = TestKey(4);
+  MarkerReceiverConfig cfg;
+  cfg.key = key;
+  cfg.accept_unauthenticated = true;
+  Start(cfg);
+  SendBytes(Encode(Frame(1, {{1, 1, 1, 1}}), key));
+  Step();
+  Send(Frame(2, {{2, 2, 2, 1}}));
+  Step();
+  EXPECT_EQ(stats().accepted, 2u);
+  EXPECT_EQ(stats().accepted_authenticated, 1u);
+  EXPECT_EQ(stats().accepted_unauthenticated, 1u);
+  EXPECT_EQ(state().status.frame, 2u);
+}
+
+TEST_F(MarkerReceiverTest, WithoutAKeyVersion2IsAnUnsupportedVersion) {
+  Start();  // version 1 only
+  SendBytes(Encode(Frame(1, {{1, 1, 1, 1}}), TestKey(5)));
+  Step();
+  EXPECT_EQ(stats().rejected_of(Code::kUnsupportedVersion), 1u);
+  EXPECT_FALSE(state().status.has_frame);
+}
+
 // ---- the socket's lifecycle ----
 
 /// A MarkerReceiver "markers" on 127.0.0.1:`port` (0: ephemeral).
 std::unique_ptr<MarkerReceiver> Receiver(std::uint16_t port) {
   MarkerReceiverConfig cfg;
+  cfg.accept_unauthenticated = true;
   cfg.bind = Endpoint::Loopback(port);
   cfg.period = kPeriod;
   auto rx = std::make_unique<MarkerReceiver>(cfg);
@@ -653,7 +790,8 @@ TEST_F(MarkerReceiverTest, PhantomStreamFromTheSenderProcessThenSilenceAfterDrop
   Start();
   Child child;
   Spawn({SenderExe(), "--remote", "127.0.0.1:" + std::to_string(to_.port), "--bind", "127.0.0.1:0",
-         "--rate", "200", "--duration", "1.0", "--drop-after", "0.5", "--markers", "3"},
+         "--rate", "200", "--duration", "1.0", "--drop-after", "0.5", "--markers", "3",
+         "--unauthenticated"},
         &child);
   int status = 0;
   const std::string out = RunUntilExit(*sim_, child, &status);
@@ -694,7 +832,7 @@ TEST_F(MarkerReceiverTest, CsvStreamFromTheSenderProcess) {
   Start();
   Child child;
   Spawn({SenderExe(), "--remote", "127.0.0.1:" + std::to_string(to_.port), "--rate", "100",
-         "--duration", "0.2", "--csv", csv.string()},
+         "--duration", "0.2", "--csv", csv.string(), "--unauthenticated"},
         &child);
   int status = 0;
   const std::string out = RunUntilExit(*sim_, child, &status);
@@ -710,13 +848,65 @@ TEST_F(MarkerReceiverTest, CsvStreamFromTheSenderProcess) {
   EXPECT_EQ(state().status.markers, 2u);
 }
 
+/// A key file of `bytes` bytes with `mode` in a fresh folder of the build tree.
+std::filesystem::path KeyFile(const std::string& name, std::size_t bytes, mode_t mode,
+                              const MarkerKey** key_out = nullptr) {
+  const auto dir = std::filesystem::path(DAC_BINARY_DIR) / "test_outputs" / "marker_receiver";
+  std::filesystem::create_directories(dir);
+  const auto path = dir / (name + ".key");
+  std::array<std::uint8_t, MarkerKey::kSize> k{};
+  for (std::size_t i = 0; i < k.size(); ++i) k[i] = static_cast<std::uint8_t>(17 * i + 5);
+  {
+    std::ofstream f(path, std::ios::binary | std::ios::trunc);
+    for (std::size_t i = 0; i < bytes; ++i) f.put(static_cast<char>(k[i % k.size()]));
+  }
+  ::chmod(path.c_str(), mode);
+  static const MarkerKey key = MarkerKey::FromBytes(k);
+  if (key_out != nullptr) *key_out = &key;
+  return path;
+}
+
+TEST_F(MarkerReceiverTest, SignedStreamFromTheSenderProcessIsTakenWithTheSameKeyFile) {
+  if (!std::filesystem::exists(SenderExe())) GTEST_SKIP() << SenderExe() << " not built";
+  const MarkerKey* key = nullptr;
+  const auto key_file = KeyFile("signed", 32, 0600, &key);
+  MarkerReceiverConfig cfg;
+  cfg.key = MarkerKey::FromFile(key_file);
+  Start(cfg);
+  Child child;
+  Spawn({SenderExe(), "--remote", "127.0.0.1:" + std::to_string(to_.port), "--bind", "127.0.0.1:0",
+         "--rate", "200", "--duration", "0.3", "--key", key_file.string()},
+        &child);
+  int status = 0;
+  const std::string out = RunUntilExit(*sim_, child, &status);
+  std::printf("[ process ] %s", out.c_str());
+  ASSERT_TRUE(child.reaped);
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  EXPECT_THAT(out, HasSubstr("signed (version 2"));
+  EXPECT_THAT(out, HasSubstr("sent=61 send_failures=0"));  // 0.3 s at 200 Hz: t = 0 .. 0.3
+  EXPECT_EQ(stats().accepted, 61u);
+  EXPECT_EQ(stats().accepted_authenticated, 61u);
+  EXPECT_EQ(stats().rejected_total(), 0u);
+  // Signed frames are numbered from the wall clock in µs: above any earlier run's.
+  EXPECT_GT(state().status.frame, 1'600'000'000'000'000u);
+  ASSERT_NE(key, nullptr);
+}
+
 TEST(MarkerSender, RejectsBadArgumentsWithExitStatus2) {
   if (!std::filesystem::exists(SenderExe())) GTEST_SKIP() << SenderExe() << " not built";
+  const std::string shared = KeyFile("group_readable", 32, 0640).string();
+  const std::string short_key = KeyFile("short", 16, 0600).string();
   for (std::vector<std::string> args :
-       {std::vector<std::string>{SenderExe(), "--remote", "127.0.0.1"},
-        std::vector<std::string>{SenderExe(), "--remote", "127.0.0.1:1", "--rate", "0"},
+       {std::vector<std::string>{SenderExe(), "--remote", "127.0.0.1", "--unauthenticated"},
+        std::vector<std::string>{SenderExe(), "--remote", "127.0.0.1:1", "--rate", "0",
+                                 "--unauthenticated"},
         std::vector<std::string>{SenderExe(), "--remote", "127.0.0.1:1", "--csv",
-                                 "/nonexistent.csv"}}) {
+                                 "/nonexistent.csv", "--unauthenticated"},
+        std::vector<std::string>{SenderExe(), "--remote", "127.0.0.1:1"},  // neither
+        std::vector<std::string>{SenderExe(), "--remote", "127.0.0.1:1", "--key", shared},
+        std::vector<std::string>{SenderExe(), "--remote", "127.0.0.1:1", "--key", short_key},
+        std::vector<std::string>{SenderExe(), "--remote", "127.0.0.1:1", "--key", short_key,
+                                 "--unauthenticated"}}) {
     Child child;
     Spawn(args, &child);
     int status = 0;
