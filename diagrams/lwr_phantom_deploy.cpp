@@ -1,5 +1,8 @@
 #include "dac/diagrams/lwr_phantom_deploy.h"
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -13,6 +16,18 @@
 namespace dac::diagrams {
 
 using systems::DiagramBuilder;
+
+double KnownLatency(const LwrPhantomDeployConfig& c) {
+  switch (c.marker_stream.timestamp) {
+    case hardware::MarkerTimestamp::kSynchronisedClock:
+      return std::numeric_limits<double>::infinity();  // measured frame by frame
+    case hardware::MarkerTimestamp::kReceiveTime:
+      return c.marker_stream.assumed_latency;
+    case hardware::MarkerTimestamp::kSenderTime:
+      break;
+  }
+  return 0.0;  // another clock's times: not a latency
+}
 
 LwrPhantomDeployConfig LwrPhantomDeployConfig::Default() {
   const LwrPhantomConfig sim = LwrPhantomConfig::Default();
@@ -64,6 +79,7 @@ LwrPhantomDeployDiagram BuildLwrPhantomDeploy(const LwrPhantomDeployConfig& c,
   struct {
     const hardware::FriRobot* fri_robot = nullptr;
     const hardware::MarkerReceiver* receiver = nullptr;
+    const constraints::SurfaceMotionPredictor* predictor = nullptr;
     const hardware::SafetyMonitor* safety = nullptr;
     const control::HandsOnController* controller = nullptr;
     const visualization::Visualizer* visualizer = nullptr;
@@ -117,26 +133,43 @@ LwrPhantomDeployDiagram BuildLwrPhantomDeploy(const LwrPhantomDeployConfig& c,
   constraints::MarkerTemplateOptions marker_options = c.markers;
   marker_options.velocity_input = false;
   marker_options.acceleration_input = false;
-  auto* surface = b.AddNamedSystem<constraints::MarkerTemplateSource>(
-      "surface", constraints::PointCloud(phantom.rest_positions()), reference, marker_options);
-  b.Connect(*markers, surface->get_markers_input_port());
-  // The field of the template in its own frame, moved by the markers' fit: its index is built
-  // once, not re-built at every FRI cycle for the moved cloud (MetaballField's frame_motion).
-  auto* field = b.AddNamedSystem<constraints::MetaballField>("field", c.field,
-                                                             /*with_frame_motion_input=*/true);
-  b.Connect(surface->get_template_output_port(), field->get_cloud_input_port());
-  b.Connect(surface->get_frame_motion_output_port(), field->get_frame_motion_input_port());
+  const constraints::PointCloud rest(phantom.rest_positions());
+  const systems::OutputPortOf<constraints::ImplicitField>* field_output = nullptr;
+  const bool compensated = out.receiver != nullptr && c.compensation.Enabled(KnownLatency(c));
+  if (compensated) {
+    // The markers' capture-stamped cloud → the surface predicted to now (surface_compensation.h),
+    // its frame check on whole FRI cycles (the executor runs events on its tick grid).
+    CompensationConfig compensation_config = c.compensation;
+    double& check = compensation_config.predictor.update_period;
+    check = cycle * std::max(1.0, std::round(check / cycle));
+    const CompensatedField compensation = AddCompensatedField(
+        &b, out.receiver->get_cloud_output_port(), rest, reference, c.field, compensation_config,
+        phantom.RestPoint(0.0, 0.0), c.phantom.normal.normalized(), c.controller.disengage_level);
+    out.predictor = compensation.predictor;
+    field_output = &compensation.field->get_field_output_port();
+  } else {
+    auto* surface = b.AddNamedSystem<constraints::MarkerTemplateSource>("surface", rest, reference,
+                                                                        marker_options);
+    b.Connect(*markers, surface->get_markers_input_port());
+    // The field of the template in its own frame, moved by the markers' fit: its index is built
+    // once, not re-built at every FRI cycle for the moved cloud (MetaballField's frame_motion).
+    auto* field = b.AddNamedSystem<constraints::MetaballField>("field", c.field,
+                                                               /*with_frame_motion_input=*/true);
+    b.Connect(surface->get_template_output_port(), field->get_cloud_input_port());
+    b.Connect(surface->get_frame_motion_output_port(), field->get_frame_motion_input_port());
+    field_output = &field->get_field_output_port();
+  }
 
   // The hands-on controller (eq. 20 / 21), its mode decided once per FRI cycle.
   control::HandsOnControllerOptions co = c.controller;
-  co.implicit_function.use_feed_forward = false;
+  co.implicit_function.use_feed_forward = compensated && c.compensation.feed_forward;
   co.use_witnesses = false;
   co.mode_update_period = cycle;
   auto* controller = b.AddNamedSystem<control::HandsOnController>("controller", n, co);
   out.controller = controller;
   b.Connect(robot->get_dynamics_output_port(), controller->get_dynamics_input_port());
   b.Connect(robot->get_robot_state_output_port(), controller->get_robot_state_input_port());
-  b.Connect(field->get_field_output_port(), controller->get_field_input_port());
+  b.Connect(*field_output, controller->get_field_input_port());
 
   // The safety monitor between the controller and the robot.
   hardware::SafetyMonitorConfig sc = hardware::SafetyMonitorConfig::FromModel(model);
@@ -184,7 +217,7 @@ LwrPhantomDeployDiagram BuildLwrPhantomDeploy(const LwrPhantomDeployConfig& c,
   b.ExportOutput(controller->get_last_switch_output_port(), "last_switch");
   b.ExportOutput(*command, "command");
   b.ExportOutput(robot->get_robot_state_output_port(), "robot_state");
-  b.ExportOutput(field->get_field_output_port(), "field");
+  b.ExportOutput(*field_output, "field");
   b.ExportOutput(safety->get_mode_output_port(), "safety_mode");
   b.ExportOutput(*cloud_age, "cloud_age");
 
@@ -194,7 +227,7 @@ LwrPhantomDeployDiagram BuildLwrPhantomDeploy(const LwrPhantomDeployConfig& c,
     auto* viewer = b.AddNamedSystem<visualization::Visualizer>("viewer", n, vo);
     b.Connect(robot->get_robot_state_output_port(), viewer->get_robot_state_input_port());
     b.Connect(robot->get_tool_position_output_port(), viewer->get_tool_position_input_port());
-    b.Connect(field->get_field_output_port(), viewer->get_field_input_port());
+    b.Connect(*field_output, viewer->get_field_input_port());
     b.Connect(controller->get_mode_output_port(), viewer->get_engaged_input_port());
     b.Connect(controller->get_level_set_output_port(), viewer->get_level_set_input_port());
     b.Connect(no_force->get_output_port(), viewer->get_user_force_input_port());
@@ -209,7 +242,8 @@ LwrPhantomDeployDiagram BuildLwrPhantomDeploy(const LwrPhantomDeployConfig& c,
                                  out.receiver,
                                  out.safety,
                                  out.controller,
-                                 out.visualizer};
+                                 out.visualizer,
+                                 out.predictor};
 }
 
 }  // namespace dac::diagrams

@@ -5,7 +5,9 @@
 /// operator. Nothing in it has continuous state or witness functions, so RealtimeExecutor can
 /// step it (TickSource::kExternal: FriRobot's blocking receive paces every tick to the KRC).
 ///
-///   markers (MarkerReceiver, UDP) → marker_positions (MarkerPositions: cloud → vector[3M])
+///   markers (MarkerReceiver, UDP) → [compensated: predictor → field, margin → field.threshold,
+///        eq. 15, as in lwr_phantom.h]
+///   or markers → marker_positions (MarkerPositions: cloud → vector[3M])
 ///        → surface (MarkerTemplateSource: the phantom's rest surface and its rigid motion
 ///          fitted to the markers) → field (MetaballField of the template, indexed once, moved
 ///          by surface.frame_motion) → controller (HandsOnController, eq. 17 unpredicted,
@@ -65,6 +67,10 @@ struct LwrPhantomDeployConfig {
   /// diagram throws until the caller sets marker_stream.key (the authenticated stream) or, on
   /// purpose, marker_stream.accept_unauthenticated (MarkerReceiver's "secure by default").
   hardware::MarkerReceiverConfig marker_stream;
+  /// Latency compensation of the marker stream (surface_compensation.h): auto compensates when
+  /// the stream's latency is known (a synchronised sender's capture times, or an assumed
+  /// latency > 0); not with given markers.
+  CompensationConfig compensation;
   double max_cloud_age = 0.1;        ///< s: older markers → safe hold
   bool torque_offset_input = false;  ///< export "torque_offset" (fault injection)
   bool visualizer = false;           ///< add the browser viewer's Visualizer
@@ -85,7 +91,13 @@ struct LwrPhantomDeployDiagram {
   const hardware::SafetyMonitor* safety = nullptr;
   const control::HandsOnController* controller = nullptr;
   const visualization::Visualizer* visualizer = nullptr;  ///< with config.visualizer
+  /// The latency compensation's predictor (its status: frames, the compensated age), when on.
+  const constraints::SurfaceMotionPredictor* predictor = nullptr;
 };
+
+/// The latency the marker stream is known to have, as CompensationConfig::Enabled reads it: the
+/// assumed latency with receive-time stamps, +inf for a synchronised sender's capture times.
+double KnownLatency(const LwrPhantomDeployConfig& config);
 
 /// The robot as FriRobot with this config.
 RobotChoice FriRobotChoice(const hardware::FriRobotConfig& config);

@@ -114,6 +114,7 @@ void VisitFields(V& v, DeployExampleConfig& c) {
   v.Section("markers",
             [&](V& m) { m.Number("hold_period", s.markers.hold_period, Limits::NonNegative()); });
   ex::VisitField(v, s.field);
+  ex::VisitCompensation(v, s.compensation);
   auto& o = s.controller;
   v.Section("controller", [&](V& k) {
     k.Number("f_engage", o.engage_level);
@@ -134,8 +135,8 @@ void VisitFields(V& v, DeployExampleConfig& c) {
 std::vector<std::string> LogColumns() {
   std::vector<std::string> c = ex::RunLogColumns(7);
   for (const char* extra :
-       {"safety_mode", "cloud_age", "marker_time", "fri_fresh", "fri_commanding", "fri_quality",
-        "fri_fault", "switch_count", "last_switch_t", "last_switch_f"}) {
+       {"safety_mode", "cloud_age", "compensated_age", "marker_time", "fri_fresh", "fri_commanding",
+        "fri_quality", "fri_fault", "switch_count", "last_switch_t", "last_switch_f"}) {
     c.emplace_back(extra);
   }
   for (int i = 1; i <= 7; ++i) c.push_back("q_" + std::to_string(i));
@@ -168,6 +169,9 @@ struct DeployOptions {
   std::string marker_key;  ///< --marker-key FILE
   bool marker_accept_unauthenticated = false;
   bool fri_accept_any_sender = false;
+  double marker_latency = 0.0;           ///< --marker-latency S (receive-time stamps)
+  std::string marker_clock = "receive";  ///< --marker-clock receive|synchronised
+  std::string compensation;              ///< --compensation (empty: the config's, auto)
   std::string config_file;
   std::string realtime = "best-effort";
   double duration = 30;
@@ -205,6 +209,19 @@ std::optional<int> ParseCommandLine(int argc, char** argv, DeployOptions* option
       app.add_flag("--marker-accept-unauthenticated", o.marker_accept_unauthenticated,
                    "take version 1 marker frames, which carry no authentication");
   key_opt->excludes(unauth_opt);
+  app.add_option("--marker-clock", o.marker_clock,
+                 "receive: a frame was captured at its arrival less --marker-latency; "
+                 "synchronised: at its timestamp, the sender's CLOCK_REALTIME (chrony/PTP on both "
+                 "hosts; dac_marker_sender --clock realtime)")
+      ->check(CLI::IsMember({"receive", "synchronised"}));
+  app.add_option("--marker-latency", o.marker_latency,
+                 "s from the tracker's capture to the frame's arrival (with --marker-clock "
+                 "receive), compensated by the surface predictor")
+      ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--compensation", o.compensation,
+                 "latency compensation of the markers: auto (when their latency is known), off, "
+                 "constant_acceleration, quasi_periodic")
+      ->check(CLI::IsMember({"auto", "off", "constant_acceleration", "quasi_periodic"}));
   app.add_option("--duration", o.duration, "run time in s (FRI cycles x cycle)")
       ->check(CLI::Range(0.001, 1e6));
   app.add_option("--out", o.out, "output folder (created)");
@@ -286,6 +303,13 @@ DeployExampleConfig LoadConfig(const DeployOptions& options) {
   if (!options.marker_key.empty())
     sc.marker_stream.key = hw::MarkerKey::FromFile(options.marker_key);
   sc.marker_stream.accept_unauthenticated = options.marker_accept_unauthenticated;
+  sc.marker_stream.timestamp = options.marker_clock == "synchronised"
+                                   ? hw::MarkerTimestamp::kSynchronisedClock
+                                   : hw::MarkerTimestamp::kReceiveTime;
+  sc.marker_stream.assumed_latency = options.marker_latency;
+  if (!options.compensation.empty()) {
+    dac::diagrams::SetCompensationModel(options.compensation, &sc.compensation);
+  }
   sc.torque_offset_input = options.nan_at >= 0;
   sc.visualizer = options.viewer_port >= 0;
   return config;
@@ -445,6 +469,7 @@ class TickMonitor {
         p_switch_(deploy.diagram->GetOutputPort("last_switch")),
         robot_(*deploy.fri_robot),
         receiver_(*deploy.receiver),
+        predictor_(deploy.predictor),
         executor_(executor),
         log_(&logs->log),
         row_(logs->columns.size(), 0.0),
@@ -477,6 +502,11 @@ class TickMonitor {
   /// From the next tick on, the monitor only waits for the KRC to leave command mode.
   void BeginShutdown() { stopping_ = true; }
   /// Whether the safety monitor or FriRobot latched a fault during the run.
+  /// The compensated age's mean and maximum over the ticks that had one (s; NaN without).
+  std::pair<double, double> CompensatedAge() const {
+    if (age_count_ == 0) return {kNan, kNan};
+    return {age_sum_ / static_cast<double>(age_count_), age_max_};
+  }
   bool fault_seen() const { return fault_seen_; }
 
  private:
@@ -502,6 +532,17 @@ class TickMonitor {
     for (int i = 0; i < 7; ++i) row_[k++] = tau[i];
     row_[k++] = mode;
     row_[k++] = p_age_.Eval(root)[0];
+    // The age the predictor compensates: now − the newest accepted frame's capture time.
+    const double compensated_age =
+        predictor_ != nullptr ? predictor_->get_status_output_port().Eval(
+                                    predictor_->GetMyContextFromRoot(root))[constraints_status_age]
+                              : kNan;
+    row_[k++] = compensated_age;
+    if (std::isfinite(compensated_age)) {
+      age_max_ = std::max(age_max_, compensated_age);
+      age_sum_ += compensated_age;
+      ++age_count_;
+    }
     row_[k++] = ms.has_frame ? ms.sender_time : kNan;
     row_[k++] = m.status.fresh ? 1.0 : 0.0;
     row_[k++] = m.status.commanding ? 1.0 : 0.0;
@@ -522,6 +563,10 @@ class TickMonitor {
   const dac::systems::OutputPort& p_switch_;
   const hw::FriRobot& robot_;
   const hw::MarkerReceiver& receiver_;
+  const dac::constraints::SurfaceMotionPredictor* predictor_;  // null without compensation
+  static constexpr int constraints_status_age = dac::constraints::SurfaceMotionPredictor::kAge;
+  double age_max_ = 0.0, age_sum_ = 0.0;  // of the compensated age, over the ticks with one
+  std::int64_t age_count_ = 0;
   hw::RealtimeExecutor* executor_;
   hw::CsvLogWriter* log_;
   std::vector<double> row_;
@@ -685,10 +730,38 @@ json MarkerRejectedByReason(const hw::MarkerStreamStats& mk) {
 /// The summary: the experiments' figures from the CSV log (examples/common/run_summary.h), plus
 /// the deployment's own (how the run ended, whether it faulted, the executor's timing, the FRI
 /// link and marker stream counters, the safety monitor's transitions, the log's counts).
+/// What the latency compensation did: its model, how capture times were known, the frames the
+/// predictor took and refused, the age it compensated (mean, max) and its last σ.
+json CompensationSummary(const dac::diagrams::LwrPhantomDeployDiagram& deploy,
+                         const dac::diagrams::LwrPhantomDeployConfig& sc,
+                         const dac::systems::Context& root, std::pair<double, double> age) {
+  namespace cst = dac::constraints;
+  json j{{"model", deploy.predictor != nullptr
+                       ? dac::diagrams::CompensationModelName(sc.compensation) == "auto"
+                             ? std::string(cst::ToString(sc.compensation.predictor.filter.model))
+                             : dac::diagrams::CompensationModelName(sc.compensation)
+                       : std::string("off")},
+         {"capture_times",
+          sc.marker_stream.timestamp == hw::MarkerTimestamp::kSynchronisedClock
+              ? "synchronised sender clock"
+              : "arrival - " + std::to_string(sc.marker_stream.assumed_latency) + " s"}};
+  if (deploy.predictor == nullptr) return j;
+  const auto& s = deploy.predictor->GetState(deploy.predictor->GetMyContextFromRoot(root));
+  j["frames"] = json{{"accepted", s.accepted},
+                     {"invalid", s.invalid},
+                     {"out_of_order", s.out_of_order},
+                     {"future", s.future},
+                     {"restarts", s.restarts}};
+  j["age_mean_s"] = age.first;
+  j["age_max_s"] = age.second;
+  return j;
+}
+
 json Summarize(const hw::RealtimeExecutor& executor,
                const dac::diagrams::LwrPhantomDeployDiagram& deploy,
                const dac::diagrams::LwrPhantomDeployConfig& sc, const DeployLogs& logs,
-               const RunOutcome& outcome, bool fault_seen, const Exposure& exposure) {
+               const RunOutcome& outcome, bool fault_seen, const Exposure& exposure,
+               std::pair<double, double> compensated_age) {
   const dac::systems::Context& root = executor.get_context();
   const hw::RealtimeStatistics& st = executor.statistics();
   const hw::FriRobotMeasurement& m = deploy.fri_robot->GetMeasurement(root);
@@ -751,6 +824,7 @@ json Summarize(const hw::RealtimeExecutor& executor,
            {"foreign", mk.foreign}};
   summary["exposure"] =
       json{{"fri", exposure.fri}, {"markers", exposure.markers}, {"viewer", exposure.viewer}};
+  summary["compensation"] = CompensationSummary(deploy, sc, root, compensated_age);
   json transitions = json::array();
   for (std::size_t i = 0; i < safety.log.size(); ++i) {
     transitions.push_back(safety.log.at(i).Describe());
@@ -853,8 +927,8 @@ int Run(int argc, char** argv) {
     files.push_back(viewer->Finish(options.out, "lwr_deploy", "LWR 4+ on the phantom (FRI)"));
 
   PrintStatistics(executor, deploy, logs);
-  const json summary =
-      Summarize(executor, deploy, sc, logs, outcome, monitor.fault_seen(), exposure);
+  const json summary = Summarize(executor, deploy, sc, logs, outcome, monitor.fault_seen(),
+                                 exposure, monitor.CompensatedAge());
   files.push_back(WriteSummary(summary, options.out));
   if (!options.no_plots) Append(&files, PlotRun(options.out, logs.csv_path, deploy, sc));
   PrintSummaryAndFiles(summary, files);

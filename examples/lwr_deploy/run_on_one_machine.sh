@@ -52,13 +52,16 @@ trap cleanup EXIT INT TERM
 #    ending the run (the stalls still show in the FRI statistics).
 "$bin/dac_lwr_deploy" --fri-bind 127.0.0.1 --fri-port "$fri_port" --krc-address 127.0.0.1 \
   --marker-bind 127.0.0.1 --marker-port "$marker_port" --marker-key "$key" \
+  --marker-clock synchronised \
   --duration "$duration" --out "$out" --cycle-ms "${CYCLE_MS:-1}" --startup-timeout 10 --timeout-cycles "${TIMEOUT_CYCLES:-200}" "$@" > "$out/lwr_deploy.log" 2>&1 &
 deploy=$!
 pids+=("$deploy")
 sleep 1
-# 2. The markers: the patch rises 6 cm over 3 s from t = 1 s, and moves 1 cm at 0.45 Hz.
+# 2. The markers: the patch rises 6 cm over 3 s from t = 1 s, and moves 1 cm at 0.45 Hz. Each
+#    frame is stamped with its capture time on CLOCK_REALTIME (one machine: one clock) and sent
+#    $MARKER_DELAY s later (default 0.05: a tracker's lag, which the controller compensates).
 "$bin/dac_marker_sender" --key "$key" --remote "127.0.0.1:$marker_port" --bind 127.0.0.1:0 \
-  --rate 100 --duration "$tail_s" \
+  --clock realtime --delay "${MARKER_DELAY:-0.05}" --rate 100 --duration "$tail_s" \
   --centre "$x0,0,0.39" --rise 0.06 --rise-start 1 --rise-time 3 ${SENDER_ARGS:-} \
   > "$out/marker_sender.log" 2>&1 &
 pids+=("$!")

@@ -20,7 +20,11 @@
 // numbers counting up from --first-frame: by default 0 unsigned, and, signed, the wall clock in
 // µs since 1970 at the start, so a restarted sender continues above the frames it sent before
 // (a receiver never takes an authenticated frame below its newest: the replay guard). Each
-// packet's timestamp is t, the seconds since the sender started (its own clock). With --drop-after
+// packet's timestamp is t, the seconds since the sender started (its own clock), or with
+// --clock realtime the frame's capture time on CLOCK_REALTIME (s since 1970: with both hosts'
+// clocks synchronised, chrony or PTP, the receiver's --marker-clock synchronised turns it into
+// the latency it compensates). --delay S sends each frame S after its capture (a tracker's
+// latency, for tests on one machine). With --drop-after
 // S it sends nothing from t = S on but keeps running until --duration (a stream that stops: the
 // stale-stream fault test).
 //
@@ -187,7 +191,8 @@ std::vector<Row> ReadCsv(const std::string& path) {
 
 int main(int argc, char** argv) {
   CLI::App app{"Streams marker frames over UDP (the dac marker datagram)"};
-  std::string remote, bind = "0.0.0.0:0", csv, key_file;
+  std::string remote, bind = "0.0.0.0:0", csv, key_file, clock = "run";
+  double delay = 0;
   bool unauthenticated = false;
   double rate = 100, duration = 10, drop_after = -1, amplitude = 0.01, frequency = 0.45;
   double rise = 0, rise_start = 0, rise_time = 2;
@@ -198,6 +203,12 @@ int main(int argc, char** argv) {
   app.add_option("--remote", remote, "the receiver's endpoint HOST:PORT")->required();
   app.add_option("--bind", bind, "the sender's own endpoint HOST:PORT (port 0: any)");
   app.add_option("--rate", rate, "frames per second")->check(CLI::Range(0.1, 10000.0));
+  app.add_option("--clock", clock,
+                 "run: timestamps in s since the start; realtime: each frame's capture time on "
+                 "CLOCK_REALTIME (for a receiver with --marker-clock synchronised)")
+      ->check(CLI::IsMember({"run", "realtime"}));
+  app.add_option("--delay", delay, "s between a frame's capture and its sending (a tracker's lag)")
+      ->check(CLI::Range(0.0, 1.0));
   app.add_option("--duration", duration, "run time in s, then exit")->check(CLI::Range(0.0, 1e6));
   app.add_option("--drop-after", drop_after, "stop sending after this many s (keep running)")
       ->check(CLI::Range(0.0, 1e6));
@@ -308,15 +319,18 @@ int main(int argc, char** argv) {
     std::vector<std::uint8_t> buffer(dac::hardware::kMaxAuthenticatedMarkerPacketSize);
     std::uint64_t sent = 0, failures = 0, frame = first_frame;
     bool any = false;
+    const auto wall_start = std::chrono::system_clock::now();  // CLOCK_REALTIME
+    const double wall_start_s =
+        std::chrono::duration<double>(wall_start.time_since_epoch()).count();
     for (std::uint64_t k = 0; !g_stop; ++k) {
-      const double t = static_cast<double>(k) / rate;
+      const double t = static_cast<double>(k) / rate;  // the capture time, since the start
       if (t > duration) break;
-      std::this_thread::sleep_until(
-          start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(t)));
+      std::this_thread::sleep_until(start + std::chrono::duration_cast<Clock::duration>(
+                                                std::chrono::duration<double>(t + delay)));
       if (drop_after >= 0 && t >= drop_after) continue;
       packet.count = 0;
       packet.frame = frame;
-      packet.timestamp = t;
+      packet.timestamp = clock == "realtime" ? wall_start_s + t : t;
       if (!rows.empty()) {
         double tc = t + rows.front().t;
         if (loop) tc = rows.front().t + std::fmod(t, csv_period);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <stdexcept>
 #include <vector>
 
@@ -54,6 +55,11 @@ MarkerReceiver::MarkerReceiver(const MarkerReceiverConfig& config)
   if (cfg_.max_datagrams_per_update < 1) {
     Fail("max_datagrams_per_update " + std::to_string(cfg_.max_datagrams_per_update) +
          " must be >= 1");
+  }
+  if (!(std::isfinite(cfg_.assumed_latency) && cfg_.assumed_latency >= 0.0 &&
+        cfg_.assumed_latency <= 1.0)) {
+    Fail("assumed_latency " + std::to_string(cfg_.assumed_latency) +
+         " s must be in [0, 1] (a tracker's capture-to-arrival latency)");
   }
   if (!(cfg_.restart_after >= 0)) {
     Fail("restart_after " + std::to_string(cfg_.restart_after) + " s must be >= 0 (or +inf)");
@@ -152,6 +158,7 @@ void MarkerReceiver::Drain(const Context& context, systems::State* next) const {
     st.frame = f;
     st.sender_time = rt.decoded.timestamp;
     st.receive_time = now;
+    st.capture_time = CaptureTime(now, rt.decoded.timestamp);
     st.markers = rt.decoded.count;
     st.visible = rt.decoded.num_visible();
   }
@@ -166,6 +173,22 @@ void MarkerReceiver::CalcAge(const Context& context, Eigen::VectorXd* age) const
 
 void MarkerReceiver::CalcStatus(const Context& context, MarkerStreamStatus* status) const {
   *status = context.get_abstract_state<MarkerReceiverState>(state_index_).status;
+}
+
+double MarkerReceiver::CaptureTime(double receive_time, double sender_time) const {
+  switch (cfg_.timestamp) {
+    case MarkerTimestamp::kSynchronisedClock: {
+      timespec now{};
+      clock_gettime(CLOCK_REALTIME, &now);  // vDSO: no system call, no allocation
+      const double wall = static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
+      return receive_time - (wall - sender_time);
+    }
+    case MarkerTimestamp::kSenderTime:
+      return sender_time;
+    case MarkerTimestamp::kReceiveTime:
+      break;
+  }
+  return receive_time - cfg_.assumed_latency;
 }
 
 void MarkerReceiver::CalcCloud(const Context& context, constraints::PointCloud* cloud) const {
@@ -186,8 +209,8 @@ void MarkerReceiver::CalcCloud(const Context& context, constraints::PointCloud* 
   if (!s.status.has_frame) {
     cloud->set_timestamp(0.0);
   } else {
-    cloud->set_timestamp(cfg_.timestamp == MarkerTimestamp::kReceiveTime ? s.status.receive_time
-                                                                         : s.status.sender_time);
+    cloud->set_timestamp(cfg_.timestamp == MarkerTimestamp::kSenderTime ? s.status.sender_time
+                                                                        : s.status.capture_time);
   }
 }
 

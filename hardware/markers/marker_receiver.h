@@ -6,8 +6,10 @@
 ///   inputs   none
 ///   outputs  "cloud"     PointCloud: the visible markers of the newest frame, in packet order
 ///                        (invisible ones dropped), no velocities; frame = config.frame;
-///                        timestamp = the context time at which the frame was received
-///                        (MarkerTimestamp::kReceiveTime, default) or the packet's own timestamp
+///                        timestamp = the context time at which the frame was received, less
+///                        config.assumed_latency (MarkerTimestamp::kReceiveTime, default), the
+///                        capture time from a synchronised sender (kSynchronisedClock), or the
+///                        packet's own timestamp
 ///                        on the sender's clock (kSenderTime)
 ///            "age"       vector[1]: t − (context time at which the newest frame was received),
 ///                        s, ≥ 0; +inf before the first frame
@@ -87,8 +89,15 @@
 namespace dac::hardware {
 
 enum class MarkerTimestamp {
-  kReceiveTime,  ///< the context time of the update that received the frame (default)
+  kReceiveTime,  ///< the context time of the update that received the frame (default), less
+                 ///< config.assumed_latency: the capture time when the tracker's lag is known
   kSenderTime,   ///< the packet's timestamp, on the sender's clock
+  /// The capture time on the context clock from a sender whose clock is synchronised with this
+  /// host's CLOCK_REALTIME (chrony or PTP on both, e.g. `dac_marker_sender --clock realtime`):
+  /// receive time − (CLOCK_REALTIME at the update − the packet's timestamp). An age below 0
+  /// (clocks apart) is kept as it is: a SurfaceMotionPredictor downstream ignores and counts a
+  /// frame from the future.
+  kSynchronisedClock,
 };
 
 struct MarkerReceiverConfig {
@@ -100,6 +109,9 @@ struct MarkerReceiverConfig {
   /// With a key: bound on the datagrams (each a tag check, ~1 µs) one update reads.
   int max_authenticated_per_update = 4;
   MarkerTimestamp timestamp = MarkerTimestamp::kReceiveTime;
+  /// s, with kReceiveTime: the tracker's latency from capture to arrival, subtracted from the
+  /// receive time (0 ≤ assumed_latency ≤ 1; measure it, e.g. with a synchronised sender).
+  double assumed_latency = 0.0;
   /// s: a frame number below the newest is a sender restart (accepted) when the newest frame
   /// is older than this; +inf = never (a restarted sender then needs a new context).
   double restart_after = 1.0;
@@ -143,7 +155,10 @@ struct MarkerStreamStatus {
   std::uint64_t frame = 0;  ///< the newest frame number
   double sender_time = 0;   ///< its timestamp (sender's clock), s
   double receive_time = -std::numeric_limits<double>::infinity();  ///< context time, s
-  std::size_t markers = 0;                                         ///< markers in the newest frame
+  /// The newest frame's capture time on the context clock (MarkerTimestamp), s: the cloud's
+  /// timestamp for kReceiveTime and kSynchronisedClock.
+  double capture_time = -std::numeric_limits<double>::infinity();
+  std::size_t markers = 0;       ///< markers in the newest frame
   std::size_t visible = 0;       ///< of which visible (the cloud's size)
   bool has_error = false;        ///< a datagram has been rejected
   MarkerDecodeError last_error;  ///< the most recent rejection
@@ -186,6 +201,7 @@ class MarkerReceiver final : public systems::LeafSystem {
   const systems::Context& MyContext(const systems::Context& context) const;
   void Drain(const systems::Context& context, systems::State* next) const;
   void CalcCloud(const systems::Context& context, constraints::PointCloud* cloud) const;
+  double CaptureTime(double receive_time, double sender_time) const;
   void CalcAge(const systems::Context& context, Eigen::VectorXd* age) const;
   void CalcStatus(const systems::Context& context, MarkerStreamStatus* status) const;
 

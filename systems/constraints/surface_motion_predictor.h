@@ -68,8 +68,10 @@ namespace dac::constraints {
 
 struct SurfaceMotionPredictorOptions {
   MotionPredictorOptions filter;  ///< the motion model and its noise (channel units: m)
-  double update_period = 1e-3;    ///< s; how often the input is checked for a new frame
-  double max_future = 0.005;      ///< s; a capture time further ahead of the clock is ignored
+  /// s; how often the input is checked for a new frame (each check copies the filter's state:
+  /// every 2 ms keeps the predictor within 10 % of the LWR tick, dac_bench_compensation)
+  double update_period = 2e-3;
+  double max_future = 0.005;  ///< s; a capture time further ahead of the clock is ignored
   /// s; each frame's correction is blended in over this time (0: the output jumps by the
   /// innovation at the update, e.g. several mm after lost frames)
   double blend_time = 0.05;

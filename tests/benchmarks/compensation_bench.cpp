@@ -33,7 +33,6 @@ using dac::test_support::ControlDiagram;
 struct Loop {
   std::unique_ptr<sys::Diagram> diagram;
   std::unique_ptr<dac::hardware::RealtimeExecutor> executor;
-  double t = 0.0;
   explicit Loop(bool compensated) : diagram(ControlDiagram(compensated)) {
     dac::hardware::RealtimeExecutorConfig config;
     config.tick_source = dac::hardware::TickSource::kExternal;
@@ -44,10 +43,7 @@ struct Loop {
     executor->Initialize();
     Run(0.3);  // the first frames, the filter's start, lazy buffers
   }
-  void Run(double duration) {
-    t += duration;
-    executor->Run(t);
-  }
+  void Run(double duration) { executor->Run(duration); }  // Run takes a duration
 };
 
 void BM_ControlTick(benchmark::State& state) {

@@ -783,6 +783,37 @@ TEST(LwrDeploy, AnIntruderChangesNothingAndEveryInjectedDatagramIsCounted) {
   EXPECT_GT(std::abs(ee_y[rows - 1] - ee_y.front()), 1e-3);
 }
 
+TEST(LwrDeploy, CompensatesTheMarkerLatencyItMeasuresFromASynchronisedSender) {
+  // One machine, one CLOCK_REALTIME: the sender stamps each frame's capture time and sends it
+  // 50 ms later (a tracker's lag); the deploy turns the stamps into capture times and its
+  // predictor compensates that age (auto: on, since the latency is known frame by frame).
+  Scenario s;
+  s.fri_port = 49741;
+  s.marker_port = 49742;
+  s.duration = 6;
+  s.sender_extra = {"--clock", "realtime", "--delay", "0.05"};
+  s.deploy_extra = {"--marker-clock", "synchronised"};
+  const DeployRun run = RunDeploy("compensated", s);
+  ASSERT_EQ(run.exit_code, 0) << run.output << run.emulator_output;
+  const json& c = run.summary["compensation"];
+  EXPECT_EQ(c["model"].get<std::string>(), "constant_acceleration") << c.dump();
+  EXPECT_EQ(c["capture_times"].get<std::string>(), "synchronised sender clock");
+  // 100 frames/s for ~5 s: every frame through the filter, none refused.
+  EXPECT_GT(c["frames"]["accepted"].get<double>(), 400) << c.dump();
+  EXPECT_EQ(c["frames"]["invalid"].get<double>(), 0);
+  EXPECT_EQ(c["frames"]["future"].get<double>(), 0);
+  // The compensated age: the 50 ms delay, the up to 10 ms between frames, the loopback's and the
+  // cycle's few ms.
+  EXPECT_GT(c["age_mean_s"].get<double>(), 0.05) << c.dump();
+  EXPECT_LT(c["age_mean_s"].get<double>(), 0.075) << c.dump();
+  EXPECT_LT(c["age_max_s"].get<double>(), 0.2) << c.dump();
+  const auto age = run.log.Column("compensated_age");
+  ASSERT_FALSE(age.empty());
+  EXPECT_TRUE(std::isfinite(age.back()));
+  ASSERT_GE(run.summary["engage_times_s"].size(), 1u) << run.output;  // the rising plate engages
+  EXPECT_FALSE(run.summary["faulted"].get<bool>()) << run.output;
+}
+
 TEST(LwrDeploy, BadSecuritySettingsAreRefusedWithExitStatus2) {
   const fs::path out = OutDir("bad_security");
   const fs::path readable = out / "readable.key";
@@ -805,6 +836,10 @@ TEST(LwrDeploy, BadSecuritySettingsAreRefusedWithExitStatus2) {
       {{"--marker-accept-unauthenticated", "--fri-bind", "300.1.2.3"}, "--fri-bind"},
       {{"--marker-accept-unauthenticated", "--marker-bind", "eth0"}, "--marker-bind"},
       {{"--marker-accept-unauthenticated", "--krc-address", "1.2.3"}, "--krc-address"},
+      {{"--marker-accept-unauthenticated", "--marker-latency", "-0.1"}, "--marker-latency"},
+      {{"--marker-accept-unauthenticated", "--marker-latency", "5"}, "--marker-latency"},
+      {{"--marker-accept-unauthenticated", "--marker-clock", "gps"}, "--marker-clock"},
+      {{"--marker-accept-unauthenticated", "--compensation", "kalman"}, "--compensation"},
   };
   for (const Case& c : cases) {
     std::vector<std::string> args = {Exe("dac_lwr_deploy"), "--out",      (out / "run").string(),

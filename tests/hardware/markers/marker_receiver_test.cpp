@@ -117,6 +117,9 @@ TEST_F(MarkerReceiverTest, ConstructorRejectsBadConfigNamingTheOption) {
   bad([](MarkerReceiverConfig& c) { c.max_datagrams_per_update = 0; }, "max_datagrams");
   bad([](MarkerReceiverConfig& c) { c.max_authenticated_per_update = 0; }, "max_authenticated");
   bad([](MarkerReceiverConfig& c) { c.restart_after = -1; }, "restart_after");
+  bad([](MarkerReceiverConfig& c) { c.assumed_latency = -0.01; }, "assumed_latency");
+  bad([](MarkerReceiverConfig& c) { c.assumed_latency = 2.0; }, "assumed_latency");
+  bad([](MarkerReceiverConfig& c) { c.assumed_latency = std::nan(""); }, "assumed_latency");
   // Neither a key nor an explicit opt-in to version 1: refused (secure by default).
   bad([](MarkerReceiverConfig& c) { c.accept_unauthenticated = false; }, "no key");
   bad([](MarkerReceiverConfig& c) { c.accept_unauthenticated = false; }, "accept_unauthenticated");
@@ -185,6 +188,31 @@ TEST_F(MarkerReceiverTest, SenderTimestampOptionStampsTheCloudWithThePacketTime)
   Step();
   EXPECT_EQ(cloud().timestamp(), 42.5);
   EXPECT_EQ(age(), 0.0);  // the age is always on the context clock
+}
+
+TEST_F(MarkerReceiverTest, CaptureTimesFromAnAssumedLatencyOrASynchronisedSender) {
+  MarkerReceiverConfig cfg;
+  cfg.assumed_latency = 0.03;  // receive time − 30 ms
+  Start(cfg);
+  Send(Frame(1, {{0, 0, 0, 1}}, 42.5));
+  Step();
+  EXPECT_DOUBLE_EQ(cloud().timestamp(), state().status.receive_time - 0.03);
+  EXPECT_EQ(state().status.capture_time, cloud().timestamp());
+}
+
+TEST_F(MarkerReceiverTest, ASynchronisedSendersStampBecomesTheCaptureTimeOnTheContextClock) {
+  MarkerReceiverConfig cfg;
+  cfg.timestamp = MarkerTimestamp::kSynchronisedClock;
+  Start(cfg);
+  // Captured 40 ms ago on this host's CLOCK_REALTIME (one machine: synchronised by definition).
+  const double captured =
+      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count() -
+      0.04;
+  Send(Frame(1, {{0, 0, 0, 1}}, captured));
+  Step();
+  const double age_at_receipt = state().status.receive_time - cloud().timestamp();
+  EXPECT_GE(age_at_receipt, 0.04);
+  EXPECT_LT(age_at_receipt, 0.04 + 0.5);  // the loopback's and this update's delay
 }
 
 TEST_F(MarkerReceiverTest, AgeGrowsWhileTheStreamIsSilentAndResetsOnTheNextFrame) {

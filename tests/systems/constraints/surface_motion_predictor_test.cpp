@@ -161,7 +161,7 @@ RC_GTEST_PROP(SurfaceMotionPredictor, ConstantAccelerationPosesArePredictedExact
   RC_ASSERT(s[SurfaceMotionPredictor::kAccepted] >= 100);
   RC_ASSERT(s[SurfaceMotionPredictor::kInvalid] == 0);
   RC_ASSERT(s[SurfaceMotionPredictor::kAge] >= latency - 1e-9);
-  RC_ASSERT(s[SurfaceMotionPredictor::kAge] <= latency + 0.025 + 1e-9);
+  RC_ASSERT(s[SurfaceMotionPredictor::kAge] <= latency + 0.025 + 0.002 + 1e-9);  // + the 2 ms check
 }
 
 TEST(SurfaceMotionPredictor, WithoutPredictionTheLagIsTheSurfaceSpeedTimesTheAge) {
