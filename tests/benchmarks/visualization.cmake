@@ -7,3 +7,4 @@ dac_add_benchmark(dac_bench_visualization
                   LIBS dac::visualization dac::realtime dac::control dac::constraint_blocks
                        dac::multibody dac::primitives)
 target_compile_definitions(dac_bench_visualization PRIVATE DAC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_include_directories(dac_bench_visualization PRIVATE ${PROJECT_SOURCE_DIR}/tests)

@@ -30,6 +30,7 @@
 #include "dac/systems/primitives/zero_order_hold.h"
 #include "dac/systems/visualization/level_surface.h"
 #include "dac/systems/visualization/visualizer.h"
+#include "support/moving_lwr_state.h"
 
 namespace {
 
@@ -38,20 +39,11 @@ namespace ctl = dac::control;
 using dac::multibody::RobotDynamics;
 using dac::multibody::RobotState;
 
-constexpr double kTick = 0.001;
+using dac::test_support::lwr_tick::kTick;
+using dac::test_support::lwr_tick::Lwr;
+using dac::test_support::lwr_tick::MovingState;
+using dac::test_support::lwr_tick::NominalQ;
 constexpr int kTicks = 1000;
-
-const dac::multibody::RobotModel& Lwr() {
-  static const auto model = dac::multibody::RobotModel::FromUrdfFile(
-      std::string(DAC_SOURCE_DIR) + "/systems/multibody/models/lwr4plus.urdf");
-  return model;
-}
-
-Eigen::VectorXd NominalQ() {
-  Eigen::VectorXd q(7);
-  q << 0.1, 0.5, -0.2, -1.2, 0.3, 0.6, 0.0;
-  return q;
-}
 
 /// N points on a horizontal grid of spacing 2.5 mm, 3 mm under the tool at the nominal q.
 dac::constraints::PointCloud CloudUnderTool(int num_points) {
@@ -70,26 +62,6 @@ dac::constraints::PointCloud CloudUnderTool(int num_points) {
   }
   return dac::constraints::PointCloud(p);
 }
-
-/// Small motions about the nominal configuration, as a function of time.
-class MovingState final : public sys::LeafSystem {
- public:
-  MovingState()
-      : y_(DeclareAbstractOutputPort<RobotState>(
-            "state", RobotState{NominalQ(), Eigen::VectorXd::Zero(7)},
-            [](const sys::Context& c, RobotState* s) {
-              static const Eigen::VectorXd q0 = NominalQ();
-              const double k = c.get_time() / kTick;
-              for (int j = 0; j < 7; ++j) {
-                s->q(j) = q0(j) + 0.001 * std::sin(0.05 * k + 0.5 * j);
-                s->v(j) = 0.1 * std::cos(0.05 * k + 0.5 * j);
-              }
-            })) {}
-  const sys::OutputPortOf<RobotState>& get_output_port() const { return y_; }
-
- private:
-  sys::OutputPortOf<RobotState> y_;
-};
 
 /// The tool position of a RobotDynamics, as a vector[3].
 class ToolPosition final : public sys::LeafSystem {

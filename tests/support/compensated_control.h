@@ -18,6 +18,7 @@
 #include "dac/systems/framework/diagram_builder.h"
 #include "dac/systems/multibody/robot_dynamics_evaluator.h"
 #include "dac/systems/primitives/zero_order_hold.h"
+#include "support/moving_lwr_state.h"
 #include "support/tracked_patch.h"
 
 namespace dac::test_support {
@@ -28,20 +29,10 @@ namespace ctl = dac::control;
 namespace cst = dac::constraints;
 using dac::multibody::RobotDynamics;
 using dac::multibody::RobotState;
-
-constexpr double kTick = 0.001;
-
-inline const dac::multibody::RobotModel& Lwr() {
-  static const auto model = dac::multibody::RobotModel::FromUrdfFile(
-      std::string(DAC_SOURCE_DIR) + "/systems/multibody/models/lwr4plus.urdf");
-  return model;
-}
-
-inline Eigen::VectorXd NominalQ() {
-  Eigen::VectorXd q(7);
-  q << 0.1, 0.5, -0.2, -1.2, 0.3, 0.6, 0.0;
-  return q;
-}
+using lwr_tick::kTick;
+using lwr_tick::Lwr;
+using lwr_tick::MovingState;
+using lwr_tick::NominalQ;
 
 /// 1000 points on a horizontal grid of spacing 2.5 mm, 3 mm under the tool at the nominal q.
 inline cst::PointCloud PatchUnderTool() {
@@ -57,26 +48,6 @@ inline cst::PointCloud PatchUnderTool() {
   }
   return cst::PointCloud(p);
 }
-
-/// Small motions about the nominal configuration, as a function of time.
-class MovingState final : public sys::LeafSystem {
- public:
-  MovingState()
-      : y_(DeclareAbstractOutputPort<RobotState>(
-            "state", RobotState{NominalQ(), Eigen::VectorXd::Zero(7)},
-            [](const sys::Context& c, RobotState* s) {
-              static const Eigen::VectorXd q0 = NominalQ();
-              const double k = c.get_time() / kTick;
-              for (int j = 0; j < 7; ++j) {
-                s->q(j) = q0(j) + 0.001 * std::sin(0.05 * k + 0.5 * j);
-                s->v(j) = 0.1 * std::cos(0.05 * k + 0.5 * j);
-              }
-            })) {}
-  const sys::OutputPortOf<RobotState>& get_output_port() const { return y_; }
-
- private:
-  sys::OutputPortOf<RobotState> y_;
-};
 
 inline std::unique_ptr<sys::Diagram> ControlDiagram(bool compensated) {
   ctl::HandsOnControllerOptions o;
