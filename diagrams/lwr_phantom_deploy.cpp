@@ -119,9 +119,11 @@ LwrPhantomDeployDiagram BuildLwrPhantomDeploy(const LwrPhantomDeployConfig& c,
     mc.period = cycle;
     auto* receiver = b.AddNamedSystem<hardware::MarkerReceiver>("markers", mc);
     out.receiver = receiver;
-    auto* positions = b.AddNamedSystem<hardware::MarkerPositions>("marker_positions", m);
-    b.Connect(receiver->get_cloud_output_port(), positions->get_cloud_input_port());
-    markers = &positions->get_markers_output_port().port();
+    if (!c.compensation.Enabled(KnownLatency(c))) {  // compensated: the predictor takes the cloud
+      auto* positions = b.AddNamedSystem<hardware::MarkerPositions>("marker_positions", m);
+      b.Connect(receiver->get_cloud_output_port(), positions->get_cloud_input_port());
+      markers = &positions->get_markers_output_port().port();
+    }
     cloud_age = &receiver->get_age_output_port().port();
   }
   const constraints::PhantomDynamics phantom(c.phantom);  // the template's geometry only
@@ -146,6 +148,7 @@ LwrPhantomDeployDiagram BuildLwrPhantomDeploy(const LwrPhantomDeployConfig& c,
         &b, out.receiver->get_cloud_output_port(), rest, reference, c.field, compensation_config,
         phantom.RestPoint(0.0, 0.0), c.phantom.normal.normalized(), c.controller.disengage_level);
     out.predictor = compensation.predictor;
+    b.ExportOutput(compensation.predictor->get_status_output_port(), "compensation_status");
     field_output = &compensation.field->get_field_output_port();
   } else {
     auto* surface = b.AddNamedSystem<constraints::MarkerTemplateSource>("surface", rest, reference,

@@ -26,12 +26,14 @@
 /// system whose output "markers" is vector[3M] (a replay of the same motion in simulation); its
 /// cloud is then never stale (cloud_age fixed at 0).
 ///
-/// Exported outputs: "tool_position" vector[3], "engaged" vector[1], "level_set" vector[1],
-/// "last_switch" vector[3], "torque" vector[7] (what the robot is sent: the safety monitor's
-/// output), "command" vector[7] (the controller's torque), "robot_state", "field"
-/// (ImplicitField), "safety_mode" vector[1] (0 ok, 1 safe hold, 2 fault), "cloud_age" vector[1].
-/// Exported input "torque_offset" vector[7] only with config.torque_offset_input (added to the
-/// controller's torque before the safety monitor: a fault-injection hook for tests, e.g. a NaN).
+/// Exported outputs: "compensation_status" (SurfaceMotionPredictor's status: frames, the
+/// compensated age, σ) only when the markers are compensated; "tool_position" vector[3], "engaged"
+/// vector[1], "level_set" vector[1], "last_switch" vector[3], "torque" vector[7] (what the robot is
+/// sent: the safety monitor's output), "command" vector[7] (the controller's torque),
+/// "robot_state", "field" (ImplicitField), "safety_mode" vector[1] (0 ok, 1 safe hold, 2 fault),
+/// "cloud_age" vector[1]. Exported input "torque_offset" vector[7] only with
+/// config.torque_offset_input (added to the controller's torque before the safety monitor: a
+/// fault-injection hook for tests, e.g. a NaN).
 ///
 /// With config.visualizer the diagram also holds a visualization::Visualizer ("viewer":
 /// robot_state, tool_position, field, engaged, level_set, and a zero user_force; 30 Hz rounded to

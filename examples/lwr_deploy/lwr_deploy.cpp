@@ -469,7 +469,9 @@ class TickMonitor {
         p_switch_(deploy.diagram->GetOutputPort("last_switch")),
         robot_(*deploy.fri_robot),
         receiver_(*deploy.receiver),
-        predictor_(deploy.predictor),
+        p_compensation_(deploy.predictor != nullptr
+                            ? &deploy.diagram->GetOutputPort("compensation_status")
+                            : nullptr),
         executor_(executor),
         log_(&logs->log),
         row_(logs->columns.size(), 0.0),
@@ -534,9 +536,9 @@ class TickMonitor {
     row_[k++] = p_age_.Eval(root)[0];
     // The age the predictor compensates: now − the newest accepted frame's capture time.
     const double compensated_age =
-        predictor_ != nullptr ? predictor_->get_status_output_port().Eval(
-                                    predictor_->GetMyContextFromRoot(root))[constraints_status_age]
-                              : kNan;
+        p_compensation_ != nullptr
+            ? p_compensation_->Eval(root)[dac::constraints::SurfaceMotionPredictor::kAge]
+            : kNan;
     row_[k++] = compensated_age;
     if (std::isfinite(compensated_age)) {
       age_max_ = std::max(age_max_, compensated_age);
@@ -563,8 +565,7 @@ class TickMonitor {
   const dac::systems::OutputPort& p_switch_;
   const hw::FriRobot& robot_;
   const hw::MarkerReceiver& receiver_;
-  const dac::constraints::SurfaceMotionPredictor* predictor_;  // null without compensation
-  static constexpr int constraints_status_age = dac::constraints::SurfaceMotionPredictor::kAge;
+  const dac::systems::OutputPort* p_compensation_;  // null without compensation
   double age_max_ = 0.0, age_sum_ = 0.0;  // of the compensated age, over the ticks with one
   std::int64_t age_count_ = 0;
   hw::RealtimeExecutor* executor_;
@@ -736,10 +737,9 @@ json CompensationSummary(const dac::diagrams::LwrPhantomDeployDiagram& deploy,
                          const dac::diagrams::LwrPhantomDeployConfig& sc,
                          const dac::systems::Context& root, std::pair<double, double> age) {
   namespace cst = dac::constraints;
+  // On (auto or forced), the predictor runs the filter's model.
   json j{{"model", deploy.predictor != nullptr
-                       ? dac::diagrams::CompensationModelName(sc.compensation) == "auto"
-                             ? std::string(cst::ToString(sc.compensation.predictor.filter.model))
-                             : dac::diagrams::CompensationModelName(sc.compensation)
+                       ? std::string(cst::ToString(sc.compensation.predictor.filter.model))
                        : std::string("off")},
          {"capture_times",
           sc.marker_stream.timestamp == hw::MarkerTimestamp::kSynchronisedClock

@@ -12,17 +12,15 @@
 #include <Eigen/LU>
 #include <Eigen/SVD>
 
+#include "dac/systems/constraints/internal/cross_matrix.h"
+
 namespace dac::constraints {
 namespace {
 
+using internal::CrossMatrix;
+
 [[noreturn]] void Bad(const std::string& owner, const std::string& what) {
   throw std::invalid_argument(owner + ": " + what);
-}
-
-Eigen::Matrix3d Skew(const Eigen::Vector3d& k) {
-  Eigen::Matrix3d s;
-  s << 0.0, -k.z(), k.y(), k.z(), 0.0, -k.x(), -k.y(), k.x(), 0.0;
-  return s;
 }
 
 Eigen::Matrix3Xd CheckedReference(Eigen::Matrix3Xd reference, const std::string& owner) {
@@ -122,11 +120,11 @@ bool RigidPointFit::Fit(const Eigen::Ref<const Eigen::VectorXd>& markers,
       bdot = (ddot - b * b.dot(ddot)) / len;
     }
     if (1.0 + cosine > 1e-9) {
-      const Eigen::Matrix3d kx = Skew(k);
+      const Eigen::Matrix3d kx = CrossMatrix(k);
       const double inv = 1.0 / (1.0 + cosine);
       rotation += kx + kx * kx * inv;
       if (with_v) {
-        const Eigen::Matrix3d kdot = Skew(a.cross(bdot));
+        const Eigen::Matrix3d kdot = CrossMatrix(a.cross(bdot));
         const double cdot_ab = a.dot(bdot);
         rate = kdot + (kdot * kx + kx * kdot) * inv - (kx * kx) * (cdot_ab * inv * inv);
       }
@@ -137,7 +135,7 @@ bool RigidPointFit::Fit(const Eigen::Ref<const Eigen::VectorXd>& markers,
           (std::abs(a.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY());
       const Eigen::Vector3d axis = (e - a * a.dot(e)).normalized();
       rotation = 2.0 * axis * axis.transpose() - Eigen::Matrix3d::Identity();
-      if (with_v) rate = Skew(b.cross(bdot)) * rotation;
+      if (with_v) rate = CrossMatrix(b.cross(bdot)) * rotation;
     }
   } else if (m >= 3) {
     Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
@@ -158,7 +156,7 @@ bool RigidPointFit::Fit(const Eigen::Ref<const Eigen::VectorXd>& markers,
         moment += q.cross(velocities.segment<3>(3 * k) - cdot);
       }
       const Eigen::Vector3d omega = inertia.ldlt().solve(moment);
-      rate = Skew(omega) * rotation;  // Ṙ = [ω]× R
+      rate = CrossMatrix(omega) * rotation;  // Ṙ = [ω]× R
       if (with_a) {
         Eigen::Vector3d moment_a = Eigen::Vector3d::Zero();
         for (Eigen::Index k = 0; k < m; ++k) {
@@ -167,8 +165,8 @@ bool RigidPointFit::Fit(const Eigen::Ref<const Eigen::VectorXd>& markers,
               q.cross(accelerations.segment<3>(3 * k) - cddot - omega.cross(omega.cross(q)));
         }
         const Eigen::Vector3d alpha = inertia.ldlt().solve(moment_a);
-        const Eigen::Matrix3d w = Skew(omega);
-        rotation_acceleration = (Skew(alpha) + w * w) * rotation;  // R̈ = ([α]× + [ω]×²) R
+        const Eigen::Matrix3d w = CrossMatrix(omega);
+        rotation_acceleration = (CrossMatrix(alpha) + w * w) * rotation;  // R̈ = ([α]× + [ω]×²) R
       }
     }
   }

@@ -9,6 +9,8 @@
 
 #include <Eigen/LU>
 
+#include "dac/systems/constraints/internal/cross_matrix.h"
+
 namespace dac::constraints {
 
 using systems::Context;
@@ -16,6 +18,8 @@ using systems::DependencyTicket;
 using systems::State;
 
 namespace {
+
+using internal::CrossMatrix;
 
 constexpr int kChannels = 6;  // c (3), 2ρa (3)
 
@@ -35,12 +39,6 @@ const SurfaceMotionPredictorOptions& Validated(const SurfaceMotionPredictorOptio
     bad("blend_time", o.blend_time, "must be finite and >= 0");
   }
   return o;
-}
-
-Eigen::Matrix3d Skew(const Eigen::Vector3d& k) {
-  Eigen::Matrix3d s;
-  s << 0.0, -k.z(), k.y(), k.z(), 0.0, -k.x(), -k.y(), k.x(), 0.0;
-  return s;
 }
 
 double TemplateRadius(const Eigen::Matrix3Xd& centred) {
@@ -255,14 +253,14 @@ void SurfaceMotionPredictor::CalcPrediction(const Context& context, Prediction* 
     vddot_r += p.variance_acceleration;
   }
   // Cayley: R = (I − A)⁻¹ (I + A), Ṙ = (I − A)⁻¹ Ȧ (I + R), R̈ = (I − A)⁻¹ (Ä (I + R) + 2 Ȧ Ṙ).
-  const Eigen::Matrix3d skew_a = Skew(a);
-  const Eigen::Matrix3d skew_adot = Skew(adot);
+  const Eigen::Matrix3d skew_a = CrossMatrix(a);
+  const Eigen::Matrix3d skew_adot = CrossMatrix(adot);
   const Eigen::PartialPivLU<Eigen::Matrix3d> minus(Eigen::Matrix3d::Identity() - skew_a);
   motion.rotation = minus.solve(Eigen::Matrix3d::Identity() + skew_a);
   const Eigen::Matrix3d plus_r = Eigen::Matrix3d::Identity() + motion.rotation;
   motion.rotation_rate = minus.solve(skew_adot * plus_r);
   motion.rotation_acceleration =
-      minus.solve(Skew(addot) * plus_r + 2.0 * skew_adot * motion.rotation_rate);
+      minus.solve(CrossMatrix(addot) * plus_r + 2.0 * skew_adot * motion.rotation_rate);
   out->uncertainty = SqrtWithRates(v_c, vdot_c, vddot_c) + SqrtWithRates(v_r, vdot_r, vddot_r);
 }
 

@@ -133,8 +133,7 @@ TEST_F(LwrPhantom, EngagesAndDisengagesAtTheLevelSetThresholds) {
     EXPECT_GT(last_disengage, 23.0);
     EXPECT_LT(last_disengage, 28.0);  // while the hand pulls away (25.5-27 s)
     // A switch happens at the threshold (the witness locates it), or, when the 40 Hz field
-    // jumped across it, at the controller tick after that sensor frame (within 1 ms), past it;
-    const double jump_lag = 1e-3;
+    // jumped across it, at the controller tick after that sensor frame (within 1 ms), past it.
     auto check = [&](const char* times_key, const char* levels_key, double level_threshold,
                      double side) {
       for (std::size_t i = 0; i < s[levels_key].size(); ++i) {
@@ -143,7 +142,7 @@ TEST_F(LwrPhantom, EngagesAndDisengagesAtTheLevelSetThresholds) {
         if (std::abs(level - level_threshold) <= 1e-3 * threshold) continue;
         EXPECT_GT(side * (level - level_threshold), 0.0) << levels_key << " at t = " << time;
         const double since_frame = time - std::floor(time * 40.0 + 1e-9) / 40.0;
-        EXPECT_LE(since_frame, jump_lag + 1e-6) << levels_key << " " << level << " at t = " << time;
+        EXPECT_LE(since_frame, 1e-3 + 1e-6) << levels_key << " " << level << " at t = " << time;
       }
     };
     check("engage_times_s", "engage_levels", f_engage, -1.0);
