@@ -195,8 +195,14 @@ RC_GTEST_PROP(SurfaceMotionPredictor, RatesAreTheTimeDerivativesOfThePoseAndOfSi
   rig.predictor->get_measured_input_port().FixValue(context.get(), PointCloud());
   // Strictly after the last frame's capture time (the prediction starts there) and within the
   // horizon.
-  const double t =
-      rig.predictor->GetState(*context).filter.last_capture_time() + GenReal(1e-4, 0.05);
+  const SurfaceMotionPredictorState& state = rig.predictor->GetState(*context);
+  double t = state.filter.last_capture_time() + GenReal(1e-4, 0.05);
+  // The blend is C² at its ends (w, ẇ, ẅ vanish) but its third derivative jumps there: a central
+  // difference straddling an end is off by O(h · jump), not by the rates' error. Keep the stencil
+  // on one side (the ends' own continuity is checked in TheBlendIsTwiceDifferentiableAtItsEnds).
+  for (const double end : {state.blend_start, state.blend_start + options.blend_time}) {
+    if (std::abs(t - end) < 1e-4) t = end + 1e-4;
+  }
   const auto at = [&](double tau) {
     context->SetTime(tau);
     return std::pair(rig.predictor->get_frame_motion_output_port().Eval(*context),
@@ -237,6 +243,49 @@ RC_GTEST_PROP(SurfaceMotionPredictor, RatesAreTheTimeDerivativesOfThePoseAndOfSi
   RC_ASSERT(((m0.rotation.transpose() * m0.rotation) - Eigen::Matrix3d::Identity())
                 .cwiseAbs()
                 .maxCoeff() <= 1e-12);
+}
+
+RC_GTEST_PROP(SurfaceMotionPredictor, TheBlendIsTwiceDifferentiableAtItsEnds, ()) {
+  // A correction fades in with the quintic smoothstep: at the blend's start and end the pose,
+  // its rate and its acceleration (what eq. 15's ∂f/∂t terms see) have no step.
+  const double w = GenReal(1.0, 6.0);
+  const Eigen::Vector3d amp = GenVector(0.02);
+  const Path c = [=](double t) { return Eigen::Vector3d(amp * std::sin(w * t)); };
+  const Path a = [=](double t) { return Eigen::Vector3d(0.5 * amp * std::cos(w * t)); };
+  SurfaceMotionPredictorOptions options;
+  options.filter.model =
+      *rc::gen::element(MotionModel::kConstantAcceleration, MotionModel::kQuasiPeriodic);
+  Rig rig(c, a, GenReal(0.0, 0.1), options);
+  rig.sim->AdvanceTo(2.0 + GenReal(0.0, 0.02));
+  auto context = rig.predictor->CreateDefaultContext();
+  context->SetTimeStateAndParametersFrom(rig.ctx());
+  rig.predictor->get_measured_input_port().FixValue(context.get(), PointCloud());
+  const double start = rig.predictor->GetState(*context).blend_start;
+  RC_PRE(std::isfinite(start));
+  const auto at = [&](double tau) {
+    context->SetTime(tau);
+    return rig.predictor->get_frame_motion_output_port().Eval(*context);
+  };
+  const double eps = 1e-9;
+  for (const double end : {start, start + options.blend_time}) {
+    const FrameMotion before = at(end - eps);
+    const FrameMotion after = at(end + eps);
+    // Across 2ε the value moves by 2ε times its rate (to second order), the rate by 2ε times the
+    // acceleration, and the acceleration by 2ε times a finite jerk: no step in any of them.
+    const auto step = [&](const auto& x, const auto& y, const auto& rate) {
+      return (y - x - 2.0 * eps * rate).cwiseAbs().maxCoeff();
+    };
+    const Eigen::Vector3d zero3 = Eigen::Vector3d::Zero();
+    const Eigen::Matrix3d zero33 = Eigen::Matrix3d::Zero();
+    RC_ASSERT(step(before.translation, after.translation, before.translation_rate) <= 1e-14);
+    RC_ASSERT(step(before.translation_rate, after.translation_rate,
+                   before.translation_acceleration) <= 1e-12);
+    RC_ASSERT(step(before.translation_acceleration, after.translation_acceleration, zero3) <= 1e-5);
+    RC_ASSERT(step(before.rotation, after.rotation, before.rotation_rate) <= 1e-14);
+    RC_ASSERT(step(before.rotation_rate, after.rotation_rate, before.rotation_acceleration) <=
+              1e-12);
+    RC_ASSERT(step(before.rotation_acceleration, after.rotation_acceleration, zero33) <= 1e-5);
+  }
 }
 
 TEST(SurfaceMotionPredictor, AFrameGapGrowsSigmaAndItShrinksBackWhenFramesReturn) {
