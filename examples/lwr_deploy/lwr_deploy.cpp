@@ -747,11 +747,11 @@ json CompensationSummary(const dac::diagrams::LwrPhantomDeployDiagram& deploy,
               : "arrival - " + std::to_string(sc.marker_stream.assumed_latency) + " s"}};
   if (deploy.predictor == nullptr) return j;
   const auto& s = deploy.predictor->GetState(deploy.predictor->GetMyContextFromRoot(root));
-  j["frames"] = json{{"accepted", s.accepted},
-                     {"invalid", s.invalid},
-                     {"out_of_order", s.out_of_order},
-                     {"future", s.future},
-                     {"restarts", s.restarts}};
+  j["frames"] = json{{"accepted", s.frames.accepted},
+                     {"invalid", s.frames.invalid},
+                     {"out_of_order", s.frames.out_of_order},
+                     {"future", s.frames.future},
+                     {"restarts", s.frames.restarts}};
   j["age_mean_s"] = age.first;
   j["age_max_s"] = age.second;
   return j;

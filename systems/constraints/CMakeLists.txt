@@ -13,6 +13,7 @@ dac_add_library(constraints
     brute_force_index.cpp
     kd_tree_index.cpp
     implicit_field.cpp
+    blended_motion_predictor.cpp
     motion_predictor.cpp
     rigid_point_fit.cpp
   DEPS Eigen3::Eigen nanoflann::nanoflann
@@ -27,6 +28,7 @@ dac_add_library(constraint_blocks
     point_cloud_source.cpp
     marker_template_source.cpp
     surface_motion_predictor.cpp
+    cloud_motion_predictor.cpp
     uncertainty_margin.cpp
     phantom_dynamics.cpp
     sampled_cloud_sensor.cpp

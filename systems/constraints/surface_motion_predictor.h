@@ -32,14 +32,9 @@
 ///                time; R = (I − A)⁻¹ (I + A), A = [a]×, and exactly
 ///                Ṙ = (I − A)⁻¹ Ȧ (I + R),   R̈ = (I − A)⁻¹ (Ä (I + R) + 2 Ȧ Ṙ).
 ///   uncertainty  σ_c = √(Σ V(cⱼ)), σ_r = √(Σ V(2ρaⱼ)), with their exact time derivatives.
-///   blend        a frame's correction does not jump the surface: for τ = t − t_u < blend_time
-///                after the update at t_u every channel (value, rates, variance) is
-///                y = w y_new + (1 − w) y_old, where y_old continues the output as it was at t_u
-///                (y_old = y + ẏ τ + ½ a τ², a the old filter's acceleration: value and rate
-///                stay continuous across the update, also when frames come within a blend, and a
-///                constant-acceleration path stays exact) and the quintic smoothstep
-///                w(τ/blend_time) fades it out (exact derivatives):
-///                ẏ = ẇ Δy + w ẏ_new + (1 − w) ẏ_old,  ÿ = ẅ Δy + 2 ẇ Δẏ + w ÿ_new + (1 − w) ÿ_old.
+///   blend        a frame's correction does not jump the surface: it is faded in over
+///                blend_time with a quintic smoothstep, C² with exact rates and a
+///                constant-acceleration path kept exact (BlendedMotionPredictor).
 ///
 /// Bad frames never move the forbidden region; each is counted and ignored: a size other than
 /// the reference's M or a fit that fails (kInvalid), a capture time older than the last
@@ -58,6 +53,7 @@
 
 #include <Eigen/Core>
 
+#include "dac/systems/constraints/blended_motion_predictor.h"
 #include "dac/systems/constraints/implicit_field.h"
 #include "dac/systems/constraints/motion_predictor.h"
 #include "dac/systems/constraints/point_cloud.h"
@@ -77,20 +73,38 @@ struct SurfaceMotionPredictorOptions {
   double blend_time = 0.05;
 };
 
-/// The predictor's abstract state (public so tests and loggers can read it).
-struct SurfaceMotionPredictorState {
-  MotionPredictor filter;
-  /// Each channel's output (value, rates, variance and its rates) when the last frame was
-  /// accepted: the trajectory the blend fades out, continued as its second-order Taylor series.
-  std::array<ChannelPrediction, 6> blend_from{};
-  double blend_start = -std::numeric_limits<double>::infinity();  ///< when that frame came
-  bool has_stamp = false;                                         ///< a frame has been seen
+/// Checks the options' timing (the filter and the blend are checked by their own classes):
+/// throws std::invalid_argument "<owner>: options.<key> = <value> ..." for an update_period
+/// ≤ 0 or a max_future < 0 (or either not finite). Returns o.
+const SurfaceMotionPredictorOptions& ValidatedPredictorTiming(
+    const SurfaceMotionPredictorOptions& o, const char* owner);
+
+/// What became of the frames a motion predictor saw (SurfaceMotionPredictor's and
+/// CloudMotionPredictor's state, and their status outputs).
+struct PredictorFrameLog {
+  bool has_stamp = false;   ///< a frame has been seen
   double last_stamp = 0.0;  ///< the timestamp of the last frame seen (accepted or not)
   std::int64_t accepted = 0;
   std::int64_t invalid = 0;
   std::int64_t out_of_order = 0;
   std::int64_t future = 0;
   std::int64_t restarts = 0;
+
+  /// Whether `measured` is a new frame to give the filter: false for the frame seen last,
+  /// nothing yet, or a capture time more than max_future after `now` (counted in future).
+  bool Admit(const PointCloud& measured, double now, double max_future);
+  /// Counts the filter's verdict on an admitted frame.
+  void Count(SampleVerdict verdict);
+  /// The status vector (SurfaceMotionPredictor::StatusIndex) at time t with the output's σ.
+  void WriteStatus(const BlendedMotionPredictor& filter, double t, double sigma,
+                   Eigen::VectorXd* status) const;
+};
+
+/// The predictor's abstract state (public so tests and loggers can read it).
+struct SurfaceMotionPredictorState {
+  /// The 6 channels' filter, each correction blended in over options.blend_time.
+  BlendedMotionPredictor filter;
+  PredictorFrameLog frames;
 };
 
 class SurfaceMotionPredictor final : public systems::LeafSystem {
@@ -142,9 +156,6 @@ class SurfaceMotionPredictor final : public systems::LeafSystem {
   };
   int DeclarePredictionCache();
   void Update(const systems::Context& context, systems::State* next) const;
-  /// Channel j's output at t from a state (the filter's prediction blended with blend_from).
-  void PredictChannel(const SurfaceMotionPredictorState& state, int channel, double t,
-                      ChannelPrediction* out) const;
   void CalcPrediction(const systems::Context& context, Prediction* out) const;
   void CalcStatus(const systems::Context& context, Eigen::VectorXd* status) const;
 

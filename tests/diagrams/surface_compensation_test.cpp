@@ -130,7 +130,7 @@ TEST(SurfaceCompensation, RealtimeTicksWithThePredictorAllocateNothing) {
   const auto& state =
       predictor.GetState(diagram->GetSubsystemContext(predictor, executor.get_context()));
   EXPECT_EQ(executor.statistics().ticks, 11'000);  // 0.5 s, then 10.5 s, of 1 ms ticks
-  EXPECT_GE(state.accepted, 400);                  // 40 Hz frames for 10 s went through the filter
+  EXPECT_GE(state.frames.accepted, 400);           // 40 Hz frames for 10 s went through the filter
   EXPECT_EQ(allocations, 0) << allocations << " allocations over 10^4 ticks";
 }
 

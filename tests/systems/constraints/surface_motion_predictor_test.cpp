@@ -200,7 +200,8 @@ RC_GTEST_PROP(SurfaceMotionPredictor, RatesAreTheTimeDerivativesOfThePoseAndOfSi
   // The blend is C² at its ends (w, ẇ, ẅ vanish) but its third derivative jumps there: a central
   // difference straddling an end is off by O(h · jump), not by the rates' error. Keep the stencil
   // on one side (the ends' own continuity is checked in TheBlendIsTwiceDifferentiableAtItsEnds).
-  for (const double end : {state.blend_start, state.blend_start + options.blend_time}) {
+  for (const double end :
+       {state.filter.blend_start(), state.filter.blend_start() + options.blend_time}) {
     if (std::abs(t - end) < 1e-4) t = end + 1e-4;
   }
   const auto at = [&](double tau) {
@@ -260,7 +261,7 @@ RC_GTEST_PROP(SurfaceMotionPredictor, TheBlendIsTwiceDifferentiableAtItsEnds, ()
   auto context = rig.predictor->CreateDefaultContext();
   context->SetTimeStateAndParametersFrom(rig.ctx());
   rig.predictor->get_measured_input_port().FixValue(context.get(), PointCloud());
-  const double start = rig.predictor->GetState(*context).blend_start;
+  const double start = rig.predictor->GetState(*context).filter.blend_start();
   RC_PRE(std::isfinite(start));
   const auto at = [&](double tau) {
     context->SetTime(tau);
