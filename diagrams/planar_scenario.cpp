@@ -1,5 +1,6 @@
 #include "dac/diagrams/planar_scenario.h"
 
+#include <cmath>
 #include <numbers>
 #include <stdexcept>
 
@@ -28,6 +29,8 @@ constexpr double kTwoPi = 2.0 * std::numbers::pi;
 struct SurfaceFields {
   const systems::OutputPortOf<constraints::ImplicitField>* field = nullptr;
   const systems::OutputPortOf<constraints::ImplicitField>* true_field = nullptr;
+  /// The latency compensation's predictor status, when the field is compensated.
+  const systems::OutputPortOf<Eigen::VectorXd>* compensation_status = nullptr;
 };
 
 constraints::PointCloud LoadTemplate(const KnownSurfaceMotion& s) {
@@ -67,9 +70,16 @@ SurfaceFields AddKnownSurface(DiagramBuilder* b, const KnownSurfaceMotion& s,
 }
 
 /// The unknown motion: the moving surface, and what the controller sees of it (the sensor's
-/// samples); the true field is measurement only.
+/// samples, predicted to now when compensated); the true field is measurement only.
 SurfaceFields AddUnknownSurface(DiagramBuilder* b, const UnknownSurfaceMotion& s,
                                 const constraints::ImplicitFieldOptions& field_options) {
+  const bool compensated = s.compensation.Enabled(s.sensor.latency);
+  if (compensated && s.sensor.point_dropout > 0.0) {
+    throw std::invalid_argument(
+        "planar_unknown_motion: 'compensation.model' needs every point in every frame "
+        "('sensor.point_dropout' = 0, got " +
+        std::to_string(s.sensor.point_dropout) + "); set 'compensation.model: off'");
+  }
   auto* actuator = b->AddNamedSystem<systems::Sine>("actuator", s.actuator.amplitude,
                                                     kTwoPi * s.actuator.frequency_hz,
                                                     s.actuator.phase, 1, s.actuator.bias);
@@ -77,10 +87,26 @@ SurfaceFields AddUnknownSurface(DiagramBuilder* b, const UnknownSurfaceMotion& s
   b->Connect(actuator->get_value_output_port(), phantom->get_actuator_input_port());
   auto* sensor = b->AddNamedSystem<constraints::SampledCloudSensor>("sensor", s.sensor);
   b->Connect(phantom->get_cloud_output_port(), sensor->get_cloud_input_port());
-  auto* field = b->AddNamedSystem<constraints::MetaballField>("field", field_options);
-  b->Connect(sensor->get_cloud_output_port(), field->get_cloud_input_port());
   auto* true_field = b->AddNamedSystem<constraints::MetaballField>("true_field", field_options);
   b->Connect(phantom->get_cloud_output_port(), true_field->get_cloud_input_port());
+  if (compensated) {
+    // The sensor samples the phantom's own points: its rest cloud is the reference. Each point
+    // is filtered alone, so the filter's measurement σ is the sensor's noise on one coordinate
+    // (added in quadrature: a filter that trusts 2 mm of noise to 10 µm drives the arm with the
+    // noise's accelerations). No disengage level here (the IF task holds the tool on the
+    // surface): T stays above 0.
+    CompensationConfig compensation = s.compensation;
+    compensation.predictor.filter.measurement_sigma =
+        std::hypot(compensation.predictor.filter.measurement_sigma, s.sensor.noise_sigma);
+    const CompensatedCloudField c = AddCompensatedCloudField(
+        b, sensor->get_cloud_output_port(), constraints::PointCloud(phantom->rest_positions()),
+        field_options, compensation, phantom->RestPoint(0.0, 0.0), s.phantom.normal.normalized(),
+        0.0);
+    return {&c.field->get_field_output_port(), &true_field->get_field_output_port(),
+            &c.predictor->get_status_output_port()};
+  }
+  auto* field = b->AddNamedSystem<constraints::MetaballField>("field", field_options);
+  b->Connect(sensor->get_cloud_output_port(), field->get_cloud_input_port());
   return {&field->get_field_output_port(), &true_field->get_field_output_port()};
 }
 
@@ -108,7 +134,9 @@ ExperimentDiagram BuildPlanarScenario(const PlanarScenarioConfig& c,
 
   // Tasks: IF (known motion: eq. 15 with feed-forward; unknown: eq. 17) → x → posture.
   control::ImplicitFunctionTaskLaw::Parameters if_parameters = c.implicit_function;
-  if_parameters.use_feed_forward = known != nullptr;
+  if_parameters.use_feed_forward =
+      known != nullptr || (surface.compensation_status != nullptr &&
+                           std::get<UnknownSurfaceMotion>(c.surface).compensation.feed_forward);
   auto* if_task =
       b.AddNamedSystem<control::ImplicitFunctionTask>("implicit_function_task", n, if_parameters);
   auto* sampler = b.AddNamedSystem<control::FieldAtToolSampler>("sampler", n);
@@ -172,6 +200,9 @@ ExperimentDiagram BuildPlanarScenario(const PlanarScenarioConfig& c,
   b.ExportOutput(*surface.true_field, "true_field");
   b.ExportOutput(*surface.field, "field");
   b.ExportOutput(robot->get_robot_state_output_port(), "robot_state");
+  if (surface.compensation_status != nullptr) {
+    b.ExportOutput(*surface.compensation_status, "compensation_status");
+  }
 
   const double threshold = constraints::ImplicitField(c.field).threshold();
   // The tool comes from above the surface: the known template is a wave y(x) under the arm

@@ -15,6 +15,10 @@
 ///     actuator (Sine) → phantom (PhantomDynamics: the moving surface, a row of points in z = 0)
 ///          phantom.cloud → sensor (SampledCloudSensor, 40 Hz) → field (MetaballField)
 ///          phantom.cloud → true_field (MetaballField; measurement only)
+///     compensated (compensation: on, or auto — the default — with sensor.latency > 0):
+///          sensor → predictor (CloudMotionPredictor) → field, predictor → margin → field's
+///          threshold (AddCompensatedCloudField); eq. 15 with the prediction's rates as
+///          feed-forward (compensation.feed_forward); exports "compensation_status"
 ///
 /// and, for both:
 ///   robot.dynamics, field → sampler (FieldAtToolSampler) → implicit_function_task
@@ -31,6 +35,7 @@
 #include <variant>
 
 #include "dac/diagrams/experiment_diagram.h"
+#include "dac/diagrams/surface_compensation.h"
 #include "dac/systems/constraints/implicit_field.h"
 #include "dac/systems/constraints/marker_template_source.h"
 #include "dac/systems/constraints/phantom_dynamics.h"
@@ -59,6 +64,9 @@ struct UnknownSurfaceMotion {
   constraints::PhantomOptions phantom;            ///< the surface: a row of points
   Sinusoid1 actuator;                             ///< the phantom's actuator displacement (m)
   constraints::SampledCloudSensorOptions sensor;  ///< e.g. 40 Hz
+  /// Latency compensation of the sampled surface (by default wherever sensor.latency > 0);
+  /// needs every point in every frame (sensor.point_dropout = 0).
+  CompensationConfig compensation;
 };
 
 struct PlanarScenarioConfig {

@@ -34,16 +34,17 @@ PlanarUnknownMotionConfig PlanarUnknownMotionConfig::Default() {
 }
 
 PlanarScenarioConfig ToPlanarScenario(const PlanarUnknownMotionConfig& c) {
-  return PlanarScenarioConfig{
-      .arm = c.arm,
-      .surface =
-          UnknownSurfaceMotion{.phantom = c.phantom, .actuator = c.actuator, .sensor = c.sensor},
-      .field = c.field,
-      .implicit_function = c.implicit_function,
-      .x_task = c.x_task,
-      .posture = c.posture,
-      .hierarchy = c.hierarchy,
-      .controller_period = c.controller_period};
+  return PlanarScenarioConfig{.arm = c.arm,
+                              .surface = UnknownSurfaceMotion{.phantom = c.phantom,
+                                                              .actuator = c.actuator,
+                                                              .sensor = c.sensor,
+                                                              .compensation = c.compensation},
+                              .field = c.field,
+                              .implicit_function = c.implicit_function,
+                              .x_task = c.x_task,
+                              .posture = c.posture,
+                              .hierarchy = c.hierarchy,
+                              .controller_period = c.controller_period};
 }
 
 ExperimentDiagram BuildPlanarUnknownMotion(const PlanarUnknownMotionConfig& c,

@@ -17,6 +17,9 @@ struct PlanarUnknownMotionConfig {
   constraints::PhantomOptions phantom;            ///< the surface: a row of points, normal +y
   Sinusoid1 actuator;                             ///< the phantom's actuator displacement (m)
   constraints::SampledCloudSensorOptions sensor;  ///< 40 Hz
+  /// Latency compensation of the sampled surface: auto (on where sensor.latency > 0; the
+  /// paper's runs have none), off, or a model (planar_scenario.h).
+  CompensationConfig compensation;
   constraints::ImplicitFieldOptions field;
   control::ImplicitFunctionTaskLaw::Parameters implicit_function;  ///< eq. (17)
   XTaskConfig x_task;

@@ -40,6 +40,29 @@ void SetCompensationModel(const std::string& name, CompensationConfig* config) {
   config->mode = CompensationMode::kOff;
 }
 
+namespace {
+
+// The margin on a body's own field: s₀ = ‖∇f‖ on its zero set (measured once, at rest).
+constraints::UncertaintyMargin* AddMargin(systems::DiagramBuilder* b,
+                                          const constraints::PointCloud& body,
+                                          const constraints::ImplicitFieldOptions& field_options,
+                                          const CompensationConfig& config,
+                                          const Eigen::Vector3d& inside,
+                                          const Eigen::Vector3d& outward, double min_threshold,
+                                          const std::string& name) {
+  const constraints::ImplicitField body_field(body, field_options);
+  constraints::UncertaintyMarginOptions margin_options;
+  margin_options.gain = config.margin_gain;
+  margin_options.max_margin = config.max_margin;
+  margin_options.nominal_threshold = body_field.nominal_threshold();
+  margin_options.gradient_scale =
+      constraints::UncertaintyMargin::GradientScaleAlong(body_field, inside, outward);
+  margin_options.min_threshold = min_threshold;
+  return b->AddNamedSystem<constraints::UncertaintyMargin>(name, margin_options);
+}
+
+}  // namespace
+
 CompensatedField AddCompensatedField(systems::DiagramBuilder* b,
                                      const systems::OutputPortOf<constraints::PointCloud>& measured,
                                      const constraints::PointCloud& body,
@@ -52,26 +75,37 @@ CompensatedField AddCompensatedField(systems::DiagramBuilder* b,
   out.predictor = b->AddNamedSystem<constraints::SurfaceMotionPredictor>(
       prefix + "predictor", body, reference, config.predictor);
   b->Connect(measured, out.predictor->get_measured_input_port());
-
-  // s₀ = ‖∇f‖ on the zero set of the body's own field (measured once, at the body's pose).
-  const constraints::ImplicitField body_field(body, field_options);
-  constraints::UncertaintyMarginOptions margin_options;
-  margin_options.gain = config.margin_gain;
-  margin_options.max_margin = config.max_margin;
-  margin_options.nominal_threshold = body_field.nominal_threshold();
-  margin_options.gradient_scale =
-      constraints::UncertaintyMargin::GradientScaleAlong(body_field, inside, outward);
-  margin_options.min_threshold = min_threshold;
-  out.margin = b->AddNamedSystem<constraints::UncertaintyMargin>(prefix + "margin", margin_options);
+  out.margin =
+      AddMargin(b, body, field_options, config, inside, outward, min_threshold, prefix + "margin");
   b->Connect(out.predictor->get_uncertainty_output_port(),
              out.margin->get_uncertainty_input_port());
-
   out.field = b->AddNamedSystem<constraints::MetaballField>(
       prefix + "field", field_options,
       constraints::MetaballFieldInputs{.frame_motion = true, .threshold = true});
   b->Connect(out.predictor->get_template_output_port(), out.field->get_cloud_input_port());
   b->Connect(out.predictor->get_frame_motion_output_port(),
              out.field->get_frame_motion_input_port());
+  b->Connect(out.margin->get_threshold_output_port(), out.field->get_threshold_input_port());
+  return out;
+}
+
+CompensatedCloudField AddCompensatedCloudField(
+    systems::DiagramBuilder* b, const systems::OutputPortOf<constraints::PointCloud>& measured,
+    const constraints::PointCloud& reference,
+    const constraints::ImplicitFieldOptions& field_options, const CompensationConfig& config,
+    const Eigen::Vector3d& inside, const Eigen::Vector3d& outward, double min_threshold,
+    const std::string& prefix) {
+  CompensatedCloudField out;
+  out.predictor = b->AddNamedSystem<constraints::CloudMotionPredictor>(prefix + "predictor",
+                                                                       reference, config.predictor);
+  b->Connect(measured, out.predictor->get_measured_input_port());
+  out.margin = AddMargin(b, reference, field_options, config, inside, outward, min_threshold,
+                         prefix + "margin");
+  b->Connect(out.predictor->get_uncertainty_output_port(),
+             out.margin->get_uncertainty_input_port());
+  out.field = b->AddNamedSystem<constraints::MetaballField>(
+      prefix + "field", field_options, constraints::MetaballFieldInputs{.threshold = true});
+  b->Connect(out.predictor->get_cloud_output_port(), out.field->get_cloud_input_port());
   b->Connect(out.margin->get_threshold_output_port(), out.field->get_threshold_input_port());
   return out;
 }

@@ -1,12 +1,19 @@
 #pragma once
-/// AddCompensatedField — the constraint field of a tracked surface, compensated for the
-/// tracker's latency: the sub-diagram that the LWR scenarios (simulated and deployed) put between
-/// what the sensor delivers and the controller.
+/// AddCompensatedField, AddCompensatedCloudField — the constraint field of a sensed surface,
+/// compensated for the sensor's latency: the sub-diagrams that the scenarios put between what the
+/// sensor delivers and the controller.
 ///
+/// A tracked rigid body (the LWR scenarios, simulated and deployed):
 ///   measured (PointCloud: the body's reference points, timestamp = capture time)
 ///     → predictor (SurfaceMotionPredictor: the body's rigid motion, predicted to now)
 ///     → field (MetaballField over predictor.template, moved by predictor.frame_motion)
 ///   predictor.uncertainty → margin (UncertaintyMargin: m ≈ k σ) → field.threshold
+///
+/// A sampled surface that deforms (planar_unknown's phantom):
+///   measured (PointCloud: the surface's points, the same ones each frame, capture-stamped)
+///     → predictor (CloudMotionPredictor: every point predicted to now, with its rates)
+///     → field (MetaballField over predictor.cloud)
+///   predictor.uncertainty → margin → field.threshold
 ///
 /// The field then carries the prediction's rates (eq. 15's ∂f/∂t terms: the controller should
 /// use its feed-forward) and the margin's moving threshold (the zero set ≈ m further out).
@@ -15,6 +22,7 @@
 
 #include <Eigen/Core>
 
+#include "dac/systems/constraints/cloud_motion_predictor.h"
 #include "dac/systems/constraints/implicit_field.h"
 #include "dac/systems/constraints/metaball_field.h"
 #include "dac/systems/constraints/point_cloud.h"
@@ -74,5 +82,24 @@ CompensatedField AddCompensatedField(systems::DiagramBuilder* builder,
                                      const CompensationConfig& config,
                                      const Eigen::Vector3d& inside, const Eigen::Vector3d& outward,
                                      double min_threshold, const std::string& prefix = "");
+
+struct CompensatedCloudField {
+  constraints::CloudMotionPredictor* predictor = nullptr;
+  constraints::UncertaintyMargin* margin = nullptr;
+  constraints::MetaballField* field = nullptr;
+};
+
+/// Adds "predictor", "margin" and "field" (names prefixed by `prefix`) for a sampled surface
+/// whose frames carry the points of `reference` (the surface at rest), in its order, and
+/// connects `measured`. inside, outward and min_threshold as for AddCompensatedField, on the
+/// reference's field. The predictor's options are config.predictor's (its measurement_sigma
+/// is then one point's noise, not a fit's).
+CompensatedCloudField AddCompensatedCloudField(
+    systems::DiagramBuilder* builder,
+    const systems::OutputPortOf<constraints::PointCloud>& measured,
+    const constraints::PointCloud& reference,
+    const constraints::ImplicitFieldOptions& field_options, const CompensationConfig& config,
+    const Eigen::Vector3d& inside, const Eigen::Vector3d& outward, double min_threshold,
+    const std::string& prefix = "");
 
 }  // namespace dac::diagrams

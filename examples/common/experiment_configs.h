@@ -176,7 +176,7 @@ void VisitSensor(V& v, constraints::SampledCloudSensorOptions& o) {
   });
 }
 
-/// Latency compensation of a tracked surface (diagrams/surface_compensation.h).
+/// Latency compensation of a sensed surface (diagrams/surface_compensation.h).
 template <class V>
 void VisitCompensation(V& v, diagrams::CompensationConfig& c) {
   v.Section("compensation", [&](V& s) {
@@ -277,6 +277,12 @@ void VisitFields(V& v, PlanarUnknownExampleConfig& c) {
   VisitPhantom(v, s.phantom);
   VisitSinusoid(v, "actuator", s.actuator);
   VisitSensor(v, s.sensor);
+  VisitCompensation(v, s.compensation);
+  v.Check(!s.compensation.Enabled(s.sensor.latency) || s.sensor.point_dropout == 0.0,
+          "compensation",
+          "'compensation.model' needs every point in every frame: 'sensor.point_dropout' must be "
+          "0 (got " +
+              std::to_string(s.sensor.point_dropout) + "), or set 'compensation.model: off'");
   VisitField(v, s.field);
   VisitImplicitFunction(v, s.implicit_function);
   VisitXTask(v, s.x_task);

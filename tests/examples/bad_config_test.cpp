@@ -67,6 +67,14 @@ TEST(BadConfig, PhysicallyMeaninglessValueIsRejectedNamingTheKey) {
                   "sensor.frame_dropout", "in [0, 1]"});
   ExpectRejected({"dac_lwr_phantom", "c.json", R"({"field": {"r_min": 0.03}})", "field.r_min",
                   "smaller than field.radius"});
+  // The sampled surface's compensation: a model it does not have, and points it cannot follow.
+  ExpectRejected({"dac_planar_unknown", "c.yaml", "compensation:\n  model: kalman\n",
+                  "compensation.model", "quasi_periodic"});
+  ExpectRejected({"dac_planar_unknown", "c.yaml",
+                  "sensor: {latency: 0.05, point_dropout: 0.1}\n", "compensation",
+                  "'sensor.point_dropout' must be 0"});
+  ExpectRejected({"dac_planar_unknown", "c.yaml", "compensation: {max_margin: 0}\n",
+                  "compensation.max_margin", "> 0"});
 }
 
 // The effective config a run writes (DIR/<name>.config.json, empty lists for "the default"
