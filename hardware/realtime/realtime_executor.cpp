@@ -239,6 +239,13 @@ RealtimeExecutor::RealtimeExecutor(const systems::System& system,
     }
   }
   t0_ = context_->get_time();
+  if (!std::isfinite(t0_) || !IsWholeMultiple(t0_, tick)) {
+    throw std::invalid_argument("RealtimeExecutor: the context's time " + FormatSeconds(t0_) +
+                                " s is not on the tick grid (a whole number of ticks of " +
+                                FormatSeconds(tick) +
+                                " s): the events would run up to a tick late; start at a "
+                                "multiple of the tick");
+  }
 }
 
 RealtimeExecutor::~RealtimeExecutor() = default;
@@ -288,8 +295,10 @@ void RealtimeExecutor::ThrowTickError(std::int64_t k, bool in_monitor) {
 }
 
 void RealtimeExecutor::RunTick(std::int64_t k) {
-  context_->SetTime(t0_ +
-                    static_cast<double>(k) * (static_cast<double>(config_.period.count()) * 1e-9));
+  // The tick's time: the due events' own (offset + j·period, as the Simulator runs them), which
+  // t₀ + k·tick is up to rounding.
+  context_->SetTime(engine_->EventTime(
+      t0_ + static_cast<double>(k) * (static_cast<double>(config_.period.count()) * 1e-9)));
   try {
     // The per-step publishes close the previous tick (as the Simulator's close a step); the
     // first tick's were run by Initialize.

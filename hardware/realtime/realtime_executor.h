@@ -2,7 +2,9 @@
 /// RealtimeExecutor — steps a discrete-time System (a built Diagram, typically with the FriRobot
 /// block in place of the simulated plant) and its Context in real time, one tick at a time.
 ///
-///   tick k   context time t_k = t_0 + k·period (t_0 = the context's time at construction);
+///   tick k   context time t_k = t_0 + k·period (t_0 = the context's time at construction, a
+///            whole number of ticks: checked), stamped as the due events' own time when they
+///            are due (EventEngine::EventTime: o + j·p, the bits the Simulator runs them at);
 ///            then, through systems::EventEngine (the one engine the Simulator uses too):
 ///              1. the per-step publishes, which close the previous tick as the Simulator's close
 ///                 a step (Initialize ran them before the first tick)
@@ -69,8 +71,9 @@
 /// Refuses (std::invalid_argument, at construction): a system with continuous state (naming
 /// every leaf that has it: it cannot be integrated in real time — replace the plant by the
 /// hardware block), witness functions (the same reason), an event period or offset that is not
-/// a whole number of ticks, and a bad config. An input port without a value throws
-/// std::logic_error from Initialize (as the Simulator does).
+/// a whole number of ticks, a context time that is not on the tick grid (the events would run
+/// up to a tick late, stamped with the tick's time), and a bad config. An input port without a
+/// value throws std::logic_error from Initialize (as the Simulator does).
 
 #include <atomic>
 #include <chrono>

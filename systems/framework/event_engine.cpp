@@ -213,7 +213,20 @@ int EventEngine::RunPeriodicEventsDue() {
     }
   }
   if (due_.empty()) return 0;
-  RunThreePhases(due_, Self);
+  // The events' own time (the earliest of their due times), when t is it up to rounding.
+  const double event_time = EventTime(t);
+  if (event_time != t) {
+    context_->SetTime(event_time);
+    try {
+      RunThreePhases(due_, Self);
+    } catch (...) {
+      context_->SetTime(t);
+      throw;
+    }
+    context_->SetTime(t);
+  } else {
+    RunThreePhases(due_, Self);
+  }
   for (int k : due_periodic_) {
     PeriodicEvent& e = periodic_[static_cast<size_t>(k)];
     ++e.next_tick;
@@ -247,6 +260,11 @@ double EventEngine::NextPeriodicEventTime() const {
   double next = std::numeric_limits<double>::infinity();
   for (const PeriodicEvent& e : periodic_) next = std::min(next, e.next_time());
   return next;
+}
+
+double EventEngine::EventTime(double t) const {
+  const double next = NextPeriodicEventTime();
+  return std::abs(next - t) <= Tolerance(t) ? next : t;
 }
 
 std::string EventEngine::DescribeActiveEvent() const {

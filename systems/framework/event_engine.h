@@ -10,6 +10,12 @@
 ///                   RunPeriodicEventsDue() runs, at the context's time t, every event with a due
 ///                   time t_k ≤ t: unrestricted updates, commit; discrete updates, commit;
 ///                   publishes. The schedule starts at the first due time ≥ the context's time.
+///   event time      the events run with the context's time set to EventTime(t): the earliest
+///                   of their due times o + k·p, computed here and only here, when it is t up to
+///                   rounding (1e-12 relative) — so a driver that reached t by its own sum (the
+///                   executor's t₀ + k·tick, the Simulator's boundary) still runs them at the
+///                   same bits; the driver's t is restored after them. A driver that jumped
+///                   (below) runs them at t.
 ///   per step        RunPerStepUpdates() (unrestricted, commit, discrete, commit) before a step,
 ///                   RunPerStepPublishes() after it.
 ///   witness         RunWitnessEvents(triggered): the events of the witnesses that crossed, in
@@ -98,6 +104,9 @@ class EventEngine {
   void RunWitnessEvents(const int* triggered);
   /// The earliest next due time of the periodic events (+∞ without any).
   double NextPeriodicEventTime() const;
+  /// The time the periodic events due at t run at (see "event time" above): the earliest next
+  /// due time if it is t up to rounding, else t. The RealtimeExecutor stamps its ticks with it.
+  double EventTime(double t) const;
 
   int num_witnesses() const { return static_cast<int>(collection_.witnesses.size()); }
   const WitnessDeclaration& witness(int k) const {

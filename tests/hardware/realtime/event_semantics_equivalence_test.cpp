@@ -47,6 +47,9 @@
 #include "dac/systems/framework/diagram_builder.h"
 #include "dac/systems/framework/leaf_system.h"
 #include "dac/systems/framework/state.h"
+#include "dac/systems/primitives/sine.h"
+#include "dac/systems/primitives/vector_logger.h"
+#include "dac/systems/primitives/zero_order_hold.h"
 
 namespace dac::hardware {
 namespace {
@@ -144,9 +147,9 @@ std::string Describe(const Record& r) {
 bool Same(double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); }
 
 bool SameRecord(const Record& a, const Record& b) {
-  return std::abs(a.time - b.time) <= 1e-12 && a.block == b.block && a.event == b.event &&
-         a.trigger == b.trigger && a.action == b.action && Same(a.input, b.input) &&
-         Same(a.x0, b.x0) && a.counter == b.counter;
+  return a.time == b.time && a.block == b.block && a.event == b.event && a.trigger == b.trigger &&
+         a.action == b.action && Same(a.input, b.input) && Same(a.x0, b.x0) &&
+         a.counter == b.counter;
 }
 
 struct BlockState {
@@ -182,9 +185,9 @@ std::string Describe(const Snapshot& s) {
   return os.str();
 }
 
-/// The tick a time belongs to. The drivers compute event times differently (offset + k·period
-/// against t0 + k·h), which may differ in the last bit; the updates use the tick, so that their
-/// arithmetic is exact and the state comparisons can be exact. Times are compared to 1e-12.
+/// The tick a time belongs to: the updates use it, so that their arithmetic is exact. Times are
+/// compared exactly, bit for bit: both drivers run an event at the time the engine computes for
+/// it (EventEngine::EventTime, offset + k·period), not at their own sums (t0 + k·h).
 std::int64_t TickOf(double t) { return std::llround(t / kH); }
 
 class Block;
@@ -682,6 +685,76 @@ RC_GTEST_PROP(EventSemanticsEquivalence, AFailingCallbackRollsBackItsPhaseUnderB
   const std::string monitor_diff =
       CompareMonitors(sim.monitor, rt.monitor, expected_sim, spec.start_ticks);
   if (!monitor_diff.empty()) RC_FAIL(monitor_diff + context);
+}
+
+// A hold off the logger's grid, from starts where the drivers' own sums differ in the last bit:
+// Sine(1, 7 rad/s) → ZeroOrderHold(3 ms, offset 2 ms) → VectorLogger(1 ms), 40 ms. Before the
+// engine computed the event times, sample 29 from t0 = 0 was stamped 0.028999999999999998 by the
+// Simulator and 0.029000000000000001 by the executor, and the held value differed in its last
+// bit for the whole hold.
+TEST(EventSemanticsEquivalence, AHoldOffTheLoggersGridLogsTheSameBitsUnderBothDrivers) {
+  for (const double t0 : {0.0, 0.1, 0.37}) {
+    systems::DiagramBuilder b;
+    auto* sine = b.AddSystem<systems::Sine>(1.0, 7.0, 0.0, 1);
+    auto* hold = b.AddSystem<systems::ZeroOrderHold>(0.003, 1, 0.002);
+    auto* logger = b.AddSystem<systems::VectorLogger>(1, 0.001);
+    b.Connect(sine->get_value_output_port(), hold->get_input_port());
+    b.Connect(hold->get_output_port(), logger->get_input_port());
+    auto diagram = b.Build();
+
+    auto sim_context = diagram->CreateDefaultContext();
+    sim_context->SetTime(t0);
+    systems::SimulatorConfig sim_config;
+    sim_config.progress_bar = false;
+    systems::Simulator sim(*diagram, std::move(sim_context), sim_config);
+    sim.AdvanceTo(t0 + 0.04);
+    const auto& by_sim = logger->GetLog(sim.get_context());
+
+    auto rt_context = diagram->CreateDefaultContext();
+    rt_context->SetTime(t0);
+    RealtimeExecutorConfig config;
+    config.period = std::chrono::milliseconds(1);
+    config.tick_source = TickSource::kExternal;
+    config.realtime = RealtimeConfig::kIgnore;
+    RealtimeExecutor executor(*diagram, std::move(rt_context), config);
+    executor.Run(0.04);
+    const auto& by_executor = logger->GetLog(executor.get_context());
+
+    ASSERT_EQ(by_executor.num_samples(), 40) << "t0 = " << t0;
+    ASSERT_EQ(by_sim.num_samples(), 41) << "t0 = " << t0;  // and the one at the boundary
+    for (int k = 0; k < 40; ++k) {
+      // Bit for bit: == on doubles, with %a in the message.
+      EXPECT_EQ(by_sim.sample_times()[k], by_executor.sample_times()[k])
+          << "t0 = " << t0 << ", sample " << k;
+      EXPECT_EQ(by_sim.data()(0, k), by_executor.data()(0, k)) << "t0 = " << t0 << ", sample " << k;
+    }
+  }
+}
+
+TEST(EventSemanticsEquivalence, TheExecutorRefusesAStartBetweenTicks) {
+  // From t = 0.0005 with a 1 ms tick every event would run half a tick late, stamped with the
+  // tick's time, where the Simulator samples on time.
+  systems::DiagramBuilder b;
+  auto* sine = b.AddSystem<systems::Sine>(1.0, 7.0, 0.0, 1);
+  auto* logger = b.AddSystem<systems::VectorLogger>(1, 0.001);
+  b.Connect(sine->get_value_output_port(), logger->get_input_port());
+  auto diagram = b.Build();
+  auto context = diagram->CreateDefaultContext();
+  context->SetTime(0.0005);
+  RealtimeExecutorConfig config;
+  config.period = std::chrono::milliseconds(1);
+  config.realtime = RealtimeConfig::kIgnore;
+  try {
+    RealtimeExecutor executor(*diagram, std::move(context), config);
+    ADD_FAILURE() << "a start between ticks was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("0.0005 s is not on the tick grid"), std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("0.001 s"), std::string::npos) << e.what();
+  }
+  auto on_grid = diagram->CreateDefaultContext();
+  on_grid->SetTime(0.37);
+  EXPECT_NO_THROW(RealtimeExecutor(*diagram, std::move(on_grid), config));
 }
 
 // The counts, printed when the binary's tests end (ctest runs each test in a process of its own:
