@@ -50,7 +50,7 @@ CartesianTangentTask::CartesianTangentTask(int num_joints,
           "frame", initial_frame,
           [this](const Context& context, TangentFrame* out) {
             *out = context.get_abstract_state<TangentFrame>(frame_state_);
-            CartesianTangentTaskLaw::UpdateFrame(field_at_tool_.Eval(context).sample.gradient,
+            CartesianTangentTaskLaw::UpdateFrame(field_at_tool_.Eval(context).gradient,
                                                  law_.parameters().min_gradient_norm, out);
           },
           {DependencyTicket::input(field_at_tool_), DependencyTicket::xa()})),
@@ -59,8 +59,8 @@ CartesianTangentTask::CartesianTangentTask(int num_joints,
           [this](const Context& context, TaskSpec* out) {
             // J_pt of eq. (20), in the frame the law rotates from the stored one.
             TangentFrame frame = context.get_abstract_state<TangentFrame>(frame_state_);
-            law_.Compute(field_at_tool_.Eval(context).sample, dynamics_.Eval(context),
-                         Target(context), &frame, out);
+            law_.Compute(field_at_tool_.Eval(context), dynamics_.Eval(context), Target(context),
+                         &frame, out);
           },
           target_source == CartesianTargetSource::kInput
               ? systems::Prerequisites{DependencyTicket::input(dynamics_),

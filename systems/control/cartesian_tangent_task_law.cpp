@@ -55,7 +55,7 @@ bool CartesianTangentTaskLaw::UpdateFrame(const Eigen::Vector3d& gradient, doubl
   return true;
 }
 
-bool CartesianTangentTaskLaw::Compute(const ImplicitFieldSample& field,
+bool CartesianTangentTaskLaw::Compute(const constraints::FieldSample& field,
                                       const multibody::RobotDynamics& dynamics,
                                       const CartesianTarget& target, TangentFrame* frame,
                                       TaskSpec* task) const {
@@ -71,7 +71,7 @@ bool CartesianTangentTaskLaw::Compute(const ImplicitFieldSample& field,
   const Eigen::Vector3d& n = frame->normal;
   const Eigen::Vector3d& xdot = dynamics.tool_velocity;
   const Eigen::Vector3d dgrad_dt =
-      field.has_motion ? field.gradient_time_derivative : Eigen::Vector3d(Eigen::Vector3d::Zero());
+      field.has_motion ? field.dgradient_dt : Eigen::Vector3d(Eigen::Vector3d::Zero());
   const Eigen::Vector3d grad_rate = field.hessian * xdot + dgrad_dt;
   const Eigen::Vector3d n_dot = (grad_rate - n.dot(grad_rate) * n) / field.gradient.norm();  // ṅ
   const double normal_speed = n.dot(xdot);

@@ -2,7 +2,7 @@
 /// CartesianTangentTaskLaw — the 2-DOF Cartesian task along the constraint surface, J_pt of
 /// eq. (20): the tool point's motion in the tangent plane of the level set through it.
 ///
-///   inputs:  ImplicitFieldSample at the tool point (∇f, ∇²f, ∂∇f/∂t), RobotDynamics,
+///   inputs:  constraints::FieldSample at the tool point (∇f, ∇²f, ∂∇f/∂t), RobotDynamics,
 ///            CartesianTarget, TangentFrame (state, updated in place)
 ///   output:  TaskSpec, 2×n
 ///
@@ -19,8 +19,8 @@
 
 #include <string>
 
+#include "dac/systems/constraints/implicit_field.h"
 #include "dac/systems/control/cartesian_target.h"
-#include "dac/systems/control/implicit_field_sample.h"
 #include "dac/systems/control/tangent_frame.h"
 #include "dac/systems/control/task_spec.h"
 #include "dac/systems/multibody/robot_state.h"
@@ -44,7 +44,7 @@ class CartesianTangentTaskLaw {
   /// Updates *frame from ∇f (continuous basis) and writes the task. Returns whether the task is
   /// active (false, with a zeroed task, when ‖∇f‖ is too small or not finite; the frame is then
   /// left as it was). Allocates nothing. Throws std::invalid_argument on sizes or null pointers.
-  bool Compute(const ImplicitFieldSample& field, const multibody::RobotDynamics& dynamics,
+  bool Compute(const constraints::FieldSample& field, const multibody::RobotDynamics& dynamics,
                const CartesianTarget& target, TangentFrame* frame, TaskSpec* task) const;
 
   /// The frame update alone: returns false (frame unchanged) for a degenerate gradient.

@@ -31,7 +31,7 @@ FieldAtToolSampler::FieldAtToolSampler(int num_joints)
       level_set_(DeclareVectorOutputPort(
           "level_set", 1,
           [this](const Context& context, Eigen::VectorXd* out) {
-            (*out)(0) = field_at_tool_.Eval(context).sample.value;
+            (*out)(0) = field_at_tool_.Eval(context).f;
           },
           {DependencyTicket::cache_entry(field_at_tool_->cache_index())})) {}
 

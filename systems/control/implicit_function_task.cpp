@@ -19,7 +19,7 @@ ImplicitFunctionTask::ImplicitFunctionTask(int num_joints,
       result_cache_(DeclareCacheEntry(
           "law", Result{law_.MakeTaskSpec(task_name_), {}},
           [this](const Context& context, Result* out) {
-            out->state = law_.Compute(field_at_tool_.Eval(context).sample, dynamics_.Eval(context),
+            out->state = law_.Compute(field_at_tool_.Eval(context), dynamics_.Eval(context),
                                       &out->task);  // eq. (9)–(11), (15)/(17)
           },
           {DependencyTicket::input(dynamics_), DependencyTicket::input(field_at_tool_)})),

@@ -26,7 +26,7 @@ TaskSpec ImplicitFunctionTaskLaw::MakeTaskSpec(std::string name) const {
 }
 
 ImplicitFunctionTaskState ImplicitFunctionTaskLaw::Compute(
-    const ImplicitFieldSample& field, const multibody::RobotDynamics& dynamics, TaskSpec* task,
+    const constraints::FieldSample& field, const multibody::RobotDynamics& dynamics, TaskSpec* task,
     const Eigen::Matrix<double, 3, Eigen::Dynamic>* tool_jacobian_derivative) const {
   internal::CheckTaskSize("ImplicitFunctionTaskLaw::Compute", task, 1, n_);
   internal::CheckToolKinematics("ImplicitFunctionTaskLaw::Compute", dynamics, n_);
@@ -37,7 +37,7 @@ ImplicitFunctionTaskState ImplicitFunctionTaskLaw::Compute(
   }
 
   ImplicitFunctionTaskState state;
-  state.level = field.value;
+  state.level = field.f;
   const Eigen::Matrix<double, 3, Eigen::Dynamic>& jac = dynamics.tool_jacobian;
   const Eigen::Vector3d& grad = field.gradient;
   const Eigen::Vector3d& xdot = dynamics.tool_velocity;
@@ -46,7 +46,7 @@ ImplicitFunctionTaskState ImplicitFunctionTaskLaw::Compute(
   auto row = task->jacobian.row(0);
   row.noalias() = grad.transpose() * jac;
   const double s = row.norm();
-  if (!(s >= parameters_.min_jacobian_norm) || !std::isfinite(s) || !std::isfinite(field.value)) {
+  if (!(s >= parameters_.min_jacobian_norm) || !std::isfinite(s) || !std::isfinite(field.f)) {
     task->jacobian.setZero();
     task->bias_acceleration.setZero();
     task->reference_acceleration.setZero();
@@ -57,10 +57,10 @@ ImplicitFunctionTaskState ImplicitFunctionTaskLaw::Compute(
   // J Jᵀ∇f = J aᵀ and, with J̇, J̇ Jᵀ∇f = J̇ aᵀ (3-vectors: no allocation).
   const Eigen::Vector3d j_at = jac * row.transpose();
   const bool motion = field.has_motion;
-  const double df_dt = motion ? field.time_derivative : 0.0;
+  const double df_dt = motion ? field.df_dt : 0.0;
   const Eigen::Vector3d dgrad_dt =
-      motion ? field.gradient_time_derivative : Eigen::Vector3d(Eigen::Vector3d::Zero());
-  const double d2f_dt2 = motion ? field.second_time_derivative : 0.0;
+      motion ? field.dgradient_dt : Eigen::Vector3d(Eigen::Vector3d::Zero());
+  const double d2f_dt2 = motion ? field.d2f_dt2 : 0.0;
 
   const Eigen::Vector3d grad_rate = field.hessian * xdot + dgrad_dt;  // d∇f/dt along the motion
   double a_adot = j_at.dot(grad_rate);                                // a·ȧ, field part
@@ -81,7 +81,7 @@ ImplicitFunctionTaskState ImplicitFunctionTaskLaw::Compute(
 
   const Parameters& p = parameters_;
   const bool feed_forward = motion && p.use_feed_forward;
-  const double e = p.normalize_level ? field.value / s : field.value;  // the task's position error
+  const double e = p.normalize_level ? field.f / s : field.f;  // the task's position error
   const double xdd_ref = feed_forward ? xdd_des - p.kp * e + p.kd * (x_des - x_if)  // eq. (15)
                                       : -p.kp * e - p.kd * x_if;                    // eq. (17)
 

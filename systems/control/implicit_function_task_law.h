@@ -2,7 +2,7 @@
 /// ImplicitFunctionTaskLaw — the constraint task of the paper (§III.B–C): a 1-DOF TaskSpec that
 /// drives the tool point to the zero set of f(x, t) (eq. 4–11, 15–17).
 ///
-///   inputs:  ImplicitFieldSample at the tool point, RobotDynamics (J, J̇q̇, ẋ = J q̇),
+///   inputs:  constraints::FieldSample at the tool point, RobotDynamics (J, J̇q̇, ẋ = J q̇),
 ///            optionally J̇ (3×n)
 ///   output:  TaskSpec, 1×n: {J_IF, J̇_IF q̇, ẍ_ref}; inactive when ‖J_f J‖ is too small
 ///
@@ -42,7 +42,7 @@
 
 #include <Eigen/Core>
 
-#include "dac/systems/control/implicit_field_sample.h"
+#include "dac/systems/constraints/implicit_field.h"
 #include "dac/systems/control/task_spec.h"
 #include "dac/systems/multibody/robot_state.h"
 
@@ -84,7 +84,8 @@ class ImplicitFunctionTaskLaw {
   /// An inactive result (‖J_f J‖ too small or not finite) zeroes the task and clears active.
   /// Allocates nothing. Throws std::invalid_argument on sizes.
   ImplicitFunctionTaskState Compute(
-      const ImplicitFieldSample& field, const multibody::RobotDynamics& dynamics, TaskSpec* task,
+      const constraints::FieldSample& field, const multibody::RobotDynamics& dynamics,
+      TaskSpec* task,
       const Eigen::Matrix<double, 3, Eigen::Dynamic>* tool_jacobian_derivative = nullptr) const;
 
   int num_joints() const { return n_; }

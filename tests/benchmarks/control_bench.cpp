@@ -283,13 +283,12 @@ class LawsTick {
     ConfigurationAt(k, &s_);
     Lwr().ComputeDynamics(ws_, s_.q, s_.v, d_);
     ctl::SampleFieldAt(field_, d_.tool_position, &at_);
-    mode_ = switch_.Next(mode_, at_.sample.value);
+    mode_ = switch_.Next(mode_, at_.f);
     ctl::CartesianTangentTaskLaw::UpdateFrame(
-        at_.sample.gradient, tangent_law_.parameters().min_gradient_norm, &stored_);
-    if_law_.Compute(at_.sample, d_, &tasks_[0]);  // eq. (9)–(11), (15)/(17)
+        at_.gradient, tangent_law_.parameters().min_gradient_norm, &stored_);
+    if_law_.Compute(at_, d_, &tasks_[0]);  // eq. (9)–(11), (15)/(17)
     ctl::TangentFrame frame = stored_;
-    tangent_law_.Compute(at_.sample, d_, ctl::TargetAtToolPoint(d_.tool_position), &frame,
-                         &tasks_[1]);
+    tangent_law_.Compute(at_, d_, ctl::TargetAtToolPoint(d_.tool_position), &frame, &tasks_[1]);
     posture_law_.Compute(s_, q_des_, &tasks_[2]);
     solver_.Solve(d_, tasks_, &hws_);  // eq. (20)
     torque_ = hws_.torque;

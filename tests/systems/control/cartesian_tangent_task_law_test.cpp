@@ -64,7 +64,7 @@ RC_GTEST_PROP(CartesianTangentTaskLaw, RowsAreTangentProjectionsOfTheToolJacobia
   const int n = *rc::gen::inRange(1, 9);
   multibody::RobotDynamics d(n);
   d.tool_jacobian = RandomMatrix(3, n);
-  ImplicitFieldSample f;
+  constraints::FieldSample f;
   f.gradient = RandomDirection();
   const CartesianTangentTaskLaw law(n, {});
   TangentFrame frame;
@@ -116,7 +116,7 @@ RC_GTEST_PROP(CartesianTangentTaskLaw, ReferenceIsTangentPdWithFeedForwardAndZer
   d.tool_jacobian = RandomMatrix(3, n);
   d.tool_position = RandomVector(3);
   d.tool_velocity = RandomVector(3);
-  ImplicitFieldSample f;
+  constraints::FieldSample f;
   f.gradient = RandomDirection();
   CartesianTarget target{RandomVector(3), RandomVector(3), RandomVector(3)};
   const double kp = 16.0, kd = 8.0;
@@ -144,7 +144,7 @@ TEST(CartesianTangentTaskLaw, InactiveWithoutGradientAndKeepsFrame) {
   multibody::RobotDynamics d(3);
   d.tool_jacobian.setIdentity();
   TaskSpec task = law.MakeTaskSpec();
-  EXPECT_FALSE(law.Compute(ImplicitFieldSample{}, d, CartesianTarget{}, &frame, &task));
+  EXPECT_FALSE(law.Compute(constraints::FieldSample{}, d, CartesianTarget{}, &frame, &task));
   EXPECT_FALSE(task.active);
   EXPECT_EQ(task.jacobian.norm(), 0.0);
   EXPECT_EQ(frame.tangent1, before.tangent1);
@@ -157,7 +157,7 @@ TEST(CartesianTangentTaskLaw, ComputeAllocatesNothingAndRejectsBadInput) {
   TangentFrame frame;
   multibody::RobotDynamics d(7);
   d.tool_jacobian.setRandom();
-  ImplicitFieldSample f;
+  constraints::FieldSample f;
   f.gradient << 0.3, -0.2, 0.9;
   f.hessian.setIdentity();
   f.has_motion = true;

@@ -164,23 +164,15 @@ RC_GTEST_PROP(CartesianTangentTask, OutputsAreTheLawOnTheSampledField, ()) {
   const TaskSpec& task = block.get_task_output_port().Eval(*context);
   const Eigen::VectorXd& frame_out = block.get_frame_output_port().Eval(*context);
 
-  // Independently: sample the field, convert by hand, run the law from the stored frame.
-  const constraints::FieldSample raw = scene.field.Evaluate(scene.dynamics.tool_position);
-  ImplicitFieldSample sample;
-  sample.value = raw.f;
-  sample.gradient = raw.gradient;
-  sample.hessian = raw.hessian;
-  sample.has_motion = raw.has_motion;
-  sample.time_derivative = raw.df_dt;
-  sample.gradient_time_derivative = raw.dgradient_dt;
-  sample.second_time_derivative = raw.d2f_dt2;
+  // Independently: sample the field, run the law from the stored frame.
+  const constraints::FieldSample sample = scene.field.Evaluate(scene.dynamics.tool_position);
   const CartesianTangentTaskLaw law(n, gains);
   TaskSpec expected = law.MakeTaskSpec();
   TangentFrame frame = CartesianTangentTask::DefaultInitialFrame();
   const bool active =
       law.Compute(sample, scene.dynamics, CartesianTarget{xd, vd, ad}, &frame, &expected);
   RC_CLASSIFY(active);
-  RC_CLASSIFY(raw.has_motion);
+  RC_CLASSIFY(sample.has_motion);
   RC_ASSERT(task.active == active);
   RC_ASSERT(task.jacobian == expected.jacobian);
   RC_ASSERT(task.bias_acceleration == expected.bias_acceleration);
@@ -194,7 +186,7 @@ RC_GTEST_PROP(CartesianTangentTask, OutputsAreTheLawOnTheSampledField, ()) {
   // The frame: orthonormal, right-handed, n along ∇f; the rows of J are tᵢᵀ J.
   const Eigen::Vector3d nrm = frame_out.segment<3>(0), t1 = frame_out.segment<3>(3),
                         t2 = frame_out.segment<3>(6);
-  RC_ASSERT((nrm - raw.gradient.normalized()).norm() < 1e-12);
+  RC_ASSERT((nrm - sample.gradient.normalized()).norm() < 1e-12);
   RC_ASSERT(std::abs(t1.norm() - 1.0) < 1e-12);
   RC_ASSERT(std::abs(t1.dot(nrm)) < 1e-12);
   RC_ASSERT((t2 - nrm.cross(t1)).norm() < 1e-12);
@@ -224,9 +216,8 @@ RC_GTEST_PROP(CartesianTangentTask, ToolPointTargetIsTheLawWithTheToolAsTarget, 
   const CartesianTangentTaskLaw law(n, gains);
   TaskSpec expected = law.MakeTaskSpec();
   TangentFrame frame = CartesianTangentTask::DefaultInitialFrame();
-  const bool active =
-      law.Compute(at.sample, scene.dynamics, TargetAtToolPoint(scene.dynamics.tool_position),
-                  &frame, &expected);
+  const bool active = law.Compute(
+      at, scene.dynamics, TargetAtToolPoint(scene.dynamics.tool_position), &frame, &expected);
   RC_CLASSIFY(active);
   RC_ASSERT(task.active == active);
   RC_ASSERT(task.jacobian == expected.jacobian);

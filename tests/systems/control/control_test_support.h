@@ -9,7 +9,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
-#include "dac/systems/control/implicit_field_sample.h"
+#include "dac/systems/constraints/implicit_field.h"
 #include "dac/systems/multibody/robot_state.h"
 
 namespace dac::control::test {
@@ -63,20 +63,21 @@ struct MovingSphere {
   }
   double Value(const Eigen::Vector3d& x, double t) const { return (x - Center(t)).norm() - radius; }
 
-  ImplicitFieldSample Sample(const Eigen::Vector3d& x, double t, bool has_motion = true) const {
-    ImplicitFieldSample s;
+  constraints::FieldSample Sample(const Eigen::Vector3d& x, double t,
+                                  bool has_motion = true) const {
+    constraints::FieldSample s;
     const Eigen::Vector3d r = x - Center(t);
     const double d = r.norm();
     const Eigen::Vector3d n = r / d;
     const Eigen::Matrix3d p = (Eigen::Matrix3d::Identity() - n * n.transpose()) / d;
     const Eigen::Vector3d cd = CenterVelocity(t);
-    s.value = d - radius;
+    s.f = d - radius;
     s.gradient = n;
     s.hessian = p;
     s.has_motion = has_motion;
-    s.time_derivative = -n.dot(cd);
-    s.gradient_time_derivative = -p * cd;
-    s.second_time_derivative = cd.dot(p * cd) - n.dot(CenterAcceleration(t));
+    s.df_dt = -n.dot(cd);
+    s.dgradient_dt = -p * cd;
+    s.d2f_dt2 = cd.dot(p * cd) - n.dot(CenterAcceleration(t));
     return s;
   }
 };

@@ -109,15 +109,15 @@ RC_GTEST_PROP(FieldAtToolSampler, SampleIsTheFieldsEvaluateAtTheToolPoint, ()) {
   const constraints::FieldSample expected = field.Evaluate(x);
   RC_CLASSIFY(expected.neighbours > 0, "near the cloud");
   RC_CLASSIFY(moving);
-  ExpectSameSample(at.raw, expected);
+  ExpectSameSample(at, expected);
   // The laws' form is the same sample, field by field (FieldAtTool's table).
-  RC_ASSERT(at.sample.value == expected.f);
-  RC_ASSERT(at.sample.gradient == expected.gradient);
-  RC_ASSERT(at.sample.hessian == expected.hessian);
-  RC_ASSERT(at.sample.has_motion == moving);
-  RC_ASSERT(at.sample.time_derivative == expected.df_dt);
-  RC_ASSERT(at.sample.gradient_time_derivative == expected.dgradient_dt);
-  RC_ASSERT(at.sample.second_time_derivative == expected.d2f_dt2);
+  RC_ASSERT(at.f == expected.f);
+  RC_ASSERT(at.gradient == expected.gradient);
+  RC_ASSERT(at.hessian == expected.hessian);
+  RC_ASSERT(at.has_motion == moving);
+  RC_ASSERT(at.df_dt == expected.df_dt);
+  RC_ASSERT(at.dgradient_dt == expected.dgradient_dt);
+  RC_ASSERT(at.d2f_dt2 == expected.d2f_dt2);
   RC_ASSERT(level == expected.f);
   RC_ASSERT(level == field.Value(x));
 }
@@ -164,7 +164,7 @@ TEST(FieldAtToolSampler, OneCachedSampleServesBothOutputsUntilAnInputChanges) {
   EXPECT_TRUE(valid(sample_entry));
   EXPECT_TRUE(valid(level_entry));
   const FieldAtTool* sample = &sampler->get_field_at_tool_output_port().Eval(sc);
-  EXPECT_EQ(sample->sample.value, level);
+  EXPECT_EQ(sample->f, level);
   EXPECT_EQ(&sampler->get_field_at_tool_output_port().Eval(sc), sample);
   sampler->get_level_set_output_port().Eval(sc);
   EXPECT_EQ(source->calls, 1);
@@ -184,7 +184,7 @@ TEST(FieldAtToolSampler, OneCachedSampleServesBothOutputsUntilAnInputChanges) {
   EXPECT_FALSE(valid(level_entry));
   Eigen::Matrix3Xd moved = Eigen::Matrix3Xd::Zero(3, 1);
   moved(0, 0) = 0.01;
-  EXPECT_EQ(sampler->get_field_at_tool_output_port().Eval(sc).sample.value,
+  EXPECT_EQ(sampler->get_field_at_tool_output_port().Eval(sc).f,
             test::MakeField(moved, 0.05, 0.025).Value(x2));
   EXPECT_EQ(sampler->get_level_set_output_port().Eval(sc)(0),
             test::MakeField(moved, 0.05, 0.025).Value(x2));
@@ -200,12 +200,12 @@ TEST(FieldAtToolSampler, AnEmptyFieldGivesTheThresholdAndNoGradient) {
                                    Eigen::Vector3d(1e-4, 0, 0)}) {
     block.get_dynamics_input_port().FixValue(context.get(), ToolAt(3, x));
     const FieldAtTool& at = block.get_field_at_tool_output_port().Eval(*context);
-    EXPECT_TRUE(at.raw.empty);
-    EXPECT_EQ(at.raw.neighbours, 0);
-    EXPECT_EQ(at.sample.value, empty.threshold());
-    EXPECT_TRUE(at.sample.gradient.isZero(0));
-    EXPECT_TRUE(at.sample.hessian.isZero(0));
-    EXPECT_FALSE(at.sample.has_motion);
+    EXPECT_TRUE(at.empty);
+    EXPECT_EQ(at.neighbours, 0);
+    EXPECT_EQ(at.f, empty.threshold());
+    EXPECT_TRUE(at.gradient.isZero(0));
+    EXPECT_TRUE(at.hessian.isZero(0));
+    EXPECT_FALSE(at.has_motion);
     EXPECT_EQ(block.get_level_set_output_port().Eval(*context)(0), empty.threshold());
   }
   // Far from every point of a non-empty field: the same, T and no gradient.
@@ -215,9 +215,9 @@ TEST(FieldAtToolSampler, AnEmptyFieldGivesTheThresholdAndNoGradient) {
   block.get_field_input_port().FixValue(context.get(), field);
   block.get_dynamics_input_port().FixValue(context.get(), ToolAt(3, Eigen::Vector3d(0.5, 0, 0)));
   const FieldAtTool& far = block.get_field_at_tool_output_port().Eval(*context);
-  EXPECT_FALSE(far.raw.empty);
-  EXPECT_EQ(far.sample.value, field.threshold());
-  EXPECT_TRUE(far.sample.gradient.isZero(0));
+  EXPECT_FALSE(far.empty);
+  EXPECT_EQ(far.f, field.threshold());
+  EXPECT_TRUE(far.gradient.isZero(0));
 }
 
 TEST(FieldAtToolSampler, SamplesTheMetaballFieldBlockWithItsMotion) {
@@ -243,12 +243,12 @@ TEST(FieldAtToolSampler, SamplesTheMetaballFieldBlockWithItsMotion) {
   const constraints::ImplicitField reference(cloud, options);
   const constraints::FieldSample expected = reference.Evaluate(x);
   ASSERT_GT(expected.neighbours, 0);
-  EXPECT_TRUE(at.sample.has_motion);
-  EXPECT_NE(at.sample.time_derivative, 0.0);
-  EXPECT_NEAR(at.sample.value, expected.f, 1e-15);
-  EXPECT_NEAR(at.sample.time_derivative, expected.df_dt, 1e-12 * (1 + std::abs(expected.df_dt)));
-  EXPECT_TRUE(at.sample.gradient.isApprox(expected.gradient, 1e-13));
-  EXPECT_EQ(diagram->get_output_port(level).Eval(*context)(0), at.sample.value);
+  EXPECT_TRUE(at.has_motion);
+  EXPECT_NE(at.df_dt, 0.0);
+  EXPECT_NEAR(at.f, expected.f, 1e-15);
+  EXPECT_NEAR(at.df_dt, expected.df_dt, 1e-12 * (1 + std::abs(expected.df_dt)));
+  EXPECT_TRUE(at.gradient.isApprox(expected.gradient, 1e-13));
+  EXPECT_EQ(diagram->get_output_port(level).Eval(*context)(0), at.f);
 }
 
 TEST(FieldAtToolSampler, SamplingANewToolPointAllocatesNothing) {
@@ -265,7 +265,7 @@ TEST(FieldAtToolSampler, SamplingANewToolPointAllocatesNothing) {
       dynamics.get_mutable_value<RobotDynamics>().tool_position.x() = 1e-4 * k - 0.01;
       block.get_dynamics_input_port().port().FixValue(context.get(), dynamics);
       sum += block.get_level_set_output_port().Eval(*context)(0);
-      sum += block.get_field_at_tool_output_port().Eval(*context).sample.gradient.z();
+      sum += block.get_field_at_tool_output_port().Eval(*context).gradient.z();
     }
   });
   EXPECT_EQ(allocations, 0);

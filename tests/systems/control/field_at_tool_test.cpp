@@ -1,7 +1,7 @@
-// FieldAtTool: SampleFieldAt is ImplicitField::Evaluate plus a field-by-field copy into the laws'
-// ImplicitFieldSample (random clouds, static and moving, random query points), far from every
-// point and for an empty cloud the sample is f = T with no gradient (the tasks go inactive), the
-// empty model field of the "field" ports is that, and neither function allocates.
+// FieldAtTool: SampleFieldAt is ImplicitField::Evaluate into the one sample type the laws read
+// (random clouds, static and moving, random query points, overwriting whatever the sample held),
+// far from every point and for an empty cloud the sample is f = T with no gradient (the tasks go
+// inactive), the empty model field of the "field" ports is that, and sampling allocates nothing.
 #include "dac/systems/control/field_at_tool.h"
 
 #include <cmath>
@@ -17,17 +17,7 @@
 namespace dac::control {
 namespace {
 
-void ExpectSampleIsTheRawOne(const FieldAtTool& s) {
-  RC_ASSERT(s.sample.value == s.raw.f);
-  RC_ASSERT(s.sample.gradient == s.raw.gradient);
-  RC_ASSERT(s.sample.hessian == s.raw.hessian);
-  RC_ASSERT(s.sample.has_motion == s.raw.has_motion);
-  RC_ASSERT(s.sample.time_derivative == s.raw.df_dt);
-  RC_ASSERT(s.sample.gradient_time_derivative == s.raw.dgradient_dt);
-  RC_ASSERT(s.sample.second_time_derivative == s.raw.d2f_dt2);
-}
-
-RC_GTEST_PROP(FieldAtTool, SampleIsTheFieldsEvaluateConverted, ()) {
+RC_GTEST_PROP(FieldAtTool, SampleIsTheFieldsEvaluate, ()) {
   const int count = *rc::gen::inRange(1, 40);
   const Eigen::Matrix3Xd points = test::RandomMatrix(3, count) * 0.02;
   const bool moving = *rc::gen::arbitrary<bool>();
@@ -42,32 +32,24 @@ RC_GTEST_PROP(FieldAtTool, SampleIsTheFieldsEvaluateConverted, ()) {
           : constraints::ImplicitField(constraints::PointCloud(points), options);
   const Eigen::Vector3d x = test::RandomVector(3) * 0.025;
 
-  FieldAtTool at;
+  FieldAtTool at;  // what a previous query left
+  at.f = 42.0;
+  at.has_motion = !moving;
+  at.hessian.setConstant(7.0);
+  at.neighbours = 99;
   SampleFieldAt(field, x, &at);
   const constraints::FieldSample expected = field.Evaluate(x);
   RC_CLASSIFY(expected.neighbours > 0, "near the cloud");
   RC_CLASSIFY(moving);
-  RC_ASSERT(at.raw.f == expected.f);
-  RC_ASSERT(at.raw.gradient == expected.gradient);
-  RC_ASSERT(at.raw.hessian == expected.hessian);
-  RC_ASSERT(at.raw.df_dt == expected.df_dt);
-  RC_ASSERT(at.raw.dgradient_dt == expected.dgradient_dt);
-  RC_ASSERT(at.raw.d2f_dt2 == expected.d2f_dt2);
-  RC_ASSERT(at.raw.neighbours == expected.neighbours);
-  RC_ASSERT(at.raw.nearest_distance == expected.nearest_distance);
-  RC_ASSERT(at.raw.has_motion == moving);
-  ExpectSampleIsTheRawOne(at);
-
-  // ToImplicitFieldSample alone is the same copy, overwriting whatever was there.
-  ImplicitFieldSample converted;
-  converted.value = 42.0;
-  converted.has_motion = !moving;
-  converted.hessian.setConstant(7.0);
-  ToImplicitFieldSample(expected, &converted);
-  RC_ASSERT(converted.value == expected.f);
-  RC_ASSERT(converted.has_motion == expected.has_motion);
-  RC_ASSERT(converted.hessian == expected.hessian);
-  RC_ASSERT(converted.gradient_time_derivative == expected.dgradient_dt);
+  RC_ASSERT(at.f == expected.f);
+  RC_ASSERT(at.gradient == expected.gradient);
+  RC_ASSERT(at.hessian == expected.hessian);
+  RC_ASSERT(at.df_dt == expected.df_dt);
+  RC_ASSERT(at.dgradient_dt == expected.dgradient_dt);
+  RC_ASSERT(at.d2f_dt2 == expected.d2f_dt2);
+  RC_ASSERT(at.neighbours == expected.neighbours);
+  RC_ASSERT(at.nearest_distance == expected.nearest_distance);
+  RC_ASSERT(at.has_motion == moving);
 }
 
 TEST(FieldAtTool, FarFromThePointsTheSampleHasNoGradient) {
@@ -76,16 +58,16 @@ TEST(FieldAtTool, FarFromThePointsTheSampleHasNoGradient) {
   const auto field = test::MakeField(points, 0.01, 0.005);
   FieldAtTool at;
   SampleFieldAt(field, Eigen::Vector3d(0.5, 0.0, 0.0), &at);
-  EXPECT_EQ(at.sample.value, field.threshold());
-  EXPECT_TRUE(at.sample.gradient.isZero(0));
-  EXPECT_TRUE(at.sample.hessian.isZero(0));
-  EXPECT_FALSE(at.sample.has_motion);
-  EXPECT_EQ(at.raw.neighbours, 0);
-  EXPECT_FALSE(at.raw.empty);
+  EXPECT_EQ(at.f, field.threshold());
+  EXPECT_TRUE(at.gradient.isZero(0));
+  EXPECT_TRUE(at.hessian.isZero(0));
+  EXPECT_FALSE(at.has_motion);
+  EXPECT_EQ(at.neighbours, 0);
+  EXPECT_FALSE(at.empty);
   // Close to a point f < 0 (inside r_min), and the gradient points away from the cloud.
   SampleFieldAt(field, Eigen::Vector3d(-0.002, 0.0, 0.0), &at);
-  EXPECT_LT(at.sample.value, 0.0);
-  EXPECT_LT(at.sample.gradient.x(), 0.0);
+  EXPECT_LT(at.f, 0.0);
+  EXPECT_LT(at.gradient.x(), 0.0);
 }
 
 TEST(FieldAtTool, TheEmptyModelFieldIsTheThresholdEverywhere) {
@@ -98,10 +80,10 @@ TEST(FieldAtTool, TheEmptyModelFieldIsTheThresholdEverywhere) {
                                    Eigen::Vector3d(1e-4, 0, 0)}) {
     FieldAtTool at;
     SampleFieldAt(empty, x, &at);
-    EXPECT_TRUE(at.raw.empty);
-    EXPECT_EQ(at.sample.value, empty.threshold());
-    EXPECT_TRUE(at.sample.gradient.isZero(0));
-    EXPECT_FALSE(at.sample.has_motion);
+    EXPECT_TRUE(at.empty);
+    EXPECT_EQ(at.f, empty.threshold());
+    EXPECT_TRUE(at.gradient.isZero(0));
+    EXPECT_FALSE(at.has_motion);
   }
 }
 
@@ -118,14 +100,13 @@ TEST(FieldAtTool, SamplingAllocatesNothing) {
   const long allocations = test::CountAllocations([&] {
     for (int k = 0; k < 200; ++k) {
       SampleFieldAt(field, Eigen::Vector3d(1e-4 * k - 0.01, 0.0, 0.004), &at);
-      sum += at.sample.value + at.sample.time_derivative;
-      ToImplicitFieldSample(at.raw, &at.sample);
+      sum += at.f + at.df_dt;
     }
   });
   EXPECT_EQ(allocations, 0);
   EXPECT_TRUE(std::isfinite(sum));
-  EXPECT_GT(at.raw.neighbours, 0);
-  EXPECT_TRUE(at.sample.has_motion);
+  EXPECT_GT(at.neighbours, 0);
+  EXPECT_TRUE(at.has_motion);
 }
 
 }  // namespace

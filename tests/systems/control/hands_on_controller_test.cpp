@@ -239,7 +239,7 @@ ImplicitFunctionTaskState LawsImplicitFunctionState(const LwrScene& scene,
   SampleFieldAt(scene.field, scene.dynamics.tool_position, &at);
   const ImplicitFunctionTaskLaw law(7, o.implicit_function);
   TaskSpec task = law.MakeTaskSpec();
-  return law.Compute(at.sample, scene.dynamics, &task);
+  return law.Compute(at, scene.dynamics, &task);
 }
 
 // GetImplicitFunctionState is a cache entry computed from the context: the law's result for the
@@ -270,8 +270,8 @@ RC_GTEST_PROP(HandsOnController, ImplicitFunctionStateIsTheLawsForTheContextInEi
     RC_ASSERT(!hierarchy_computed(block.constrained_hierarchy()));
     // The field sample the IF task read is the field at the tool point.
     const FieldAtTool& at = block.EvalFieldAtTool(*context);
-    RC_ASSERT(at.sample.value == scene.field.Value(scene.dynamics.tool_position));
-    RC_ASSERT(at.raw.f == at.sample.value);
+    RC_ASSERT(at.f == scene.field.Value(scene.dynamics.tool_position));
+    RC_ASSERT(at.f == at.f);
     if (*rc::gen::arbitrary<bool>()) {  // evaluating the torque changes nothing
       block.get_torque_output_port().Eval(*context);
       RC_ASSERT(torque_computed());
@@ -335,11 +335,9 @@ RC_GTEST_PROP(HandsOnController, ConstrainedModeIsEq20, ()) {
   const PostureTaskLaw posture(7, o.posture);
   TaskSpec i = implicit_function.MakeTaskSpec(), t = tangent.MakeTaskSpec(),
            p = posture.MakeTaskSpec();
-  const ImplicitFunctionTaskState if_state =
-      implicit_function.Compute(at.sample, scene.dynamics, &i);
+  const ImplicitFunctionTaskState if_state = implicit_function.Compute(at, scene.dynamics, &i);
   TangentFrame frame = o.initial_frame;
-  tangent.Compute(at.sample, scene.dynamics, TargetAtToolPoint(scene.dynamics.tool_position),
-                  &frame, &t);
+  tangent.Compute(at, scene.dynamics, TargetAtToolPoint(scene.dynamics.tool_position), &frame, &t);
   posture.Compute(scene.state, o.posture_target, &p);
   const TaskHierarchySolver solver(7, {1, 2, 7}, o.hierarchy);
   auto ws = solver.MakeWorkspace();

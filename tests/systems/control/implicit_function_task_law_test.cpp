@@ -44,8 +44,8 @@ RC_GTEST_PROP(ImplicitFunctionTaskLaw, JacobianIsTheNormalisedFieldJacobian, ())
   const int n = *rc::gen::inRange(1, 9);
   multibody::RobotDynamics d(n);
   d.tool_jacobian = RandomMatrix(3, n);
-  ImplicitFieldSample f;
-  f.value = RandomVector(1)(0);
+  constraints::FieldSample f;
+  f.f = RandomVector(1)(0);
   f.gradient = RandomVector(3);
   const Eigen::RowVectorXd jf_j = f.gradient.transpose() * d.tool_jacobian;
   RC_PRE(jf_j.norm() > 1e-3);
@@ -157,12 +157,12 @@ RC_GTEST_PROP(ImplicitFunctionTaskLaw, DerivativesHoldWithAMovingThreshold, ()) 
     multibody::RobotDynamics d(2);
     arm.Fill(qt, vt, &d);
     const Eigen::Matrix<double, 3, Eigen::Dynamic> jdot = arm.JacobianDerivative(qt, vt);
-    ImplicitFieldSample sample = sphere.Sample(d.tool_position, t + tau);
+    constraints::FieldSample sample = sphere.Sample(d.tool_position, t + tau);
     const Eigen::Vector3d moved = threshold(t + tau);
-    sample.value += moved[0];
-    sample.time_derivative += moved[1];
-    sample.second_time_derivative += moved[2];
-    return std::pair(law.Compute(sample, d, task, &jdot), sample.value);
+    sample.f += moved[0];
+    sample.df_dt += moved[1];
+    sample.d2f_dt2 += moved[2];
+    return std::pair(law.Compute(sample, d, task, &jdot), sample.f);
   };
   TaskSpec task = law.MakeTaskSpec(), scratch = law.MakeTaskSpec();
   const auto [s0, f0] = evaluate(0.0, &task);
@@ -281,8 +281,8 @@ TEST(ImplicitFunctionTaskLaw, InactiveWhereTheGradientVanishes) {
   task.jacobian.setOnes();
   multibody::RobotDynamics d(2);
   d.tool_jacobian.setOnes();
-  ImplicitFieldSample far;  // f = T, ∇f = 0 far outside the support
-  far.value = 0.3;
+  constraints::FieldSample far;  // f = T, ∇f = 0 far outside the support
+  far.f = 0.3;
   const auto state = law.Compute(far, d, &task);
   EXPECT_FALSE(state.active);
   EXPECT_FALSE(task.active);
@@ -290,7 +290,7 @@ TEST(ImplicitFunctionTaskLaw, InactiveWhereTheGradientVanishes) {
   EXPECT_EQ(task.reference_acceleration(0), 0.0);
   EXPECT_DOUBLE_EQ(state.level, 0.3);
   // ∇f orthogonal to the range of J: also no normal direction to control.
-  ImplicitFieldSample ortho;
+  constraints::FieldSample ortho;
   ortho.gradient = Eigen::Vector3d(1, -1, 0);
   EXPECT_FALSE(law.Compute(ortho, d, &task).active);
 }
@@ -300,13 +300,13 @@ TEST(ImplicitFunctionTaskLaw, UnknownMotionUsesEq17AndIgnoresTimeDerivatives) {
   multibody::RobotDynamics d(3);
   d.tool_jacobian.setIdentity();
   d.tool_velocity << 0.1, -0.2, 0.3;
-  ImplicitFieldSample f;
-  f.value = 0.02;
+  constraints::FieldSample f;
+  f.f = 0.02;
   f.gradient << 0, 0, 2;
   f.has_motion = false;
-  f.time_derivative = 5.0;  // must be ignored
-  f.gradient_time_derivative << 1, 2, 3;
-  f.second_time_derivative = 7.0;
+  f.df_dt = 5.0;  // must be ignored
+  f.dgradient_dt << 1, 2, 3;
+  f.d2f_dt2 = 7.0;
   TaskSpec task = law.MakeTaskSpec();
   const auto s = law.Compute(f, d, &task);
   EXPECT_FALSE(s.feed_forward);
@@ -335,7 +335,7 @@ TEST(ImplicitFunctionTaskLaw, ComputeAllocatesNothing) {
   MovingSphere sphere;
   sphere.amplitude << 0, 0, 0.01;
   sphere.omega = 2.8;
-  const ImplicitFieldSample f = sphere.Sample(Eigen::Vector3d(0.1, 0.05, 0.02), 0.3);
+  const constraints::FieldSample f = sphere.Sample(Eigen::Vector3d(0.1, 0.05, 0.02), 0.3);
   const long count = test::CountAllocations([&] {
     for (int i = 0; i < 10; ++i) {
       law.Compute(f, d, &task);

@@ -90,12 +90,8 @@ TEST(ImplicitFunctionTask, OutputsMatchTheLawOnTheSampledField) {
   block.get_dynamics_input_port().FixValue(context.get(), d);
   block.get_field_at_tool_input_port().FixValue(context.get(), SampleAt(field, d.tool_position));
 
-  // Independently: sample the field, convert by hand, run the law.
-  const constraints::FieldSample raw = field.Evaluate(d.tool_position);
-  ImplicitFieldSample sample;
-  sample.value = raw.f;
-  sample.gradient = raw.gradient;
-  sample.hessian = raw.hessian;
+  // Independently: sample the field, run the law.
+  const constraints::FieldSample sample = field.Evaluate(d.tool_position);
   const ImplicitFunctionTaskLaw law(3, params);
   TaskSpec expected = law.MakeTaskSpec("if");
   const ImplicitFunctionTaskState s = law.Compute(sample, d, &expected);
