@@ -187,183 +187,234 @@ std::vector<Row> ReadCsv(const std::string& path) {
   return rows;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{"Streams marker frames over UDP (the dac marker datagram)"};
+// The command line, as parsed.
+struct Options {
   std::string remote, bind = "0.0.0.0:0", csv, key_file, clock = "run";
   double delay = 0;
   bool unauthenticated = false;
   double rate = 100, duration = 10, drop_after = -1, amplitude = 0.01, frequency = 0.45;
   double rise = 0, rise_start = 0, rise_time = 2;
   std::uint64_t first_frame = 0;
+  bool first_frame_given = false;
   int markers = 2;
   bool loop = false;
   std::vector<double> centre;
-  app.add_option("--remote", remote, "the receiver's endpoint HOST:PORT")->required();
-  app.add_option("--bind", bind, "the sender's own endpoint HOST:PORT (port 0: any)");
-  app.add_option("--rate", rate, "frames per second")->check(CLI::Range(0.1, 10000.0));
-  app.add_option("--clock", clock,
+};
+
+// Declares every option on `app` (the header's list).
+void DeclareOptions(CLI::App& app, Options& o) {
+  app.add_option("--remote", o.remote, "the receiver's endpoint HOST:PORT")->required();
+  app.add_option("--bind", o.bind, "the sender's own endpoint HOST:PORT (port 0: any)");
+  app.add_option("--rate", o.rate, "frames per second")->check(CLI::Range(0.1, 10000.0));
+  app.add_option("--clock", o.clock,
                  "run: timestamps in s since the start; realtime: each frame's capture time on "
                  "CLOCK_REALTIME (for a receiver with --marker-clock synchronised)")
       ->check(CLI::IsMember({"run", "realtime"}));
-  app.add_option("--delay", delay, "s between a frame's capture and its sending (a tracker's lag)")
+  app.add_option("--delay", o.delay,
+                 "s between a frame's capture and its sending (a tracker's lag)")
       ->check(CLI::Range(0.0, 1.0));
-  app.add_option("--duration", duration, "run time in s, then exit")->check(CLI::Range(0.0, 1e6));
-  app.add_option("--drop-after", drop_after, "stop sending after this many s (keep running)")
+  app.add_option("--duration", o.duration, "run time in s, then exit")->check(CLI::Range(0.0, 1e6));
+  app.add_option("--drop-after", o.drop_after, "stop sending after this many s (keep running)")
       ->check(CLI::Range(0.0, 1e6));
-  auto* key_opt = app.add_option("--key", key_file, "sign frames with this 32-byte key file (v2)");
+  auto* key_opt =
+      app.add_option("--key", o.key_file, "sign frames with this 32-byte key file (v2)");
   auto* unauth_opt =
-      app.add_flag("--unauthenticated", unauthenticated, "send version 1, without a tag");
+      app.add_flag("--unauthenticated", o.unauthenticated, "send version 1, without a tag");
   key_opt->excludes(unauth_opt);
-  auto* first_opt = app.add_option("--first-frame", first_frame, "number of the first frame");
+  app.add_option("--first-frame", o.first_frame, "number of the first frame")
+      ->each([&o](const std::string&) { o.first_frame_given = true; });
   auto* csv_opt =
-      app.add_option("--csv", csv, "rows t,x1,y1,z1,x2,... (m)")->check(CLI::ExistingFile);
-  app.add_flag("--loop", loop, "repeat the CSV file")->needs(csv_opt);
-  app.add_option("--markers", markers, "phantom: number of markers")
+      app.add_option("--csv", o.csv, "rows t,x1,y1,z1,x2,... (m)")->check(CLI::ExistingFile);
+  app.add_flag("--loop", o.loop, "repeat the CSV file")->needs(csv_opt);
+  app.add_option("--markers", o.markers, "phantom: number of markers")
       ->check(CLI::Range(1, static_cast<int>(dac::hardware::kMaxMarkers)))
       ->excludes(csv_opt);
-  app.add_option("--amplitude", amplitude, "phantom: motion amplitude along the normal (m)")
+  app.add_option("--amplitude", o.amplitude, "phantom: motion amplitude along the normal (m)")
       ->check(CLI::Range(0.0, 1.0))
       ->excludes(csv_opt);
-  app.add_option("--frequency", frequency, "phantom: motion frequency (Hz)")
+  app.add_option("--frequency", o.frequency, "phantom: motion frequency (Hz)")
       ->check(CLI::Range(0.0, 100.0))
       ->excludes(csv_opt);
-  app.add_option("--centre", centre, "phantom: patch centre x,y,z (m)")
+  app.add_option("--centre", o.centre, "phantom: patch centre x,y,z (m)")
       ->delimiter(',')
       ->expected(3)
       ->excludes(csv_opt);
-  app.add_option("--rise", rise, "phantom: rise of the plate along the normal (m)")
+  app.add_option("--rise", o.rise, "phantom: rise of the plate along the normal (m)")
       ->check(CLI::Range(-1.0, 1.0))
       ->excludes(csv_opt);
-  app.add_option("--rise-start", rise_start, "phantom: when the rise starts (s)")
+  app.add_option("--rise-start", o.rise_start, "phantom: when the rise starts (s)")
       ->check(CLI::Range(0.0, 1e6))
       ->excludes(csv_opt);
-  app.add_option("--rise-time", rise_time, "phantom: duration of the rise (s, 0: a step)")
+  app.add_option("--rise-time", o.rise_time, "phantom: duration of the rise (s, 0: a step)")
       ->check(CLI::Range(0.0, 1e6))
       ->excludes(csv_opt);
+}
+
+// The built-in phantom's marker plate (the header's "(default)").
+dac::hardware::PhantomMarkerMotion PhantomMotion(const Options& o) {
+  dac::constraints::PhantomOptions opt;
+  if (!o.centre.empty()) opt.centre = Eigen::Vector3d(o.centre[0], o.centre[1], o.centre[2]);
+  const dac::constraints::PhantomDynamics phantom(opt);
+  std::vector<Eigen::Vector2d> uv;
+  if (o.markers == 2) {
+    uv = opt.marker_offsets;
+  } else if (o.markers == 1) {
+    uv = {Eigen::Vector2d::Zero()};
+  } else {
+    for (int i = 0; i < o.markers; ++i) {
+      const double a = 2.0 * std::numbers::pi * i / o.markers;
+      uv.emplace_back(0.01 * std::cos(a), 0.01 * std::sin(a));
+    }
+  }
+  dac::hardware::PhantomMarkerMotion motion;
+  motion.rest.resize(3, static_cast<Eigen::Index>(uv.size()));
+  for (std::size_t i = 0; i < uv.size(); ++i) {
+    motion.rest.col(static_cast<Eigen::Index>(i)) = phantom.RestPoint(uv[i].x(), uv[i].y());
+  }
+  motion.normal = phantom.normal();
+  motion.amplitude = o.amplitude;
+  motion.frequency = o.frequency;
+  motion.rise = o.rise;
+  motion.rise_start = o.rise_start;
+  motion.rise_time = o.rise_time;
+  motion.Validate();
+  return motion;
+}
+
+// Where the markers are at capture time t: a CSV file's rows (sample and hold, or looped) or the
+// phantom's plate.
+class MarkerSource {
+ public:
+  explicit MarkerSource(const Options& o) : loop_(o.loop) {
+    if (o.csv.empty()) {
+      motion_ = PhantomMotion(o);
+      return;
+    }
+    rows_ = ReadCsv(o.csv);
+    const double step =
+        rows_.size() > 1 ? rows_[rows_.size() - 1].t - rows_[rows_.size() - 2].t : 1.0;
+    period_ = rows_.back().t - rows_.front().t + step;
+  }
+  Eigen::Index num_markers() const { return motion_.rest.cols(); }
+
+  // The markers at t into packet (after the packet's count was reset).
+  void Fill(double t, dac::hardware::MarkerPacket* packet) {
+    if (rows_.empty()) {
+      motion_.Positions(t, &positions_);
+      for (Eigen::Index i = 0; i < motion_.rest.cols(); ++i) {
+        packet->Add(static_cast<float>(positions_[3 * i]),
+                    static_cast<float>(positions_[3 * i + 1]),
+                    static_cast<float>(positions_[3 * i + 2]));
+      }
+      return;
+    }
+    double tc = t + rows_.front().t;
+    if (loop_) tc = rows_.front().t + std::fmod(t, period_);
+    std::size_t r = 0;
+    while (r + 1 < rows_.size() && rows_[r + 1].t <= tc) ++r;
+    const auto& xyz = rows_[r].xyz;
+    for (std::size_t i = 0; i + 2 < xyz.size(); i += 3) {
+      const bool vis =
+          std::isfinite(xyz[i]) && std::isfinite(xyz[i + 1]) && std::isfinite(xyz[i + 2]);
+      packet->Add(vis ? static_cast<float>(xyz[i]) : 0.0f,
+                  vis ? static_cast<float>(xyz[i + 1]) : 0.0f,
+                  vis ? static_cast<float>(xyz[i + 2]) : 0.0f, vis);
+    }
+  }
+
+ private:
+  bool loop_;
+  std::vector<Row> rows_;
+  double period_ = 0;
+  dac::hardware::PhantomMarkerMotion motion_;
+  Eigen::VectorXd positions_;
+};
+
+void PrintStart(const Options& o, const dac::hardware::UdpSocket& socket,
+                const dac::hardware::Endpoint& to, bool signed_frames, const MarkerSource& source) {
+  std::printf(
+      "dac_marker_sender: bound %s, sending %s %s to %s at %g Hz for %g s%s\n",
+      socket.local().ToString().c_str(),
+      signed_frames ? ("signed (version 2, key " + o.key_file + ")").c_str()
+                    : "UNAUTHENTICATED (version 1)",
+      o.csv.empty() ? ("a phantom of " + std::to_string(source.num_markers()) + " markers").c_str()
+                    : ("'" + o.csv + "'").c_str(),
+      to.ToString().c_str(), o.rate, o.duration,
+      o.drop_after >= 0 ? (", dropping after " + std::to_string(o.drop_after) + " s").c_str() : "");
+  std::fflush(stdout);
+}
+
+// Sends the frames until the duration (or a signal) and prints the stats line.
+void Stream(const Options& o, const std::optional<dac::hardware::MarkerKey>& key,
+            std::uint64_t first_frame, dac::hardware::UdpSocket& socket,
+            const dac::hardware::Endpoint& to, MarkerSource& source) {
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  dac::hardware::MarkerPacket packet;
+  std::vector<std::uint8_t> buffer(dac::hardware::kMaxAuthenticatedMarkerPacketSize);
+  std::uint64_t sent = 0, failures = 0, frame = first_frame;
+  bool any = false;
+  const double wall_start_s =  // CLOCK_REALTIME
+      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  for (std::uint64_t k = 0; !g_stop; ++k) {
+    const double t = static_cast<double>(k) / o.rate;  // the capture time, since the start
+    if (t > o.duration) break;
+    std::this_thread::sleep_until(start + std::chrono::duration_cast<Clock::duration>(
+                                              std::chrono::duration<double>(t + o.delay)));
+    if (o.drop_after >= 0 && t >= o.drop_after) continue;
+    packet.count = 0;
+    packet.frame = frame;
+    packet.timestamp = o.clock == "realtime" ? wall_start_s + t : t;
+    source.Fill(t, &packet);
+    const std::size_t size =
+        key ? dac::hardware::Encode(packet, *key, buffer) : dac::hardware::Encode(packet, buffer);
+    if (socket.Send(std::span<const std::uint8_t>(buffer.data(), size), to)) {
+      ++sent;
+    } else {
+      ++failures;
+    }
+    any = true;
+    ++frame;
+  }
+  std::printf("stats sent=%llu send_failures=%llu last_frame=%lld\n",
+              static_cast<unsigned long long>(sent), static_cast<unsigned long long>(failures),
+              any ? static_cast<long long>(frame - 1) : -1LL);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Streams marker frames over UDP (the dac marker datagram)"};
+  Options o;
+  DeclareOptions(app, o);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
-  if (key_file.empty() && !unauthenticated) {
+  if (o.key_file.empty() && !o.unauthenticated) {
     std::fprintf(stderr,
                  "dac_marker_sender: error: give --key FILE (signed frames, version 2) or, on "
                  "purpose, --unauthenticated (version 1: anyone on the network can send frames)\n");
     return 2;
   }
   try {
-    const auto to = ParseEndpoint(remote, "--remote");
+    const auto to = ParseEndpoint(o.remote, "--remote");
     std::optional<dac::hardware::MarkerKey> key;
-    if (!key_file.empty()) key = dac::hardware::MarkerKey::FromFile(key_file);
-    if (key && first_opt->count() == 0) {
+    if (!o.key_file.empty()) key = dac::hardware::MarkerKey::FromFile(o.key_file);
+    std::uint64_t first_frame = o.first_frame;
+    if (key && !o.first_frame_given) {  // signed: above every frame a previous run sent
       first_frame =
           static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(
                                          std::chrono::system_clock::now().time_since_epoch())
                                          .count());
     }
-    dac::hardware::UdpSocket socket(ParseEndpoint(bind, "--bind"));
-
-    std::vector<Row> rows;
-    double csv_period = 0;
-    dac::hardware::PhantomMarkerMotion motion;
-    if (!csv.empty()) {
-      rows = ReadCsv(csv);
-      const double step = rows.size() > 1 ? rows[rows.size() - 1].t - rows[rows.size() - 2].t : 1.0;
-      csv_period = rows.back().t - rows.front().t + step;
-    } else {
-      dac::constraints::PhantomOptions opt;
-      if (!centre.empty()) opt.centre = Eigen::Vector3d(centre[0], centre[1], centre[2]);
-      const dac::constraints::PhantomDynamics phantom(opt);
-      std::vector<Eigen::Vector2d> uv;
-      if (markers == 2) {
-        uv = opt.marker_offsets;
-      } else if (markers == 1) {
-        uv = {Eigen::Vector2d::Zero()};
-      } else {
-        for (int i = 0; i < markers; ++i) {
-          const double a = 2.0 * std::numbers::pi * i / markers;
-          uv.emplace_back(0.01 * std::cos(a), 0.01 * std::sin(a));
-        }
-      }
-      motion.rest.resize(3, static_cast<Eigen::Index>(uv.size()));
-      for (std::size_t i = 0; i < uv.size(); ++i) {
-        motion.rest.col(static_cast<Eigen::Index>(i)) = phantom.RestPoint(uv[i].x(), uv[i].y());
-      }
-      motion.normal = phantom.normal();
-      motion.amplitude = amplitude;
-      motion.frequency = frequency;
-      motion.rise = rise;
-      motion.rise_start = rise_start;
-      motion.rise_time = rise_time;
-      motion.Validate();
-    }
-
+    dac::hardware::UdpSocket socket(ParseEndpoint(o.bind, "--bind"));
+    MarkerSource source(o);
     std::signal(SIGINT, OnSignal);
     std::signal(SIGTERM, OnSignal);
-    std::printf(
-        "dac_marker_sender: bound %s, sending %s %s to %s at %g Hz for %g s%s\n",
-        socket.local().ToString().c_str(),
-        key ? ("signed (version 2, key " + key_file + ")").c_str() : "UNAUTHENTICATED (version 1)",
-        csv.empty() ? ("a phantom of " + std::to_string(motion.rest.cols()) + " markers").c_str()
-                    : ("'" + csv + "'").c_str(),
-        to.ToString().c_str(), rate, duration,
-        drop_after >= 0 ? (", dropping after " + std::to_string(drop_after) + " s").c_str() : "");
-    std::fflush(stdout);
-
-    using Clock = std::chrono::steady_clock;
-    const auto start = Clock::now();
-    dac::hardware::MarkerPacket packet;
-    Eigen::VectorXd positions;
-    std::vector<std::uint8_t> buffer(dac::hardware::kMaxAuthenticatedMarkerPacketSize);
-    std::uint64_t sent = 0, failures = 0, frame = first_frame;
-    bool any = false;
-    const auto wall_start = std::chrono::system_clock::now();  // CLOCK_REALTIME
-    const double wall_start_s =
-        std::chrono::duration<double>(wall_start.time_since_epoch()).count();
-    for (std::uint64_t k = 0; !g_stop; ++k) {
-      const double t = static_cast<double>(k) / rate;  // the capture time, since the start
-      if (t > duration) break;
-      std::this_thread::sleep_until(start + std::chrono::duration_cast<Clock::duration>(
-                                                std::chrono::duration<double>(t + delay)));
-      if (drop_after >= 0 && t >= drop_after) continue;
-      packet.count = 0;
-      packet.frame = frame;
-      packet.timestamp = clock == "realtime" ? wall_start_s + t : t;
-      if (!rows.empty()) {
-        double tc = t + rows.front().t;
-        if (loop) tc = rows.front().t + std::fmod(t, csv_period);
-        std::size_t r = 0;
-        while (r + 1 < rows.size() && rows[r + 1].t <= tc) ++r;
-        const auto& xyz = rows[r].xyz;
-        for (std::size_t i = 0; i + 2 < xyz.size(); i += 3) {
-          const bool vis =
-              std::isfinite(xyz[i]) && std::isfinite(xyz[i + 1]) && std::isfinite(xyz[i + 2]);
-          packet.Add(vis ? static_cast<float>(xyz[i]) : 0.0f,
-                     vis ? static_cast<float>(xyz[i + 1]) : 0.0f,
-                     vis ? static_cast<float>(xyz[i + 2]) : 0.0f, vis);
-        }
-      } else {
-        motion.Positions(t, &positions);
-        for (Eigen::Index i = 0; i < motion.rest.cols(); ++i) {
-          packet.Add(static_cast<float>(positions[3 * i]), static_cast<float>(positions[3 * i + 1]),
-                     static_cast<float>(positions[3 * i + 2]));
-        }
-      }
-      const std::size_t size =
-          key ? dac::hardware::Encode(packet, *key, buffer) : dac::hardware::Encode(packet, buffer);
-      if (socket.Send(std::span<const std::uint8_t>(buffer.data(), size), to)) {
-        ++sent;
-      } else {
-        ++failures;
-      }
-      any = true;
-      ++frame;
-    }
-    std::printf("stats sent=%llu send_failures=%llu last_frame=%lld\n",
-                static_cast<unsigned long long>(sent), static_cast<unsigned long long>(failures),
-                any ? static_cast<long long>(frame - 1) : -1LL);
+    PrintStart(o, socket, to, key.has_value(), source);
+    Stream(o, key, first_frame, socket, to, source);
     return 0;
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "dac_marker_sender: %s\n", e.what());
