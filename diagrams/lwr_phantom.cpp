@@ -120,11 +120,7 @@ ExperimentDiagram BuildLwrPhantom(const LwrPhantomConfig& c, const RobotChoice& 
     b.Connect(phantom->get_cloud_output_port(), field->get_cloud_input_port());
     field_output = &field->get_field_output_port();
   } else {
-    Eigen::Matrix3Xd reference(3, phantom->num_markers());
-    for (int k = 0; k < phantom->num_markers(); ++k) {
-      const Eigen::Vector2d& uv = c.phantom.marker_offsets[static_cast<std::size_t>(k)];
-      reference.col(k) = phantom->RestPoint(uv.x(), uv.y());
-    }
+    const Eigen::Matrix3Xd& reference = phantom->marker_rest_positions();
     constraints::MarkerTemplateOptions marker_options = c.markers;
     marker_options.velocity_input = false;
     const constraints::PointCloud rest(phantom->rest_positions());

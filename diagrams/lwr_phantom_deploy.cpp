@@ -65,39 +65,29 @@ RobotChoice FriRobotChoice(const hardware::FriRobotConfig& config) {
   return choice;
 }
 
-LwrPhantomDeployDiagram BuildLwrPhantomDeploy(const LwrPhantomDeployConfig& c,
-                                              const RobotChoice* robot_choice,
-                                              std::unique_ptr<systems::System> given_markers) {
-  multibody::RobotModel model = LoadArm(c.arm, "lwr_phantom_deploy");
-  const int n = model.num_joints();
-  CheckSize(c.arm.initial_positions, n, "arm.initial_positions", true);
-  CheckSize(c.controller.posture_target, n, "controller.posture_target", true);
-  const int m = static_cast<int>(c.phantom.marker_offsets.size());
-  if (m < 1) throw std::invalid_argument("lwr_phantom_deploy: 'phantom.marker_offsets' is empty");
-  const double cycle = c.fri.cycle;
+namespace {
 
-  struct {
-    const hardware::FriRobot* fri_robot = nullptr;
-    const hardware::MarkerReceiver* receiver = nullptr;
-    const constraints::SurfaceMotionPredictor* predictor = nullptr;
-    const hardware::SafetyMonitor* safety = nullptr;
-    const control::HandsOnController* controller = nullptr;
-    const visualization::Visualizer* visualizer = nullptr;
-  } out;
-  DiagramBuilder b;
-  const RobotChoice fri_choice = FriRobotChoice(c.fri);
-  const RobotChoice& choice = robot_choice != nullptr ? *robot_choice : fri_choice;
-  Eigen::VectorXd q0 = c.arm.initial_positions;
-  if (q0.size() == 0) q0 = Eigen::VectorXd::Zero(n);
-  multibody::RobotSystem* robot = AddRobot(&b, choice, model, q0);
-  out.fri_robot = dynamic_cast<const hardware::FriRobot*>(robot);
-  auto* no_force =
-      b.AddNamedSystem<systems::ConstantVectorSource>("no_tool_force", Eigen::Vector3d::Zero());
-  b.Connect(no_force->get_output_port(), robot->get_tool_force_input_port());
+// The handles the deploy diagram returns, filled in as its parts are added.
+struct DeployBlocks {
+  const hardware::FriRobot* fri_robot = nullptr;
+  const hardware::MarkerReceiver* receiver = nullptr;
+  const constraints::SurfaceMotionPredictor* predictor = nullptr;
+  const hardware::SafetyMonitor* safety = nullptr;
+  const control::HandsOnController* controller = nullptr;
+  const visualization::Visualizer* visualizer = nullptr;
+};
 
-  // The markers, and the phantom's rest surface moved with them.
+// Where the markers come from: a given source (tests, replays; its cloud always fresh) or the
+// MarkerReceiver on the tracker's UDP stream. `markers` stays null when compensated: the
+// predictor takes the receiver's capture-stamped cloud instead.
+struct MarkerInput {
   const systems::OutputPort* markers = nullptr;
   const systems::OutputPort* cloud_age = nullptr;
+};
+
+MarkerInput AddMarkerInput(DiagramBuilder* b, const LwrPhantomDeployConfig& c, int m,
+                           std::unique_ptr<systems::System> given_markers, DeployBlocks* out) {
+  MarkerInput in;
   if (given_markers) {
     const bool named = given_markers->HasOutputPort("markers");
     if (given_markers->num_output_ports() < 1 ||
@@ -109,133 +99,173 @@ LwrPhantomDeployDiagram BuildLwrPhantomDeploy(const LwrPhantomDeployConfig& c,
           " (3 per entry of 'phantom.marker_offsets')");
     }
     given_markers->set_name("markers");
-    systems::System* source = b.AddSystem(std::move(given_markers));
-    markers = named ? &source->GetOutputPort("markers") : &source->get_output_port(0);
-    auto* fresh = b.AddNamedSystem<systems::ConstantVectorSource>("cloud_always_fresh",
-                                                                  Eigen::VectorXd::Zero(1));
-    cloud_age = &fresh->get_output_port().port();
-  } else {
-    hardware::MarkerReceiverConfig mc = c.marker_stream;
-    mc.period = cycle;
-    auto* receiver = b.AddNamedSystem<hardware::MarkerReceiver>("markers", mc);
-    out.receiver = receiver;
-    if (!c.compensation.Enabled(KnownLatency(c))) {  // compensated: the predictor takes the cloud
-      auto* positions = b.AddNamedSystem<hardware::MarkerPositions>("marker_positions", m);
-      b.Connect(receiver->get_cloud_output_port(), positions->get_cloud_input_port());
-      markers = &positions->get_markers_output_port().port();
-    }
-    cloud_age = &receiver->get_age_output_port().port();
+    systems::System* source = b->AddSystem(std::move(given_markers));
+    in.markers = named ? &source->GetOutputPort("markers") : &source->get_output_port(0);
+    auto* fresh = b->AddNamedSystem<systems::ConstantVectorSource>("cloud_always_fresh",
+                                                                   Eigen::VectorXd::Zero(1));
+    in.cloud_age = &fresh->get_output_port().port();
+    return in;
   }
+  hardware::MarkerReceiverConfig mc = c.marker_stream;
+  mc.period = c.fri.cycle;
+  auto* receiver = b->AddNamedSystem<hardware::MarkerReceiver>("markers", mc);
+  out->receiver = receiver;
+  if (!c.compensation.Enabled(KnownLatency(c))) {
+    auto* positions = b->AddNamedSystem<hardware::MarkerPositions>("marker_positions", m);
+    b->Connect(receiver->get_cloud_output_port(), positions->get_cloud_input_port());
+    in.markers = &positions->get_markers_output_port().port();
+  }
+  in.cloud_age = &receiver->get_age_output_port().port();
+  return in;
+}
+
+// The phantom's rest surface moved with the markers: the markers' fit moving the template's
+// field, or (compensated) the surface predicted to now from the receiver's cloud.
+const systems::OutputPortOf<constraints::ImplicitField>& AddSurfaceField(
+    DiagramBuilder* b, const LwrPhantomDeployConfig& c, const MarkerInput& in, DeployBlocks* out) {
   const constraints::PhantomDynamics phantom(c.phantom);  // the template's geometry only
-  Eigen::Matrix3Xd reference(3, m);
-  for (int k = 0; k < m; ++k) {
-    const Eigen::Vector2d& uv = c.phantom.marker_offsets[static_cast<std::size_t>(k)];
-    reference.col(k) = phantom.RestPoint(uv.x(), uv.y());
+  const Eigen::Matrix3Xd& reference = phantom.marker_rest_positions();
+  const constraints::PointCloud rest(phantom.rest_positions());
+  if (out->receiver != nullptr && c.compensation.Enabled(KnownLatency(c))) {
+    // surface_compensation.h; the frame check on whole FRI cycles (the executor runs events on
+    // its tick grid).
+    CompensationConfig compensation_config = c.compensation;
+    double& check = compensation_config.predictor.update_period;
+    check = c.fri.cycle * std::max(1.0, std::round(check / c.fri.cycle));
+    const CompensatedField compensation = AddCompensatedField(
+        b, out->receiver->get_cloud_output_port(), rest, reference, c.field, compensation_config,
+        phantom.RestPoint(0.0, 0.0), c.phantom.normal.normalized(), c.controller.disengage_level);
+    out->predictor = compensation.predictor;
+    b->ExportOutput(compensation.predictor->get_status_output_port(), "compensation_status");
+    return compensation.field->get_field_output_port();
   }
   constraints::MarkerTemplateOptions marker_options = c.markers;
   marker_options.velocity_input = false;
   marker_options.acceleration_input = false;
-  const constraints::PointCloud rest(phantom.rest_positions());
-  const systems::OutputPortOf<constraints::ImplicitField>* field_output = nullptr;
-  const bool compensated = out.receiver != nullptr && c.compensation.Enabled(KnownLatency(c));
-  if (compensated) {
-    // The markers' capture-stamped cloud → the surface predicted to now (surface_compensation.h),
-    // its frame check on whole FRI cycles (the executor runs events on its tick grid).
-    CompensationConfig compensation_config = c.compensation;
-    double& check = compensation_config.predictor.update_period;
-    check = cycle * std::max(1.0, std::round(check / cycle));
-    const CompensatedField compensation = AddCompensatedField(
-        &b, out.receiver->get_cloud_output_port(), rest, reference, c.field, compensation_config,
-        phantom.RestPoint(0.0, 0.0), c.phantom.normal.normalized(), c.controller.disengage_level);
-    out.predictor = compensation.predictor;
-    b.ExportOutput(compensation.predictor->get_status_output_port(), "compensation_status");
-    field_output = &compensation.field->get_field_output_port();
-  } else {
-    auto* surface = b.AddNamedSystem<constraints::MarkerTemplateSource>("surface", rest, reference,
-                                                                        marker_options);
-    b.Connect(*markers, surface->get_markers_input_port());
-    // The field of the template in its own frame, moved by the markers' fit: its index is built
-    // once, not re-built at every FRI cycle for the moved cloud (MetaballField's frame_motion).
-    auto* field = b.AddNamedSystem<constraints::MetaballField>("field", c.field,
-                                                               /*with_frame_motion_input=*/true);
-    b.Connect(surface->get_template_output_port(), field->get_cloud_input_port());
-    b.Connect(surface->get_frame_motion_output_port(), field->get_frame_motion_input_port());
-    field_output = &field->get_field_output_port();
+  auto* surface = b->AddNamedSystem<constraints::MarkerTemplateSource>("surface", rest, reference,
+                                                                       marker_options);
+  b->Connect(*in.markers, surface->get_markers_input_port());
+  // The field of the template in its own frame, moved by the markers' fit: its index is built
+  // once, not re-built at every FRI cycle for the moved cloud (MetaballField's frame_motion).
+  auto* field = b->AddNamedSystem<constraints::MetaballField>("field", c.field,
+                                                              /*with_frame_motion_input=*/true);
+  b->Connect(surface->get_template_output_port(), field->get_cloud_input_port());
+  b->Connect(surface->get_frame_motion_output_port(), field->get_frame_motion_input_port());
+  return field->get_field_output_port();
+}
+
+// The safety monitor between the controller's command (with the test's torque offset, if asked)
+// and the robot; a simulated stand-in gets each command held for one cycle, as the FRI link
+// does. Exports "command" and "torque".
+void AddSafety(DiagramBuilder* b, const LwrPhantomDeployConfig& c,
+               const multibody::RobotModel& model, multibody::RobotSystem* robot,
+               const systems::OutputPort& cloud_age, DeployBlocks* out) {
+  const int n = model.num_joints();
+  hardware::SafetyMonitorConfig sc = hardware::SafetyMonitorConfig::FromModel(model);
+  sc.max_cloud_age = c.max_cloud_age;
+  sc.period = c.fri.cycle;
+  sc.watch_cloud = true;
+  sc.watch_fri = out->fri_robot != nullptr;
+  sc.on_transition = c.on_safety_transition;
+  auto* safety = b->AddNamedSystem<hardware::SafetyMonitor>("safety", sc);
+  out->safety = safety;
+  const systems::OutputPort* command = &out->controller->get_torque_output_port().port();
+  if (c.torque_offset_input) {
+    auto* injection = b->AddNamedSystem<systems::Adder>("torque_injection", 2, n);
+    b->Connect(*command, injection->get_input_port(0));
+    b->ExportInput(injection->get_input_port(1), "torque_offset");
+    command = &injection->get_output_port().port();
   }
+  b->Connect(*command, safety->get_torque_input_port());
+  b->Connect(robot->get_positions_output_port(), safety->get_q_input_port());
+  b->Connect(robot->get_velocities_output_port(), safety->get_v_input_port());
+  auto* no_reset =
+      b->AddNamedSystem<systems::ConstantVectorSource>("no_reset", Eigen::VectorXd::Zero(1));
+  b->Connect(no_reset->get_output_port(), safety->get_reset_input_port());
+  b->Connect(cloud_age, safety->get_cloud_age_input_port());
+  if (out->fri_robot != nullptr) {
+    b->Connect(out->fri_robot->get_interface_state_output_port(),
+               safety->get_interface_state_input_port());
+    b->Connect(out->fri_robot->get_quality_output_port(), safety->get_quality_input_port());
+  }
+  if (robot->num_continuous_states() > 0) {
+    auto* hold = b->AddNamedSystem<systems::ZeroOrderHold>("torque_hold", c.fri.cycle, n);
+    b->Connect(safety->get_safe_torque_output_port(), hold->get_input_port());
+    b->Connect(hold->get_output_port(), robot->get_torque_input_port());
+    b->ExportOutput(hold->get_output_port(), "torque");
+  } else {
+    b->Connect(safety->get_safe_torque_output_port(), robot->get_torque_input_port());
+    b->ExportOutput(safety->get_safe_torque_output_port(), "torque");
+  }
+  b->ExportOutput(*command, "command");
+}
+
+// The browser viewer's tap; no operator force on the robot: zero.
+void AddViewer(DiagramBuilder* b, int n, double cycle, multibody::RobotSystem* robot,
+               const systems::OutputPortOf<constraints::ImplicitField>& field,
+               const systems::OutputPort& no_force, DeployBlocks* out) {
+  visualization::VisualizerOptions vo;
+  vo.publish_period = visualization::PublishPeriodForTick(1.0 / 30.0, cycle);
+  auto* viewer = b->AddNamedSystem<visualization::Visualizer>("viewer", n, vo);
+  b->Connect(robot->get_robot_state_output_port(), viewer->get_robot_state_input_port());
+  b->Connect(robot->get_tool_position_output_port(), viewer->get_tool_position_input_port());
+  b->Connect(field, viewer->get_field_input_port());
+  b->Connect(out->controller->get_mode_output_port(), viewer->get_engaged_input_port());
+  b->Connect(out->controller->get_level_set_output_port(), viewer->get_level_set_input_port());
+  b->Connect(no_force, viewer->get_user_force_input_port());
+  out->visualizer = viewer;
+}
+
+}  // namespace
+
+LwrPhantomDeployDiagram BuildLwrPhantomDeploy(const LwrPhantomDeployConfig& c,
+                                              const RobotChoice* robot_choice,
+                                              std::unique_ptr<systems::System> given_markers) {
+  multibody::RobotModel model = LoadArm(c.arm, "lwr_phantom_deploy");
+  const int n = model.num_joints();
+  CheckSize(c.arm.initial_positions, n, "arm.initial_positions", true);
+  CheckSize(c.controller.posture_target, n, "controller.posture_target", true);
+  const int m = static_cast<int>(c.phantom.marker_offsets.size());
+  if (m < 1) throw std::invalid_argument("lwr_phantom_deploy: 'phantom.marker_offsets' is empty");
+  const double cycle = c.fri.cycle;
+
+  DeployBlocks out;
+  DiagramBuilder b;
+  const RobotChoice fri_choice = FriRobotChoice(c.fri);
+  const RobotChoice& choice = robot_choice != nullptr ? *robot_choice : fri_choice;
+  Eigen::VectorXd q0 = c.arm.initial_positions;
+  if (q0.size() == 0) q0 = Eigen::VectorXd::Zero(n);
+  multibody::RobotSystem* robot = AddRobot(&b, choice, model, q0);
+  out.fri_robot = dynamic_cast<const hardware::FriRobot*>(robot);
+  auto* no_force =
+      b.AddNamedSystem<systems::ConstantVectorSource>("no_tool_force", Eigen::Vector3d::Zero());
+  b.Connect(no_force->get_output_port(), robot->get_tool_force_input_port());
+
+  const MarkerInput markers = AddMarkerInput(&b, c, m, std::move(given_markers), &out);
+  const auto& field = AddSurfaceField(&b, c, markers, &out);
 
   // The hands-on controller (eq. 20 / 21), its mode decided once per FRI cycle.
   control::HandsOnControllerOptions co = c.controller;
-  co.implicit_function.use_feed_forward = compensated && c.compensation.feed_forward;
+  co.implicit_function.use_feed_forward = out.predictor != nullptr && c.compensation.feed_forward;
   co.use_witnesses = false;
   co.mode_update_period = cycle;
   auto* controller = b.AddNamedSystem<control::HandsOnController>("controller", n, co);
   out.controller = controller;
   b.Connect(robot->get_dynamics_output_port(), controller->get_dynamics_input_port());
   b.Connect(robot->get_robot_state_output_port(), controller->get_robot_state_input_port());
-  b.Connect(*field_output, controller->get_field_input_port());
+  b.Connect(field, controller->get_field_input_port());
 
-  // The safety monitor between the controller and the robot.
-  hardware::SafetyMonitorConfig sc = hardware::SafetyMonitorConfig::FromModel(model);
-  sc.max_cloud_age = c.max_cloud_age;
-  sc.period = cycle;
-  sc.watch_cloud = true;
-  sc.watch_fri = out.fri_robot != nullptr;
-  sc.on_transition = c.on_safety_transition;
-  auto* safety = b.AddNamedSystem<hardware::SafetyMonitor>("safety", sc);
-  out.safety = safety;
-  const systems::OutputPort& controller_torque = controller->get_torque_output_port();
-  const systems::OutputPort* command = &controller_torque;
-  if (c.torque_offset_input) {
-    auto* injection = b.AddNamedSystem<systems::Adder>("torque_injection", 2, n);
-    b.Connect(*command, injection->get_input_port(0));
-    b.ExportInput(injection->get_input_port(1), "torque_offset");
-    command = &injection->get_output_port().port();
-  }
-  b.Connect(*command, safety->get_torque_input_port());
-  b.Connect(robot->get_positions_output_port(), safety->get_q_input_port());
-  b.Connect(robot->get_velocities_output_port(), safety->get_v_input_port());
-  auto* no_reset =
-      b.AddNamedSystem<systems::ConstantVectorSource>("no_reset", Eigen::VectorXd::Zero(1));
-  b.Connect(no_reset->get_output_port(), safety->get_reset_input_port());
-  b.Connect(*cloud_age, safety->get_cloud_age_input_port());
-  if (out.fri_robot != nullptr) {
-    b.Connect(out.fri_robot->get_interface_state_output_port(),
-              safety->get_interface_state_input_port());
-    b.Connect(out.fri_robot->get_quality_output_port(), safety->get_quality_input_port());
-  }
-  if (robot->num_continuous_states() > 0) {
-    // A simulated stand-in: hold each command for one cycle, as the FRI link does.
-    auto* hold = b.AddNamedSystem<systems::ZeroOrderHold>("torque_hold", cycle, n);
-    b.Connect(safety->get_safe_torque_output_port(), hold->get_input_port());
-    b.Connect(hold->get_output_port(), robot->get_torque_input_port());
-    b.ExportOutput(hold->get_output_port(), "torque");
-  } else {
-    b.Connect(safety->get_safe_torque_output_port(), robot->get_torque_input_port());
-    b.ExportOutput(safety->get_safe_torque_output_port(), "torque");
-  }
+  AddSafety(&b, c, model, robot, *markers.cloud_age, &out);
 
   b.ExportOutput(robot->get_tool_position_output_port(), "tool_position");
   b.ExportOutput(controller->get_mode_output_port(), "engaged");
   b.ExportOutput(controller->get_level_set_output_port(), "level_set");
   b.ExportOutput(controller->get_last_switch_output_port(), "last_switch");
-  b.ExportOutput(*command, "command");
   b.ExportOutput(robot->get_robot_state_output_port(), "robot_state");
-  b.ExportOutput(*field_output, "field");
-  b.ExportOutput(safety->get_mode_output_port(), "safety_mode");
-  b.ExportOutput(*cloud_age, "cloud_age");
-
-  if (c.visualizer) {  // the browser viewer's tap; no operator force on the robot: zero
-    visualization::VisualizerOptions vo;
-    vo.publish_period = visualization::PublishPeriodForTick(1.0 / 30.0, cycle);
-    auto* viewer = b.AddNamedSystem<visualization::Visualizer>("viewer", n, vo);
-    b.Connect(robot->get_robot_state_output_port(), viewer->get_robot_state_input_port());
-    b.Connect(robot->get_tool_position_output_port(), viewer->get_tool_position_input_port());
-    b.Connect(*field_output, viewer->get_field_input_port());
-    b.Connect(controller->get_mode_output_port(), viewer->get_engaged_input_port());
-    b.Connect(controller->get_level_set_output_port(), viewer->get_level_set_input_port());
-    b.Connect(no_force->get_output_port(), viewer->get_user_force_input_port());
-    out.visualizer = viewer;
-  }
+  b.ExportOutput(field, "field");
+  b.ExportOutput(out.safety->get_mode_output_port(), "safety_mode");
+  b.ExportOutput(*markers.cloud_age, "cloud_age");
+  if (c.visualizer) AddViewer(&b, n, cycle, robot, field, no_force->get_output_port(), &out);
 
   const double threshold = constraints::ImplicitField(c.field).threshold();
   return LwrPhantomDeployDiagram{b.Build("lwr_phantom_deploy"),

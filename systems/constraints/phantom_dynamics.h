@@ -90,6 +90,9 @@ class PhantomDynamics final : public systems::LeafSystem {
   const Eigen::Vector3d& tangent_v() const { return tangent_v_; }
   const Eigen::Vector3d& normal() const { return normal_; }
 
+  /// The markers' rest points (3×M, in the order of options().marker_offsets): the reference a
+  /// marker fit of the phantom's template needs.
+  const Eigen::Matrix3Xd& marker_rest_positions() const { return marker_rest_; }
   /// The rest surface point at tangent coordinates (u, v) and the shape weight there (no checks).
   Eigen::Vector3d RestPoint(double u, double v) const;
   double Weight(double u, double v) const;
