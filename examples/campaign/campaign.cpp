@@ -289,86 +289,81 @@ json Stats(std::vector<double> v) {
 
 }  // namespace
 
-CampaignReport RunCampaign(const Campaign& c, Engine& engine, const CampaignOptions& options,
-                           const RunFunction& run_override) {
-  const CampaignSpec& spec = c.spec();
-  const fs::path out = options.out;
-  CampaignReport report;
-  report.total = c.num_runs();
+namespace {
 
-  std::map<std::size_t, RunResult> finished;
+// The root's view before the runs: the journal, the runs it holds, the runs still to do.
+struct JournalState {
   std::unique_ptr<Journal> journal;
+  std::map<std::size_t, RunResult> finished;
   std::vector<std::size_t> pending;
-  if (engine.is_root()) {
-    fs::create_directories(out);
-    const Journal::Mode mode = options.force    ? Journal::Mode::kOverwrite
-                               : options.resume ? Journal::Mode::kResume
-                                                : Journal::Mode::kCreate;
-    journal = std::make_unique<Journal>(out / (spec.name + ".journal"), c.JournalHeader(), mode);
-    for (const auto& r : journal->finished()) {
-      if (r.index < report.total) finished.emplace(r.index, r);
-    }
-    report.resumed = finished.size();
-    for (std::size_t i = 0; i < report.total && pending.size() < options.limit; ++i) {
-      if (finished.count(i) == 0) pending.push_back(i);
-    }
-  }
-  const fs::path log_dir = options.keep_logs ? out / (spec.name + "_logs") : fs::path();
-  if (!log_dir.empty()) fs::create_directories(log_dir);
-  const RunFunction run =
-      run_override ? run_override
-                   : RunFunction([&](std::size_t index) { return c.Run(index, log_dir); });
+};
 
-  const auto start = std::chrono::steady_clock::now();
-  auto last_report = start;
-  std::size_t last_count = 0;
-  if (options.progress != nullptr && engine.is_root()) {
-    *options.progress << "dac_campaign: " << spec.name << ": " << pending.size() << " of "
-                      << report.total << " runs to do (" << report.resumed << " in the journal), "
-                      << engine.workers() << " workers" << std::endl;
+JournalState OpenJournal(const Campaign& c, const CampaignOptions& options) {
+  JournalState s;
+  fs::create_directories(options.out);
+  const Journal::Mode mode = options.force    ? Journal::Mode::kOverwrite
+                             : options.resume ? Journal::Mode::kResume
+                                              : Journal::Mode::kCreate;
+  s.journal = std::make_unique<Journal>(options.out / (c.spec().name + ".journal"),
+                                        c.JournalHeader(), mode);
+  for (const auto& r : s.journal->finished()) {
+    if (r.index < c.num_runs()) s.finished.emplace(r.index, r);
   }
-  const ResultSink sink = [&](const RunResult& r) {
-    journal->Append(r);
-    finished[r.index] = r;
-    ++report.ran;
-    if (options.progress == nullptr) return;
+  for (std::size_t i = 0; i < c.num_runs() && s.pending.size() < options.limit; ++i) {
+    if (s.finished.count(i) == 0) s.pending.push_back(i);
+  }
+  return s;
+}
+
+// The progress lines: one at the start, then every ~5 % of the pending runs or 10 s.
+class Progress {
+ public:
+  Progress(std::ostream* out, std::size_t pending) : out_(out), pending_(pending) {}
+
+  void Start(const std::string& name, const CampaignReport& report, int workers) const {
+    if (out_ == nullptr) return;
+    *out_ << "dac_campaign: " << name << ": " << pending_ << " of " << report.total
+          << " runs to do (" << report.resumed << " in the journal), " << workers << " workers"
+          << std::endl;
+  }
+
+  void Finished(std::size_t ran) {
+    if (out_ == nullptr) return;
     const auto now = std::chrono::steady_clock::now();
-    const std::size_t step = std::max<std::size_t>(1, pending.size() / 20);
-    if (report.ran - last_count >= step || now - last_report >= std::chrono::seconds(10) ||
-        report.ran == pending.size()) {
-      const double elapsed = std::chrono::duration<double>(now - start).count();
-      const double eta = elapsed / static_cast<double>(report.ran) *
-                         static_cast<double>(pending.size() - report.ran);
-      *options.progress << "dac_campaign: " << report.ran << "/" << pending.size() << " runs ("
-                        << std::fixed << std::setprecision(0)
-                        << 100.0 * static_cast<double>(report.ran) /
-                               static_cast<double>(pending.size())
-                        << " %), " << std::setprecision(1) << elapsed << " s, ~" << eta << " s left"
-                        << std::defaultfloat << std::endl;
-      last_report = now;
-      last_count = report.ran;
+    const std::size_t step = std::max<std::size_t>(1, pending_ / 20);
+    if (ran - last_count_ < step && now - last_report_ < std::chrono::seconds(10) &&
+        ran != pending_) {
+      return;
     }
-  };
-  engine.Run(pending, run, sink);
-  if (!engine.is_root()) return report;
-
-  // The outputs, from every finished run, by run index.
-  std::vector<RunResult> results;
-  results.reserve(finished.size());
-  for (auto& [index, r] : finished) results.push_back(r);
-  report.complete = results.size() == report.total;
-  for (const auto& r : results) {
-    (r.ok ? report.ok : report.errors) += 1;
-    if (IsFailure(spec, r)) ++report.failures;
+    const double elapsed = std::chrono::duration<double>(now - start_).count();
+    const double eta = elapsed / static_cast<double>(ran) * static_cast<double>(pending_ - ran);
+    *out_ << "dac_campaign: " << ran << "/" << pending_ << " runs (" << std::fixed
+          << std::setprecision(0)
+          << 100.0 * static_cast<double>(ran) / static_cast<double>(pending_) << " %), "
+          << std::setprecision(1) << elapsed << " s, ~" << eta << " s left" << std::defaultfloat
+          << std::endl;
+    last_report_ = now;
+    last_count_ = ran;
   }
 
-  const fs::path table = out / (spec.name + ".csv");
-  WriteTable(c, results, table);
-  report.files.push_back(table);
+ private:
+  std::ostream* out_;
+  std::size_t pending_;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  std::chrono::steady_clock::time_point last_report_ = start_;
+  std::size_t last_count_ = 0;
+};
 
-  const std::size_t failure_column = static_cast<std::size_t>(
+std::size_t FailureColumn(const CampaignSpec& spec) {
+  return static_cast<std::size_t>(
       std::find(spec.metrics.begin(), spec.metrics.end(), spec.failure.metric) -
       spec.metrics.begin());
+}
+
+// Counts, the failure rule and the failure fraction.
+json SummaryHead(const Campaign& c, const CampaignReport& report,
+                 const std::vector<RunResult>& results) {
+  const CampaignSpec& spec = c.spec();
   json summary = json::object();
   summary["name"] = spec.name;
   summary["scenario"] = spec.scenario;
@@ -385,6 +380,11 @@ CampaignReport RunCampaign(const Campaign& c, Engine& engine, const CampaignOpti
       results.empty()
           ? json(nullptr)
           : json(static_cast<double>(report.failures) / static_cast<double>(results.size()));
+  return summary;
+}
+
+// Per metric, over the ok runs: count, min, mean, max, quantiles.
+json MetricStats(const CampaignSpec& spec, const std::vector<RunResult>& results) {
   json metrics = json::object();
   for (std::size_t m = 0; m < spec.metrics.size(); ++m) {
     std::vector<double> v;
@@ -393,9 +393,13 @@ CampaignReport RunCampaign(const Campaign& c, Engine& engine, const CampaignOpti
     }
     metrics[spec.metrics[m]] = Stats(v);
   }
-  summary["metrics"] = metrics;
+  return metrics;
+}
 
-  // Influence: |Spearman| between each parameter and the failure metric over the ok runs.
+// Influence: |Spearman| between each parameter and the failure metric over the ok runs.
+json Influence(const Campaign& c, const std::vector<RunResult>& results) {
+  const CampaignSpec& spec = c.spec();
+  const std::size_t failure_column = FailureColumn(spec);
   json influence = json::object();
   for (std::size_t p = 0; p < spec.parameters.size(); ++p) {
     std::vector<double> x, y;
@@ -410,12 +414,13 @@ CampaignReport RunCampaign(const Campaign& c, Engine& engine, const CampaignOpti
     const double rho = Spearman(x, y);
     influence[spec.parameters[p].key] = std::isfinite(rho) ? json(std::fabs(rho)) : json(nullptr);
   }
-  summary["influence"] = influence;
-  summary["influence_definition"] =
-      "|Spearman rank correlation| of the parameter with " + spec.failure.metric + " (ok runs)";
-  if (!spec.map.empty()) summary["map"] = spec.map;  // the failure map's axes
+  return influence;
+}
 
-  // The worst runs: errors first, then by the failure metric (lowest if `below`).
+// The worst runs: errors first, then by the failure metric (lowest if `below`).
+std::vector<const RunResult*> WorstFirst(const CampaignSpec& spec,
+                                         const std::vector<RunResult>& results) {
+  const std::size_t failure_column = FailureColumn(spec);
   std::vector<const RunResult*> order;
   for (const auto& r : results) order.push_back(&r);
   auto badness = [&](const RunResult* r) {
@@ -426,6 +431,16 @@ CampaignReport RunCampaign(const Campaign& c, Engine& engine, const CampaignOpti
   };
   std::stable_sort(order.begin(), order.end(),
                    [&](const RunResult* a, const RunResult* b) { return badness(a) < badness(b); });
+  return order;
+}
+
+// Writes the `worst` worst runs' configs into DIR/N_worst (emptied first); returns their summary
+// entries.
+json WriteWorstRuns(const Campaign& c, const std::vector<RunResult>& results, const fs::path& out,
+                    CampaignReport* report) {
+  const CampaignSpec& spec = c.spec();
+  const std::size_t failure_column = FailureColumn(spec);
+  const std::vector<const RunResult*> order = WorstFirst(spec, results);
   const fs::path worst_dir = out / (spec.name + "_worst");
   fs::remove_all(worst_dir);
   json worst = json::array();
@@ -435,7 +450,7 @@ CampaignReport RunCampaign(const Campaign& c, Engine& engine, const CampaignOpti
     const RunResult& r = *order[k];
     const fs::path config = worst_dir / ("run_" + std::to_string(r.index) + ".json");
     examples::WriteJson(c.RunConfig(r.index), config.string());
-    report.files.push_back(config);
+    report->files.push_back(config);
     json w = {{"run", r.index},
               {"point", c.point_of(r.index)},
               {"replicate", c.replicate_of(r.index)},
@@ -452,7 +467,20 @@ CampaignReport RunCampaign(const Campaign& c, Engine& engine, const CampaignOpti
     w["parameters"] = params;
     worst.push_back(w);
   }
-  summary["worst"] = worst;
+  return worst;
+}
+
+// N.summary.json (campaign.h), with the worst runs' configs.
+fs::path WriteSummary(const Campaign& c, const std::vector<RunResult>& results, const fs::path& out,
+                      CampaignReport* report) {
+  const CampaignSpec& spec = c.spec();
+  json summary = SummaryHead(c, *report, results);
+  summary["metrics"] = MetricStats(spec, results);
+  summary["influence"] = Influence(c, results);
+  summary["influence_definition"] =
+      "|Spearman rank correlation| of the parameter with " + spec.failure.metric + " (ok runs)";
+  if (!spec.map.empty()) summary["map"] = spec.map;  // the failure map's axes
+  summary["worst"] = WriteWorstRuns(c, results, out, report);
   json errors = json::array();
   for (const auto& r : results) {
     if (!r.ok && errors.size() < 50) errors.push_back({{"run", r.index}, {"error", r.error}});
@@ -461,17 +489,62 @@ CampaignReport RunCampaign(const Campaign& c, Engine& engine, const CampaignOpti
   summary["identity"] =
       "the table is the same row for row for any engine and worker count, except wall_time_s and "
       "the timing metrics (realtime_factor, wall_time_s)";
-  const fs::path summary_path = out / (spec.name + ".summary.json");
-  examples::WriteJson(summary, summary_path.string());
-  report.files.push_back(summary_path);
+  const fs::path path = out / (spec.name + ".summary.json");
+  examples::WriteJson(summary, path.string());
+  report->files.push_back(path);
+  return path;
+}
 
-  if (!options.no_plots && !results.empty()) {
-    const std::string prefix = (out / spec.name).string();
-    examples::RunPlotScript("plot_campaign.py", {"--csv", table.string(), "--summary",
-                                                 summary_path.string(), "--out", prefix});
-    report.files.push_back(prefix + "_scatter.png");
-    report.files.push_back(prefix + "_failure_map.png");
+// The counts over every finished run (by run index) and the outputs: table, summary, plots.
+void WriteOutputs(const Campaign& c, const std::map<std::size_t, RunResult>& finished,
+                  const CampaignOptions& options, CampaignReport* report) {
+  const CampaignSpec& spec = c.spec();
+  std::vector<RunResult> results;
+  results.reserve(finished.size());
+  for (const auto& [index, r] : finished) results.push_back(r);
+  report->complete = results.size() == report->total;
+  for (const auto& r : results) {
+    (r.ok ? report->ok : report->errors) += 1;
+    if (IsFailure(spec, r)) ++report->failures;
   }
+  const fs::path table = options.out / (spec.name + ".csv");
+  WriteTable(c, results, table);
+  report->files.push_back(table);
+  const fs::path summary = WriteSummary(c, results, options.out, report);
+  if (!options.no_plots && !results.empty()) {
+    const std::string prefix = (options.out / spec.name).string();
+    examples::RunPlotScript("plot_campaign.py", {"--csv", table.string(), "--summary",
+                                                 summary.string(), "--out", prefix});
+    report->files.push_back(prefix + "_scatter.png");
+    report->files.push_back(prefix + "_failure_map.png");
+  }
+}
+
+}  // namespace
+
+CampaignReport RunCampaign(const Campaign& c, Engine& engine, const CampaignOptions& options,
+                           const RunFunction& run_override) {
+  CampaignReport report;
+  report.total = c.num_runs();
+  JournalState state;
+  if (engine.is_root()) {
+    state = OpenJournal(c, options);
+    report.resumed = state.finished.size();
+  }
+  const fs::path log_dir = options.keep_logs ? options.out / (c.spec().name + "_logs") : fs::path();
+  if (!log_dir.empty()) fs::create_directories(log_dir);
+  const RunFunction run =
+      run_override ? run_override
+                   : RunFunction([&](std::size_t index) { return c.Run(index, log_dir); });
+
+  Progress progress(engine.is_root() ? options.progress : nullptr, state.pending.size());
+  progress.Start(c.spec().name, report, engine.workers());
+  engine.Run(state.pending, run, [&](const RunResult& r) {
+    state.journal->Append(r);
+    state.finished[r.index] = r;
+    progress.Finished(++report.ran);
+  });
+  if (engine.is_root()) WriteOutputs(c, state.finished, options, &report);
   return report;
 }
 
