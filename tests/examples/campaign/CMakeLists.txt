@@ -3,7 +3,8 @@ foreach(_t campaign_spec campaign_design campaign_run_result campaign_local_engi
            campaign_journal campaign_statistics campaign)
   dac_add_test(test_${_t} SOURCES ${_t}_test.cpp LIBS dac_campaign_core)
 endforeach()
-add_dependencies(test_campaign dac_lwr_phantom dac_campaign)  # the example reruns a worst config
+# The examples a worst config is rerun with (dac_lwr_phantom, dac_planar_known, dac_planar_unknown).
+add_dependencies(test_campaign dac_lwr_phantom dac_planar_known dac_planar_unknown dac_campaign)
 
 # dac_campaign killed with SIGKILL and resumed; and across a real `mpirun -n N`: the table, the
 # engine (its probe program, with fault injection) and a bad spec on every rank. Label mpi; the
