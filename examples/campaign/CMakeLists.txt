@@ -3,7 +3,8 @@
 # Included as "examples/campaign/...", like common/ (examples/CMakeLists.txt).
 file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR} ${DAC_EXAMPLES_INCLUDE_DIR}/examples/campaign SYMBOLIC)
 add_library(dac_campaign_core STATIC spec.cpp design.cpp run_result.cpp local_engine.cpp
-                                     statistics.cpp journal.cpp scenario.cpp campaign.cpp)
+                                     statistics.cpp journal.cpp folder_lock.cpp scenario.cpp
+                                     campaign.cpp)
 target_link_libraries(dac_campaign_core PUBLIC dac_experiment_common Threads::Threads)
 dac_set_warnings(dac_campaign_core)
 

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "examples/campaign/folder_lock.h"
 #include "examples/campaign/journal.h"
 #include "examples/campaign/statistics.h"
 #include "examples/common/output_files.h"
@@ -300,7 +301,6 @@ struct JournalState {
 
 JournalState OpenJournal(const Campaign& c, const CampaignOptions& options) {
   JournalState s;
-  fs::create_directories(options.out);
   const Journal::Mode mode = options.force    ? Journal::Mode::kOverwrite
                              : options.resume ? Journal::Mode::kResume
                                               : Journal::Mode::kCreate;
@@ -526,12 +526,15 @@ CampaignReport RunCampaign(const Campaign& c, Engine& engine, const CampaignOpti
                            const RunFunction& run_override) {
   CampaignReport report;
   report.total = c.num_runs();
+  const fs::path log_dir = options.keep_logs ? options.out / (c.spec().name + "_logs") : fs::path();
+  // The root takes the folder before any process writes into it; if it cannot, every one stops.
+  std::unique_ptr<FolderLock> lock;
   JournalState state;
-  if (engine.is_root()) {
+  engine.OnRoot([&] {
+    lock = std::make_unique<FolderLock>(options.out);
     state = OpenJournal(c, options);
     report.resumed = state.finished.size();
-  }
-  const fs::path log_dir = options.keep_logs ? options.out / (c.spec().name + "_logs") : fs::path();
+  });
   if (!log_dir.empty()) fs::create_directories(log_dir);
   const RunFunction run =
       run_override ? run_override

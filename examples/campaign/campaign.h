@@ -16,7 +16,9 @@
 /// error or a diverged run (a non-finite tool position or torque in the log) is a failed result
 /// with its text.
 ///
-/// RunCampaign writes into DIR (options.out), with N = spec.name:
+/// RunCampaign owns DIR (options.out) while it runs: the root process takes DIR/.campaign.lock
+/// (folder_lock.h) before any process writes, and a second campaign on DIR is refused, naming
+/// the first. It writes, with N = spec.name:
 ///   N.journal       during the campaign, one line per finished run (journal.h)
 ///   N.csv           at the end, every finished run by run index: run, point, replicate, seed,
 ///                   each parameter, each metric, ok, error, wall_time_s
@@ -104,8 +106,9 @@ struct CampaignReport {
 };
 
 /// Runs the campaign's pending runs on `engine` (`run`: Campaign::Run unless given, e.g. a
-/// test's fault injection) and, on the root process, writes the outputs. Throws before any run
-/// for a journal that exists without resume/force or belongs to another campaign.
+/// test's fault injection) and, on the root process, writes the outputs. Throws before any run,
+/// on every process (Engine::OnRoot), for a folder another campaign holds, a journal that exists
+/// without resume/force, or one that belongs to another campaign.
 CampaignReport RunCampaign(const Campaign& campaign, Engine& engine, const CampaignOptions& options,
                            const RunFunction& run = {});
 

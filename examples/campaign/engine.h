@@ -53,6 +53,12 @@ class Engine {
   /// done.
   virtual void Run(const std::vector<std::size_t>& pending, const RunFunction& run,
                    const ResultSink& sink) = 0;
+  /// Calls `step` on the root process only and tells every process how it went: if it threw
+  /// there, it throws on every process (the root rethrows its exception, the others throw
+  /// std::runtime_error with its message). Every process calls it, before Run: the campaign
+  /// takes its folder (the lock, the journal) here, so that no process writes before the root
+  /// owns the folder and every process stops, each with the root's error, if it cannot.
+  virtual void OnRoot(const std::function<void()>& step) { step(); }
   virtual int workers() const = 0;
   virtual bool is_root() const { return true; }  // the process that writes the outputs
 };

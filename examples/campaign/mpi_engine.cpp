@@ -205,7 +205,9 @@ class MpiEngine final : public Engine {
   }
 
   ~MpiEngine() override {
-    if (std::uncaught_exceptions() > 0 && size_ > 1) return;  // the launcher ends the others
+    // Destroyed by an exception that not every rank has (the launcher ends the others): no
+    // MPI_Finalize, which would wait for them. One that OnRoot gave every rank: finalise.
+    if (std::uncaught_exceptions() > 0 && size_ > 1 && !stopped_together_) return;
     if (comm_ != MPI_COMM_NULL) MPI_Comm_free(&comm_);
     int finalized = 0;
     MPI_Finalized(&finalized);
@@ -222,6 +224,35 @@ class MpiEngine final : public Engine {
     } else {
       RunWorker(run);
     }
+  }
+
+  void OnRoot(const std::function<void()>& step) override {
+    if (std::this_thread::get_id() != thread_) {
+      throw std::logic_error(Where() +
+                             ": OnRoot must be called from the thread that made the engine");
+    }
+    std::exception_ptr failure;
+    std::string error;  // rank 0's error; empty: the step succeeded
+    if (rank_ == 0) {
+      try {
+        step();
+      } catch (const std::exception& e) {
+        failure = std::current_exception();
+        error = *e.what() != '\0' ? e.what() : "an exception without a message";
+      } catch (...) {
+        failure = std::current_exception();
+        error = "unknown exception";
+      }
+    }
+    std::uint64_t length = error.size();
+    Check(MPI_Bcast(&length, 1, MPI_UINT64_T, 0, comm_), "MPI_Bcast of rank 0's start");
+    if (length == 0) return;
+    error.resize(static_cast<std::size_t>(length));
+    Check(MPI_Bcast(error.data(), static_cast<int>(length), MPI_CHAR, 0, comm_),
+          "MPI_Bcast of rank 0's error");
+    stopped_together_ = true;  // every rank knows and stops: the destructor may finalise
+    if (failure) std::rethrow_exception(failure);
+    throw std::runtime_error(Where() + ": rank 0 stopped before any run: " + error);
   }
 
   int workers() const override { return total_workers_; }
@@ -404,6 +435,7 @@ class MpiEngine final : public Engine {
   int size_ = 1;
   int total_workers_ = 0;
   bool owns_mpi_ = false;
+  bool stopped_together_ = false;  // OnRoot's step failed, and every rank knows it
   MPI_Comm comm_ = MPI_COMM_NULL;
   std::vector<int> slots_;
   std::thread::id thread_;

@@ -23,12 +23,18 @@
 /// Only rank 0 calls the sink (is_root()); on the other ranks Run ignores `pending` (rank 0 reads
 /// the journal and knows what is left) and returns when rank 0 has no more work. A run that
 /// throws is reported as a failed result naming the rank. An MPI call that fails throws
-/// std::runtime_error naming the rank, the call and MPI's error string. After a Run that
-/// completed on every rank the destructor calls MPI_Finalize; when it is destroyed by an
-/// exception it does not (MPI_Finalize would wait for ranks that are still running), so the
-/// process exits with its error and the launcher ends the other ranks.
+/// std::runtime_error naming the rank, the call and MPI's error string.
 ///
-/// Run must be called from the thread that constructed the engine.
+/// OnRoot (engine.h) runs its step on rank 0 and broadcasts the outcome (MPI_Bcast of its error
+/// text, empty when it succeeded): a failure there throws on every rank, the others naming rank
+/// 0 and its error, and every rank stops by itself.
+///
+/// After a Run that completed on every rank, or an OnRoot whose failure every rank got, the
+/// destructor calls MPI_Finalize; when it is destroyed by another exception it does not
+/// (MPI_Finalize would wait for ranks that are still running), so the process exits with its
+/// error and the launcher ends the other ranks.
+///
+/// Run and OnRoot must be called from the thread that constructed the engine.
 
 #include <memory>
 

@@ -7,7 +7,8 @@ endforeach()
 add_dependencies(test_campaign dac_lwr_phantom dac_planar_known dac_planar_unknown dac_campaign)
 
 # dac_campaign killed with SIGKILL and resumed; and across a real `mpirun -n N`: the table, the
-# engine (its probe program, with fault injection) and a bad spec on every rank. Label mpi; the
+# engine (its probe program, with fault injection) and a bad spec on every rank; two campaigns
+# on one folder (the lock, also under mpirun). Label mpi; the
 # MPI cases skip in a build without MPI.
 find_package(MPI COMPONENTS C)
 set(_mpiexec "")
@@ -16,7 +17,7 @@ if(MPI_C_FOUND)
   add_executable(campaign_mpi_probe campaign_mpi_probe.cpp)
   dac_link_executable(campaign_mpi_probe dac_campaign_mpi MPI::MPI_C)
 endif()
-foreach(_t campaign_resume campaign_mpi)
+foreach(_t campaign_resume campaign_mpi campaign_lock)
   dac_add_test(test_${_t} SOURCES ${_t}_test.cpp LIBS dac_campaign_core LABELS mpi TIMEOUT 120)
   target_compile_definitions(test_${_t} PRIVATE DAC_MPIEXEC="${_mpiexec}")
   add_dependencies(test_${_t} dac_campaign)
