@@ -7,6 +7,7 @@
 #include <iomanip>
 #include <map>
 #include <ostream>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
@@ -186,6 +187,24 @@ examples::ConfigTree Campaign::RunTree(std::size_t index) const {
   const std::uint64_t seed = seed_of(index);
   for (const auto& key : seed_keys_) Assign(tree.root, key, seed, tree.source, key);
   return tree;
+}
+
+std::size_t Campaign::BuildDistinctRuns() const {
+  std::set<std::vector<json>> built;
+  for (std::size_t point = 0; point < design_.size(); ++point) {
+    std::vector<json> files;  // the point's non-numeric values, the rest null
+    for (const json& v : design_.points[point]) files.push_back(v.is_number() ? json() : v);
+    if (!built.insert(files).second) continue;
+    const std::size_t index = point * static_cast<std::size_t>(spec_.seeds);
+    const examples::ConfigTree tree = RunTree(index);
+    try {
+      scenario_->Build(tree);
+    } catch (const std::exception& e) {
+      throw ConfigError(tree.source + ": run " + std::to_string(index) +
+                        " does not build: " + e.what());
+    }
+  }
+  return built.size();
 }
 
 json Campaign::RunConfig(std::size_t index) const { return scenario_->Effective(RunTree(index)); }

@@ -83,6 +83,13 @@ class Campaign {
   examples::ConfigTree RunTree(std::size_t index) const;
   /// The run's full effective config (a `--config` file for the example program).
   nlohmann::json RunConfig(std::size_t index) const;
+  /// The --dry-run's second half: builds the diagram of the first run of every distinct
+  /// combination of the non-numeric parameter values (strings: file names and choices;
+  /// booleans; lists) — with no such parameter, run 0 alone, which covers base and the defaults.
+  /// A numeric value opens no file, so every file any run reads is opened. Throws
+  /// examples::ConfigError naming the spec, the run index, its point's values and the builder's
+  /// error (which names the key and the file). Returns how many runs it built.
+  std::size_t BuildDistinctRuns() const;
   /// Simulates run `index`; never throws. With `log_dir`, writes its log as run_<index>.csv.
   RunResult Run(std::size_t index, const std::filesystem::path& log_dir = {}) const;
   /// What the journal's header holds: the campaign's identity (scenario, base, design, seeds,

@@ -48,7 +48,9 @@ int main(int argc, char** argv) {
   app.add_flag("--no-plots", options.no_plots, "skip the matplotlib plots");
   app.add_option("--limit", limit, "run only the first K pending runs (tests)")
       ->check(CLI::PositiveNumber);
-  app.add_flag("--dry-run", dry_run, "validate the spec and print the design's size");
+  app.add_flag("--dry-run", dry_run,
+               "validate the spec, build the first run of each distinct combination of its "
+               "non-numeric values (opening every file a run reads), print the design's size");
   CLI11_PARSE(app, argc, argv);
   if (limit > 0) options.limit = limit;
   options.progress = &std::cerr;
@@ -58,10 +60,12 @@ int main(int argc, char** argv) {
     }
     const cp::Campaign campaign(cp::LoadSpec(spec_file));
     if (dry_run) {
+      const std::size_t built = campaign.BuildDistinctRuns();
       std::cout << "dac_campaign: " << campaign.spec().name << ": valid; "
                 << campaign.design().size() << " points x " << campaign.spec().seeds
                 << " seeds = " << campaign.num_runs() << " runs of "
-                << campaign.scenario().program() << "\n";
+                << campaign.scenario().program() << "; " << built
+                << (built == 1 ? " run" : " distinct runs") << " built (every file opened)\n";
       return;
     }
     const std::unique_ptr<cp::Engine> engine = MakeEngine(workers);

@@ -24,6 +24,10 @@ class ScenarioOf final : public Scenario {
     return ex::DumpConfig(Read(tree));
   }
 
+  void Build(const ex::ConfigTree& tree) const override {
+    static_cast<void>(ex::MakeExperimentRun(Read(tree)));
+  }
+
   ex::SimulationResult Simulate(const ex::ConfigTree& tree) const override {
     ex::SimulateOptions options;
     options.snapshots = false;

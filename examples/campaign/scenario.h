@@ -28,6 +28,9 @@ class Scenario {
   /// Reads `tree` over the defaults (throws examples::ConfigError naming the key) and returns
   /// the effective config.
   virtual nlohmann::json Effective(const examples::ConfigTree& tree) const = 0;
+  /// Reads `tree` and builds the run's diagram, which opens every file the run reads (the arm's
+  /// URDF, a surface template); throws the builder's error (which names the key and the file).
+  virtual void Build(const examples::ConfigTree& tree) const = 0;
   /// Reads `tree`, builds the diagram and simulates it without files or snapshots.
   virtual examples::SimulationResult Simulate(const examples::ConfigTree& tree) const = 0;
 };

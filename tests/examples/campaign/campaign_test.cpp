@@ -298,12 +298,55 @@ TEST(Campaign, ProgramDryRunPrintsTheSizeAndABadSpecStopsBeforeAnyRun) {
                                                  " --dry-run --out " + (out / "o").string());
   EXPECT_EQ(dry.exit_code, 0) << dry.output;
   EXPECT_NE(dry.output.find("3 points x 2 seeds = 6 runs"), std::string::npos) << dry.output;
+  EXPECT_NE(dry.output.find("1 run built (every file opened)"), std::string::npos) << dry.output;
   EXPECT_FALSE(fs::exists(out / "o"));
   const auto bad = examples::testing::RunProcess(program + (out / "bad.yaml").string() + " --out " +
                                                  (out / "o").string());
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_NE(bad.output.find("'design_points'"), std::string::npos) << bad.output;
   EXPECT_FALSE(fs::exists(out / "o" / "tiny.journal"));
+}
+
+// --dry-run builds the first run of every distinct combination of the non-numeric values: a
+// file that a run would fail to open stops it, naming the run, the key and the file, before any
+// run and without an output folder.
+TEST(Campaign, ProgramDryRunOpensEveryFileARunReads) {
+  const fs::path out = OutputDir("campaign_dry_run_files");
+  const std::string urdf = std::string(DAC_SOURCE_DIR) + "/systems/multibody/models/lwr4plus.urdf";
+  struct Case {
+    const char* name;
+    std::string yaml;
+    std::vector<std::string> expected;  // in the message
+  };
+  const std::vector<Case> cases = {
+      // Grid (arm.urdf, sensor.latency), the last key fastest: points 0, 1 the good URDF, point
+      // 2 the first with the missing one; 2 seeds, so run 4.
+      {"urdf_value",
+       "name: files\nscenario: lwr_phantom\nparameters:\n  arm.urdf: {values: [" + urdf +
+           ", /no/such.urdf]}\n  sensor.latency: {range: [0, 0.05]}\n"
+           "design: {type: grid, levels: 2}\nseeds: 2\nmetrics: [min_clearance_m]\n",
+       {"files.yaml (point 2: arm.urdf = \"/no/such.urdf\"", "run 4 does not build",
+        "'arm.urdf' = '/no/such.urdf'", "cannot open '/no/such.urdf'"}},
+      // A file in base: every run reads it, run 0 names it.
+      {"template_in_base",
+       "name: files\nscenario: planar_known\nbase: {template_file: /no/such/template.csv}\n"
+       "parameters:\n  x_task.amplitude: {values: [0.08, 0.1]}\ndesign: {type: grid}\n"
+       "metrics: [min_clearance_m]\n",
+       {"run 0 does not build", "'template_file'", "/no/such/template.csv"}},
+  };
+  const std::string program = std::string(DAC_BINARY_DIR) + "/bin/dac_campaign ";
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    std::ofstream(out / "files.yaml") << c.yaml;
+    const auto dry = examples::testing::RunProcess(program + (out / "files.yaml").string() +
+                                                   " --dry-run --out " + (out / "o").string());
+    EXPECT_EQ(dry.exit_code, 1) << dry.output;
+    for (const std::string& e : c.expected) {
+      EXPECT_NE(dry.output.find(e), std::string::npos) << e << "\n" << dry.output;
+    }
+    EXPECT_EQ(dry.output.find("valid;"), std::string::npos) << dry.output;
+    EXPECT_FALSE(fs::exists(out / "o"));
+  }
 }
 
 }  // namespace
