@@ -523,6 +523,10 @@ void WriteOutputs(const Campaign& c, const std::map<std::size_t, RunResult>& fin
   for (const auto& [index, r] : finished) results.push_back(r);
   report->complete = results.size() == report->total;
   for (const auto& r : results) {
+    if (!r.ok && report->errors == 0) {
+      report->first_error_run = r.index;
+      report->first_error = r.error;
+    }
     (r.ok ? report->ok : report->errors) += 1;
     if (IsFailure(spec, r)) ++report->failures;
   }

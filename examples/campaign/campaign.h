@@ -108,6 +108,8 @@ struct CampaignReport {
   std::size_t resumed = 0;                       ///< finished before (from the journal)
   std::size_t ran = 0;                           ///< finished by this call
   std::size_t ok = 0, errors = 0, failures = 0;  ///< over all finished runs
+  std::size_t first_error_run = 0;               ///< the lowest errored run (errors > 0)
+  std::string first_error;                       ///< its error text
   bool complete = false;
   std::vector<std::filesystem::path> files;
 };

@@ -29,6 +29,35 @@ std::unique_ptr<cp::Engine> MakeEngine(int workers) {
   return cp::MakeLocalEngine(workers);
 }
 
+// --dry-run: the spec checked, every distinct run built; the design's size.
+void DryRun(const cp::Campaign& campaign) {
+  const std::size_t built = campaign.BuildDistinctRuns();
+  std::cout << "dac_campaign: " << campaign.spec().name << ": valid; " << campaign.design().size()
+            << " points x " << campaign.spec().seeds << " seeds = " << campaign.num_runs()
+            << " runs of " << campaign.scenario().program() << "; " << built
+            << (built == 1 ? " run" : " distinct runs") << " built (every file opened)\n";
+}
+
+void PrintReport(const cp::Campaign& campaign, const cp::CampaignReport& report) {
+  std::cout << "dac_campaign: " << campaign.spec().name << ": " << report.ran << " runs now, "
+            << report.resumed << " from the journal, " << (report.ok + report.errors) << "/"
+            << report.total << " finished (" << report.errors << " errors, " << report.failures
+            << " failures)" << (report.complete ? "" : ", INCOMPLETE") << "\nfiles:\n";
+  for (const auto& f : report.files) std::cout << "  " << f.string() << "\n";
+}
+
+// A campaign whose finished runs all errored measured nothing: an error (after the outputs),
+// with the count and the first error. Some errors among ok runs are results: exit 0.
+void CheckNotAllErrored(const cp::CampaignReport& report) {
+  if (report.ok > 0 || report.errors == 0) return;
+  const std::string of = report.errors < report.total
+                             ? " (of " + std::to_string(report.total) + " in the design)"
+                             : "";
+  throw std::runtime_error("all " + std::to_string(report.errors) + " finished runs errored" + of +
+                           "; the first, run " + std::to_string(report.first_error_run) + ": " +
+                           report.first_error);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -51,6 +80,12 @@ int main(int argc, char** argv) {
   app.add_flag("--dry-run", dry_run,
                "validate the spec, build the first run of each distinct combination of its "
                "non-numeric values (opening every file a run reads), print the design's size");
+  app.footer(
+      "Exit status: 0 when the campaign ran, also if some runs errored (each is a result: counted "
+      "in the last line, in the table and in the summary's errors); non-zero for a bad command "
+      "line or spec, a folder another campaign holds, a journal refused, or a campaign whose "
+      "finished runs all errored (after writing its outputs; the message gives the count and the "
+      "first error).");
   CLI11_PARSE(app, argc, argv);
   if (limit > 0) options.limit = limit;
   options.progress = &std::cerr;
@@ -59,22 +94,12 @@ int main(int argc, char** argv) {
       throw std::invalid_argument("--resume and --force exclude each other");
     }
     const cp::Campaign campaign(cp::LoadSpec(spec_file));
-    if (dry_run) {
-      const std::size_t built = campaign.BuildDistinctRuns();
-      std::cout << "dac_campaign: " << campaign.spec().name << ": valid; "
-                << campaign.design().size() << " points x " << campaign.spec().seeds
-                << " seeds = " << campaign.num_runs() << " runs of "
-                << campaign.scenario().program() << "; " << built
-                << (built == 1 ? " run" : " distinct runs") << " built (every file opened)\n";
-      return;
-    }
-    const std::unique_ptr<cp::Engine> engine = MakeEngine(workers);
+    if (dry_run) return DryRun(campaign);
+    std::unique_ptr<cp::Engine> engine = MakeEngine(workers);
     const cp::CampaignReport report = cp::RunCampaign(campaign, *engine, options);
     if (!engine->is_root()) return;
-    std::cout << "dac_campaign: " << campaign.spec().name << ": " << report.ran << " runs now, "
-              << report.resumed << " from the journal, " << (report.ok + report.errors) << "/"
-              << report.total << " finished (" << report.errors << " errors, " << report.failures
-              << " failures)" << (report.complete ? "" : ", INCOMPLETE") << "\nfiles:\n";
-    for (const auto& f : report.files) std::cout << "  " << f.string() << "\n";
+    PrintReport(campaign, report);
+    engine.reset();  // every rank has finished its runs: finalise MPI before an error
+    CheckNotAllErrored(report);
   });
 }

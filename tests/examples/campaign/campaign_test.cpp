@@ -349,5 +349,35 @@ TEST(Campaign, ProgramDryRunOpensEveryFileARunReads) {
   }
 }
 
+// The program's exit status: a campaign whose runs all error measured nothing (exit 1, after its
+// outputs, with the count and the first error); one whose runs partly error ran (exit 0, the
+// errors counted).
+TEST(Campaign, ProgramExitsNonZeroWhenEveryRunErrorsAndZeroWhenSomeDo) {
+  const fs::path out = OutputDir("campaign_all_errored");
+  const std::string good = "[0, 0.6, 0, -1.2, 0, 1.1, 0]";
+  // Two or three joints for a seven-joint arm: the builder rejects them (arm.initial_positions).
+  const auto spec = [](const std::string& values) {
+    return "name: errors\nscenario: lwr_phantom\nbase: {run: {duration: 0.3}}\nparameters:\n"
+           "  arm.initial_positions: {values: " +
+           values + "}\ndesign: {type: grid}\nmetrics: [min_clearance_m]\n";
+  };
+  const std::string program = std::string(DAC_BINARY_DIR) + "/bin/dac_campaign ";
+  std::ofstream(out / "all.yaml") << spec("[[0, 0], [0, 0, 0]]");
+  const auto all = examples::testing::RunProcess(program + (out / "all.yaml").string() +
+                                                 " --no-plots --out " + (out / "all").string());
+  EXPECT_EQ(all.exit_code, 1) << all.output;
+  EXPECT_NE(all.output.find("dac_campaign: error: all 2 finished runs errored; the first, run 0: "
+                            "'arm.initial_positions' has 2 entries"),
+            std::string::npos)
+      << all.output;
+  EXPECT_EQ(ReadCsv(out / "all" / "errors.csv").size(), 3u);  // the outputs are written first
+
+  std::ofstream(out / "some.yaml") << spec("[" + good + ", [0, 0]]");
+  const auto some = examples::testing::RunProcess(program + (out / "some.yaml").string() +
+                                                  " --no-plots --out " + (out / "some").string());
+  EXPECT_EQ(some.exit_code, 0) << some.output;
+  EXPECT_NE(some.output.find("2/2 finished (1 errors,"), std::string::npos) << some.output;
+}
+
 }  // namespace
 }  // namespace dac::campaign
