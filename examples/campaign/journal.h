@@ -10,6 +10,9 @@
 /// telling --resume or --force), kResume (read it; a missing file starts a new one), kOverwrite
 /// (start over). On resume the header must match this campaign's (else an error naming the
 /// journal: its spec changed); a malformed complete line is an error naming the file and line.
+///
+/// A journal has one writer: RunCampaign opens it only while it holds the folder's lock
+/// (folder_lock.h).
 
 #include <filesystem>
 #include <string>

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "campaign_process.h"
+#include "examples/campaign/folder_lock.h"
 
 namespace dac::examples {
 namespace {
@@ -100,6 +101,34 @@ void ExpectValidCompleteJournal(const fs::path& journal) {
   }
   EXPECT_EQ(indices.size(), kRuns);
   EXPECT_EQ(JournalRuns(journal).size(), kRuns);
+}
+
+// The lock belongs to the open file: a second FolderLock of the same process is refused (naming
+// this process) until the first lets go. A line that is not the holder's (here overwritten with
+// text) is reported as such, the lock still held.
+TEST(CampaignLock, ASecondHolderInOneProcessIsRefusedUntilTheFirstLetsGo) {
+  const auto dir = OutputDir("campaign_lock_in_process");
+  const auto refusal = [&] {
+    try {
+      campaign::FolderLock second(dir);
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("taken");
+  };
+  {
+    const campaign::FolderLock first(dir);
+    EXPECT_NE(refusal().find("is in use by another campaign, pid " + std::to_string(getpid())),
+              std::string::npos)
+        << refusal();
+    WriteText(dir / ".campaign.lock", "not a holder's line");
+    EXPECT_NE(
+        refusal().find("a process that has not written its details into '" +
+                       (dir / ".campaign.lock").string() + "' (it holds: 'not a holder's line')"),
+        std::string::npos)
+        << refusal();
+  }
+  EXPECT_EQ(refusal(), "taken");
 }
 
 TEST(CampaignLock, TwoCampaignsStartedTogetherOnOneFolderOneRunsTheOtherNamesIt) {
