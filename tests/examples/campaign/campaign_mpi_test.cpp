@@ -1,7 +1,8 @@
 // dac_campaign across the ranks of a real `mpirun -n N` on this machine (examples/campaign/
 // mpi_engine.h): the same table as the local thread pool, run for run; every run once with the
 // work spread over the ranks, a throwing run reported as a failed result naming its rank, every
-// rank finalised; and a bad spec stopping every rank before any run, without a hang.
+// rank finalised; a bad spec stopping every rank before any run, without a hang; and a campaign
+// whose runs all error failing the job.
 #include <gtest/gtest.h>
 
 #include <map>
@@ -148,6 +149,26 @@ TEST(CampaignMpi, SingletonsOfALauncherMpiCannotReachStopBeforeAnyRun) {
             std::string::npos)
       << r.output;
   EXPECT_FALSE(std::filesystem::exists(dir / "out" / "tiny.journal"));
+}
+
+// Every run errors (two joints for a seven-joint arm): the job fails with rank 0's count and
+// first error, once, after the outputs.
+TEST(CampaignMpi, EveryRunErroredFailsTheJobAfterTheOutputs) {
+  DAC_SKIP_WITHOUT_MPI();
+  const auto dir = OutputDir("campaign_mpi_all_errored");
+  WriteText(dir / "errors.yaml",
+            "name: errors\nscenario: lwr_phantom\nbase: {run: {duration: 0.3}}\nparameters:\n"
+            "  arm.initial_positions: {values: [[0, 0], [0, 0, 0]]}\ndesign: {type: grid}\n"
+            "metrics: [min_clearance_m]\n");
+  const auto r =
+      RunProcess(MpiRun(2) + ExamplePath("dac_campaign") + " " + (dir / "errors.yaml").string() +
+                 " --no-plots --out " + (dir / "out").string());
+  EXPECT_NE(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.exit_code, 124) << "timed out (a rank hung)\n" << r.output;
+  EXPECT_EQ(Count(r.output, "dac_campaign: error: all 2 finished runs errored; the first, run 0: "),
+            1)
+      << r.output;
+  EXPECT_TRUE(std::filesystem::exists(dir / "out" / "errors.csv"));
 }
 
 struct BadSpec {
