@@ -34,10 +34,10 @@ using testing::TableWithoutTiming;
 using testing::Wait;
 using testing::WriteText;
 
-// 48 runs of a 2 s planar run (≈ 10 ms each).
+// 48 runs of a 1 s planar run (a few ms each).
 constexpr const char* kSpec = R"(name: lock
 scenario: planar_unknown
-base: {run: {duration: 2.0}}
+base: {run: {duration: 1.0}}
 parameters:
   sensor.noise_sigma: {range: [0.0, 0.002]}
   sensor.latency: {range: [0.0, 0.03]}
