@@ -16,7 +16,9 @@
 /// error or a diverged run (a non-finite tool position or torque in the log) is a failed result
 /// with its text.
 ///
-/// RunCampaign writes into DIR (options.out), with N = spec.name:
+/// RunCampaign owns DIR (options.out) while it runs: the root process takes DIR/.campaign.lock
+/// (folder_lock.h) before any process writes, and a second campaign on DIR is refused, naming
+/// the first. It writes, with N = spec.name:
 ///   N.journal       during the campaign, one line per finished run (journal.h)
 ///   N.csv           at the end, every finished run by run index: run, point, replicate, seed,
 ///                   each parameter, each metric, ok, error, wall_time_s
@@ -81,6 +83,13 @@ class Campaign {
   examples::ConfigTree RunTree(std::size_t index) const;
   /// The run's full effective config (a `--config` file for the example program).
   nlohmann::json RunConfig(std::size_t index) const;
+  /// The --dry-run's second half: builds the diagram of the first run of every distinct
+  /// combination of the non-numeric parameter values (strings: file names and choices;
+  /// booleans; lists) — with no such parameter, run 0 alone, which covers base and the defaults.
+  /// A numeric value opens no file, so every file any run reads is opened. Throws
+  /// examples::ConfigError naming the spec, the run index, its point's values and the builder's
+  /// error (which names the key and the file). Returns how many runs it built.
+  std::size_t BuildDistinctRuns() const;
   /// Simulates run `index`; never throws. With `log_dir`, writes its log as run_<index>.csv.
   RunResult Run(std::size_t index, const std::filesystem::path& log_dir = {}) const;
   /// What the journal's header holds: the campaign's identity (scenario, base, design, seeds,
@@ -99,13 +108,16 @@ struct CampaignReport {
   std::size_t resumed = 0;                       ///< finished before (from the journal)
   std::size_t ran = 0;                           ///< finished by this call
   std::size_t ok = 0, errors = 0, failures = 0;  ///< over all finished runs
+  std::size_t first_error_run = 0;               ///< the lowest errored run (errors > 0)
+  std::string first_error;                       ///< its error text
   bool complete = false;
   std::vector<std::filesystem::path> files;
 };
 
 /// Runs the campaign's pending runs on `engine` (`run`: Campaign::Run unless given, e.g. a
-/// test's fault injection) and, on the root process, writes the outputs. Throws before any run
-/// for a journal that exists without resume/force or belongs to another campaign.
+/// test's fault injection) and, on the root process, writes the outputs. Throws before any run,
+/// on every process (Engine::OnRoot), for a folder another campaign holds, a journal that exists
+/// without resume/force, or one that belongs to another campaign.
 CampaignReport RunCampaign(const Campaign& campaign, Engine& engine, const CampaignOptions& options,
                            const RunFunction& run = {});
 

@@ -298,12 +298,85 @@ TEST(Campaign, ProgramDryRunPrintsTheSizeAndABadSpecStopsBeforeAnyRun) {
                                                  " --dry-run --out " + (out / "o").string());
   EXPECT_EQ(dry.exit_code, 0) << dry.output;
   EXPECT_NE(dry.output.find("3 points x 2 seeds = 6 runs"), std::string::npos) << dry.output;
+  EXPECT_NE(dry.output.find("1 run built (every file opened)"), std::string::npos) << dry.output;
   EXPECT_FALSE(fs::exists(out / "o"));
   const auto bad = examples::testing::RunProcess(program + (out / "bad.yaml").string() + " --out " +
                                                  (out / "o").string());
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_NE(bad.output.find("'design_points'"), std::string::npos) << bad.output;
   EXPECT_FALSE(fs::exists(out / "o" / "tiny.journal"));
+}
+
+// --dry-run builds the first run of every distinct combination of the non-numeric values: a
+// file that a run would fail to open stops it, naming the run, the key and the file, before any
+// run and without an output folder.
+TEST(Campaign, ProgramDryRunOpensEveryFileARunReads) {
+  const fs::path out = OutputDir("campaign_dry_run_files");
+  const std::string urdf = std::string(DAC_SOURCE_DIR) + "/systems/multibody/models/lwr4plus.urdf";
+  struct Case {
+    const char* name;
+    std::string yaml;
+    std::vector<std::string> expected;  // in the message
+  };
+  const std::vector<Case> cases = {
+      // Grid (arm.urdf, sensor.latency), the last key fastest: points 0, 1 the good URDF, point
+      // 2 the first with the missing one; 2 seeds, so run 4.
+      {"urdf_value",
+       "name: files\nscenario: lwr_phantom\nparameters:\n  arm.urdf: {values: [" + urdf +
+           ", /no/such.urdf]}\n  sensor.latency: {range: [0, 0.05]}\n"
+           "design: {type: grid, levels: 2}\nseeds: 2\nmetrics: [min_clearance_m]\n",
+       {"files.yaml (point 2: arm.urdf = \"/no/such.urdf\"", "run 4 does not build",
+        "'arm.urdf' = '/no/such.urdf'", "cannot open '/no/such.urdf'"}},
+      // A file in base: every run reads it, run 0 names it.
+      {"template_in_base",
+       "name: files\nscenario: planar_known\nbase: {template_file: /no/such/template.csv}\n"
+       "parameters:\n  x_task.amplitude: {values: [0.08, 0.1]}\ndesign: {type: grid}\n"
+       "metrics: [min_clearance_m]\n",
+       {"run 0 does not build", "'template_file'", "/no/such/template.csv"}},
+  };
+  const std::string program = std::string(DAC_BINARY_DIR) + "/bin/dac_campaign ";
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    std::ofstream(out / "files.yaml") << c.yaml;
+    const auto dry = examples::testing::RunProcess(program + (out / "files.yaml").string() +
+                                                   " --dry-run --out " + (out / "o").string());
+    EXPECT_EQ(dry.exit_code, 1) << dry.output;
+    for (const std::string& e : c.expected) {
+      EXPECT_NE(dry.output.find(e), std::string::npos) << e << "\n" << dry.output;
+    }
+    EXPECT_EQ(dry.output.find("valid;"), std::string::npos) << dry.output;
+    EXPECT_FALSE(fs::exists(out / "o"));
+  }
+}
+
+// The program's exit status: a campaign whose runs all error measured nothing (exit 1, after its
+// outputs, with the count and the first error); one whose runs partly error ran (exit 0, the
+// errors counted).
+TEST(Campaign, ProgramExitsNonZeroWhenEveryRunErrorsAndZeroWhenSomeDo) {
+  const fs::path out = OutputDir("campaign_all_errored");
+  const std::string good = "[0, 0.6, 0, -1.2, 0, 1.1, 0]";
+  // Two or three joints for a seven-joint arm: the builder rejects them (arm.initial_positions).
+  const auto spec = [](const std::string& values) {
+    return "name: errors\nscenario: lwr_phantom\nbase: {run: {duration: 0.3}}\nparameters:\n"
+           "  arm.initial_positions: {values: " +
+           values + "}\ndesign: {type: grid}\nmetrics: [min_clearance_m]\n";
+  };
+  const std::string program = std::string(DAC_BINARY_DIR) + "/bin/dac_campaign ";
+  std::ofstream(out / "all.yaml") << spec("[[0, 0], [0, 0, 0]]");
+  const auto all = examples::testing::RunProcess(program + (out / "all.yaml").string() +
+                                                 " --no-plots --out " + (out / "all").string());
+  EXPECT_EQ(all.exit_code, 1) << all.output;
+  EXPECT_NE(all.output.find("dac_campaign: error: all 2 finished runs errored; the first, run 0: "
+                            "'arm.initial_positions' has 2 entries"),
+            std::string::npos)
+      << all.output;
+  EXPECT_EQ(ReadCsv(out / "all" / "errors.csv").size(), 3u);  // the outputs are written first
+
+  std::ofstream(out / "some.yaml") << spec("[" + good + ", [0, 0]]");
+  const auto some = examples::testing::RunProcess(program + (out / "some.yaml").string() +
+                                                  " --no-plots --out " + (out / "some").string());
+  EXPECT_EQ(some.exit_code, 0) << some.output;
+  EXPECT_NE(some.output.find("2/2 finished (1 errors,"), std::string::npos) << some.output;
 }
 
 }  // namespace
