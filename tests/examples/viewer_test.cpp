@@ -2,7 +2,9 @@
 // --viewer 0 serves the live page (the run waits for the browser, then keeps serving until the
 // page's test report comes), and DIR/lwr_phantom.html replays the same run from disk. Both
 // pages' reports of frame K are checked against the run: the URDF's links, the cloud's points, a
-// surface, frame K's tool as the replay file holds it, a canvas that is not blank.
+// surface, frame K's tool as the replay file holds it; what the renderer drew (the mesh's
+// triangles and the cloud's points as the C++ side sent them, the robot's visuals, the tool), the
+// surface's colour at points of the mesh, in the page and in a screenshot of the replay.
 #include <cstdio>
 #include <fstream>
 #include <regex>
@@ -14,6 +16,7 @@
 #include "examples/example_process.h"
 #include "support/text_file.h"
 #include "systems/visualization/headless_chromium.h"
+#include "systems/visualization/page_report.h"
 
 namespace dac::examples {
 namespace {
@@ -25,6 +28,9 @@ using nlohmann::json;
 namespace vt = dac::visualization::testing;
 
 constexpr int kFrame = 10;
+// Points of the surface whose colour is checked, and how many must show it: the arm may hide a
+// few (the tool is not checked: it sits in the flange).
+constexpr int kSurfaceProbes = 9, kSurfaceSeen = 5;
 
 // The messages inlined in a replay page.
 json ReplayMessages(const std::filesystem::path& page) {
@@ -43,8 +49,38 @@ json FrameK(const json& messages, int k) {
   return json();
 }
 
-void CheckReport(const json& r, const json& frame, const std::string& where) {
+// The last message of `type` in the replay at or before time t (as the replay page shows it).
+json LatestAt(const json& messages, const std::string& type, double t) {
+  json latest;
+  for (const json& m : messages) {
+    if (m["type"] == type && m["t"].get<double>() <= t &&
+        (latest.is_null() || m["t"].get<double>() >= latest["t"].get<double>())) {
+      latest = m;
+    }
+  }
+  return latest;
+}
+
+// The replay's message of `type` at exactly time t, or null.
+json MessageAt(const json& messages, const std::string& type, double t) {
+  for (const json& m : messages) {
+    if (m["type"] == type && m["t"].get<double>() == t) return m;
+  }
+  return json();
+}
+
+std::string PageQuery() {
+  return "?test=1&frame=" + std::to_string(kFrame) +
+         "&probe_surface=" + std::to_string(kSurfaceProbes);
+}
+
+// The report `r` of a page showing frame K of the run whose replay holds `messages`: the
+// cloud and surface it drew are the replay's of the same time when it has them (the replay page
+// shows those; the live page may show one the replay thinned out: then what it drew is what it
+// received).
+void CheckReport(const json& r, const json& messages, const std::string& where) {
   SCOPED_TRACE(where);
+  const json frame = FrameK(messages, kFrame);
   const int links = static_cast<int>(CountOccurrences(
       ReadFile(std::string(DAC_SOURCE_DIR) + "/systems/multibody/models/lwr4plus.urdf"), "<link "));
   EXPECT_EQ(r["links"], links);
@@ -57,6 +93,46 @@ void CheckReport(const json& r, const json& frame, const std::string& where) {
     EXPECT_NEAR(r["tool"][i].get<double>(), frame["tool"][i].get<double>(), 1e-6) << i;
   }
   EXPECT_GT(r["nonblank_pixels"].get<long>(), 0);
+
+  const json cloud = MessageAt(messages, "cloud", r["cloud_t"].get<double>());
+  const json surface = MessageAt(messages, "surface", r["surface_t"].get<double>());
+  if (!cloud.is_null()) {
+    EXPECT_EQ(r["points"], cloud["points"].size() / 3);
+  }
+  if (!surface.is_null()) {
+    EXPECT_EQ(r["surface_triangles"], surface["indices"].size() / 3);
+  }
+  vt::ExpectDrawnAsSent(r, r["points"].get<long>(), r["surface_triangles"].get<long>(),
+                        vt::RobotDrawCalls(messages[0]));
+  // The replay keeps the surface's coordinates to 5 significant digits, the live page has them
+  // at full precision.
+  vt::ExpectSurfaceProbes(r, surface, kSurfaceProbes, kSurfaceSeen, frame["engaged"].get<bool>(),
+                          1e-5);
+}
+
+// The replay page of frame K from disk: its report (checked) and a screenshot of the same frame
+// showing the surface's colour where the report saw it.
+void CheckReplay(const std::filesystem::path& page, const json& messages,
+                 const std::filesystem::path& dir, const std::string& where) {
+  std::filesystem::create_directories(dir);
+  const std::string dom = vt::DumpDom("file://" + page.string() + PageQuery(), dir);
+  const std::string text = vt::TestReportFromDom(dom);
+  ASSERT_FALSE(text.empty()) << dom.substr(0, 2000);
+  const json r = json::parse(text);
+  // The replay shows the latest cloud and surface it kept at or before frame K.
+  const double t = FrameK(messages, kFrame)["t"].get<double>();
+  const json surface = LatestAt(messages, "surface", t);
+  ASSERT_TRUE(surface.is_object()) << where;
+  EXPECT_EQ(r["surface_t"], surface["t"]) << where;
+  EXPECT_EQ(r["cloud_t"], LatestAt(messages, "cloud", t)["t"]) << where;
+  CheckReport(r, messages, where);
+  const auto png = dir / "frame.png";
+  ASSERT_TRUE(vt::Screenshot("file://" + page.string() + "?frame=" + std::to_string(kFrame), png,
+                             dir, 1280, 800))
+      << where;
+  SCOPED_TRACE(where);
+  vt::ExpectScreenshotShows(png, r, kSurfaceSeen, FrameK(messages, kFrame)["engaged"].get<bool>(),
+                            false);
 }
 
 TEST(ExampleViewer, LwrPhantomLiveAndReplayPagesShowTheRun) {
@@ -74,9 +150,8 @@ TEST(ExampleViewer, LwrPhantomLiveAndReplayPagesShowTheRun) {
     output += line;
     std::cmatch m;
     if (!browser && std::regex_match(line, m, url)) {
-      browser = std::make_unique<vt::Chromium>(
-          std::vector<std::string>{"--window-size=800,600"},
-          m[1].str() + "?test=1&frame=" + std::to_string(kFrame), out);
+      browser = std::make_unique<vt::Chromium>(std::vector<std::string>{"--window-size=800,600"},
+                                               m[1].str() + PageQuery(), out);
     }
   }
   const int status = pclose(pipe);
@@ -91,22 +166,15 @@ TEST(ExampleViewer, LwrPhantomLiveAndReplayPagesShowTheRun) {
   const json messages = ReplayMessages(page);
   ASSERT_GT(messages.size(), static_cast<std::size_t>(kFrame + 1));
   EXPECT_EQ(messages[0]["type"], "scene");
-  const json frame = FrameK(messages, kFrame);
 
   // Live: the report the page POSTed, printed by the example.
   const std::regex report_line(R"(viewer: test report (\{[^\n]*\}))");
   std::smatch m;
   ASSERT_TRUE(std::regex_search(output, m, report_line)) << output << "\n" << browser_log;
-  CheckReport(json::parse(m[1].str()), frame, "live");
+  CheckReport(json::parse(m[1].str()), messages, "live");
 
   // Replay: the same run from the file, no server.
-  const auto replay_dir = out / "replay";
-  std::filesystem::create_directories(replay_dir);
-  const std::string dom = vt::DumpDom(
-      "file://" + page.string() + "?test=1&frame=" + std::to_string(kFrame), replay_dir);
-  const std::string text = vt::TestReportFromDom(dom);
-  ASSERT_FALSE(text.empty()) << dom.substr(0, 2000);
-  CheckReport(json::parse(text), frame, "replay");
+  CheckReplay(page, messages, out / "replay", "replay");
 }
 
 TEST(ExampleViewer, APortInUseStopsTheExampleWithAClearError) {
@@ -154,12 +222,7 @@ TEST(ExampleViewer, LwrDeployWritesAReplayOfTheRobotItServedLive) {
   ASSERT_TRUE(frame.is_object()) << "fewer than " << kFrame + 1 << " frames";
   // 30 Hz rounded to whole 1 ms FRI cycles: a frame every 33 ms of robot time.
   EXPECT_NEAR(frame["t"].get<double>(), kFrame * 0.033, 1e-9);
-  const auto replay_dir = out / "replay";
-  std::filesystem::create_directories(replay_dir);
-  const std::string text = vt::TestReportFromDom(vt::DumpDom(
-      "file://" + page.string() + "?test=1&frame=" + std::to_string(kFrame), replay_dir));
-  ASSERT_FALSE(text.empty());
-  CheckReport(json::parse(text), frame, "deploy replay");
+  CheckReplay(page, messages, out / "replay", "deploy replay");
 }
 
 }  // namespace

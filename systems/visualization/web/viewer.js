@@ -10,11 +10,17 @@
 //           before the shown frame's time.
 // Messages: {"type":"scene"|"cloud"|"surface"|"frame", ...} (systems/visualization).
 //
-// Test hook: with ?test=1[&frame=K] the page, once it shows the scene, a cloud, a surface and
-// frame K (0-based: of the replay, or of the frames received live; the default K is 0), builds a
-// report {"type":"test_report","links","points","surface_triangles","tool","frame","t",
-// "nonblank_pixels"}, keeps it as window.dacTestReport, and POSTs it to /message (live) or writes
-// it into the pre element "dac-test-report" (replay). Live, it then holds frame K.
+// Test hook: with ?test=1[&frame=K][&probe_surface=N] the page, once it shows the scene, a cloud,
+// a surface and frame K (0-based: of the replay, or of the frames received live; the default K is
+// 0), builds a report {"type":"test_report","links","points","surface_triangles" (the arrays
+// received),"cloud_t","surface_t","tool","frame","t","drawn","view","tool_probe",
+// "surface_probes","nonblank_pixels"}, keeps it as window.dacTestReport, and POSTs it to /message
+// (live) or writes it into the pre element "dac-test-report" (replay). Live, it then holds
+// frame K. "drawn" is what the renderer drew (renderer.info.render: calls, triangles, points,
+// lines) for a frame of each kind of object alone (helpers, robot, surface, points, tool, force,
+// trail) and of the whole scene; "tool_probe" and the N "surface_probes" (centroids of N
+// triangles of the shown surface) give where the page sees them (normalised device coordinates,
+// the pixel) and the colour drawn there; "view" the drawing buffer's size and the camera's aspect.
 (function () {
   'use strict';
 
@@ -59,7 +65,13 @@
   const grid = new THREE.GridHelper(2, 20, 0x555a66, 0x34383f);
   grid.rotation.x = Math.PI / 2;  // the XY plane
   world.add(grid);
-  world.add(new THREE.AxesHelper(0.2));
+  const axes = new THREE.AxesHelper(0.2);
+  world.add(axes);
+
+  // Every frame the page shows is drawn by this (the test report measures it).
+  function drawScene() {
+    renderer.render(world, camera);
+  }
 
   function setAttribute(geometry, name, attribute) {
     if (geometry.setAttribute) geometry.setAttribute(name, attribute);
@@ -380,20 +392,86 @@
     return count;
   }
 
+  // What the renderer draws for the scene with only `objects` (and the lights) shown:
+  // renderer.info.render of one frame drawn by drawScene (draw calls, triangles, points, lines).
+  function drawnBy(objects) {
+    const saved = world.children.map((o) => o.visible);
+    world.children.forEach((o, i) => {
+      if (!o.isLight) o.visible = saved[i] && objects.includes(o);
+    });
+    drawScene();
+    world.children.forEach((o, i) => { o.visible = saved[i]; });
+    const r = renderer.info.render;
+    return {calls: r.calls, triangles: r.triangles, points: r.points, lines: r.lines};
+  }
+
+  // Where world point p is seen: its normalised device coordinates, the drawing buffer's pixel
+  // there (x right, y down, from the top left) and that pixel's colour in the last frame drawn.
+  function probe(p) {
+    const gl = renderer.getContext();
+    const w = gl.drawingBufferWidth, h = gl.drawingBufferHeight;
+    const ndc = new THREE.Vector3(p[0], p[1], p[2]).project(camera);
+    const x = Math.floor((ndc.x + 1) / 2 * w), y = Math.floor((1 - ndc.y) / 2 * h);
+    const rgb = [-1, -1, -1];
+    if (x >= 0 && x < w && y >= 0 && y < h && Math.abs(ndc.z) <= 1) {
+      const pixel = new Uint8Array(4);
+      gl.readPixels(x, h - 1 - y, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
+      rgb[0] = pixel[0]; rgb[1] = pixel[1]; rgb[2] = pixel[2];
+    }
+    return {point: p, ndc: [ndc.x, ndc.y], pixel: [x, y], rgb: rgb};
+  }
+
+  // ?probe_surface=N: the centroids of N triangles of the shown surface message, spread evenly
+  // over its index list (triangle round(i (n - 1) / (N - 1))), probed.
+  function surfaceProbes(m, count) {
+    const n = m && m.indices ? m.indices.length / 3 : 0;
+    const probes = [];
+    for (let i = 0; i < count && n > 0; ++i) {
+      const k = count > 1 ? Math.round(i * (n - 1) / (count - 1)) : 0;
+      const p = [0, 0, 0];
+      for (let c = 0; c < 3; ++c) {
+        const v = m.indices[3 * k + c];
+        for (let d = 0; d < 3; ++d) p[d] += m.vertices[3 * v + d] / 3;
+      }
+      probes.push(Object.assign({triangle: k}, probe(p)));
+    }
+    return probes;
+  }
+  const surfaceProbeCount = Math.max(0, parseInt(params.get('probe_surface'), 10) || 0);
+
   function maybeReport() {
     if (!testMode || reported) return;
     if (!sceneMessage || !shownCloud || !shownSurface || !shownFrame) return;
     if (shownFrameIndex !== testFrame) return;
     reported = true;
-    renderer.render(world, camera);
+    // What the renderer drew: each kind of object alone, then the whole scene (drawn last, so
+    // that the probes and the pixel count read the frame the page shows).
+    const drawn = {
+      helpers: drawnBy([grid, axes]),
+      robot: drawnBy([robot, skeleton]),
+      surface: drawnBy(surface ? [surface] : []),
+      points: drawnBy(cloud ? [cloud] : []),
+      tool: drawnBy([tool]),
+      force: drawnBy([forceArrow]),
+      trail: drawnBy([trail]),
+    };
+    drawn.scene = drawnBy(world.children);
+    const gl = renderer.getContext();
     const report = {
       type: 'test_report',
       links: linkGroups.length,
       points: shownCloud.points.length / 3,
       surface_triangles: shownSurface.indices ? shownSurface.indices.length / 3 : 0,
+      cloud_t: shownCloud.t,
+      surface_t: shownSurface.t,
       tool: [tool.position.x, tool.position.y, tool.position.z],
       frame: shownFrameIndex,
       t: shownFrame.t,
+      drawn: drawn,
+      view: {width: gl.drawingBufferWidth, height: gl.drawingBufferHeight, aspect: camera.aspect,
+             fov: camera.fov},
+      tool_probe: probe([tool.position.x, tool.position.y, tool.position.z]),
+      surface_probes: surfaceProbes(shownSurface, surfaceProbeCount),
       nonblank_pixels: nonblankPixels(),
     };
     window.dacTestReport = report;
@@ -549,9 +627,9 @@
   function animate(now) {
     advance(now);
     controls.update();
-    renderer.render(world, camera);
+    drawScene();
     window.requestAnimationFrame(animate);
   }
-  renderer.render(world, camera);
+  drawScene();
   window.requestAnimationFrame(animate);
 })();

@@ -1,6 +1,7 @@
 // ReplayRecorder's page in a real browser, opened from disk (file://, no server, no network):
-// headless Chromium's --dump-dom of run.html?test=1&frame=K gives the page's test report, and a
-// screenshot of it is not blank.
+// headless Chromium's --dump-dom of run.html?test=1&frame=K&probe_surface=2 gives the page's test
+// report (what it shows and what its renderer drew), and a screenshot of frame K shows the
+// surface's and the tool's colours where the report says they are seen.
 #include <cstdio>
 
 #include <gtest/gtest.h>
@@ -35,15 +36,23 @@ std::filesystem::path RecordRun(const std::filesystem::path& dir) {
   return path;
 }
 
+// The page's test report of frame k of the recorded run (window 1280 × 800).
+json ReportOfFrame(const std::filesystem::path& page, int k, const std::filesystem::path& dir) {
+  const std::string dom =
+      t::DumpDom("file://" + page.string() + "?test=1&frame=" + std::to_string(k) +
+                     "&probe_surface=" + std::to_string(t::kSurfaceProbes),
+                 dir);
+  const std::string text = t::TestReportFromDom(dom);
+  EXPECT_FALSE(text.empty()) << "no report in the DOM:\n" << dom.substr(0, 2000);
+  return text.empty() ? json() : json::parse(text);
+}
+
 TEST(ReplayRecorderBrowser, TheReplayPageFromDiskShowsFrameKWithTheLatestCloudBeforeIt) {
   const auto dir = t::FreshDir("replay_recorder_browser");
   const auto page = RecordRun(dir);
   constexpr int kFrame = 47;  // t = 1.5667 s: the latest kept cloud is frame 45's (t = 1.5)
-  const std::string dom =
-      t::DumpDom("file://" + page.string() + "?test=1&frame=" + std::to_string(kFrame), dir);
-  const std::string text = t::TestReportFromDom(dom);
-  ASSERT_FALSE(text.empty()) << "no report in the DOM:\n" << dom.substr(0, 2000);
-  const json r = json::parse(text);
+  const json r = ReportOfFrame(page, kFrame, dir);
+  ASSERT_TRUE(r.is_object());
   t::ExpectReportShowsFrame(r, kFrame, kLinks, GridAt(45) * GridAt(45));
 }
 
@@ -65,14 +74,20 @@ double NonBackgroundFraction(const std::filesystem::path& png) {
   return got ? std::atof(buffer) : -1;
 }
 
-TEST(ReplayRecorderBrowser, AScreenshotOfTheReplayIsNotBlank) {
+TEST(ReplayRecorderBrowser, AScreenshotOfTheReplayShowsTheSurfaceAndTheToolWhereTheyAre) {
   const auto dir = t::FreshDir("replay_recorder_screenshot");
   const auto page = RecordRun(dir);
+  constexpr int kFrame = 60;  // free: the surface green
+  const json r = ReportOfFrame(page, kFrame, dir);
+  ASSERT_TRUE(r.is_object());
   const auto png = dir / "replay.png";
-  ASSERT_TRUE(t::Screenshot("file://" + page.string() + "?frame=60", png, dir, 1280, 800));
+  ASSERT_TRUE(t::Screenshot("file://" + page.string() + "?frame=" + std::to_string(kFrame), png,
+                            dir, 1280, 800));
   const double fraction = NonBackgroundFraction(png);
   EXPECT_GT(fraction, 0.01) << png;  // the robot, the cloud, the grid, the HUD and the plot
   EXPECT_LT(fraction, 0.99) << png;
+  t::ExpectScreenshotShows(png, r, t::kSurfaceProbes,
+                           t::FrameMessage(kFrame, kLinks)["engaged"].get<bool>(), true);
 }
 
 }  // namespace

@@ -1,6 +1,6 @@
 #pragma once
 // Test support: hand-made viewer messages (the ViewerFeed's formats), the check of the page's
-// test report against them, and an SSE client.
+// test report against them (what its renderer drew, its colours), and an SSE client.
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -13,6 +13,8 @@
 #include <gtest/gtest.h>
 #include <httplib.h>
 #include <nlohmann/json.hpp>
+
+#include "systems/visualization/page_report.h"
 
 namespace dac::visualization::testing {
 
@@ -82,9 +84,15 @@ inline json FrameMessage(int k, int links, double dt = 1.0 / 30.0) {
           {"dropped", 0}};
 }
 
-/// The page's test report (`?test=1&frame=K`) shows FrameMessage(frame, links) of a run whose
-/// cloud has `points` points and whose surface is SurfaceMessage's two triangles, on a canvas
-/// that is not blank.
+/// The page's report asks for this many probes of the surface (`probe_surface`): SurfaceMessage
+/// has two triangles.
+inline constexpr int kSurfaceProbes = 2;
+
+/// The page's test report (`?test=1&frame=K&probe_surface=2`) shows FrameMessage(frame, links)
+/// of a run whose cloud has `points` points and whose surface is SurfaceMessage's two triangles:
+/// the renderer drew that cloud, that surface, the tool and SceneMessage(links)'s robot; the
+/// surface's colour is seen at both triangles, the tool's where the tool is (nothing hides them:
+/// the links stand at x = y = 0).
 inline void ExpectReportShowsFrame(const json& r, int frame, int links, int points) {
   EXPECT_EQ(r["links"], links);
   EXPECT_EQ(r["points"], points);
@@ -96,6 +104,10 @@ inline void ExpectReportShowsFrame(const json& r, int frame, int links, int poin
     EXPECT_NEAR(r["tool"][i].get<double>(), expected["tool"][i].get<double>(), 1e-6) << i;
   }
   EXPECT_GT(r["nonblank_pixels"].get<long>(), 0);
+  ExpectDrawnAsSent(r, points, 2, RobotDrawCalls(SceneMessage(links)));
+  const bool engaged = expected["engaged"].get<bool>();
+  ExpectSurfaceProbes(r, SurfaceMessage(0.0), kSurfaceProbes, kSurfaceProbes, engaged);
+  EXPECT_TRUE(LooksLikeTool(ToRgb(r["tool_probe"]["rgb"]))) << r["tool_probe"].dump();
 }
 
 /// Reads /events of a server in a thread (httplib client): every event's data, in order.

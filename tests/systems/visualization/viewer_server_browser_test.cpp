@@ -1,7 +1,9 @@
 // ViewerServer with a real browser: headless Chromium opens the live page
-// (http://127.0.0.1:PORT/?test=1&frame=K), which reads /events and POSTs its test report once it
-// shows the scene, a cloud, a surface and frame K. Checked: the link groups, the cloud's points,
-// the surface's triangles, frame K's tool as the page holds it, and a canvas that is not blank.
+// (http://127.0.0.1:PORT/?test=1&frame=K&probe_surface=2), which reads /events and POSTs its test
+// report once it shows the scene, a cloud, a surface and frame K. Checked: the link groups, the
+// cloud's points, the surface's triangles, frame K's tool as the page holds it; what the renderer
+// drew (the surface's triangles, the cloud's points, the tool and the robot, each in its own draw
+// calls), the surface's and the tool's colours where the page sees them, the clearance shown.
 #include <gtest/gtest.h>
 
 #include "dac/systems/visualization/viewer_server.h"
@@ -24,7 +26,9 @@ TEST(ViewerServerBrowser, TheLivePageShowsWhatWasPublishedAndReportsFrameK) {
 
   const auto dir = t::FreshDir("viewer_server_browser");
   t::Chromium browser({"--window-size=800,600"},
-                      server.url() + "?test=1&frame=" + std::to_string(kFrame), dir);
+                      server.url() + "?test=1&frame=" + std::to_string(kFrame) +
+                          "&probe_surface=" + std::to_string(t::kSurfaceProbes),
+                      dir);
   ASSERT_TRUE(browser.started());
   for (int i = 0; i < 600 && server.num_clients() < 1; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
