@@ -4,7 +4,8 @@
 // pages' reports of frame K are checked against the run: the URDF's links, the cloud's points, a
 // surface, frame K's tool as the replay file holds it; what the renderer drew (the mesh's
 // triangles and the cloud's points as the C++ side sent them, the robot's visuals, the tool), the
-// surface's colour at points of the mesh, in the page and in a screenshot of the replay.
+// surface's colour at points of the mesh, in the page and in a screenshot of the replay, and the
+// clearance the page shows (its HUD's text, the plot's own axis).
 #include <cstdio>
 #include <fstream>
 #include <regex>
@@ -108,6 +109,7 @@ void CheckReport(const json& r, const json& messages, const std::string& where) 
   // at full precision.
   vt::ExpectSurfaceProbes(r, surface, kSurfaceProbes, kSurfaceSeen, frame["engaged"].get<bool>(),
                           1e-5);
+  vt::ExpectClearanceShown(r, frame);
 }
 
 // The replay page of frame K from disk: its report (checked) and a screenshot of the same frame
@@ -119,6 +121,8 @@ void CheckReplay(const std::filesystem::path& page, const json& messages,
   const std::string text = vt::TestReportFromDom(dom);
   ASSERT_FALSE(text.empty()) << dom.substr(0, 2000);
   const json r = json::parse(text);
+  EXPECT_EQ(vt::ElementText(dom, "dac-clearance"), vt::ClearanceText(FrameK(messages, kFrame)))
+      << where;
   // The replay shows the latest cloud and surface it kept at or before frame K.
   const double t = FrameK(messages, kFrame)["t"].get<double>();
   const json surface = LatestAt(messages, "surface", t);

@@ -1,6 +1,6 @@
 // The dac viewer page: a robot, the constraint's point cloud and zero-level surface, the tool,
-// the operator's force and a plot of the level set, drawn with three.js r111 (global THREE) and
-// THREE.OrbitControls.
+// the operator's force and a plot of the level set and (on its own axis, in mm) the clearance,
+// drawn with three.js r111 (global THREE) and THREE.OrbitControls.
 //
 // Two modes, one script:
 //   live    messages arrive as server-sent events from /events (ViewerServer);
@@ -14,13 +14,15 @@
 // a surface and frame K (0-based: of the replay, or of the frames received live; the default K is
 // 0), builds a report {"type":"test_report","links","points","surface_triangles" (the arrays
 // received),"cloud_t","surface_t","tool","frame","t","drawn","view","tool_probe",
-// "surface_probes","nonblank_pixels"}, keeps it as window.dacTestReport, and POSTs it to /message
+// "surface_probes","level_set_text","clearance_text","plot","nonblank_pixels"}, keeps it as window.dacTestReport, and POSTs it to /message
 // (live) or writes it into the pre element "dac-test-report" (replay). Live, it then holds
 // frame K. "drawn" is what the renderer drew (renderer.info.render: calls, triangles, points,
 // lines) for a frame of each kind of object alone (helpers, robot, surface, points, tool, force,
 // trail) and of the whole scene; "tool_probe" and the N "surface_probes" (centroids of N
 // triangles of the shown surface) give where the page sees them (normalised device coordinates,
-// the pixel) and the colour drawn there; "view" the drawing buffer's size and the camera's aspect.
+// the pixel) and the colour drawn there; "view" the drawing buffer's size and the camera's aspect;
+// "clearance_text" the HUD's clearance (millimetres to 0.1 mm, or —) and "plot" the plot's axes
+// ({"level_set":[lo,hi],"clearance_mm":[lo,hi]|null}).
 (function () {
   'use strict';
 
@@ -40,6 +42,10 @@
   const el = (id) => document.getElementById(id);
   const statusEl = el('dac-status');
   const readoutEl = el('dac-readout');
+  const timeModeEl = el('dac-time-mode');
+  const levelSetEl = el('dac-level-set');
+  const clearanceEl = el('dac-clearance');
+  const countsEl = el('dac-counts');
 
   // ---- three.js scene ------------------------------------------------------------------------
   THREE.Object3D.DefaultUp.set(0, 0, 1);  // z up, as the robot's world
@@ -281,6 +287,11 @@
     return (x === null || x === undefined || !isFinite(x)) ? '—' : Number(x).toFixed(digits);
   }
 
+  // The clearance (metres in the messages) as shown: millimetres to 0.1 mm, or '—' without one.
+  function fmtClearance(c) {
+    return (c === null || c === undefined || !isFinite(c)) ? '—' : fmt(1000 * c, 1) + ' mm';
+  }
+
   function showFrame(m, index) {
     shownFrame = m;
     shownFrameIndex = index;
@@ -314,62 +325,97 @@
       forceArrow.visible = false;
     }
     surfaceMaterial.color.setHex(m.engaged ? ENGAGED_COLOR : FREE_COLOR);
-    readoutEl.textContent =
-        't ' + fmt(m.t, 3) + ' s   ' + (m.engaged ? 'ENGAGED' : 'free') +
-        '\nlevel set ' + fmt(m.level_set, 4) + '   clearance ' +
-        (m.clearance === null || m.clearance === undefined ? '—' : fmt(m.clearance, 4) + ' m') +
-        '\n|force| ' + fmt(magnitude, 2) + ' N' +
+    readoutEl.hidden = false;
+    timeModeEl.textContent = 't ' + fmt(m.t, 3) + ' s   ' + (m.engaged ? 'ENGAGED' : 'free');
+    levelSetEl.textContent = fmt(m.level_set, 4);
+    clearanceEl.textContent = fmtClearance(m.clearance);
+    countsEl.textContent =
+        '|force| ' + fmt(magnitude, 2) + ' N' +
         '   points ' + (shownCloud ? shownCloud.points.length / 3 : 0) +
         '   triangles ' + (shownSurface && shownSurface.indices ? shownSurface.indices.length / 3 : 0) +
         (m.dropped ? '   dropped ' + m.dropped : '');
   }
 
   // ---- the level-set / clearance plot ---------------------------------------------------------
+  // The level set on the left axis, the clearance in millimetres on its own right axis, each
+  // with its current value (the shown frame's) in the legend.
   const plot = el('dac-plot');
   const plotContext = plot.getContext('2d');
-  const history = [];  // [t, level_set, clearance|null]
+  const history = [];  // [t, level_set, clearance (m) | null]
+  let plotAxes = null;  // {level_set: [lo, hi], clearance_mm: [lo, hi] | null}, as last drawn
+
+  // [lo, hi] of the finite values, padded by 5 % and at least `span` wide; null if none.
+  function axisRange(values, span) {
+    let lo = Infinity, hi = -Infinity;
+    for (const v of values) {
+      if (v !== null && isFinite(v)) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
+    }
+    if (lo > hi) return null;
+    const pad = Math.max(0.05 * (hi - lo), 0.5 * Math.max(0, span - (hi - lo)));
+    return [lo - pad, hi + pad];
+  }
 
   function drawPlot(tNow, upTo) {
-    const w = plot.width, h = plot.height, pad = 26;
+    const w = plot.width, h = plot.height, left = 30, right = 46, top = 20, bottom = 14;
     const g = plotContext;
     g.clearRect(0, 0, w, h);
     const tFirst = history.length ? history[0][0] : 0;
     const t1 = Math.max(tNow, tFirst + PLOT_WINDOW), t0 = t1 - PLOT_WINDOW;
-    let lo = -0.1, hi = 0.1;
     const visible = [];
     for (let i = 0; i < upTo; ++i) {
       const r = history[i];
-      if (r[0] < t0 || r[0] > t1) continue;
-      visible.push(r);
-      for (const v of [r[1], r[2]]) {
-        if (v !== null && isFinite(v)) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
-      }
+      if (r[0] >= t0 && r[0] <= t1) visible.push(r);
     }
-    const x = (t) => pad + (w - pad - 6) * (t - t0) / (t1 - t0);
-    const y = (v) => h - 14 - (h - 22) * (v - lo) / (hi - lo);
+    const current = upTo > 0 ? history[upTo - 1] : null;
+    const levelRange = axisRange(visible.map((r) => r[1]).concat([-0.1, 0.1]), 0);
+    const clearanceRange =
+        axisRange(visible.map((r) => (r[2] === null ? null : 1000 * r[2])), 1.0);
+    plotAxes = {level_set: levelRange, clearance_mm: clearanceRange};
+    const x = (t) => left + (w - left - right) * (t - t0) / (t1 - t0);
+    const yOf = (range) => (v) => h - bottom - (h - top - bottom) * (v - range[0]) /
+                                               (range[1] - range[0]);
+    const yLevel = yOf(levelRange);
     g.strokeStyle = '#555'; g.lineWidth = 1;
-    g.beginPath(); g.moveTo(pad, y(0)); g.lineTo(w - 6, y(0)); g.stroke();
-    g.fillStyle = '#bbb'; g.font = '10px sans-serif';
-    g.fillText(hi.toPrecision(2), 2, 12);
-    g.fillText(lo.toPrecision(2), 2, h - 14);
-    g.fillText('0', 2, y(0) + 3);
-    g.fillText(t0.toFixed(1) + ' s', pad, h - 2);
-    g.fillText(t1.toFixed(1) + ' s', w - 44, h - 2);
-    const series = [[1, '#6fb0ff', 'level set'], [2, '#ffa030', 'clearance (m)']];
-    series.forEach(([k, colour, label], n) => {
-      g.strokeStyle = colour; g.lineWidth = 1.5;
+    g.beginPath(); g.moveTo(left, yLevel(0)); g.lineTo(w - right, yLevel(0)); g.stroke();
+    g.font = '10px sans-serif';
+    g.fillStyle = '#bbb';
+    g.textAlign = 'left';
+    g.fillText(t0.toFixed(1) + ' s', left, h - 2);
+    g.textAlign = 'right';
+    g.fillText(t1.toFixed(1) + ' s', w - right, h - 2);
+    const series = [
+      {k: 1, colour: '#6fb0ff', y: yLevel, scale: 1, range: levelRange, side: 'left',
+       legend: 'level set ' + (current ? fmt(current[1], 3) : '—'),
+       tick: (v) => v.toPrecision(2)},
+      {k: 2, colour: '#ffa030', y: clearanceRange ? yOf(clearanceRange) : null, scale: 1000,
+       range: clearanceRange, side: 'right',
+       legend: 'clearance ' + (current ? fmtClearance(current[2]) : '—'),
+       tick: (v) => v.toFixed(Math.abs(v) < 10 ? 1 : 0) + ' mm'},
+    ];
+    series.forEach((s, n) => {
+      g.fillStyle = s.colour;
+      g.textAlign = 'left';
+      g.fillText(s.legend, left + 150 * n, 12);
+      if (!s.range) return;
+      // The axis: its top and bottom values on its side, in the series' colour.
+      g.textAlign = s.side === 'left' ? 'left' : 'right';
+      const tx = s.side === 'left' ? 2 : w - 2;
+      g.fillText(s.tick(s.range[1]), tx, top + 4);
+      g.fillText(s.tick(s.range[0]), tx, h - bottom);
+      if (s.side === 'left' && s.range[0] < 0 && s.range[1] > 0) g.fillText('0', tx, yLevel(0) + 3);
+      g.strokeStyle = s.colour; g.lineWidth = 1.5;
       g.beginPath();
       let pen = false;
       for (const r of visible) {
-        const v = r[k];
+        const v = r[s.k];
         if (v === null || !isFinite(v)) { pen = false; continue; }
-        if (pen) g.lineTo(x(r[0]), y(v)); else g.moveTo(x(r[0]), y(v));
+        const px = x(r[0]), py = s.y(s.scale * v);
+        if (pen) g.lineTo(px, py); else g.moveTo(px, py);
         pen = true;
       }
       g.stroke();
-      g.fillStyle = colour;
-      g.fillText(label, pad + 40 + 90 * n, 12);
     });
+    g.textAlign = 'left';
   }
 
   // ---- test hook ------------------------------------------------------------------------------
@@ -472,6 +518,9 @@
              fov: camera.fov},
       tool_probe: probe([tool.position.x, tool.position.y, tool.position.z]),
       surface_probes: surfaceProbes(shownSurface, surfaceProbeCount),
+      level_set_text: levelSetEl.textContent,
+      clearance_text: clearanceEl.textContent,
+      plot: plotAxes,
       nonblank_pixels: nonblankPixels(),
     };
     window.dacTestReport = report;

@@ -3,8 +3,8 @@
 // checked against what the C++ side sent. The page reports what three.js's renderer drew
 // (renderer.info.render of a frame drawn with one kind of object alone: the helpers, the robot,
 // the surface, the points, the tool, the force, the trail; and the whole scene), the colour of
-// the pixels where it sees the tool and N points of the surface. A screenshot's pixels are read by
-// Debian's python3 with python3-matplotlib.
+// the pixels where it sees the tool and N points of the surface, and the clearance it shows. A
+// screenshot's pixels are read by Debian's python3 with python3-matplotlib.
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -115,6 +115,39 @@ inline void ExpectSurfaceProbes(const nlohmann::json& r, const nlohmann::json& s
     if (LooksLikeSurface(c, engaged)) ++seen;
   }
   EXPECT_GE(seen, min_seen) << "the surface's colour at" << colours;
+}
+
+/// The clearance as the page must show it for `frame` (a frame message; metres): millimetres to
+/// 0.1 mm, "—" without one.
+inline std::string ClearanceText(const nlohmann::json& frame) {
+  const nlohmann::json& c = frame["clearance"];
+  if (c.is_null()) return "—";
+  char text[64];
+  std::snprintf(text, sizeof text, "%.1f mm", 1000 * c.get<double>());
+  return text;
+}
+
+/// The text of the element with id `id` in a dumped DOM (no markup inside it), or "".
+inline std::string ElementText(const std::string& dom, const std::string& id) {
+  const std::string open = "id=\"" + id + "\"";
+  const std::size_t at = dom.find(open);
+  if (at == std::string::npos) return "";
+  const std::size_t begin = dom.find('>', at), end = dom.find('<', at);
+  if (begin == std::string::npos || end == std::string::npos || end < begin) return "";
+  return dom.substr(begin + 1, end - begin - 1);
+}
+
+/// The page shows frame K's clearance (the HUD's text, ClearanceText), and the plot's own
+/// clearance axis (mm) holds it.
+inline void ExpectClearanceShown(const nlohmann::json& r, const nlohmann::json& frame) {
+  EXPECT_EQ(r["clearance_text"], ClearanceText(frame));
+  if (frame["clearance"].is_null()) return;
+  const double mm = 1000 * frame["clearance"].get<double>();
+  ASSERT_TRUE(r["plot"].is_object()) << r.dump();
+  const nlohmann::json& axis = r["plot"]["clearance_mm"];
+  ASSERT_TRUE(axis.is_array()) << r["plot"].dump();
+  EXPECT_LE(axis[0].get<double>(), mm);
+  EXPECT_GE(axis[1].get<double>(), mm);
 }
 
 /// The pixel (x, y from the top left) of a width × height screenshot where the page saw a probe

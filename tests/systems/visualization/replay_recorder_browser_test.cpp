@@ -36,12 +36,14 @@ std::filesystem::path RecordRun(const std::filesystem::path& dir) {
   return path;
 }
 
-// The page's test report of frame k of the recorded run (window 1280 × 800).
-json ReportOfFrame(const std::filesystem::path& page, int k, const std::filesystem::path& dir) {
+// The page's test report of frame k of the recorded run (and the DOM it came in).
+json ReportOfFrame(const std::filesystem::path& page, int k, const std::filesystem::path& dir,
+                   std::string* dom_out = nullptr) {
   const std::string dom =
       t::DumpDom("file://" + page.string() + "?test=1&frame=" + std::to_string(k) +
                      "&probe_surface=" + std::to_string(t::kSurfaceProbes),
                  dir);
+  if (dom_out != nullptr) *dom_out = dom;
   const std::string text = t::TestReportFromDom(dom);
   EXPECT_FALSE(text.empty()) << "no report in the DOM:\n" << dom.substr(0, 2000);
   return text.empty() ? json() : json::parse(text);
@@ -51,9 +53,13 @@ TEST(ReplayRecorderBrowser, TheReplayPageFromDiskShowsFrameKWithTheLatestCloudBe
   const auto dir = t::FreshDir("replay_recorder_browser");
   const auto page = RecordRun(dir);
   constexpr int kFrame = 47;  // t = 1.5667 s: the latest kept cloud is frame 45's (t = 1.5)
-  const json r = ReportOfFrame(page, kFrame, dir);
+  std::string dom;
+  const json r = ReportOfFrame(page, kFrame, dir, &dom);
   ASSERT_TRUE(r.is_object());
   t::ExpectReportShowsFrame(r, kFrame, kLinks, GridAt(45) * GridAt(45));
+  // The HUD's clearance in the page's DOM: frame K's (12.0 mm), as the C++ side sent it.
+  EXPECT_EQ(t::ElementText(dom, "dac-clearance"),
+            t::ClearanceText(t::FrameMessage(kFrame, kLinks)));
 }
 
 // The fraction of a PNG's pixels that differ from its most common colour (Debian's python3 with
@@ -88,6 +94,9 @@ TEST(ReplayRecorderBrowser, AScreenshotOfTheReplayShowsTheSurfaceAndTheToolWhere
   EXPECT_LT(fraction, 0.99) << png;
   t::ExpectScreenshotShows(png, r, t::kSurfaceProbes,
                            t::FrameMessage(kFrame, kLinks)["engaged"].get<bool>(), true);
+  // Frame 60 has no clearance: the HUD says so.
+  t::ExpectClearanceShown(r, t::FrameMessage(kFrame, kLinks));
+  EXPECT_EQ(r["clearance_text"], "—");
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 #pragma once
 // Test support: hand-made viewer messages (the ViewerFeed's formats), the check of the page's
-// test report against them (what its renderer drew, its colours), and an SSE client.
+// test report against them (what its renderer drew, its colours, the clearance it shows), and an
+// SSE client.
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -80,7 +81,7 @@ inline json FrameMessage(int k, int links, double dt = 1.0 / 30.0) {
           {"force", {1.0, 2.0, 3.0}},
           {"engaged", k % 20 >= 10},
           {"level_set", 0.1 * std::sin(t)},
-          {"clearance", k % 3 == 0 ? json(nullptr) : json(0.01 * std::cos(t))},
+          {"clearance", k % 3 == 0 ? json(nullptr) : json(0.012 + 0.004 * std::cos(t))},
           {"dropped", 0}};
 }
 
@@ -92,7 +93,8 @@ inline constexpr int kSurfaceProbes = 2;
 /// of a run whose cloud has `points` points and whose surface is SurfaceMessage's two triangles:
 /// the renderer drew that cloud, that surface, the tool and SceneMessage(links)'s robot; the
 /// surface's colour is seen at both triangles, the tool's where the tool is (nothing hides them:
-/// the links stand at x = y = 0).
+/// the links stand at x = y = 0); the HUD shows the frame's clearance, the plot's clearance axis
+/// holds it.
 inline void ExpectReportShowsFrame(const json& r, int frame, int links, int points) {
   EXPECT_EQ(r["links"], links);
   EXPECT_EQ(r["points"], points);
@@ -108,6 +110,7 @@ inline void ExpectReportShowsFrame(const json& r, int frame, int links, int poin
   const bool engaged = expected["engaged"].get<bool>();
   ExpectSurfaceProbes(r, SurfaceMessage(0.0), kSurfaceProbes, kSurfaceProbes, engaged);
   EXPECT_TRUE(LooksLikeTool(ToRgb(r["tool_probe"]["rgb"]))) << r["tool_probe"].dump();
+  ExpectClearanceShown(r, expected);
 }
 
 /// Reads /events of a server in a thread (httplib client): every event's data, in order.
