@@ -19,9 +19,22 @@ dac_add_test(test_lwr_deploy SOURCES lwr_deploy_test.cpp
              LIBS dac::analysis dac::diagrams dac::realtime dac_experiment_io LABELS hil SERIAL)
 add_dependencies(test_lwr_deploy dac_lwr_deploy dac_krc_emulator dac_marker_sender)
 
-# The README's C++ example, compiled and run.
-dac_add_test(test_readme_example SOURCES readme_example_test.cpp
+# The README's C++ example, compiled and run: its ```cpp block after <!-- readme-example -->,
+# extracted at build time (edit the README, and the test compiles the edit).
+set(_readme_dir ${CMAKE_CURRENT_BINARY_DIR}/readme_example)
+set(_readme_parts ${_readme_dir}/readme_example_includes.inc
+                  ${_readme_dir}/readme_example_body.inc)
+file(MAKE_DIRECTORY ${_readme_dir})
+add_custom_command(
+  OUTPUT ${_readme_parts}
+  COMMAND ${CMAKE_COMMAND} -DREADME=${PROJECT_SOURCE_DIR}/README.md -DOUTPUT_DIR=${_readme_dir}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/extract_readme_example.cmake
+  DEPENDS ${PROJECT_SOURCE_DIR}/README.md ${CMAKE_CURRENT_SOURCE_DIR}/extract_readme_example.cmake
+  COMMENT "Extracting the README's C++ example"
+  VERBATIM)
+dac_add_test(test_readme_example SOURCES readme_example_test.cpp ${_readme_parts}
              LIBS dac::analysis dac::primitives dac::constraint_blocks dac::control dac::multibody)
+target_include_directories(test_readme_example PRIVATE ${_readme_dir})
 
 # The LWR phantom's plant section (model mismatch, friction, noise, jitter) and PlantRobotChoice:
 # the diagrams it builds and short runs of the first engage.

@@ -1,24 +1,18 @@
 // The README's "A diagram in C++" example, compiled and run, so the README stays true to the
-// code: the LWR plant under the hands-on controller over a fixed cloud read from a file.
+// code: the LWR plant under the hands-on controller over a fixed cloud read from a file. The code
+// is the README's own: the build extracts its ```cpp block after <!-- readme-example -->
+// (extract_readme_example.cmake) into readme_example_includes.inc (its #include lines) and
+// readme_example_body.inc (the rest, compiled as this test's body; an error names README.md's
+// line). The README's code leaves `urdf` and `surface_file` to its reader: they are set here.
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 #include <string>
 
-#include "dac/systems/analysis/simulator.h"
-#include "dac/systems/analysis/simulator_config.h"
-#include "dac/systems/constraints/metaball_field.h"
-#include "dac/systems/constraints/point_cloud_source.h"
-#include "dac/systems/control/hands_on_controller.h"
-#include "dac/systems/framework/diagram_builder.h"
-#include "dac/systems/multibody/multibody_plant.h"
-#include "dac/systems/primitives/constant_vector_source.h"
-#include "dac/systems/primitives/zero_order_hold.h"
+#include "readme_example_includes.inc"
 
 namespace {
-
-using namespace dac;  // as in the README
 
 TEST(ReadmeExample, HandsOnDiagramBuildsAndSimulates) {
   const std::filesystem::path dir = std::filesystem::path(DAC_BINARY_DIR) / "test_outputs/readme";
@@ -31,34 +25,12 @@ TEST(ReadmeExample, HandsOnDiagramBuildsAndSimulates) {
     }
   }
   const std::string urdf = std::string(DAC_SOURCE_DIR) + "/systems/multibody/models/lwr4plus.urdf";
+  std::filesystem::remove(dir / "hands_on.dot");
+  std::filesystem::current_path(dir);  // the README writes hands_on.dot where it runs
 
-  // ---- the README's code, from here ----
-  auto model = multibody::RobotModel::FromUrdfFile(urdf);
-  systems::DiagramBuilder b;
-  auto* robot = b.AddNamedSystem<multibody::MultibodyPlant>("robot", model);
-  auto* surface = b.AddNamedSystem<constraints::PointCloudSource>("surface", surface_file);
-  constraints::ImplicitFieldOptions field_options;  // R = radius, r_min: T = ψ(r_min), eq. (3)
-  field_options.radius = 0.02;
-  field_options.r_min = 0.01;
-  auto* field = b.AddNamedSystem<constraints::MetaballField>("field", field_options);
-  auto* controller = b.AddNamedSystem<control::HandsOnController>(
-      "controller", 7, control::HandsOnControllerOptions{});
-  auto* hold = b.AddNamedSystem<systems::ZeroOrderHold>("torque_hold", 1e-3, 7);  // 1 kHz
-  auto* no_hand =
-      b.AddNamedSystem<systems::ConstantVectorSource>("no_hand", Eigen::Vector3d::Zero());
-  b.Connect(surface->get_cloud_output_port(), field->get_cloud_input_port());
-  b.Connect(robot->get_dynamics_output_port(), controller->get_dynamics_input_port());
-  b.Connect(robot->get_robot_state_output_port(), controller->get_robot_state_input_port());
-  b.Connect(field->get_field_output_port(), controller->get_field_input_port());
-  b.Connect(controller->get_torque_output_port(), hold->get_input_port());
-  b.Connect(hold->get_output_port(), robot->get_torque_input_port());
-  b.Connect(no_hand->get_output_port(), robot->get_tool_force_input_port());
-  auto diagram = b.Build("hands_on");  // checks types, sizes, unconnected inputs, algebraic loops
-
-  systems::Simulator simulator(*diagram, nullptr, systems::NonStiffConfig());  // CVODE Adams
-  simulator.AdvanceTo(1.0);
-  std::ofstream(dir / "hands_on.dot") << diagram->GetGraphvizString();
-  // ---- to here ----
+  // ---- the README's code ----
+#include "readme_example_body.inc"
+  // ---- the README's code ends ----
 
   // Free mode far from the patch: gravity compensated and posture damped, the arm stays put.
   const auto& context = robot->GetMyContextFromRoot(simulator.get_context());
