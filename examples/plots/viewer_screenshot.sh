@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Regenerates examples/viewer_screenshot.png, the browser viewer's picture in examples/README.md:
 # the flagship (dac_lwr_phantom, 26 s) writes its replay page, and headless Chromium renders it
-# at frame K (default 400: t = 13.3 s, the tool on the moving phantom, the constraint engaged).
+# at frame K (default 400: t = 12.0 s, the tool on the moving phantom, the constraint engaged).
 #
 #   examples/plots/viewer_screenshot.sh [K] [OUT.png]
 #
