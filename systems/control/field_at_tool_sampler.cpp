@@ -28,11 +28,21 @@ FieldAtToolSampler::FieldAtToolSampler(int num_joints)
             SampleFieldAt(field_.Eval(context), dynamics_.Eval(context).tool_position, out);
           },
           {DependencyTicket::input(dynamics_), DependencyTicket::input(field_)})),
-      level_set_(DeclareVectorOutputPort(
-          "level_set", 1,
+      level_set_(
+          DeclareVectorOutputPort("level_set", 1,
+                                  [this](const Context& context, Eigen::VectorXd* out) {
+                                    (*out)(0) = field_at_tool_.Eval(context).f;
+                                  },
+                                  {DependencyTicket::cache_entry(field_at_tool_->cache_index())})),
+      nominal_level_(DeclareVectorOutputPort(
+          "nominal_level", 1,
           [this](const Context& context, Eigen::VectorXd* out) {
-            (*out)(0) = field_at_tool_.Eval(context).f;
+            const constraints::ImplicitField& field = field_.Eval(context);
+            // + 0.0 exactly when the threshold does not move: the level is then f, bit for bit.
+            (*out)(0) =
+                field_at_tool_.Eval(context).f + (field.nominal_threshold() - field.threshold());
           },
-          {DependencyTicket::cache_entry(field_at_tool_->cache_index())})) {}
+          {DependencyTicket::cache_entry(field_at_tool_->cache_index()),
+           DependencyTicket::input(field_)})) {}
 
 }  // namespace dac::control

@@ -7,7 +7,12 @@
 ///   outputs: "field_at_tool"  FieldAtTool: f, ∇f, ∇²f and, with point velocities, ∂f/∂t,
 ///                             ∂∇f/∂t, ∂²f/∂t² at x (eq. 2; see field_at_tool.h)
 ///            "level_set"      vector[1]: f(x, t)
-///   state:   none; both outputs are direct feedthrough of both inputs (one cached sample).
+///            "nominal_level"  vector[1]: f(x, t) + T₀ − T(t), the level against the field's
+///                             nominal threshold T₀ = ψ(r_min): f itself unless an uncertainty
+///                             margin moves the threshold (ImplicitField::SetThresholdMotion).
+///                             The mode switch reads it, so the margin moves the constraint
+///                             surface out without moving where the tool engages and releases.
+///   state:   none; the outputs are direct feedthrough of both inputs (one cached sample).
 
 #include "dac/systems/constraints/implicit_field.h"
 #include "dac/systems/control/field_at_tool.h"
@@ -33,12 +38,16 @@ class FieldAtToolSampler final : public systems::LeafSystem {
   const systems::OutputPortOf<Eigen::VectorXd>& get_level_set_output_port() const {
     return level_set_;
   }
+  const systems::OutputPortOf<Eigen::VectorXd>& get_nominal_level_output_port() const {
+    return nominal_level_;
+  }
 
  private:
   systems::InputPortOf<multibody::RobotDynamics> dynamics_;
   systems::InputPortOf<constraints::ImplicitField> field_;
   systems::OutputPortOf<FieldAtTool> field_at_tool_;
   systems::OutputPortOf<Eigen::VectorXd> level_set_;
+  systems::OutputPortOf<Eigen::VectorXd> nominal_level_;
 };
 
 }  // namespace dac::control

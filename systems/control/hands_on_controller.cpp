@@ -88,7 +88,9 @@ HandsOnController::HandsOnController(int num_joints, const HandsOnControllerOpti
   b.Connect(sampler_->get_field_at_tool_output_port(),
             implicit_function_->get_field_at_tool_input_port());
   b.Connect(sampler_->get_field_at_tool_output_port(), tangent_->get_field_at_tool_input_port());
-  b.Connect(sampler_->get_level_set_output_port(), switch_block_->get_level_input_port());
+  // The switch reads the level against the nominal threshold: an uncertainty margin moves the
+  // surface out, not where the tool engages and releases.
+  b.Connect(sampler_->get_nominal_level_output_port(), switch_block_->get_level_input_port());
   b.Connect(posture_target->get_output_port(), posture_->get_q_desired_input_port());
 
   b.Connect(cartesian_->get_task_output_port(), free_hierarchy_->get_task_input_port(0));

@@ -13,7 +13,9 @@
 ///
 ///   dynamics, field → sampler (FieldAtToolSampler) → field_at_tool ─┬→ implicit_function_task
 ///                                                                   ├→ tangent_task
-///                                                 level_set ────────┴→ mode_switch.level
+///                                             nominal_level ────────┴→ mode_switch.level
+///     (f + T₀ − T: with an uncertainty margin on the threshold the switch's levels stay where
+///     they are in space; without one it is f)
 ///   dynamics → cartesian_task;  robot_state, posture_target → posture_task
 ///   free_hierarchy        [cartesian_task, posture_task]                       eq. (21)
 ///     Γ = J_ptᵀ F_pt + J_{p|pt}ᵀ F_{p|pt}

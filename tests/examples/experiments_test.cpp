@@ -190,13 +190,16 @@ TEST_F(LwrPhantom, CompensationTracksTheSurfaceAsTheKnownMotionDoesAndKeepsTheFi
   EXPECT_LT(on["level_set_rms_engaged"].get<double>(),
             0.5 * off["level_set_rms_engaged"].get<double>());
   // The flagship's figures: the engage within 50 ms of the paper's markers run, the clearance
-  // to the true surface at least 9 mm. The 20 N pull-away does not escape the steadier
-  // constraint (the markers' run escapes on its lag at 25.63 s, the known motion's at 26.9 s):
-  // no release before the hand pulls away (25.5 s).
-  ASSERT_GE(on["engage_times_s"].size(), 1u);
+  // to the true surface at least 9 mm, one release and while the hand pulls away (25.5-27 s:
+  // 25.80 s; the markers' run escapes on its lag at 25.63 s, the known motion at 26.90 s). The
+  // mode switch reads the level against the nominal threshold: with the margin's moving
+  // threshold instead, the steadier constraint held the 20 N pull-away to the end.
+  ASSERT_EQ(on["engage_times_s"].size(), 1u);
   EXPECT_NEAR(on["engage_times_s"][0].get<double>(), off["engage_times_s"][0].get<double>(), 0.05);
   EXPECT_GE(on["min_clearance_m"].get<double>(), 0.009);
-  for (const auto& t : on["disengage_times_s"]) EXPECT_GT(t.get<double>(), 25.5);
+  ASSERT_EQ(on["disengage_times_s"].size(), 1u);
+  EXPECT_GT(on["disengage_times_s"][0].get<double>(), 25.5);
+  EXPECT_LT(on["disengage_times_s"][0].get<double>(), 27.0);
 }
 
 }  // namespace

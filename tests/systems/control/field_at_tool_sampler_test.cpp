@@ -51,7 +51,7 @@ void ExpectSameSample(const constraints::FieldSample& got, const constraints::Fi
 TEST(FieldAtToolSampler, PortsAreAsDocumented) {
   const FieldAtToolSampler block(7);
   ASSERT_EQ(block.num_input_ports(), 2);
-  ASSERT_EQ(block.num_output_ports(), 2);
+  ASSERT_EQ(block.num_output_ports(), 3);
   EXPECT_EQ(block.get_dynamics_input_port().get_name(), "dynamics");
   EXPECT_EQ(block.get_dynamics_input_port()->type_info(), typeid(RobotDynamics));
   EXPECT_EQ(block.get_field_input_port().get_name(), "field");
@@ -60,13 +60,15 @@ TEST(FieldAtToolSampler, PortsAreAsDocumented) {
   EXPECT_EQ(block.get_field_at_tool_output_port()->type_info(), typeid(FieldAtTool));
   EXPECT_EQ(block.get_level_set_output_port().get_name(), "level_set");
   EXPECT_EQ(block.get_level_set_output_port().size(), 1);
+  EXPECT_EQ(block.get_nominal_level_output_port().get_name(), "nominal_level");
+  EXPECT_EQ(block.get_nominal_level_output_port().size(), 1);
   EXPECT_EQ(block.num_continuous_states(), 0);
   EXPECT_EQ(block.num_discrete_state_groups(), 0);
   EXPECT_EQ(block.num_abstract_states(), 0);
   EXPECT_TRUE(block.events().empty());
   EXPECT_TRUE(block.witnesses().empty());
   for (int i = 0; i < 2; ++i) {
-    for (int o = 0; o < 2; ++o) EXPECT_TRUE(block.HasDirectFeedthrough(i, o)) << i << " " << o;
+    for (int o = 0; o < 3; ++o) EXPECT_TRUE(block.HasDirectFeedthrough(i, o)) << i << " " << o;
   }
   // The "field" model value is the empty field; the dynamics model is sized for n joints.
   const auto& model =
@@ -189,6 +191,26 @@ TEST(FieldAtToolSampler, OneCachedSampleServesBothOutputsUntilAnInputChanges) {
   EXPECT_EQ(sampler->get_level_set_output_port().Eval(sc)(0),
             test::MakeField(moved, 0.05, 0.025).Value(x2));
   EXPECT_EQ(source->calls, 2);
+}
+
+RC_GTEST_PROP(FieldAtToolSampler, TheNominalLevelIsTheLevelAgainstTheNominalThreshold, ()) {
+  // A margin lowers T by δ: f falls by δ everywhere, the nominal level f + T₀ − T does not move
+  // (the mode switch's levels stay where they are in space); with no margin it is f, exactly.
+  const Eigen::Vector3d x = test::RandomVector(3) * 0.03;
+  constraints::ImplicitField field = test::MakeField(Eigen::Matrix3Xd::Zero(3, 1), 0.05, 0.025);
+  FieldAtToolSampler block(3);
+  auto context = block.CreateDefaultContext();
+  block.get_dynamics_input_port().FixValue(context.get(), ToolAt(3, x));
+  block.get_field_input_port().FixValue(context.get(), field);
+  const double f0 = block.get_level_set_output_port().Eval(*context)(0);
+  RC_ASSERT(block.get_nominal_level_output_port().Eval(*context)(0) == f0);
+  const double delta = *rc::gen::inRange(1, 100) * 1e-3 * field.nominal_threshold();
+  field.SetThresholdMotion(
+      {.value = field.nominal_threshold() - delta, .rate = 0.0, .acceleration = 0.0});
+  block.get_field_input_port().FixValue(context.get(), field);
+  const double f = block.get_level_set_output_port().Eval(*context)(0);
+  RC_ASSERT(std::abs(f - (f0 - delta)) <= 1e-12);
+  RC_ASSERT(std::abs(block.get_nominal_level_output_port().Eval(*context)(0) - f0) <= 1e-12);
 }
 
 TEST(FieldAtToolSampler, AnEmptyFieldGivesTheThresholdAndNoGradient) {
