@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <future>
 #include <iostream>
 #include <sstream>
 
@@ -89,6 +90,21 @@ json TakeSnapshot(const ExperimentRun& run, const systems::System& experiment,
   return s;
 }
 
+// The wall time of a run's phases, each from the end of the one before.
+class PhaseTimer {
+ public:
+  void Lap(const char* phase) {
+    const auto now = std::chrono::steady_clock::now();
+    phases_[phase] = std::chrono::duration<double>(now - last_).count();
+    last_ = now;
+  }
+  const nlohmann::ordered_json& phases() const { return phases_; }
+
+ private:
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+  nlohmann::ordered_json phases_ = nlohmann::ordered_json::object();
+};
+
 std::string Fmt(double x) {
   std::ostringstream s;
   s.precision(4);
@@ -132,6 +148,7 @@ SimulationResult SimulateExperiment(ExperimentRun run, const SimulateOptions& op
   SimulationResult result;
   result.diagram = builder.Build("dac_" + run.name);
   const systems::Diagram& diagram = *result.diagram;
+  if (options.built) options.built(diagram);
 
   systems::SimulatorConfig sim_config = systems::NonStiffConfig();
   sim_config.relative_tolerance = run.run.relative_tolerance;
@@ -204,18 +221,24 @@ ExperimentResult RunExperiment(ExperimentRun run, const CommonOptions& options) 
             ? on_log_rows
             : visualization::PublishPeriodForTick(viewer_options.publish_period, controller_period);
   }
+  PhaseTimer timer;
   ViewerAttachment viewer(run.experiment.model, UrdfFromConfig(run.config), viewer_options);
   SimulateOptions simulate_options;
   simulate_options.extend = [&viewer](systems::DiagramBuilder& b, const systems::Diagram& e) {
     viewer.Attach(b, e);
   };
+  // The diagram's picture (graphviz) is rendered while the run simulates: `dot` is a process of
+  // its own (0.2 s of a 30 s flagship's 2 s), waited for after the other files are written.
+  std::future<DiagramFiles> diagram_files;
+  simulate_options.built = [&](const systems::Diagram& diagram) {
+    diagram_files = WriteDiagramInBackground(diagram, out, name);
+  };
   const SimulationResult sim = SimulateExperiment(std::move(run), simulate_options);
+  timer.Lap("build_and_simulate_s");
   const fs::path replay_page = viewer.Finish(out, name, title);
+  timer.Lap("replay_s");
 
   ExperimentResult result;
-  const DiagramFiles diagram_files = WriteDiagram(*sim.diagram, out, name);
-  result.files.push_back(diagram_files.dot);
-  result.files.push_back(diagram_files.png);
 
   // Files.
   const fs::path csv = out / (name + ".csv");
@@ -223,9 +246,6 @@ ExperimentResult RunExperiment(ExperimentRun run, const CommonOptions& options) 
   result.files.push_back(csv);
 
   result.summary = sim.summary;
-  const fs::path summary = out / (name + ".summary.json");
-  WriteJson(result.summary, summary.string());
-  result.files.push_back(summary);
 
   json snapshot_file = json::object();
   snapshot_file["name"] = name;
@@ -243,6 +263,17 @@ ExperimentResult RunExperiment(ExperimentRun run, const CommonOptions& options) 
   WriteJson(config, config_path.string());
   result.files.push_back(config_path);
   result.files.push_back(replay_page);
+  timer.Lap("log_and_summary_s");
+  const DiagramFiles drawn = diagram_files.get();  // rethrows graphviz's error
+  result.files.push_back(drawn.dot);
+  result.files.push_back(drawn.png);
+  timer.Lap("diagram_wait_s");
+  // Where the process's time went, up to here (the plots come after the summary is written).
+  json& phases = result.summary["process_phases_s"] = json::object();
+  for (const auto& [phase, seconds] : timer.phases().items()) phases[phase] = seconds;
+  const fs::path summary = out / (name + ".summary.json");
+  WriteJson(result.summary, summary.string());
+  result.files.push_back(summary);
 
   if (!options.no_plots) {
     const std::string prefix = (out / name).string();
@@ -259,7 +290,9 @@ ExperimentResult RunExperiment(ExperimentRun run, const CommonOptions& options) 
       result.files.push_back(prefix + suffix);
     }
     if (kind == "lwr") result.files.push_back(prefix + "_user_force.png");
+    timer.Lap("plots_s");
   }
+  result.phases = timer.phases();
   return result;
 }
 
@@ -273,6 +306,13 @@ void PrintResult(const std::string& program, const ExperimentResult& result) {
   json shown = s;
   shown.erase("simulator");
   std::cout << "summary:\n" << shown.dump(2) << "\n";
+  std::cout << "process phases (s):";
+  double total = 0.0;
+  for (const auto& [phase, seconds] : result.phases.items()) {
+    std::cout << " " << phase.substr(0, phase.size() - 2) << " " << Fmt(seconds.get<double>());
+    total += seconds.get<double>();
+  }
+  std::cout << ", total " << Fmt(total) << "\n";
   std::cout << "files:\n";
   for (const auto& f : result.files) std::cout << "  " << f.string() << "\n";
 }

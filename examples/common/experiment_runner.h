@@ -62,6 +62,8 @@ struct SimulateOptions {
   /// Called with the builder (the experiment and the recorder already added) before Build, to
   /// attach more measuring blocks to the experiment's exported outputs.
   std::function<void(systems::DiagramBuilder& builder, const systems::Diagram& experiment)> extend;
+  /// Called with the built diagram before it is simulated (e.g. to render its picture meanwhile).
+  std::function<void(const systems::Diagram& diagram)> built;
 };
 
 /// What SimulateExperiment returns: everything the files are made from.
@@ -76,8 +78,11 @@ struct SimulationResult {
 SimulationResult SimulateExperiment(ExperimentRun run, const SimulateOptions& options = {});
 
 struct ExperimentResult {
-  nlohmann::json summary;
+  nlohmann::json summary;  ///< with "process_phases_s": the phases up to writing it
   std::vector<std::filesystem::path> files;
+  /// The wall time of each phase of the run (s): build_and_simulate, replay, log_and_summary,
+  /// diagram_wait (what was left of graphviz's rendering), plots.
+  nlohmann::ordered_json phases;
 };
 
 ExperimentResult RunExperiment(ExperimentRun run, const CommonOptions& options);

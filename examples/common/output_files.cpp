@@ -37,13 +37,36 @@ std::filesystem::path PlotScriptsDir() {
   return DAC_PLOT_SCRIPTS_DIR;
 }
 
-DiagramFiles WriteDiagram(const systems::System& diagram, const std::filesystem::path& dir,
-                          const std::string& name) {
+namespace {
+DiagramFiles WriteDot(const systems::System& diagram, const std::filesystem::path& dir,
+                      const std::string& name) {
   DiagramFiles files{dir / (name + ".dot"), dir / (name + "_diagram.png")};
-  std::ofstream(files.dot) << diagram.GetGraphvizString();
+  std::ofstream out(files.dot);
+  out << diagram.GetGraphvizString();
+  if (!out) throw std::runtime_error("cannot write '" + files.dot.string() + "'");
+  return files;
+}
+void RenderPng(const DiagramFiles& files) {
   Run("dot -Tpng -o " + Quote(files.png.string()) + " " + Quote(files.dot.string()),
       "graphviz (dot)");
+}
+}  // namespace
+
+DiagramFiles WriteDiagram(const systems::System& diagram, const std::filesystem::path& dir,
+                          const std::string& name) {
+  const DiagramFiles files = WriteDot(diagram, dir, name);
+  RenderPng(files);
   return files;
+}
+
+std::future<DiagramFiles> WriteDiagramInBackground(const systems::System& diagram,
+                                                   const std::filesystem::path& dir,
+                                                   const std::string& name) {
+  const DiagramFiles files = WriteDot(diagram, dir, name);
+  return std::async(std::launch::async, [files] {
+    RenderPng(files);
+    return files;
+  });
 }
 
 std::string PythonInterpreter() {

@@ -3,6 +3,7 @@
 /// made from the CSV by examples/plots/plot_log.py (python3-matplotlib).
 
 #include <filesystem>
+#include <future>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,12 @@ struct DiagramFiles {
 /// command if graphviz fails.
 DiagramFiles WriteDiagram(const systems::System& diagram, const std::filesystem::path& dir,
                           const std::string& name);
+
+/// Writes DIR/<name>.dot now and renders the PNG in the background (a thread waiting for the
+/// `dot` process): get() the future for the files, or graphviz's error.
+std::future<DiagramFiles> WriteDiagramInBackground(const systems::System& diagram,
+                                                   const std::filesystem::path& dir,
+                                                   const std::string& name);
 
 /// Runs the plotting script plot_log.py with these arguments; throws with its output if it fails.
 void RunPlot(const std::vector<std::string>& arguments);

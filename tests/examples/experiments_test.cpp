@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -41,6 +42,31 @@ ExampleRun RunExample(const std::string& example, const std::string& name, const
   run.log = RunLog::ReadCsv(dir / (name + ".csv"));
   std::ifstream(dir / (name + ".summary.json")) >> run.summary;
   return run;
+}
+
+TEST(ExampleProcess, WritesTheDiagramPictureItRendersMeanwhileAndSaysWhereItsTimeWent) {
+  // The diagram's picture is rendered by `dot` while the run simulates; the process still ends
+  // with it written (a PNG), and the summary gives the wall time of each phase.
+  const auto dir = OutputDir("process_phases");
+  const auto r = RunProcess(ExamplePath("dac_planar_unknown") +
+                            " --no-plots --duration 0.5 --out " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("process phases (s): build_and_simulate"), std::string::npos) << r.output;
+  ExampleRun run;
+  std::ifstream(dir / "planar_unknown.summary.json") >> run.summary;
+  std::ifstream png(dir / "planar_unknown_diagram.png", std::ios::binary);
+  char magic[8] = {};
+  png.read(magic, 8);
+  EXPECT_EQ(std::string(magic + 1, 3), "PNG");
+  EXPECT_GT(std::filesystem::file_size(dir / "planar_unknown.dot"), 100u);
+  const nlohmann::json& phases = run.summary["process_phases_s"];
+  for (const char* phase :
+       {"build_and_simulate_s", "replay_s", "log_and_summary_s", "diagram_wait_s"}) {
+    ASSERT_TRUE(phases.contains(phase)) << phase;
+    EXPECT_GE(phases[phase].get<double>(), 0.0) << phase;
+  }
+  // The simulation is a part of its phase.
+  EXPECT_GE(phases["build_and_simulate_s"].get<double>(), run.summary["wall_time_s"].get<double>());
 }
 
 TEST(PlanarKnownMotion, LevelSetSettlesBelowOnePercentOfTWithoutOvershoot) {
