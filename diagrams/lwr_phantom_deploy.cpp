@@ -83,6 +83,8 @@ struct DeployBlocks {
 struct MarkerInput {
   const systems::OutputPort* markers = nullptr;
   const systems::OutputPort* cloud_age = nullptr;
+  /// The receiver's stream has a latency to compensate (a given source has none).
+  bool compensated = false;
 };
 
 MarkerInput AddMarkerInput(DiagramBuilder* b, const LwrPhantomDeployConfig& c, int m,
@@ -110,7 +112,8 @@ MarkerInput AddMarkerInput(DiagramBuilder* b, const LwrPhantomDeployConfig& c, i
   mc.period = c.fri.cycle;
   auto* receiver = b->AddNamedSystem<hardware::MarkerReceiver>("markers", mc);
   out->receiver = receiver;
-  if (!c.compensation.Enabled(KnownLatency(c))) {
+  in.compensated = c.compensation.Enabled(KnownLatency(c));
+  if (!in.compensated) {
     auto* positions = b->AddNamedSystem<hardware::MarkerPositions>("marker_positions", m);
     b->Connect(receiver->get_cloud_output_port(), positions->get_cloud_input_port());
     in.markers = &positions->get_markers_output_port().port();
@@ -126,7 +129,7 @@ const systems::OutputPortOf<constraints::ImplicitField>& AddSurfaceField(
   const constraints::PhantomDynamics phantom(c.phantom);  // the template's geometry only
   const Eigen::Matrix3Xd& reference = phantom.marker_rest_positions();
   const constraints::PointCloud rest(phantom.rest_positions());
-  if (out->receiver != nullptr && c.compensation.Enabled(KnownLatency(c))) {
+  if (in.compensated) {
     // surface_compensation.h; the frame check on whole FRI cycles (the executor runs events on
     // its tick grid).
     CompensationConfig compensation_config = c.compensation;

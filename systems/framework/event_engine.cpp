@@ -14,6 +14,12 @@ namespace {
 /// Two times closer than this are the same event time (sums of k·period drift by a few ulps).
 double Tolerance(double t) { return 1e-12 * std::max(1.0, std::abs(t)); }
 
+/// The time events due at a driver's t run at: their earliest due time when t is it up to
+/// rounding, else t (a driver that jumped past it).
+double SnapToEventTime(double earliest_due, double t) {
+  return std::abs(earliest_due - t) <= Tolerance(t) ? earliest_due : t;
+}
+
 }  // namespace
 
 std::string CurrentExceptionMessage() {
@@ -206,16 +212,22 @@ int EventEngine::RunPeriodicEventsDue() {
   const double tolerance = Tolerance(t);
   due_.clear();
   due_periodic_.clear();
+  double earliest = std::numeric_limits<double>::infinity();  // of the due times
   for (size_t k = 0; k < periodic_.size(); ++k) {
-    if (periodic_[k].next_time() <= t + tolerance) {
+    const double due = periodic_[k].next_time();
+    if (due <= t + tolerance) {
       due_.push_back({periodic_[k].leaf, periodic_[k].event});
       due_periodic_.push_back(static_cast<int>(k));
+      earliest = std::min(earliest, due);
     }
   }
   if (due_.empty()) return 0;
-  // The events' own time (the earliest of their due times), when t is it up to rounding.
-  const double event_time = EventTime(t);
-  if (event_time != t) {
+  // The events' own time (the earliest of their due times), when t is it up to rounding; the
+  // driver's t is restored after them, also when a callback throws.
+  const double event_time = SnapToEventTime(earliest, t);
+  if (event_time == t) {
+    RunThreePhases(due_, Self);
+  } else {
     context_->SetTime(event_time);
     try {
       RunThreePhases(due_, Self);
@@ -224,8 +236,6 @@ int EventEngine::RunPeriodicEventsDue() {
       throw;
     }
     context_->SetTime(t);
-  } else {
-    RunThreePhases(due_, Self);
   }
   for (int k : due_periodic_) {
     PeriodicEvent& e = periodic_[static_cast<size_t>(k)];
@@ -263,8 +273,7 @@ double EventEngine::NextPeriodicEventTime() const {
 }
 
 double EventEngine::EventTime(double t) const {
-  const double next = NextPeriodicEventTime();
-  return std::abs(next - t) <= Tolerance(t) ? next : t;
+  return SnapToEventTime(NextPeriodicEventTime(), t);
 }
 
 std::string EventEngine::DescribeActiveEvent() const {
