@@ -26,6 +26,7 @@ packages=(
   libsodium-dev              # the marker stream's authentication code (crypto_auth) and the viewer token
   chromium                   # the viewer's tests in a headless browser
   openmpi-bin libopenmpi-dev # campaigns across MPI ranks (dac_campaign under mpirun; optional)
+  strace                     # the install test: an installed program reads nothing of the source tree
 )
 missing=()
 for p in "${packages[@]}"; do

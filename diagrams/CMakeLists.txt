@@ -12,8 +12,29 @@ dac_add_library(diagrams
     surface_compensation.cpp
     lwr_phantom.cpp
     lwr_phantom_deploy.cpp
+    package_data.cpp
+    ${CMAKE_CURRENT_BINARY_DIR}/package_data_files.cpp
   DEPS dac::framework dac::primitives dac::multibody dac::constraints dac::constraint_blocks
        dac::control dac::hardware dac::visualization)
-target_compile_definitions(dac_diagrams PRIVATE
-  DAC_DIAGRAMS_MODELS_DIR="${PROJECT_SOURCE_DIR}/systems/multibody/models"
-  DAC_DIAGRAMS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The package's data files, embedded (package_data.h): package://dac/<key>.
+set(_package_files models/lwr4plus.urdf=${PROJECT_SOURCE_DIR}/systems/multibody/models/lwr4plus.urdf
+                   models/planar2.urdf=${PROJECT_SOURCE_DIR}/systems/multibody/models/planar2.urdf
+                   models/planar3.urdf=${PROJECT_SOURCE_DIR}/systems/multibody/models/planar3.urdf
+                   data/wave_template.xyz=${CMAKE_CURRENT_SOURCE_DIR}/data/wave_template.xyz)
+set(_package_paths ${_package_files})
+list(TRANSFORM _package_paths REPLACE "^[^=]*=" "")
+list(JOIN _package_files "|" _package_inputs)
+add_custom_command(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/package_data_files.cpp
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/package_data_files.cpp
+          -DNAMESPACE=dac::diagrams -DFUNCTION=EmbeddedPackageFiles
+          -DHEADER=dac/diagrams/package_data.h "-DINPUTS=${_package_inputs}"
+          -P ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
+  DEPENDS ${_package_paths} ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
+  COMMENT "Embedding the package's data files (package_data.h)"
+  VERBATIM)
+
+# The experiments as runs (dac::experiments) and the studies over them (dac::campaigns).
+add_subdirectory(experiments)
+add_subdirectory(campaign)

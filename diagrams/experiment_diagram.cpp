@@ -1,5 +1,7 @@
 #include "dac/diagrams/experiment_diagram.h"
 
+#include "dac/diagrams/package_data.h"
+
 #include <map>
 #include <mutex>
 #include <stdexcept>
@@ -7,8 +9,6 @@
 #include <vector>
 
 namespace dac::diagrams {
-
-std::string ModelsDir() { return DAC_DIAGRAMS_MODELS_DIR; }
 
 namespace {
 // The parsed models by (path, gravity, joint damping, armature). A failed load is not cached.
@@ -31,7 +31,7 @@ multibody::RobotModel LoadArm(const ArmConfig& arm, const std::string& scenario)
   options.joint_damping = arm.joint_damping;
   options.armature = arm.armature;
   try {
-    multibody::RobotModel model = multibody::RobotModel::FromUrdfFile(arm.urdf, options);
+    multibody::RobotModel model = LoadRobotModel(arm.urdf, options);
     const std::lock_guard<std::mutex> lock(mutex);
     return cache.emplace(key, std::move(model)).first->second;
   } catch (const std::exception& e) {

@@ -46,7 +46,9 @@ struct ExperimentDiagram {
 
 /// The robot arm of a scenario.
 struct ArmConfig {
-  std::string urdf;  ///< path; default set by each scenario (a model of the repository)
+  /// A URDF file, or a model shipped in the library (package_data.h: package://dac/models/...);
+  /// each scenario defaults to one of those.
+  std::string urdf;
   Eigen::Vector3d gravity{0.0, 0.0, -9.81};
   Eigen::VectorXd initial_positions;  ///< q(0), size n (the robot starts at rest)
   Eigen::VectorXd joint_damping;      ///< empty: the URDF's
@@ -101,8 +103,5 @@ void CheckSize(const Eigen::VectorXd& v, int n, const std::string& key, bool may
 multibody::RobotSystem* AddRobot(systems::DiagramBuilder* builder, const RobotChoice& choice,
                                  const multibody::RobotModel& model,
                                  const Eigen::VectorXd& initial_positions);
-
-/// The repository's robot models folder (systems/multibody/models).
-std::string ModelsDir();
 
 }  // namespace dac::diagrams

@@ -15,7 +15,7 @@ using systems::DiagramBuilder;
 
 LwrPhantomConfig LwrPhantomConfig::Default() {
   LwrPhantomConfig c;
-  c.arm.urdf = ModelsDir() + "/lwr4plus.urdf";
+  c.arm.urdf = "package://dac/models/lwr4plus.urdf";
   c.arm.gravity = Eigen::Vector3d(0.0, 0.0, -9.81);
   // Tool pointing down at (−0.564, 0, 0.457), 4–6 cm above the phantom's constraint surface.
   c.arm.initial_positions.resize(7);

@@ -75,7 +75,7 @@ struct LwrPhantomConfig {
 };
 
 /// `robot_choice` makes the robot from the plant's model; for plant.dynamics = "simbody" it must
-/// not make a MultibodyPlant (examples/common/plant_choice.h: PlantRobotChoice).
+/// not make a MultibodyPlant (dac/diagrams/experiments/plant_choice.h: PlantRobotChoice).
 ExperimentDiagram BuildLwrPhantom(const LwrPhantomConfig& config,
                                   const RobotChoice& robot_choice = RobotChoice::SimulatedPlant());
 

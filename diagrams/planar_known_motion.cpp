@@ -4,12 +4,11 @@ namespace dac::diagrams {
 
 PlanarKnownMotionConfig PlanarKnownMotionConfig::Default() {
   PlanarKnownMotionConfig c;
-  c.arm.urdf = ModelsDir() + "/planar3.urdf";
+  c.arm.urdf = "package://dac/models/planar3.urdf";
   c.arm.gravity = Eigen::Vector3d(0.0, -9.81, 0.0);
   // End effector 3.5 cm above the crest of the wave at x = 0.7.
   c.arm.initial_positions = Eigen::Vector3d(0.47124535, -0.97646709, -0.91571407);
-  c.template_file =
-      std::string(DAC_DIAGRAMS_SOURCE_DIR) + "/examples/planar_known/wave_template.xyz";
+  c.template_file = "package://dac/data/wave_template.xyz";
   c.marker_motion.amplitude = Eigen::Vector3d(0.02, 0.02, 0.0);
   c.marker_motion.frequency_hz = Eigen::Vector3d(0.3, 0.5, 0.5);
   c.marker_motion.phase = Eigen::Vector3d::Zero();

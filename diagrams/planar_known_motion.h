@@ -18,7 +18,7 @@ namespace dac::diagrams {
 struct PlanarKnownMotionConfig {
   ArmConfig arm;
   /// Points of the surface at rest (a point-cloud file: .xyz/.ply/mesh), in the pose where the
-  /// marker is at marker_motion.bias.
+  /// marker is at marker_motion.bias. Default: package://dac/data/wave_template.xyz.
   std::string template_file;
   /// Each point moves as x_i(t) = p_i + marker(t) − marker.bias, marker(t) = a sin(2π f t + φ) + b.
   Sinusoid3 marker_motion;

@@ -1,5 +1,7 @@
 #include "dac/diagrams/planar_scenario.h"
 
+#include "dac/diagrams/package_data.h"
+
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -35,7 +37,7 @@ struct SurfaceFields {
 
 constraints::PointCloud LoadTemplate(const KnownSurfaceMotion& s) {
   try {
-    return constraints::LoadPointCloud(s.template_file);
+    return LoadPointCloudData(s.template_file);
   } catch (const std::exception& e) {
     throw std::invalid_argument(std::string("planar_known_motion: 'template_file': ") + e.what());
   }

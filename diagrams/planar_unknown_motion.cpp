@@ -4,7 +4,7 @@ namespace dac::diagrams {
 
 PlanarUnknownMotionConfig PlanarUnknownMotionConfig::Default() {
   PlanarUnknownMotionConfig c;
-  c.arm.urdf = ModelsDir() + "/planar3.urdf";
+  c.arm.urdf = "package://dac/models/planar3.urdf";
   c.arm.gravity = Eigen::Vector3d(0.0, -9.81, 0.0);
   // End effector 3.5 cm above the surface row at x = 0.7 (inside the field's reach R).
   c.arm.initial_positions = Eigen::Vector3d(0.42158702, -0.96586819, -0.88363418);

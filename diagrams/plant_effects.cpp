@@ -1,8 +1,8 @@
 #include "dac/diagrams/plant_effects.h"
 
+#include "dac/diagrams/package_data.h"
+
 #include <cmath>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 #include <vector>
 
@@ -93,13 +93,13 @@ multibody::RobotModel LoadPlantModel(const ArmConfig& arm, const PlantConfig& pl
                                      const multibody::RobotModel& nominal,
                                      const std::string& scenario) {
   if (!plant.PerturbsModel()) return nominal;
-  std::ifstream file(arm.urdf);
-  if (!file) {
-    throw std::invalid_argument(scenario + ": 'arm.urdf' = '" + arm.urdf +
-                                "' cannot be read for the perturbed plant");
+  std::string urdf_text;
+  try {
+    urdf_text = ReadDataFile(arm.urdf);
+  } catch (const std::exception& e) {
+    throw std::invalid_argument(scenario + ": 'arm.urdf': " + e.what() +
+                                " (read for the perturbed plant)");
   }
-  std::ostringstream text;
-  text << file.rdbuf();
   const multibody::InertialPerturbation perturbation{.mass_percent = plant.mass_percent,
                                                      .com_offset_m = plant.com_offset_m,
                                                      .inertia_percent = plant.inertia_percent};
@@ -111,7 +111,7 @@ multibody::RobotModel LoadPlantModel(const ArmConfig& arm, const PlantConfig& pl
   options.tool_point = nominal.tool().point;
   try {
     return multibody::RobotModel::FromUrdfString(
-        multibody::PerturbUrdfInertials(text.str(), perturbation, plant.seed), options,
+        multibody::PerturbUrdfInertials(urdf_text, perturbation, plant.seed), options,
         arm.urdf + " (inertials perturbed, seed " + std::to_string(plant.seed) + ")");
   } catch (const std::exception& e) {
     throw std::invalid_argument(scenario + ": the perturbed plant ('plant.mass_percent', " +
@@ -125,7 +125,7 @@ void CheckPlantRobot(const PlantConfig& plant, const multibody::RobotSystem& rob
       dynamic_cast<const multibody::MultibodyPlant*>(&robot) != nullptr) {
     Bad(scenario, "dynamics",
         "= 'simbody' but the robot is a MultibodyPlant: build the RobotChoice from the "
-        "PlantConfig (examples/common/plant_choice.h, PlantRobotChoice)");
+        "PlantConfig (dac/diagrams/experiments/plant_choice.h, PlantRobotChoice)");
   }
 }
 

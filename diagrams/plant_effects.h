@@ -6,8 +6,8 @@
 ///
 ///   dynamics         "nominal": MultibodyPlant; "simbody": dac::simbody's SimbodyPlant
 ///                    (Simbody's own forward dynamics). A link-time choice: BuildLwrPhantom takes
-///                    the robot block from its RobotChoice (examples/common/plant_choice.h makes
-///                    it from this config) and refuses a MultibodyPlant for "simbody".
+///                    the robot block from its RobotChoice (dac/diagrams/experiments/plant_choice.h
+///                    makes it from this config) and refuses a MultibodyPlant for "simbody".
 ///   mass_percent, com_offset_m, inertia_percent
 ///                    the plant is built from the scenario's URDF with each link's inertial
 ///                    perturbed (multibody::PerturbUrdfInertials, from `seed`); the controller

@@ -9,12 +9,9 @@
 
 #include <CLI/CLI.hpp>
 
-#include "examples/campaign/campaign.h"
-#include "examples/common/experiment_runner.h"
-#if __has_include("examples/campaign/mpi_engine.h") && defined(DAC_CAMPAIGN_WITH_MPI)
-#include "examples/campaign/mpi_engine.h"
-#define DAC_CAMPAIGN_MPI 1
-#endif
+#include "dac/diagrams/campaign/campaign.h"
+#include "dac/systems/analysis/campaign/mpi_engine.h"
+#include "examples/common/cli.h"
 
 namespace {
 
@@ -23,9 +20,7 @@ namespace cp = dac::campaign;
 // The one place that picks the engine: MPI when launched by mpirun/srun (and built with MPI),
 // else a thread pool of `workers` (0: one per core).
 std::unique_ptr<cp::Engine> MakeEngine(int workers) {
-#ifdef DAC_CAMPAIGN_MPI
   if (cp::LaunchedUnderMpi()) return cp::MakeMpiEngine(workers > 0 ? workers : 1);
-#endif
   return cp::MakeLocalEngine(workers);
 }
 

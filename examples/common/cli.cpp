@@ -1,8 +1,11 @@
 #include "examples/common/cli.h"
 
+#include <exception>
+#include <iostream>
+
 namespace dac::examples {
 
-void AddCommonOptions(CLI::App& app, CommonOptions* options, bool with_prediction) {
+void AddCommonOptions(CLI::App& app, ExperimentOptions* options, bool with_prediction) {
   app.add_option("--duration", options->duration, "simulated time in seconds (> 0)")
       ->check(CLI::PositiveNumber);
   app.add_option("--out", options->out, "output folder (created if missing)");
@@ -33,11 +36,21 @@ void AddCommonOptions(CLI::App& app, CommonOptions* options, bool with_predictio
       ->check(CLI::Range(0.0, 86400.0));
 }
 
-void FinishCommonOptions(const CLI::App& app, CommonOptions* options) {
+void FinishCommonOptions(const CLI::App& app, ExperimentOptions* options) {
   options->seed_given = app.count("--seed") > 0;
   if (app.count("--viewer") > 0) {
     const auto values = app.get_option("--viewer")->results();
     options->viewer_port = values.empty() || values[0].empty() ? 7000 : std::stoi(values[0]);
+  }
+}
+
+int RunMain(const char* program, const std::function<void()>& body) {
+  try {
+    body();
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << program << ": error: " << e.what() << std::endl;
+    return 1;
   }
 }
 

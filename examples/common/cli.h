@@ -20,32 +20,23 @@
 ///
 /// Command-line values override the config file's.
 
-#include <cstdint>
-#include <filesystem>
-#include <string>
+#include <functional>
 
 #include <CLI/CLI.hpp>
 
+#include "dac/diagrams/experiments/experiment_options.h"
+
 namespace dac::examples {
 
-struct CommonOptions {
-  double duration = 0.0;  ///< 0: not given
-  std::filesystem::path out = "out";
-  std::string config;
-  std::uint64_t seed = 0;
-  bool seed_given = false;
-  bool predicted = false;
-  bool unpredicted = false;
-  bool no_plots = false;
-  int viewer_port = -1;  ///< --viewer: -1 without, 0 a free port
-  std::string viewer_host = "127.0.0.1";
-  double viewer_wait = 0.0;
-  double viewer_keep = 0.0;
-};
+using experiments::ExperimentOptions;
 
 /// Adds the options above to `app` (the prediction flags only if `with_prediction`).
-void AddCommonOptions(CLI::App& app, CommonOptions* options, bool with_prediction);
+void AddCommonOptions(CLI::App& app, ExperimentOptions* options, bool with_prediction);
 /// After parsing: records which of them were given (seed_given) and the --viewer port.
-void FinishCommonOptions(const CLI::App& app, CommonOptions* options);
+void FinishCommonOptions(const CLI::App& app, ExperimentOptions* options);
+
+/// Wraps a program's body: any exception is printed as "<program>: error: <what>" on stderr,
+/// with exit code 1 (config errors name the file and key); 0 otherwise.
+int RunMain(const char* program, const std::function<void()>& body);
 
 }  // namespace dac::examples

@@ -26,6 +26,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "dac/diagrams/package_data.h"
 #include "dac/hardware/fri/krc_emulator.h"
 #include "dac/systems/multibody/robot_model.h"
 
@@ -49,7 +50,7 @@ dac::hardware::Endpoint ParseEndpoint(const std::string& text, const std::string
 
 int main(int argc, char** argv) {
   CLI::App app{"Emulated KUKA KRC (FRI 1.x) with an LWR 4+ on UDP"};
-  std::string remote, bind = "0.0.0.0:0", urdf = DAC_DEFAULT_URDF;
+  std::string remote, bind = "0.0.0.0:0", urdf = "package://dac/models/lwr4plus.urdf";
   int cycle_ms = 1;
   double duration = 10, delay_ms = 0, late_send_ms = 0, force_mon_at = -1;
   dac::hardware::KrcFaultInjection faults;
@@ -82,7 +83,7 @@ int main(int argc, char** argv) {
   app.add_option("--faults-from", faults.start, "KRC time (s) from which the rates apply")
       ->check(CLI::Range(0.0, 1e6));
   app.add_option("--seed", faults.seed, "seed of the fault injection");
-  app.add_option("--urdf", urdf, "robot model (7 joints)")->check(CLI::ExistingFile);
+  app.add_option("--urdf", urdf, "robot model (7 joints): a URDF file or package://dac/models/...");
   app.add_option("--q0", q0, "initial joint positions (rad), 7 values")->delimiter(',');
   app.add_flag("--armature-estimate", armature, "add the LWR's rotor inertia estimate");
   double answer_wait_ms = 0;
@@ -112,7 +113,7 @@ int main(int argc, char** argv) {
     }
     dac::multibody::RobotModelOptions model_options;
     if (armature) model_options.armature = dac::multibody::Lwr4PlusArmatureEstimate();
-    auto model = dac::multibody::RobotModel::FromUrdfFile(urdf, model_options);
+    auto model = dac::diagrams::LoadRobotModel(urdf, model_options);
     dac::hardware::KrcEmulator emulator(std::move(model), cfg);
     g_emulator = &emulator;
     std::signal(SIGINT, OnSignal);

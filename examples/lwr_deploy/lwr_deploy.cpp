@@ -37,7 +37,7 @@
 // Logging: every tick pushes one row into a LogRing (CsvLogWriter: no allocation, no blocking in
 // the tick; a drain thread writes DIR/lwr_deploy.csv). Columns: the experiments' run log (t,
 // level_set, clearance, ee_x, ee_y, ee_z, ee_x_des, user_force, engaged, tau_1..tau_7; see
-// examples/common/run_log.h) with, on the robot,
+// dac/diagrams/experiments/run_log.h) with, on the robot,
 //   clearance   NaN: there is no true surface on the robot (only the markers' template)
 //   ee_x_des    NaN: no commanded x (the operator's hand is not measured)
 //   user_force  ‖force part of the KRC's estExtTcpFT‖ (N; the emulator reports 0)
@@ -48,11 +48,11 @@
 // q_1..q_7. Safety transitions go to DIR/lwr_deploy.safety.csv the same way (t, from, to, cause,
 // joint, value; codes of SafetyMode / SafetyCause) and are printed at the end.
 //
-// Also writes DIR/lwr_deploy.summary.json (examples/common/run_summary.h's figures, plus the
-// executor's timing statistics, the FRI link and marker stream counters — exact at the end of
+// Also writes DIR/lwr_deploy.summary.json (dac/diagrams/experiments/run_summary.h's figures, plus
+// the executor's timing statistics, the FRI link and marker stream counters — exact at the end of
 // the run, rejected datagrams by reason, foreign ones, the peer FRI was locked to and whether the
 // markers were authenticated — and the safety transitions), DIR/lwr_deploy.config.json, the diagram
-// (DOT, PNG) and the plots (examples/plots/plot_experiment.py) unless --no-plots.
+// (DOT, PNG) and the plots (diagrams/experiments/plots/plot_experiment.py) unless --no-plots.
 //
 // End of a run: at --duration, on SIGINT/SIGTERM, or --stop-after-fault s after the safety
 // monitor or FriRobot latched a fault. The PC then withdraws its request for command mode and
@@ -78,22 +78,22 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "dac/diagrams/experiments/config_io.h"
+#include "dac/diagrams/experiments/experiment_configs.h"
+#include "dac/diagrams/experiments/output_files.h"
+#include "dac/diagrams/experiments/run_log.h"
+#include "dac/diagrams/experiments/run_summary.h"
+#include "dac/diagrams/experiments/viewer_attachment.h"
 #include "dac/diagrams/lwr_phantom_deploy.h"
 #include "dac/hardware/markers/marker_key.h"
 #include "dac/hardware/realtime/csv_log_writer.h"
 #include "dac/hardware/realtime/realtime_executor.h"
 #include "dac/systems/framework/context.h"
-#include "examples/common/config_io.h"
-#include "examples/common/experiment_configs.h"
-#include "examples/common/output_files.h"
-#include "examples/common/run_log.h"
-#include "examples/common/run_summary.h"
-#include "examples/common/viewer_attachment.h"
 
 namespace {
 
 namespace hw = dac::hardware;
-namespace ex = dac::examples;
+namespace xp = dac::experiments;
 using nlohmann::json;
 
 std::atomic<hw::RealtimeExecutor*> g_executor{nullptr};
@@ -107,33 +107,33 @@ struct DeployExampleConfig {
 
 template <class V>
 void VisitFields(V& v, DeployExampleConfig& c) {
-  using ex::Limits;
+  using xp::Limits;
   auto& s = c.scenario;
-  ex::VisitArm(v, s.arm);
-  ex::VisitPhantom(v, s.phantom);
+  xp::VisitArm(v, s.arm);
+  xp::VisitPhantom(v, s.phantom);
   v.Section("markers",
             [&](V& m) { m.Number("hold_period", s.markers.hold_period, Limits::NonNegative()); });
-  ex::VisitField(v, s.field);
-  ex::VisitCompensation(v, s.compensation);
+  xp::VisitField(v, s.field);
+  xp::VisitCompensation(v, s.compensation);
   auto& o = s.controller;
   v.Section("controller", [&](V& k) {
     k.Number("f_engage", o.engage_level);
     k.Number("f_disengage", o.disengage_level);
     k.Check(o.disengage_level > o.engage_level, "f_disengage", "must be greater than f_engage");
-    ex::VisitImplicitFunction(k, o.implicit_function);
+    xp::VisitImplicitFunction(k, o.implicit_function);
     k.Section("posture", [&](V& t) {
       t.Number("kp", o.posture.kp, Limits::NonNegative());
       t.Number("kd", o.posture.kd, Limits::NonNegative());
-      t.Vector("target", o.posture_target, ex::kAnyLengthOrEmpty);
+      t.Vector("target", o.posture_target, xp::kAnyLengthOrEmpty);
     });
-    ex::VisitHierarchy(k, o.hierarchy);
+    xp::VisitHierarchy(k, o.hierarchy);
   });
   v.Section("safety",
             [&](V& k) { k.Number("max_cloud_age", s.max_cloud_age, Limits::Positive()); });
 }
 
 std::vector<std::string> LogColumns() {
-  std::vector<std::string> c = ex::RunLogColumns(7);
+  std::vector<std::string> c = xp::RunLogColumns(7);
   for (const char* extra :
        {"safety_mode", "cloud_age", "compensated_age", "marker_time", "fri_fresh", "fri_commanding",
         "fri_quality", "fri_fault", "switch_count", "last_switch_t", "last_switch_f"}) {
@@ -282,9 +282,9 @@ hw::Endpoint ParseAddress(const std::string& text, const char* option, int port)
 DeployExampleConfig LoadConfig(const DeployOptions& options) {
   DeployExampleConfig config;
   if (!options.config_file.empty()) {
-    const ex::ConfigTree tree = ex::LoadConfigTree(options.config_file);
-    ex::ConfigReader::Read(tree, config,
-                           [](ex::ConfigReader& r, DeployExampleConfig& c) { VisitFields(r, c); });
+    const xp::ConfigTree tree = xp::LoadConfigTree(options.config_file);
+    xp::ConfigReader::Read(tree, config,
+                           [](xp::ConfigReader& r, DeployExampleConfig& c) { VisitFields(r, c); });
   }
   auto& sc = config.scenario;
   sc.fri.cycle = options.cycle();
@@ -354,11 +354,11 @@ std::vector<std::filesystem::path> WriteDiagramAndConfig(const dac::systems::Dia
                                                          DeployExampleConfig config,
                                                          const std::filesystem::path& out) {
   const std::string name = DeployLogs::kName;
-  const ex::DiagramFiles d = ex::WriteDiagram(diagram, out, name);
-  const json effective = ex::ConfigWriter::Write(
-      config, [](ex::ConfigWriter& w, DeployExampleConfig& c) { VisitFields(w, c); });
+  const xp::DiagramFiles d = xp::WriteDiagram(diagram, out, name);
+  const json effective = xp::ConfigWriter::Write(
+      config, [](xp::ConfigWriter& w, DeployExampleConfig& c) { VisitFields(w, c); });
   const std::filesystem::path config_path = out / (name + ".config.json");
-  ex::WriteJson(effective, config_path.string());
+  xp::WriteJson(effective, config_path.string());
   return {d.dot, d.png, config_path};
 }
 
@@ -405,7 +405,7 @@ struct Exposure {
 Exposure DescribeExposure(const hw::RealtimeExecutor& executor,
                           const dac::diagrams::LwrPhantomDeployDiagram& deploy,
                           const dac::diagrams::LwrPhantomDeployConfig& sc,
-                          const DeployOptions& options, const ex::ViewerAttachment* viewer) {
+                          const DeployOptions& options, const xp::ViewerAttachment* viewer) {
   const dac::systems::Context& root = executor.get_context();
   const hw::Endpoint fri = deploy.fri_robot->GetSession(root).local();
   const hw::Endpoint markers = deploy.receiver->GetSocket(root).local();
@@ -691,8 +691,8 @@ void PrintStatistics(const hw::RealtimeExecutor& executor,
 
 /// The mode switches of the run, from the log's switch_count, last_switch_t and last_switch_f
 /// columns: one event each time the count grows.
-std::vector<ex::ModeSwitchEvent> ModeSwitches(const ex::RunLog& run_log) {
-  std::vector<ex::ModeSwitchEvent> switches;
+std::vector<xp::ModeSwitchEvent> ModeSwitches(const xp::RunLog& run_log) {
+  std::vector<xp::ModeSwitchEvent> switches;
   const auto count = run_log.Column("switch_count");
   const auto ts = run_log.Column("last_switch_t");
   const auto fs = run_log.Column("last_switch_f");
@@ -728,8 +728,8 @@ json MarkerRejectedByReason(const hw::MarkerStreamStats& mk) {
   return j;
 }
 
-/// The summary: the experiments' figures from the CSV log (examples/common/run_summary.h), plus
-/// the deployment's own (how the run ended, whether it faulted, the executor's timing, the FRI
+/// The summary: the experiments' figures from the CSV log (dac/diagrams/experiments/run_summary.h),
+/// plus the deployment's own (how the run ended, whether it faulted, the executor's timing, the FRI
 /// link and marker stream counters, the safety monitor's transitions, the log's counts).
 /// What the latency compensation did: its model, how capture times were known, the frames the
 /// predictor took and refused, the age it compensated (mean, max) and its last σ.
@@ -770,12 +770,12 @@ json Summarize(const hw::RealtimeExecutor& executor,
   const hw::MarkerStreamStats& mk = deploy.receiver->GetState(root).status.stats;
   const hw::SafetyMonitorState& safety = deploy.safety->GetState(root);
 
-  const ex::RunLog run_log = ex::RunLog::ReadCsv(logs.csv_path);
-  ex::SummaryOptions so;
+  const xp::RunLog run_log = xp::RunLog::ReadCsv(logs.csv_path);
+  xp::SummaryOptions so;
   so.threshold = deploy.threshold;
   so.sim_time_s = root.get_time();
   so.wall_time_s = outcome.wall_time;
-  json summary = ex::ComputeSummary(run_log, ModeSwitches(run_log), so);
+  json summary = xp::ComputeSummary(run_log, ModeSwitches(run_log), so);
   summary["name"] = "dac_lwr_deploy";
   summary["threshold"] = deploy.threshold;
   summary["f_engage"] = sc.controller.engage_level;
@@ -841,12 +841,12 @@ json Summarize(const hw::RealtimeExecutor& executor,
 /// Writes DIR/lwr_deploy.summary.json; returns its path.
 std::filesystem::path WriteSummary(const json& summary, const std::filesystem::path& out) {
   const auto summary_path = out / (std::string(DeployLogs::kName) + ".summary.json");
-  ex::WriteJson(summary, summary_path.string());
+  xp::WriteJson(summary, summary_path.string());
   return summary_path;
 }
 
-/// The paper's plots of the run (examples/plots/plot_experiment.py; the robot has no snapshots,
-/// so their file lists none). Returns the plot files.
+/// The paper's plots of the run (diagrams/experiments/plots/plot_experiment.py; the robot has no
+/// snapshots, so their file lists none). Returns the plot files.
 std::vector<std::filesystem::path> PlotRun(const std::filesystem::path& out,
                                            const std::filesystem::path& csv_path,
                                            const dac::diagrams::LwrPhantomDeployDiagram& deploy,
@@ -855,7 +855,7 @@ std::vector<std::filesystem::path> PlotRun(const std::filesystem::path& out,
   const auto snapshots = out / (name + ".snapshots.json");
   std::ofstream(snapshots) << R"({"name": "lwr_deploy", "kind": "lwr", "snapshots": []})" << '\n';
   const std::string prefix = (out / name).string();
-  ex::RunPlotScript(
+  xp::RunPlotScript(
       "plot_experiment.py",
       {"--csv", csv_path.string(), "--snapshots", snapshots.string(), "--out", prefix, "--kind",
        "lwr", "--title", "LWR 4+ on the phantom (FRI)", "--threshold",
@@ -895,10 +895,10 @@ int Run(int argc, char** argv) {
   sc.on_safety_transition = logs.SafetyTransitionRecorder();
   const dac::diagrams::LwrPhantomDeployDiagram deploy = dac::diagrams::BuildLwrPhantomDeploy(sc);
   // The browser viewer: its feed thread reads the Visualizer's channel outside the tick.
-  std::optional<ex::ViewerAttachment> viewer;
+  std::optional<xp::ViewerAttachment> viewer;
   if (deploy.visualizer != nullptr) {
     viewer.emplace(deploy.model, sc.arm.urdf,
-                   ex::ViewerAttachmentOptions{.port = options.viewer_port,
+                   xp::ViewerAttachmentOptions{.port = options.viewer_port,
                                                .host = options.viewer_host,
                                                .keep_s = options.viewer_keep});
     viewer->Start(*deploy.visualizer);

@@ -1,1 +1,1 @@
-dac_add_example(dac_lwr_phantom SOURCES lwr_phantom.cpp LIBS dac_experiment_common)
+dac_add_example(dac_lwr_phantom SOURCES lwr_phantom.cpp LIBS dac_example_cli)

@@ -13,18 +13,20 @@
 //                   [--predicted | --unpredicted] [--no-plots]
 #include <CLI/CLI.hpp>
 
-#include "examples/common/experiment_runner.h"
-#include "examples/common/experiment_runs.h"
+#include "dac/diagrams/experiments/experiment_runner.h"
+#include "dac/diagrams/experiments/experiment_runs.h"
+#include "examples/common/cli.h"
 
 int main(int argc, char** argv) {
   namespace ex = dac::examples;
+  namespace xp = dac::experiments;
   CLI::App app{"LWR 4+ hands-on run over a moving phantom (Figs. 6-7)"};
-  ex::CommonOptions options;
+  xp::ExperimentOptions options;
   ex::AddCommonOptions(app, &options, true);
   CLI11_PARSE(app, argc, argv);
   ex::FinishCommonOptions(app, &options);
   return ex::RunMain("dac_lwr_phantom", [&] {
-    auto config = ex::LoadExampleConfig<ex::LwrPhantomExampleConfig>(options);
+    auto config = xp::LoadExperimentConfig<xp::LwrPhantomExampleConfig>(options);
     // One seed reproduces all of a run's randomness: the sensor's and the plant's.
     if (options.seed_given) {
       config.scenario.sensor.seed = options.seed;
@@ -32,6 +34,6 @@ int main(int argc, char** argv) {
     }
     if (options.predicted) config.scenario.predicted = true;
     if (options.unpredicted) config.scenario.predicted = false;
-    ex::PrintResult("dac_lwr_phantom", ex::RunExperiment(ex::MakeExperimentRun(config), options));
+    xp::PrintResult("dac_lwr_phantom", xp::RunExperiment(xp::MakeExperimentRun(config), options));
   });
 }

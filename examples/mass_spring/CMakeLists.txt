@@ -1,3 +1,3 @@
 find_package(CLI11 REQUIRED)
 dac_add_example(dac_mass_spring SOURCES mass_spring.cpp LIBS dac::primitives dac::analysis
-                dac_example_common CLI11::CLI11)
+                dac::experiments CLI11::CLI11)

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iostream>
 
+#include "dac/diagrams/experiments/output_files.h"
 #include "dac/systems/analysis/simulator.h"
 #include "dac/systems/framework/diagram_builder.h"
 #include "dac/systems/primitives/gain.h"
@@ -17,7 +18,6 @@
 #include "dac/systems/primitives/sine.h"
 #include "dac/systems/primitives/vector_logger.h"
 #include "dac/systems/primitives/zero_order_hold.h"
-#include "examples/common/output_files.h"
 
 using namespace dac::systems;
 
@@ -88,11 +88,11 @@ int main(int argc, char** argv) {
     const auto csv = dir / "mass_spring.csv";
     logger->WriteCsv(logger->GetMyContextFromRoot(simulator.get_context()), csv.string(),
                      {"x_des", "x", "v", "u"});
-    const auto diagram_files = dac::examples::WriteDiagram(*diagram, dir, "mass_spring");
+    const auto diagram_files = dac::experiments::WriteDiagram(*diagram, dir, "mass_spring");
     const auto plot = dir / "mass_spring.png";
-    dac::examples::RunPlot({"--csv", csv.string(), "--out", plot.string(), "--title",
-                            "Mass-spring under a 1 kHz PD controller", "--panel", "x_des,x:m",
-                            "--panel", "u:N"});
+    dac::experiments::RunPlot({"--csv", csv.string(), "--out", plot.string(), "--title",
+                               "Mass-spring under a 1 kHz PD controller", "--panel", "x_des,x:m",
+                               "--panel", "u:N"});
     const auto& stats = simulator.get_statistics();
     std::cout << "simulated " << duration << " s in " << stats.wall_time_s << " s wall ("
               << duration / stats.wall_time_s << "x real time); " << stats.ToString() << "\n"

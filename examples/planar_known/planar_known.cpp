@@ -7,18 +7,20 @@
 // (--seed is accepted for a uniform command line; this scenario has no random element.)
 #include <CLI/CLI.hpp>
 
-#include "examples/common/experiment_runner.h"
-#include "examples/common/experiment_runs.h"
+#include "dac/diagrams/experiments/experiment_runner.h"
+#include "dac/diagrams/experiments/experiment_runs.h"
+#include "examples/common/cli.h"
 
 int main(int argc, char** argv) {
   namespace ex = dac::examples;
+  namespace xp = dac::experiments;
   CLI::App app{"Planar arm on a surface with known sinusoidal motion (eq. 15-16; Figs. 4-5)"};
-  ex::CommonOptions options;
+  xp::ExperimentOptions options;
   ex::AddCommonOptions(app, &options, false);
   CLI11_PARSE(app, argc, argv);
   ex::FinishCommonOptions(app, &options);
   return ex::RunMain("dac_planar_known", [&] {
-    auto config = ex::LoadExampleConfig<ex::PlanarKnownExampleConfig>(options);
-    ex::PrintResult("dac_planar_known", ex::RunExperiment(ex::MakeExperimentRun(config), options));
+    auto config = xp::LoadExperimentConfig<xp::PlanarKnownExampleConfig>(options);
+    xp::PrintResult("dac_planar_known", xp::RunExperiment(xp::MakeExperimentRun(config), options));
   });
 }

@@ -546,7 +546,11 @@ void FinishWriting(std::ofstream& out, const std::filesystem::path& file) {
 }  // namespace
 
 PointCloud LoadXyz(const std::filesystem::path& file, NonFinitePolicy policy) {
-  const std::string data = ReadWholeFile(file);
+  return ParseXyz(ReadWholeFile(file), file, policy);
+}
+
+PointCloud ParseXyz(std::string_view data, const std::filesystem::path& file,
+                    NonFinitePolicy policy) {
   PointCollector out(file, policy);
   LineReader lines(data);
   std::string_view line;

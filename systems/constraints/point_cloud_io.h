@@ -4,6 +4,8 @@
 ///
 ///   LoadXyz            ASCII, one point per line "x y z [anything else]" (spaces, tabs or
 ///                      commas); blank lines and lines starting with '#' are skipped
+///   ParseXyz           the same from text in memory (e.g. a file embedded in the library),
+///                      `file` naming it in errors
 ///   LoadPly            PLY ascii / binary_little_endian / binary_big_endian: element "vertex"
 ///                      with float or double properties x, y, z; every other property and element
 ///                      (faces, colours, normals, lists) is parsed and skipped
@@ -26,6 +28,7 @@
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 #include "dac/systems/constraints/point_cloud.h"
 
@@ -49,6 +52,8 @@ enum class PlyEncoding { kAscii, kBinaryLittleEndian, kBinaryBigEndian };
 
 PointCloud LoadXyz(const std::filesystem::path& file,
                    NonFinitePolicy policy = NonFinitePolicy::kReject);
+PointCloud ParseXyz(std::string_view text, const std::filesystem::path& file,
+                    NonFinitePolicy policy = NonFinitePolicy::kReject);
 PointCloud LoadPly(const std::filesystem::path& file,
                    NonFinitePolicy policy = NonFinitePolicy::kReject);
 PointCloud LoadMeshVertices(const std::filesystem::path& file,

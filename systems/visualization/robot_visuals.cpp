@@ -119,11 +119,17 @@ RobotVisuals LoadRobotVisuals(const std::string& urdf_path, const multibody::Rob
   if (!in) throw std::runtime_error("LoadRobotVisuals: cannot open '" + urdf_path + "'");
   std::ostringstream text;
   text << in.rdbuf();
-  const urdf::ModelInterfaceSharedPtr urdf = urdf::parseURDF(text.str());
+  return ParseRobotVisuals(text.str(), urdf_path, fs::absolute(fs::path(urdf_path)).parent_path(),
+                           model);
+}
+
+RobotVisuals ParseRobotVisuals(const std::string& urdf_xml, const std::string& urdf_path,
+                               const std::filesystem::path& dir,
+                               const multibody::RobotModel& model) {
+  const urdf::ModelInterfaceSharedPtr urdf = urdf::parseURDF(urdf_xml);
   if (!urdf) {
     throw std::runtime_error("LoadRobotVisuals: urdfdom cannot parse '" + urdf_path + "'");
   }
-  const fs::path dir = fs::absolute(fs::path(urdf_path)).parent_path();
 
   RobotVisuals out;
   for (const std::string& name : model.link_names()) {

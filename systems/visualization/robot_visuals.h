@@ -16,6 +16,7 @@
 /// top-level <material>), else kDefaultColor.
 
 #include <cstdint>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -59,5 +60,10 @@ struct RobotVisuals {
 /// Throws std::runtime_error naming the file when it cannot be read or parsed, and
 /// std::invalid_argument naming the link when a link of `model` is not in the file.
 RobotVisuals LoadRobotVisuals(const std::string& urdf_path, const multibody::RobotModel& model);
+/// The same from URDF text: `urdf_path` names it in errors, and relative mesh names resolve
+/// against `mesh_dir` (as against the URDF's folder above).
+RobotVisuals ParseRobotVisuals(const std::string& urdf_xml, const std::string& urdf_path,
+                               const std::filesystem::path& mesh_dir,
+                               const multibody::RobotModel& model);
 
 }  // namespace dac::visualization

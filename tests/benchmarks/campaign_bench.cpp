@@ -25,19 +25,19 @@
 #include <thread>
 #include <vector>
 
+#include "dac/diagrams/campaign/campaign.h"
+#include "dac/diagrams/experiments/config_io.h"
+#include "dac/diagrams/experiments/experiment_configs.h"
+#include "dac/diagrams/experiments/plant_choice.h"
 #include "dac/diagrams/lwr_phantom.h"
+#include "dac/systems/analysis/campaign/engine.h"
 #include "dac/systems/analysis/simulator.h"
 #include "dac/systems/analysis/simulator_config.h"
-#include "examples/campaign/campaign.h"
-#include "examples/campaign/engine.h"
-#include "examples/common/config_io.h"
-#include "examples/common/experiment_configs.h"
-#include "examples/common/plant_choice.h"
 
 namespace {
 
 namespace cp = dac::campaign;
-namespace ex = dac::examples;
+namespace xp = dac::experiments;
 
 constexpr const char* kSpec = R"(name: bench
 scenario: lwr_phantom
@@ -54,21 +54,21 @@ metrics: [min_clearance_m, first_engage_s, max_abs_torque_nm]
 
 const cp::Campaign& TheCampaign() {
   static const cp::Campaign campaign(
-      cp::ParseSpec(ex::ParseConfigText(kSpec, "yaml", "campaign_bench.yaml")));
+      cp::ParseSpec(xp::ParseConfigText(kSpec, "yaml", "campaign_bench.yaml")));
   return campaign;
 }
 
 std::size_t NumRuns() { return TheCampaign().num_runs(); }
 
 // The runs' configs, read once (the hand-written loop's input).
-const std::vector<ex::LwrPhantomExampleConfig>& Configs() {
-  static const std::vector<ex::LwrPhantomExampleConfig> configs = [] {
-    std::vector<ex::LwrPhantomExampleConfig> v;
+const std::vector<xp::LwrPhantomExampleConfig>& Configs() {
+  static const std::vector<xp::LwrPhantomExampleConfig> configs = [] {
+    std::vector<xp::LwrPhantomExampleConfig> v;
     for (std::size_t i = 0; i < NumRuns(); ++i) {
-      ex::LwrPhantomExampleConfig c = ex::LwrPhantomExampleConfig::Default();
-      ex::ConfigReader::Read(
+      xp::LwrPhantomExampleConfig c = xp::LwrPhantomExampleConfig::Default();
+      xp::ConfigReader::Read(
           TheCampaign().RunTree(i), c,
-          [](ex::ConfigReader& r, ex::LwrPhantomExampleConfig& x) { VisitFields(r, x); });
+          [](xp::ConfigReader& r, xp::LwrPhantomExampleConfig& x) { VisitFields(r, x); });
       v.push_back(c);
     }
     return v;
@@ -76,9 +76,9 @@ const std::vector<ex::LwrPhantomExampleConfig>& Configs() {
   return configs;
 }
 
-void DirectRun(const ex::LwrPhantomExampleConfig& c) {
+void DirectRun(const xp::LwrPhantomExampleConfig& c) {
   auto experiment =
-      dac::diagrams::BuildLwrPhantom(c.scenario, ex::PlantRobotChoice(c.scenario.plant));
+      dac::diagrams::BuildLwrPhantom(c.scenario, xp::PlantRobotChoice(c.scenario.plant));
   dac::systems::SimulatorConfig config = dac::systems::NonStiffConfig();
   config.relative_tolerance = c.run.relative_tolerance;
   dac::systems::Simulator simulator(*experiment.diagram, nullptr, config);

@@ -8,3 +8,6 @@ dac_add_test(test_planar_scenario SOURCES planar_scenario_test.cpp LIBS dac::dia
 dac_add_test(test_surface_compensation SOURCES surface_compensation_test.cpp
              LIBS dac::diagrams dac::analysis dac::realtime)
 target_compile_definitions(test_surface_compensation PRIVATE DAC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_subdirectory(experiments)
+add_subdirectory(campaign)

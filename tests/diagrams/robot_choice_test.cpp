@@ -11,6 +11,7 @@
 // tests/examples/lwr_deploy_test.cpp (label hil) runs dac_lwr_deploy with FriRobot against
 // dac_krc_emulator and its simulated twin.
 #include "dac/diagrams/robot_choice.h"
+#include "dac/diagrams/package_data.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -181,7 +182,7 @@ TEST(RobotChoice, ARobotOfAnotherSizeIsRejectedNamingItAndBothSizes) {
   planar.description = "a planar stand-in";
   planar.make = [](const multibody::RobotModel&, const Eigen::VectorXd&) {
     return std::make_unique<multibody::MultibodyPlant>(
-        multibody::RobotModel::FromUrdfFile(ModelsDir() + "/planar3.urdf"));
+        LoadRobotModel("package://dac/models/planar3.urdf"));
   };
   EXPECT_THAT(
       [&] { BuildLwrPhantom(LwrPhantomConfig::Default(), planar); },

@@ -8,7 +8,7 @@
 
 #include "example_process.h"
 
-namespace dac::examples {
+namespace dac::experiments {
 namespace {
 
 using testing::ExamplePath;
@@ -70,9 +70,8 @@ TEST(BadConfig, PhysicallyMeaninglessValueIsRejectedNamingTheKey) {
   // The sampled surface's compensation: a model it does not have, and points it cannot follow.
   ExpectRejected({"dac_planar_unknown", "c.yaml", "compensation:\n  model: kalman\n",
                   "compensation.model", "quasi_periodic"});
-  ExpectRejected({"dac_planar_unknown", "c.yaml",
-                  "sensor: {latency: 0.05, point_dropout: 0.1}\n", "compensation",
-                  "'sensor.point_dropout' must be 0"});
+  ExpectRejected({"dac_planar_unknown", "c.yaml", "sensor: {latency: 0.05, point_dropout: 0.1}\n",
+                  "compensation", "'sensor.point_dropout' must be 0"});
   ExpectRejected({"dac_planar_unknown", "c.yaml", "compensation: {max_margin: 0}\n",
                   "compensation.max_margin", "> 0"});
 }
@@ -107,4 +106,4 @@ TEST(BadConfig, BadCommandLineValuesAreRejected) {
 }
 
 }  // namespace
-}  // namespace dac::examples
+}  // namespace dac::experiments

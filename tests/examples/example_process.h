@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-namespace dac::examples::testing {
+namespace dac::experiments::testing {
 
 struct ProcessResult {
   int exit_code = -1;
@@ -44,4 +44,4 @@ inline std::filesystem::path OutputDir(const std::string& test) {
   return dir;
 }
 
-}  // namespace dac::examples::testing
+}  // namespace dac::experiments::testing

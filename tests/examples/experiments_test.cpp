@@ -17,10 +17,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "dac/diagrams/experiments/run_log.h"
 #include "example_process.h"
-#include "examples/common/run_log.h"
 
-namespace dac::examples {
+namespace dac::experiments {
 namespace {
 
 using testing::ExamplePath;
@@ -229,4 +229,4 @@ TEST_F(LwrPhantom, CompensationTracksTheSurfaceAsTheKnownMotionDoesAndKeepsTheFi
 }
 
 }  // namespace
-}  // namespace dac::examples
+}  // namespace dac::experiments

@@ -52,6 +52,8 @@
 #include <thread>
 #include <vector>
 
+#include "dac/diagrams/experiments/run_log.h"
+#include "dac/diagrams/experiments/run_summary.h"
 #include "dac/diagrams/lwr_phantom_deploy.h"
 #include "dac/hardware/fri/fri_packet.h"
 #include "dac/hardware/markers/marker_key.h"
@@ -64,12 +66,10 @@
 #include "dac/systems/constraints/implicit_field.h"
 #include "dac/systems/constraints/marker_template_source.h"
 #include "dac/systems/primitives/trajectory_source.h"
-#include "examples/common/run_log.h"
-#include "examples/common/run_summary.h"
 
 extern char** environ;
 
-namespace dac::examples {
+namespace dac::experiments {
 namespace {
 
 namespace fs = std::filesystem;
@@ -854,4 +854,4 @@ TEST(LwrDeploy, BadSecuritySettingsAreRefusedWithExitStatus2) {
 }
 
 }  // namespace
-}  // namespace dac::examples
+}  // namespace dac::experiments

@@ -19,7 +19,7 @@
 #include "systems/visualization/headless_chromium.h"
 #include "systems/visualization/page_report.h"
 
-namespace dac::examples {
+namespace dac::experiments {
 namespace {
 
 using test_support::CountOccurrences;
@@ -230,4 +230,4 @@ TEST(ExampleViewer, LwrDeployWritesAReplayOfTheRobotItServedLive) {
 }
 
 }  // namespace
-}  // namespace dac::examples
+}  // namespace dac::experiments

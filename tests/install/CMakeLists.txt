@@ -12,10 +12,15 @@
 #                                           (#include <dac/...h>) unless the build already
 #                                           compiled it alone, first in its own source file
 #   install.DownstreamProjectBuildsAndRuns  a tiny project with find_package(dac) and
-#                                           target_link_libraries(app dac::dac), built and run
+#                                           target_link_libraries(app dac::dac), built and run;
+#                                           its second program runs the three scenarios and
+#                                           writes a run's files and plots under strace, which
+#                                           must show nothing opened in the repository
+#                                           (models, template, plot scripts are embedded)
 # The projects get this build's global compiler and linker flags: a program linking the asan
 # preset's instrumented libraries needs the sanitizer runtime too.
 set(_work ${CMAKE_CURRENT_BINARY_DIR}/work)
+find_program(DAC_STRACE strace REQUIRED)  # Debian: strace (cmake/install-deps.sh)
 set(_prefix ${_work}/prefix)
 
 add_test(NAME install.Prefix
@@ -45,6 +50,7 @@ add_test(NAME install.DownstreamProjectBuildsAndRuns
                  -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/downstream
                  -DWORK_DIR=${_work}/downstream -DGENERATOR=${CMAKE_GENERATOR}
                  "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}" "-DLINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
+                 -DPROJECT_DIR=${PROJECT_SOURCE_DIR} -DSTRACE=${DAC_STRACE}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/run_downstream.cmake)
 set_tests_properties(install.DownstreamProjectBuildsAndRuns PROPERTIES
                      FIXTURES_REQUIRED dac_install TIMEOUT 600 LABELS install)

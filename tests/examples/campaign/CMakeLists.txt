@@ -1,8 +1,6 @@
-# dac_campaign's pieces: spec, design, results, engine, journal, statistics, and tiny campaigns.
-foreach(_t campaign_spec campaign_design campaign_run_result campaign_local_engine
-           campaign_journal campaign_statistics campaign)
-  dac_add_test(test_${_t} SOURCES ${_t}_test.cpp LIBS dac_campaign_core)
-endforeach()
+# Tiny campaigns of dac::campaigns (its pieces: tests/diagrams/campaign,
+# tests/systems/analysis/campaign).
+dac_add_test(test_campaign SOURCES campaign_test.cpp LIBS dac::campaigns)
 # The examples a worst config is rerun with (dac_lwr_phantom, dac_planar_known, dac_planar_unknown).
 add_dependencies(test_campaign dac_lwr_phantom dac_planar_known dac_planar_unknown dac_campaign)
 
@@ -15,10 +13,10 @@ set(_mpiexec "")
 if(MPI_C_FOUND)
   set(_mpiexec "${MPIEXEC_EXECUTABLE}")
   add_executable(campaign_mpi_probe campaign_mpi_probe.cpp)
-  dac_link_executable(campaign_mpi_probe dac_campaign_mpi MPI::MPI_C)
+  dac_link_executable(campaign_mpi_probe dac::campaign_mpi MPI::MPI_C)
 endif()
 foreach(_t campaign_resume campaign_mpi campaign_lock)
-  dac_add_test(test_${_t} SOURCES ${_t}_test.cpp LIBS dac_campaign_core LABELS mpi TIMEOUT 120)
+  dac_add_test(test_${_t} SOURCES ${_t}_test.cpp LIBS dac::campaigns LABELS mpi TIMEOUT 120)
   target_compile_definitions(test_${_t} PRIVATE DAC_MPIEXEC="${_mpiexec}")
   add_dependencies(test_${_t} dac_campaign)
 endforeach()

@@ -1,6 +1,7 @@
-// A campaign owns its folder (examples/campaign/folder_lock.h): real dac_campaign processes on
-// one --out. Two started together: one runs, the other is refused naming the first's pid, and
-// the journal stays valid JSON lines. After a kill -9 the lock is gone with its process and
+// A campaign owns its folder (dac/systems/analysis/campaign/folder_lock.h): real dac_campaign
+// processes on one --out. Two started together: one runs, the other is refused naming the first's
+// pid, and the journal stays valid JSON lines. After a kill -9 the lock is gone with its process
+// and
 // --resume takes it. Under mpirun, rank 0 alone takes it, and when it cannot every rank stops by
 // itself with that error.
 //
@@ -16,9 +17,9 @@
 #include <nlohmann/json.hpp>
 
 #include "campaign_process.h"
-#include "examples/campaign/folder_lock.h"
+#include "dac/systems/analysis/campaign/folder_lock.h"
 
-namespace dac::examples {
+namespace dac::experiments {
 namespace {
 
 namespace fs = std::filesystem;
@@ -245,4 +246,4 @@ TEST(CampaignLock, UnderMpirunEveryRankStopsWhenRankZeroCannotTakeTheFolder) {
 }
 
 }  // namespace
-}  // namespace dac::examples
+}  // namespace dac::experiments

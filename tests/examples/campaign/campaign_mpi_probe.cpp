@@ -20,7 +20,7 @@
 // OpenMPI's handles (MPI_COMM_WORLD) are macros with C casts.
 #pragma GCC diagnostic ignored "-Wold-style-cast"
 
-#include "examples/campaign/mpi_engine.h"
+#include "dac/systems/analysis/campaign/mpi_engine.h"
 
 int main(int argc, char** argv) {
   namespace cp = dac::campaign;

@@ -11,7 +11,7 @@
 
 #include "campaign_process.h"
 
-namespace dac::examples {
+namespace dac::experiments {
 namespace {
 
 using testing::Count;
@@ -230,4 +230,4 @@ TEST(CampaignMpi, ABadSpecStopsEveryRankBeforeAnyRun) {
 }
 
 }  // namespace
-}  // namespace dac::examples
+}  // namespace dac::experiments

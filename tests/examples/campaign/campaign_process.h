@@ -18,7 +18,7 @@
 #include "examples/example_process.h"
 #include "support/text_file.h"
 
-namespace dac::examples::testing {
+namespace dac::experiments::testing {
 
 // The MPI launcher CMake found ("" when the build has no MPI: the MPI tests skip).
 inline std::string MpiExec() { return DAC_MPIEXEC; }
@@ -130,4 +130,4 @@ inline int Count(const std::string& text, const std::string& needle) {
   return n;
 }
 
-}  // namespace dac::examples::testing
+}  // namespace dac::experiments::testing

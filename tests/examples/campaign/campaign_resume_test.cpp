@@ -15,7 +15,7 @@
 
 #include "campaign_process.h"
 
-namespace dac::examples {
+namespace dac::experiments {
 namespace {
 
 using testing::ExamplePath;
@@ -113,4 +113,4 @@ TEST(CampaignResume, KillNineAtRandomInstantsThenResumeGivesTheUninterruptedTabl
 }
 
 }  // namespace
-}  // namespace dac::examples
+}  // namespace dac::experiments

@@ -3,7 +3,7 @@
 // mid-line redoes no finished run, a worst run's config reruns with dac_lwr_phantom to the same
 // metric, a planar run reports what its example reports, and the program's --dry-run and refusal
 // of a bad spec.
-#include "examples/campaign/campaign.h"
+#include "dac/diagrams/campaign/campaign.h"
 
 #include <gtest/gtest.h>
 
@@ -14,14 +14,14 @@
 #include <mutex>
 #include <sstream>
 
-#include "examples/common/run_summary.h"
+#include "dac/diagrams/experiments/run_summary.h"
 #include "examples/example_process.h"
 
 namespace dac::campaign {
 namespace {
 
 namespace fs = std::filesystem;
-using examples::testing::OutputDir;
+using experiments::testing::OutputDir;
 
 const char* kSpec = R"(name: tiny
 scenario: lwr_phantom
@@ -36,7 +36,7 @@ metrics: [min_clearance_m, penetration, max_abs_torque_nm, realtime_factor]
 )";
 
 Campaign Make(const std::string& yaml = kSpec) {
-  return Campaign(ParseSpec(examples::ParseConfigText(yaml, "yaml", "tiny.yaml")));
+  return Campaign(ParseSpec(experiments::ParseConfigText(yaml, "yaml", "tiny.yaml")));
 }
 
 CampaignOptions Options(const fs::path& out) {
@@ -86,16 +86,16 @@ struct WorstRerun {
 WorstRerun RunAndRerunWorst(const Campaign& c, const std::string& scenario, const fs::path& out) {
   const auto engine = MakeLocalEngine(2);
   RunCampaign(c, *engine, Options(out));
-  const auto summary = examples::ReadJson((out / "tiny.summary.json").string());
+  const auto summary = experiments::ReadJson((out / "tiny.summary.json").string());
   WorstRerun r;
   r.worst = summary["worst"][0];
   const fs::path rerun = out / "rerun";
-  const auto p = examples::testing::RunProcess(
-      examples::testing::ExamplePath("dac_" + scenario) + " --no-plots --config " +
+  const auto p = experiments::testing::RunProcess(
+      experiments::testing::ExamplePath("dac_" + scenario) + " --no-plots --config " +
       r.worst["config"].get<std::string>() + " --out " + rerun.string());
   EXPECT_EQ(p.exit_code, 0) << p.output;
   if (p.exit_code == 0)
-    r.example = examples::ReadJson((rerun / (scenario + ".summary.json")).string());
+    r.example = experiments::ReadJson((rerun / (scenario + ".summary.json")).string());
   return r;
 }
 
@@ -118,7 +118,7 @@ TEST(Campaign, OneAndTwoWorkersGiveTheSameTableRowForRow) {
   const auto config = c.RunConfig(1);
   EXPECT_EQ(std::to_string(config["sensor"]["seed"].get<std::uint64_t>()), ta[2][3]);
   EXPECT_EQ(config["plant"]["seed"], config["sensor"]["seed"]);  // every seed key, as --seed
-  const auto summary = examples::ReadJson((a / "tiny.summary.json").string());
+  const auto summary = experiments::ReadJson((a / "tiny.summary.json").string());
   EXPECT_EQ(summary["runs"]["ok"].get<int>(), 6);
   EXPECT_TRUE(summary["influence"].contains("sensor.latency"));
   EXPECT_EQ(summary["metrics"]["min_clearance_m"]["count"].get<int>(), 6);
@@ -164,7 +164,7 @@ TEST(Campaign, InjectedFaultsAreRecordedAsFailuresWithTheirText) {
   });
   EXPECT_EQ(r.errors, 1u);
   EXPECT_EQ(r.ok, 5u);
-  const auto summary = examples::ReadJson((out / "tiny.summary.json").string());
+  const auto summary = experiments::ReadJson((out / "tiny.summary.json").string());
   EXPECT_EQ(summary["errors"][0]["run"].get<int>(), 3);
   EXPECT_EQ(summary["worst"][0]["run"].get<int>(), 3);  // an errored run is the worst
 }
@@ -294,14 +294,14 @@ TEST(Campaign, ProgramDryRunPrintsTheSizeAndABadSpecStopsBeforeAnyRun) {
     std::ofstream(out / "bad.yaml") << std::string(kSpec) + "design_points: 3\n";
   }
   const std::string program = std::string(DAC_BINARY_DIR) + "/bin/dac_campaign ";
-  const auto dry = examples::testing::RunProcess(program + (out / "tiny.yaml").string() +
-                                                 " --dry-run --out " + (out / "o").string());
+  const auto dry = experiments::testing::RunProcess(program + (out / "tiny.yaml").string() +
+                                                    " --dry-run --out " + (out / "o").string());
   EXPECT_EQ(dry.exit_code, 0) << dry.output;
   EXPECT_NE(dry.output.find("3 points x 2 seeds = 6 runs"), std::string::npos) << dry.output;
   EXPECT_NE(dry.output.find("1 run built (every file opened)"), std::string::npos) << dry.output;
   EXPECT_FALSE(fs::exists(out / "o"));
-  const auto bad = examples::testing::RunProcess(program + (out / "bad.yaml").string() + " --out " +
-                                                 (out / "o").string());
+  const auto bad = experiments::testing::RunProcess(program + (out / "bad.yaml").string() +
+                                                    " --out " + (out / "o").string());
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_NE(bad.output.find("'design_points'"), std::string::npos) << bad.output;
   EXPECT_FALSE(fs::exists(out / "o" / "tiny.journal"));
@@ -338,8 +338,8 @@ TEST(Campaign, ProgramDryRunOpensEveryFileARunReads) {
   for (const Case& c : cases) {
     SCOPED_TRACE(c.name);
     std::ofstream(out / "files.yaml") << c.yaml;
-    const auto dry = examples::testing::RunProcess(program + (out / "files.yaml").string() +
-                                                   " --dry-run --out " + (out / "o").string());
+    const auto dry = experiments::testing::RunProcess(program + (out / "files.yaml").string() +
+                                                      " --dry-run --out " + (out / "o").string());
     EXPECT_EQ(dry.exit_code, 1) << dry.output;
     for (const std::string& e : c.expected) {
       EXPECT_NE(dry.output.find(e), std::string::npos) << e << "\n" << dry.output;
@@ -363,8 +363,8 @@ TEST(Campaign, ProgramExitsNonZeroWhenEveryRunErrorsAndZeroWhenSomeDo) {
   };
   const std::string program = std::string(DAC_BINARY_DIR) + "/bin/dac_campaign ";
   std::ofstream(out / "all.yaml") << spec("[[0, 0], [0, 0, 0]]");
-  const auto all = examples::testing::RunProcess(program + (out / "all.yaml").string() +
-                                                 " --no-plots --out " + (out / "all").string());
+  const auto all = experiments::testing::RunProcess(program + (out / "all.yaml").string() +
+                                                    " --no-plots --out " + (out / "all").string());
   EXPECT_EQ(all.exit_code, 1) << all.output;
   EXPECT_NE(all.output.find("dac_campaign: error: all 2 finished runs errored; the first, run 0: "
                             "'arm.initial_positions' has 2 entries"),
@@ -373,8 +373,8 @@ TEST(Campaign, ProgramExitsNonZeroWhenEveryRunErrorsAndZeroWhenSomeDo) {
   EXPECT_EQ(ReadCsv(out / "all" / "errors.csv").size(), 3u);  // the outputs are written first
 
   std::ofstream(out / "some.yaml") << spec("[" + good + ", [0, 0]]");
-  const auto some = examples::testing::RunProcess(program + (out / "some.yaml").string() +
-                                                  " --no-plots --out " + (out / "some").string());
+  const auto some = experiments::testing::RunProcess(
+      program + (out / "some.yaml").string() + " --no-plots --out " + (out / "some").string());
   EXPECT_EQ(some.exit_code, 0) << some.output;
   EXPECT_NE(some.output.find("2/2 finished (1 errors,"), std::string::npos) << some.output;
 }

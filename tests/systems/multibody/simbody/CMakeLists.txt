@@ -4,7 +4,7 @@
 dac_add_test(test_simbody_model SOURCES simbody_model_test.cpp LIBS dac::simbody dac::multibody)
 dac_add_test(test_simbody_plant SOURCES simbody_plant_test.cpp
              LIBS dac::analysis dac::primitives dac::simbody dac::multibody)
-if(TARGET dac_experiment_common)
+if(TARGET dac_experiments)
   dac_add_test(test_simbody_plant_flagship SOURCES simbody_plant_flagship_test.cpp
-               LIBS dac_experiment_common dac::diagrams dac::simbody)
+               LIBS dac::experiments dac::diagrams dac::simbody)
 endif()

@@ -12,13 +12,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "dac/diagrams/experiments/experiment_configs.h"
+#include "dac/diagrams/experiments/experiment_runner.h"
+#include "dac/diagrams/experiments/experiment_runs.h"
 #include "dac/diagrams/lwr_phantom.h"
 #include "dac/diagrams/simbody_robot_choice.h"
-#include "examples/common/experiment_configs.h"
-#include "examples/common/experiment_runner.h"
-#include "examples/common/experiment_runs.h"
 
-namespace dac::examples {
+namespace dac::experiments {
 namespace {
 
 namespace fs = std::filesystem;
@@ -29,7 +29,7 @@ nlohmann::json RunFlagship(const diagrams::RobotChoice& robot, const std::string
   ExperimentRun run = MakeExperimentRun(config);
   run.title += " (" + tag + ")";
   run.experiment = diagrams::BuildLwrPhantom(config.scenario, robot);
-  CommonOptions options;
+  ExperimentOptions options;
   options.out = fs::path(DAC_BINARY_DIR) / "tests" / "simbody_plant_flagship" / tag;
   options.no_plots = true;
   const ExperimentResult result = RunExperiment(std::move(run), options);
@@ -59,4 +59,4 @@ TEST(SimbodyPlantFlagship, SwitchTimesAndClearanceMatchTheDefaultPlant) {
 }
 
 }  // namespace
-}  // namespace dac::examples
+}  // namespace dac::experiments

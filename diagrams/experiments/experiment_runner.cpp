@@ -1,0 +1,321 @@
+#include "dac/diagrams/experiments/experiment_runner.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <future>
+#include <iostream>
+#include <sstream>
+
+#include "dac/diagrams/experiments/output_files.h"
+#include "dac/diagrams/experiments/run_recorder.h"
+#include "dac/diagrams/experiments/viewer_attachment.h"
+#include "dac/systems/analysis/simulator.h"
+#include "dac/systems/analysis/simulator_config.h"
+#include "dac/systems/constraints/implicit_field.h"
+#include "dac/systems/framework/diagram_builder.h"
+#include "dac/systems/multibody/robot_state.h"
+#include "dac/systems/primitives/constant_vector_source.h"
+
+namespace dac::experiments {
+
+namespace {
+
+using nlohmann::json;
+
+json Point(const Eigen::Vector3d& p) { return json::array({p.x(), p.y(), p.z()}); }
+
+// Rounded for a compact file (the plots need no more).
+double Round(double x, double scale) { return std::round(x * scale) / scale; }
+
+json Points(const Eigen::Matrix3Xd& points, Eigen::Index max_points) {
+  json a = json::array();
+  const Eigen::Index stride =
+      std::max<Eigen::Index>(1, (points.cols() + max_points - 1) / max_points);
+  for (Eigen::Index i = 0; i < points.cols(); i += stride) {
+    a.push_back(json::array(
+        {Round(points(0, i), 1e6), Round(points(1, i), 1e6), Round(points(2, i), 1e6)}));
+  }
+  return a;
+}
+
+json TakeSnapshot(const ExperimentRun& run, const systems::System& experiment,
+                  const systems::Context& context) {
+  const auto& state = experiment.GetOutputPort("robot_state").Eval<multibody::RobotState>(context);
+  const auto& field = experiment.GetOutputPort("field").Eval<constraints::ImplicitField>(context);
+  const auto& truth =
+      experiment.GetOutputPort("true_field").Eval<constraints::ImplicitField>(context);
+  const multibody::RobotModel& model = run.experiment.model;
+  multibody::RobotWorkspace ws = model.MakeWorkspace();
+  json links = json::array();
+  for (std::size_t i = 0; i < model.link_names().size(); ++i) {
+    links.push_back(Point(model.LinkPose(ws, state.q, static_cast<int>(i)).translation()));
+  }
+  const Eigen::Vector3d tool = model.StationPosition(ws, state.q, model.tool());
+  links.push_back(Point(tool));
+
+  json grid = json::object();
+  const Eigen::Vector3d lo = run.run.grid_lower, hi = run.run.grid_upper;
+  const int nx = static_cast<int>(run.run.grid_counts.x());
+  const int ny = static_cast<int>(run.run.grid_counts.y());
+  const int nz = static_cast<int>(run.run.grid_counts.z());
+  auto coord = [](double a, double b, int count, int i) {
+    return count == 1 ? a : a + (b - a) * static_cast<double>(i) / (count - 1);
+  };
+  std::vector<double> values;
+  values.reserve(static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny) *
+                 static_cast<std::size_t>(nz));
+  for (int k = 0; k < nz; ++k) {
+    for (int j = 0; j < ny; ++j) {
+      for (int i = 0; i < nx; ++i) {
+        const Eigen::Vector3d x(coord(lo.x(), hi.x(), nx, i), coord(lo.y(), hi.y(), ny, j),
+                                coord(lo.z(), hi.z(), nz, k));
+        values.push_back(Round(field.Value(x), 1e5));
+      }
+    }
+  }
+  grid["lower"] = Point(lo);
+  grid["upper"] = Point(hi);
+  grid["counts"] = json::array({nx, ny, nz});
+  grid["f"] = values;
+
+  json s = json::object();
+  s["t"] = context.get_time();
+  s["links"] = links;
+  s["tool"] = Point(tool);
+  s["points"] = Points(field.WorldPositions(), 4000);
+  s["true_points"] = Points(truth.WorldPositions(), 2000);
+  s["grid"] = grid;
+  return s;
+}
+
+// The wall time of a run's phases, each from the end of the one before.
+class PhaseTimer {
+ public:
+  void Lap(const char* phase) {
+    const auto now = std::chrono::steady_clock::now();
+    phases_[phase] = std::chrono::duration<double>(now - last_).count();
+    last_ = now;
+  }
+  const nlohmann::ordered_json& phases() const { return phases_; }
+
+ private:
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+  nlohmann::ordered_json phases_ = nlohmann::ordered_json::object();
+};
+
+std::string Fmt(double x) {
+  std::ostringstream s;
+  s.precision(4);
+  s << x;
+  return s.str();
+}
+
+}  // namespace
+
+SimulationResult SimulateExperiment(ExperimentRun run, const SimulateOptions& options) {
+  const int n = run.experiment.model.num_joints();
+
+  // The experiment and its measuring instrument.
+  systems::DiagramBuilder builder;
+  std::unique_ptr<systems::Diagram> experiment_owned = std::move(run.experiment.diagram);
+  const systems::Diagram& experiment = *experiment_owned;
+  builder.AddSystem(std::move(experiment_owned));
+  const bool with_switch_record = experiment.HasOutputPort("last_switch");
+  auto* recorder = builder.AddNamedSystem<RunRecorder>(
+      "recorder", n, run.run.log_period, with_switch_record, run.experiment.surface_normal);
+  // The diagram's exported outputs (diagrams::kExperimentOutputs, by name) to the recorder.
+  builder.Connect(experiment.GetOutputPort("tool_position"),
+                  recorder->get_tool_position_input_port());
+  builder.Connect(experiment.GetOutputPort("target_position"),
+                  recorder->get_target_position_input_port());
+  builder.Connect(experiment.GetOutputPort("user_force"), recorder->get_user_force_input_port());
+  builder.Connect(experiment.GetOutputPort("engaged"), recorder->get_engaged_input_port());
+  builder.Connect(experiment.GetOutputPort("level_set"), recorder->get_level_set_input_port());
+  builder.Connect(experiment.GetOutputPort("torque"), recorder->get_torque_input_port());
+  builder.Connect(experiment.GetOutputPort("true_field"), recorder->get_true_field_input_port());
+  builder.Connect(experiment.GetOutputPort("robot_state"), recorder->get_robot_state_input_port());
+  if (with_switch_record) {  // a HandsOnController's switch record
+    builder.Connect(experiment.GetOutputPort("last_switch"),
+                    recorder->get_last_switch_input_port());
+  } else {
+    auto* none = builder.AddNamedSystem<systems::ConstantVectorSource>(  // count 0: none
+        "no_switch_record", Eigen::Vector3d::Zero());
+    builder.Connect(none->get_output_port(), recorder->get_last_switch_input_port());
+  }
+  if (options.extend) options.extend(builder, experiment);
+  SimulationResult result;
+  result.diagram = builder.Build("dac_" + run.name);
+  const systems::Diagram& diagram = *result.diagram;
+  if (options.built) options.built(diagram);
+
+  systems::SimulatorConfig sim_config = systems::NonStiffConfig();
+  sim_config.relative_tolerance = run.run.relative_tolerance;
+  if (run.run.integrator != "adams") {  // "rk<order>"
+    sim_config.integrator = systems::IntegratorScheme::kArkodeExplicitRk;
+    sim_config.explicit_rk_order = std::stoi(run.run.integrator.substr(2));
+  }
+  systems::Simulator simulator(diagram, nullptr, sim_config);
+  const auto& root = simulator.get_context();
+  recorder->GetLog(root);  // sized at construction
+  simulator.Initialize();
+
+  std::vector<double> snapshot_times;
+  for (Eigen::Index i = 0; i < run.run.snapshot_times.size(); ++i) {
+    if (run.run.snapshot_times[i] <= run.run.duration) {
+      snapshot_times.push_back(run.run.snapshot_times[i]);
+    }
+  }
+  std::sort(snapshot_times.begin(), snapshot_times.end());
+  result.snapshots = json::array();
+  for (double t : snapshot_times) {
+    if (t > root.get_time()) simulator.AdvanceTo(t);
+    if (options.snapshots) {
+      result.snapshots.push_back(
+          TakeSnapshot(run, experiment, diagram.GetSubsystemContext(experiment, root)));
+    }
+  }
+  if (run.run.duration > root.get_time()) simulator.AdvanceTo(run.run.duration);
+  const double wall = simulator.get_statistics().wall_time_s;
+
+  result.log = recorder->GetLog(root);
+  result.switches = recorder->GetSwitches(root);
+  SummaryOptions summary_options;
+  summary_options.threshold = run.experiment.threshold;
+  summary_options.has_tracking = run.has_tracking;
+  summary_options.has_settling = run.has_settling;
+  summary_options.sim_time_s = root.get_time();
+  summary_options.wall_time_s = wall;
+  result.summary = ComputeSummary(result.log, result.switches, summary_options);
+  result.summary["name"] = "dac_" + run.name;
+  result.summary["threshold"] = run.experiment.threshold;
+  result.summary["simulator"] = simulator.get_statistics().ToString();
+  return result;
+}
+
+ExperimentResult RunExperiment(ExperimentRun run, const ExperimentOptions& options) {
+  namespace fs = std::filesystem;
+  const fs::path out = options.out;
+  fs::create_directories(out);
+  const std::string name = run.name, kind = run.kind, title = run.title;
+  const double threshold = run.experiment.threshold;
+  const double f_engage = run.f_engage, f_disengage = run.f_disengage;
+  const json config = run.config;
+
+  // The browser viewer: the replay page always, the live server with --viewer. Its frames fall
+  // on rows of the log (30 Hz rounded to whole log periods, 33 Hz at 10 ms) when those are whole
+  // controller ticks, else on ticks: its publishes then add no integrator stop (the run's figures
+  // are those of the run without a viewer), and at a log row the clearance it shows reuses the
+  // true field the recorder evaluated (the fine true surface is re-indexed as it moves).
+  ViewerAttachmentOptions viewer_options = ViewerOptionsFrom(options);
+  viewer_options.surface_normal = run.experiment.surface_normal;
+  if (const auto tick = run.config.find("controller_period");
+      tick != run.config.end() && tick->is_number()) {
+    const double controller_period = tick->get<double>();
+    const double on_log_rows =
+        visualization::PublishPeriodForTick(viewer_options.publish_period, run.run.log_period);
+    const double ticks = on_log_rows / controller_period;
+    viewer_options.publish_period =
+        std::abs(ticks - std::round(ticks)) < 1e-9 * ticks
+            ? on_log_rows
+            : visualization::PublishPeriodForTick(viewer_options.publish_period, controller_period);
+  }
+  PhaseTimer timer;
+  ViewerAttachment viewer(run.experiment.model, UrdfFromConfig(run.config), viewer_options);
+  SimulateOptions simulate_options;
+  simulate_options.extend = [&viewer](systems::DiagramBuilder& b, const systems::Diagram& e) {
+    viewer.Attach(b, e);
+  };
+  // The diagram's picture (graphviz) is rendered while the run simulates: `dot` is a process of
+  // its own (0.2 s of a 30 s flagship's 2 s), waited for after the other files are written.
+  std::future<DiagramFiles> diagram_files;
+  simulate_options.built = [&](const systems::Diagram& diagram) {
+    diagram_files = WriteDiagramInBackground(diagram, out, name);
+  };
+  const SimulationResult sim = SimulateExperiment(std::move(run), simulate_options);
+  timer.Lap("build_and_simulate_s");
+  const fs::path replay_page = viewer.Finish(out, name, title);
+  timer.Lap("replay_s");
+
+  ExperimentResult result;
+
+  // Files.
+  const fs::path csv = out / (name + ".csv");
+  sim.log.WriteCsv(csv);
+  result.files.push_back(csv);
+
+  result.summary = sim.summary;
+
+  json snapshot_file = json::object();
+  snapshot_file["name"] = name;
+  snapshot_file["kind"] = kind;
+  snapshot_file["threshold"] = threshold;
+  snapshot_file["snapshots"] = sim.snapshots;
+  const fs::path snapshot_path = out / (name + ".snapshots.json");
+  {
+    std::ofstream f(snapshot_path);
+    f << snapshot_file.dump() << '\n';
+    if (!f) throw std::runtime_error("cannot write '" + snapshot_path.string() + "'");
+  }
+  result.files.push_back(snapshot_path);
+  const fs::path config_path = out / (name + ".config.json");
+  WriteJson(config, config_path.string());
+  result.files.push_back(config_path);
+  result.files.push_back(replay_page);
+  timer.Lap("log_and_summary_s");
+  const DiagramFiles drawn = diagram_files.get();  // rethrows graphviz's error
+  result.files.push_back(drawn.dot);
+  result.files.push_back(drawn.png);
+  timer.Lap("diagram_wait_s");
+  // Where the process's time went, up to here (the plots come after the summary is written).
+  json& phases = result.summary["process_phases_s"] = json::object();
+  for (const auto& [phase, seconds] : timer.phases().items()) phases[phase] = seconds;
+  const fs::path summary = out / (name + ".summary.json");
+  WriteJson(result.summary, summary.string());
+  result.files.push_back(summary);
+
+  if (!options.no_plots) {
+    const std::string prefix = (out / name).string();
+    std::vector<std::string> args = {
+        "--csv",   csv.string(), "--snapshots", snapshot_path.string(),
+        "--out",   prefix,       "--kind",      kind,
+        "--title", title,        "--threshold", std::to_string(threshold)};
+    if (std::isfinite(f_engage)) {
+      args.insert(args.end(), {"--f-engage", std::to_string(f_engage), "--f-disengage",
+                               std::to_string(f_disengage)});
+    }
+    RunPlotScript("plot_experiment.py", args);
+    result.files.push_back(prefix + "_level_set.png");
+    result.files.push_back(prefix + "_x.png");
+    // The snapshots' picture only if a snapshot instant fell within the run.
+    if (!snapshot_file["snapshots"].empty()) result.files.push_back(prefix + "_snapshots.png");
+    if (kind == "lwr") result.files.push_back(prefix + "_user_force.png");
+    timer.Lap("plots_s");
+  }
+  result.phases = timer.phases();
+  return result;
+}
+
+void PrintResult(const std::string& program, const ExperimentResult& result) {
+  const json& s = result.summary;
+  std::cout << program << ": simulated " << Fmt(s["sim_time_s"].get<double>()) << " s in "
+            << Fmt(s["wall_time_s"].get<double>()) << " s wall time ("
+            << (s["realtime_factor"].is_null() ? std::string("-")
+                                               : Fmt(s["realtime_factor"].get<double>()))
+            << "x real time)\n";
+  json shown = s;
+  shown.erase("simulator");
+  std::cout << "summary:\n" << shown.dump(2) << "\n";
+  std::cout << "process phases (s):";
+  double total = 0.0;
+  for (const auto& [phase, seconds] : result.phases.items()) {
+    std::cout << " " << phase.substr(0, phase.size() - 2) << " " << Fmt(seconds.get<double>());
+    total += seconds.get<double>();
+  }
+  std::cout << ", total " << Fmt(total) << "\n";
+  std::cout << "files:\n";
+  for (const auto& f : result.files) std::cout << "  " << f.string() << "\n";
+}
+
+}  // namespace dac::experiments

@@ -1,0 +1,104 @@
+#include "dac/diagrams/experiments/output_files.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <stdexcept>
+#include <string_view>
+
+namespace dac::experiments {
+
+namespace {
+std::string Quote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) {
+    if (c == '\'') {
+      out += "'\\''";
+    } else {
+      out += c;
+    }
+  }
+  return out + "'";
+}
+
+void Run(const std::string& command, const char* what) {
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  if (pipe == nullptr) throw std::runtime_error(std::string(what) + ": cannot run " + command);
+  std::string output;
+  char buffer[512];
+  while (fgets(buffer, sizeof buffer, pipe) != nullptr) output += buffer;
+  if (pclose(pipe) != 0) {
+    throw std::runtime_error(std::string(what) + " failed: " + command + "\n" + output);
+  }
+}
+}  // namespace
+
+std::string_view PlotScript(const std::string& script) {
+  for (const EmbeddedFile& f : EmbeddedPlotScripts()) {
+    if (f.path == script) return f.bytes;
+  }
+  std::string known;
+  for (const EmbeddedFile& f : EmbeddedPlotScripts()) {
+    known += (known.empty() ? "" : ", ") + std::string(f.path);
+  }
+  throw std::invalid_argument("no plot script '" + script + "' (" + known + ")");
+}
+
+namespace {
+DiagramFiles WriteDot(const systems::System& diagram, const std::filesystem::path& dir,
+                      const std::string& name) {
+  DiagramFiles files{dir / (name + ".dot"), dir / (name + "_diagram.png")};
+  std::ofstream out(files.dot);
+  out << diagram.GetGraphvizString();
+  if (!out) throw std::runtime_error("cannot write '" + files.dot.string() + "'");
+  return files;
+}
+void RenderPng(const DiagramFiles& files) {
+  Run("dot -Tpng -o " + Quote(files.png.string()) + " " + Quote(files.dot.string()),
+      "graphviz (dot)");
+}
+}  // namespace
+
+DiagramFiles WriteDiagram(const systems::System& diagram, const std::filesystem::path& dir,
+                          const std::string& name) {
+  const DiagramFiles files = WriteDot(diagram, dir, name);
+  RenderPng(files);
+  return files;
+}
+
+std::future<DiagramFiles> WriteDiagramInBackground(const systems::System& diagram,
+                                                   const std::filesystem::path& dir,
+                                                   const std::string& name) {
+  const DiagramFiles files = WriteDot(diagram, dir, name);
+  return std::async(std::launch::async, [files] {
+    RenderPng(files);
+    return files;
+  });
+}
+
+std::string PythonInterpreter() {
+  if (const char* env = std::getenv("DAC_PYTHON")) return env;
+#ifdef DAC_PYTHON_EXECUTABLE
+  return DAC_PYTHON_EXECUTABLE;
+#else
+  return "python3";
+#endif
+}
+
+void RunPlotScript(const std::string& script, const std::vector<std::string>& arguments) {
+  // $DAC_PLOT_SCRIPTS: a folder of edited scripts (development); otherwise the embedded text,
+  // run with -c (its argv[0] set to the script's name for argparse's messages).
+  std::string command = Quote(PythonInterpreter()) + " ";
+  if (const char* dir = std::getenv("DAC_PLOT_SCRIPTS")) {
+    command += Quote((std::filesystem::path(dir) / script).string());
+  } else {
+    command += "-c " + Quote("import sys; sys.argv[0] = '" + script + "'\n" +
+                             std::string(PlotScript(script)));
+  }
+  for (const auto& a : arguments) command += " " + Quote(a);
+  Run(command, "plotting (python3-matplotlib)");
+}
+
+void RunPlot(const std::vector<std::string>& arguments) { RunPlotScript("plot_log.py", arguments); }
+
+}  // namespace dac::experiments
