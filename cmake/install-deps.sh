@@ -23,6 +23,7 @@ packages=(
   clang libclang-rt-14-dev   # libFuzzer targets and sanitizer runtimes
   rt-tests                   # cyclictest, the real-time latency baseline
   libcpp-httplib-dev libjs-three  # the browser viewer's server and its three.js
+  zlib1g-dev                 # the replay file's deflated payload
   libsodium-dev              # the marker stream's authentication code (crypto_auth) and the viewer token
   chromium                   # the viewer's tests in a headless browser
   openmpi-bin libopenmpi-dev # campaigns across MPI ranks (dac_campaign under mpirun; optional)

@@ -1,138 +1,491 @@
 #include "dac/systems/visualization/replay_recorder.h"
 
-#include <cctype>
-#include <charconv>
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <stdexcept>
 
+#include <nlohmann/json.hpp>
+
+#include "dac/systems/visualization/replay_codec.h"
 #include "dac/systems/visualization/viewer_page.h"
 
 namespace dac::visualization {
 
 namespace {
 
+using nlohmann::json;
+
+constexpr std::size_t kKeptRefusals = 20;
+constexpr int kFormatVersion = 2;
+
 // The value of the top-level "t" of a message, found as text ("t":<number>); NaN without one.
-double TimeOf(const std::string& json) {
-  const std::size_t at = json.find("\"t\":");
+double TimeOf(const std::string& text) {
+  const std::size_t at = text.find("\"t\":");
   if (at == std::string::npos) return std::nan("");
-  const char* begin = json.c_str() + at + 4;
+  const char* begin = text.c_str() + at + 4;
   while (*begin == ' ') ++begin;
   char* end = nullptr;
   const double t = std::strtod(begin, &end);
   return end == begin ? std::nan("") : t;
 }
 
-bool IsNumberChar(char c) {
-  return std::isdigit(static_cast<unsigned char>(c)) || c == '-' || c == '+' || c == '.' ||
-         c == 'e' || c == 'E';
+// A refusal: what was wrong, naming the field.
+struct Bad : std::invalid_argument {
+  using std::invalid_argument::invalid_argument;
+};
+
+double Finite(const json& j, const std::string& field) {
+  if (j.is_null()) throw Bad(field + " is null (not finite)");
+  if (!j.is_number()) throw Bad(field + " is not a number");
+  const double x = j.get<double>();
+  if (!std::isfinite(x)) throw Bad(field + " is not finite");
+  return x;
 }
 
-}  // namespace
+const json& Member(const json& m, const char* name) {
+  static const json null_value;
+  const auto it = m.find(name);
+  return it == m.end() ? null_value : *it;
+}
 
-std::string ShortenNumbers(std::string_view json, int digits) {
+void Fixed(const json& m, const char* name, std::size_t n, double* out) {
+  const json& a = Member(m, name);
+  if (!a.is_array() || a.size() != n) {
+    throw Bad(std::string(name) + " is not an array of " + std::to_string(n) + " numbers");
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    out[i] = Finite(a[i], std::string(name) + "[" + std::to_string(i) + "]");
+  }
+}
+
+std::vector<double> Numbers(const json& a, const std::string& field, std::size_t multiple) {
+  if (!a.is_array() || a.size() % multiple != 0) {
+    throw Bad(field + " is not an array of a multiple of " + std::to_string(multiple) + " numbers");
+  }
+  std::vector<double> v(a.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    v[i] = Finite(a[i], field + "[" + std::to_string(i) + "]");
+  }
+  return v;
+}
+
+std::vector<std::uint32_t> Indices(const json& a, const std::string& field, std::size_t vertices) {
+  if (!a.is_array() || a.size() % 3 != 0) {
+    throw Bad(field + " is not an array of a multiple of 3 indices");
+  }
+  std::vector<std::uint32_t> v(a.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (!a[i].is_number_unsigned() || a[i].get<std::uint64_t>() >= vertices) {
+      throw Bad(field + "[" + std::to_string(i) + "] is not an index of the " +
+                std::to_string(vertices) + " vertices");
+    }
+    v[i] = a[i].get<std::uint32_t>();
+  }
+  return v;
+}
+
+std::vector<std::int64_t> QuantizedPositions(const std::vector<double>& v, const std::string& f) {
+  try {
+    return QuantizeValues(f, v, ReplaySteps::kPosition);
+  } catch (const std::invalid_argument& e) {
+    throw Bad(e.what());
+  }
+}
+
+double QuantizedTime(double t) {
+  const double one[1] = {t};
+  try {
+    return DequantizeValues(QuantizeValues("t", one, ReplaySteps::kTime), ReplaySteps::kTime)[0];
+  } catch (const std::invalid_argument& e) {
+    throw Bad(e.what());
+  }
+}
+
+json ArrayJson(const EncodedArray& a) {
+  return json::array({a.scale, a.stride, a.count, a.origin, a.width, a.at});
+}
+
+EncodedArray ArrayFromJson(const json& j) {
+  if (!j.is_array() || j.size() != 6) throw std::invalid_argument("replay: a bad array entry");
+  EncodedArray a;
+  a.scale = j[0].get<double>();
+  a.stride = j[1].get<std::size_t>();
+  a.count = j[2].get<std::size_t>();
+  a.origin = j[3].get<std::int64_t>();
+  a.width = j[4].get<int>();
+  a.at = j[5].get<std::size_t>();
+  if (!(a.scale > 0)) throw std::invalid_argument("replay: a bad array scale");
+  return a;
+}
+
+// Validates a scene's mesh visuals (finite vertices, indices of them); throws Bad naming one.
+void CheckScene(const json& scene) {
+  const json& links = Member(scene, "links");
+  if (!links.is_array()) throw Bad("scene: links is not an array");
+  for (std::size_t l = 0; l < links.size(); ++l) {
+    const json& visuals = Member(links[l], "visuals");
+    if (!visuals.is_array()) continue;
+    for (std::size_t v = 0; v < visuals.size(); ++v) {
+      if (Member(visuals[v], "shape") != "mesh") continue;
+      const std::string f =
+          "scene: links[" + std::to_string(l) + "].visuals[" + std::to_string(v) + "].";
+      const auto vertices = Numbers(Member(visuals[v], "vertices"), f + "vertices", 3);
+      QuantizedPositions(vertices, f + "vertices");
+      Indices(Member(visuals[v], "indices"), f + "indices", vertices.size() / 3);
+    }
+  }
+}
+
+std::string EscapeLessThan(const std::string& text) {
+  // In JSON, '<' only occurs inside strings, where \u003c is the same character: nothing in the
+  // header can close its <script> element.
   std::string out;
-  out.reserve(json.size());
-  bool in_string = false;
-  for (std::size_t i = 0; i < json.size();) {
-    const char c = json[i];
-    if (in_string) {
+  out.reserve(text.size() + 64);
+  for (char c : text) {
+    if (c == '<') {
+      out += "\\u003c";
+    } else {
       out += c;
-      if (c == '\\' && i + 1 < json.size()) {
-        out += json[i + 1];
-        i += 2;
-        continue;
-      }
-      if (c == '"') in_string = false;
-      ++i;
-      continue;
     }
-    if (c == '"') {
-      in_string = true;
-      out += c;
-      ++i;
-      continue;
-    }
-    if (c == '-' || std::isdigit(static_cast<unsigned char>(c))) {
-      std::size_t j = i;
-      while (j < json.size() && IsNumberChar(json[j])) ++j;
-      const std::string_view token = json.substr(i, j - i);
-      if (static_cast<int>(token.size()) > digits + 2) {
-        double value = 0;
-        const auto r = std::from_chars(token.data(), token.data() + token.size(), value);
-        if (r.ec == std::errc() && r.ptr == token.data() + token.size()) {
-          char buffer[32];
-          const int n = std::snprintf(buffer, sizeof buffer, "%.*g", digits, value);
-          out.append(buffer, static_cast<std::size_t>(n));
-          i = j;
-          continue;
-        }
-      }
-      out += token;
-      i = j;
-      continue;
-    }
-    out += c;
-    ++i;
   }
   return out;
 }
+
+}  // namespace
 
 ReplayRecorder::ReplayRecorder(ReplayRecorderOptions options) : options_(options) {
   if (!(options.cloud_period >= 0) || !(options.surface_period >= 0)) {
     throw std::invalid_argument("ReplayRecorder: cloud_period and surface_period must be >= 0");
   }
-  if (options.digits < 3 || options.digits > 17) {
-    throw std::invalid_argument("ReplayRecorder: digits must be in 3..17");
+}
+
+void ReplayRecorder::Refuse(std::string_view what, double t, const std::string& reason) {
+  ++refused_;
+  std::string text = "ReplayRecorder: a " + std::string(what);
+  if (std::isfinite(t)) {
+    char buffer[32];
+    std::snprintf(buffer, sizeof buffer, "%.6g", t);
+    text += std::string(" at t = ") + buffer + " s";
+  }
+  text += " is refused: " + reason;
+  if (refusals_.size() < kKeptRefusals) refusals_.push_back(text);
+  throw std::invalid_argument(text);
+}
+
+void ReplayRecorder::Publish(std::string_view type, const std::string& text) {
+  std::lock_guard lock(mutex_);
+  const bool frame = type == "frame", cloud = type == "cloud", surface = type == "surface";
+  if (type == "scene") {
+    try {
+      CheckScene(json::parse(text));
+    } catch (const std::exception& e) {
+      Refuse("scene", std::nan(""), e.what());
+    }
+    scene_ = text;
+    return;
+  }
+  if (!frame && !cloud && !surface) {
+    try {
+      other_.push_back(json::parse(text).dump());
+    } catch (const std::exception& e) {
+      Refuse(std::string(type) + " message", std::nan(""), e.what());
+    }
+    return;
+  }
+  double t = TimeOf(text);
+  if (cloud || surface) {
+    bool& have = cloud ? have_cloud_ : have_surface_;
+    const double last = cloud ? last_cloud_t_ : last_surface_t_;
+    const double period = cloud ? options_.cloud_period : options_.surface_period;
+    // Kept: the first, then one at least `period` after the last kept (t < last: a rewound run).
+    // (1e-9 s of slack: sample times k·dt are not exact multiples of the period in binary.)
+    if (have && std::isfinite(t) && t >= last && t < last + period - 1e-9) return;
+  }
+  try {
+    const json m = json::parse(text);
+    t = Finite(Member(m, "t"), "t");
+    const double tq = QuantizedTime(t);
+    if (frame) {
+      Frame f;
+      f.t = tq;
+      const json& poses = Member(m, "link_poses");
+      if (poses.is_null()) throw Bad("link_poses is null (the joint positions are not finite)");
+      if (!poses.is_array()) throw Bad("link_poses is not an array");
+      if (!frames_.empty() && poses.size() != links_) {
+        throw Bad("link_poses has " + std::to_string(poses.size()) + " links, the frames before " +
+                  std::to_string(links_));
+      }
+      f.poses.resize(7 * poses.size());
+      for (std::size_t l = 0; l < poses.size(); ++l) {
+        const std::string name = "link_poses[" + std::to_string(l) + "]";
+        if (!poses[l].is_array() || poses[l].size() != 7) throw Bad(name + " is not 7 numbers");
+        for (std::size_t i = 0; i < 7; ++i) {
+          f.poses[7 * l + i] = Finite(poses[l][i], name + "[" + std::to_string(i) + "]");
+        }
+      }
+      Fixed(m, "tool", 3, f.tool);
+      Fixed(m, "force", 3, f.force);
+      const json& engaged = Member(m, "engaged");
+      if (!engaged.is_boolean()) throw Bad("engaged is not true or false");
+      f.engaged = engaged.get<bool>();
+      f.level_set = Finite(Member(m, "level_set"), "level_set");
+      const json& clearance = Member(m, "clearance");
+      f.has_clearance = !clearance.is_null();
+      if (f.has_clearance) f.clearance = Finite(clearance, "clearance");
+      const json& dropped = Member(m, "dropped");
+      if (!dropped.is_null()) {
+        if (!dropped.is_number_unsigned() || dropped.get<std::uint64_t>() > 0xffffffffu) {
+          throw Bad("dropped is not a count");
+        }
+        f.dropped = dropped.get<std::uint32_t>();
+      }
+      // Every number must also fit its step (the codec's check, named).
+      for (const auto& [field, values, scale] :
+           {std::tuple{"link_poses", std::span<const double>(f.poses), ReplaySteps::kPosition},
+            std::tuple{"tool", std::span<const double>(f.tool), ReplaySteps::kPosition},
+            std::tuple{"force", std::span<const double>(f.force), ReplaySteps::kForce},
+            std::tuple{"level_set", std::span<const double>(&f.level_set, 1),
+                       ReplaySteps::kLevelSet},
+            std::tuple{"clearance", std::span<const double>(&f.clearance, 1),
+                       ReplaySteps::kClearance}}) {
+        try {
+          QuantizeValues(field, values, scale);
+        } catch (const std::invalid_argument& e) {
+          throw Bad(e.what());
+        }
+      }
+      links_ = poses.size();
+      frames_.push_back(std::move(f));
+      return;
+    }
+    if (cloud) {
+      std::vector<std::int64_t> q =
+          QuantizedPositions(Numbers(Member(m, "points"), "points", 3), "points");
+      if (cloud_blocks_.empty() || cloud_blocks_.back() != q) cloud_blocks_.push_back(std::move(q));
+      clouds_.push_back({tq, cloud_blocks_.size() - 1});
+      have_cloud_ = true;
+      last_cloud_t_ = t;
+      return;
+    }
+    SurfaceBlock s;
+    const std::vector<double> vertices = Numbers(Member(m, "vertices"), "vertices", 3);
+    s.vertices = QuantizedPositions(vertices, "vertices");
+    s.indices = Indices(Member(m, "indices"), "indices", vertices.size() / 3);
+    if (surface_blocks_.empty() || surface_blocks_.back().vertices != s.vertices ||
+        surface_blocks_.back().indices != s.indices) {
+      surface_blocks_.push_back(std::move(s));
+    }
+    surfaces_.push_back({tq, surface_blocks_.size() - 1});
+    have_surface_ = true;
+    last_surface_t_ = t;
+  } catch (const Bad& e) {
+    Refuse(type, t, e.what());
+  } catch (const json::exception& e) {
+    Refuse(type, t, std::string("not JSON: ") + e.what());
   }
 }
 
-void ReplayRecorder::Publish(std::string_view type, const std::string& json) {
+ReplayRecorder::Data ReplayRecorder::Encode() const {
   std::lock_guard lock(mutex_);
-  if (type == "scene") {
-    scene_ = json;
-    return;
+  ReplayPayload payload;
+  json header;
+  header["format"] = "dac-replay";
+  header["version"] = kFormatVersion;
+  header["steps"] = {{"t_s", 1 / ReplaySteps::kTime},
+                     {"position_m", 1 / ReplaySteps::kPosition},
+                     {"quaternion", 1 / ReplaySteps::kQuaternion},
+                     {"force_N", 1 / ReplaySteps::kForce},
+                     {"level_set", 1 / ReplaySteps::kLevelSet},
+                     {"clearance_m", 1 / ReplaySteps::kClearance}};
+  header["codec"] =
+      "arrays: [scale, stride, count, origin, width, at]; q = round(x * scale) delta-coded over "
+      "stride (the first from origin), zigzagged, width-byte planes at byte `at` of the payload; "
+      "x = q / scale; payload: zlib, base64 (systems/visualization/replay_codec.h)";
+
+  // The scene, its meshes' arrays moved to the payload.
+  json scene = scene_.empty() ? json() : json::parse(scene_);
+  if (scene.is_object()) {
+    for (json& link : scene["links"]) {
+      if (!link.contains("visuals")) continue;
+      for (json& v : link["visuals"]) {
+        if (Member(v, "shape") != "mesh") continue;
+        const std::vector<double> vertices = v["vertices"].get<std::vector<double>>();
+        const std::vector<std::uint32_t> indices = v["indices"].get<std::vector<std::uint32_t>>();
+        const std::vector<std::int64_t> qi(indices.begin(), indices.end());
+        v["vertices"] = {{"array", payload.AddValues("scene mesh vertices", vertices,
+                                                     ReplaySteps::kPosition, 3)}};
+        v["indices"] = {{"array", payload.Add("scene mesh indices", qi, 1.0, 1)}};
+      }
+    }
   }
-  if (type == "frame") {
-    messages_.push_back(json);
-    ++frames_;
-    return;
+  header["scene"] = std::move(scene);
+
+  // The frames, as columns.
+  const std::size_t n = frames_.size(), links = links_;
+  std::vector<double> t(n), positions(3 * links * n), quaternions(4 * links * n), tool(3 * n),
+      force(3 * n), level_set(n), clearance(n);
+  std::vector<std::int64_t> engaged(n), has_clearance(n), dropped(n);
+  double last_clearance = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const Frame& f = frames_[k];
+    t[k] = f.t;
+    for (std::size_t l = 0; l < links; ++l) {
+      for (int i = 0; i < 3; ++i) positions[3 * (links * k + l) + i] = f.poses[7 * l + i];
+      for (int i = 0; i < 4; ++i) quaternions[4 * (links * k + l) + i] = f.poses[7 * l + 3 + i];
+    }
+    for (int i = 0; i < 3; ++i) {
+      tool[3 * k + i] = f.tool[i];
+      force[3 * k + i] = f.force[i];
+    }
+    engaged[k] = f.engaged ? 1 : 0;
+    level_set[k] = f.level_set;
+    has_clearance[k] = f.has_clearance ? 1 : 0;
+    if (f.has_clearance) last_clearance = f.clearance;
+    clearance[k] = last_clearance;  // (none: the last one, which costs nothing to code)
+    dropped[k] = f.dropped;
   }
-  const bool cloud = type == "cloud";
-  const bool surface = type == "surface";
-  if (!cloud && !surface) {
-    messages_.push_back(json);
-    return;
+  header["frames"] = {
+      {"count", n},
+      {"links", links},
+      {"t", payload.AddValues("frames t", t, ReplaySteps::kTime)},
+      {"link_positions",
+       payload.AddValues("frames link positions", positions, ReplaySteps::kPosition,
+                         std::max<std::size_t>(1, 3 * links))},
+      {"link_quaternions",
+       payload.AddValues("frames link quaternions", quaternions, ReplaySteps::kQuaternion,
+                         std::max<std::size_t>(1, 4 * links))},
+      {"tool", payload.AddValues("frames tool", tool, ReplaySteps::kPosition, 3)},
+      {"force", payload.AddValues("frames force", force, ReplaySteps::kForce, 3)},
+      {"engaged", payload.Add("frames engaged", engaged, 1.0)},
+      {"level_set", payload.AddValues("frames level_set", level_set, ReplaySteps::kLevelSet)},
+      {"has_clearance", payload.Add("frames has_clearance", has_clearance, 1.0)},
+      {"clearance", payload.AddValues("frames clearance", clearance, ReplaySteps::kClearance)},
+      {"dropped", payload.Add("frames dropped", dropped, 1.0)}};
+
+  std::vector<std::size_t> cloud_arrays, vertex_arrays, index_arrays;
+  for (const auto& q : cloud_blocks_) {
+    cloud_arrays.push_back(payload.Add("cloud points", q, ReplaySteps::kPosition, 3));
   }
-  const double t = TimeOf(json);
-  bool& have = cloud ? have_cloud_ : have_surface_;
-  double& last = cloud ? last_cloud_t_ : last_surface_t_;
-  const double period = cloud ? options_.cloud_period : options_.surface_period;
-  // Kept: the first, then one at least `period` after the last kept (t < last: a rewound run).
-  // (1e-9 s of slack: sample times k·dt are not exact multiples of the period in binary.)
-  if (have && std::isfinite(t) && t >= last && t < last + period - 1e-9) return;
-  have = true;
-  if (std::isfinite(t)) last = t;
-  messages_.push_back(ShortenNumbers(json, options_.digits));
-  ++(cloud ? clouds_ : surfaces_);
+  for (const auto& s : surface_blocks_) {
+    vertex_arrays.push_back(payload.Add("surface vertices", s.vertices, ReplaySteps::kPosition, 3));
+    const std::vector<std::int64_t> qi(s.indices.begin(), s.indices.end());
+    index_arrays.push_back(payload.Add("surface indices", qi, 1.0, 1));
+  }
+  json clouds = json::array(), surfaces = json::array();
+  for (const Entry& e : clouds_) clouds.push_back({{"t", e.t}, {"points", cloud_arrays[e.block]}});
+  for (const Entry& e : surfaces_) {
+    surfaces.push_back(
+        {{"t", e.t}, {"vertices", vertex_arrays[e.block]}, {"indices", index_arrays[e.block]}});
+  }
+  header["clouds"] = std::move(clouds);
+  header["surfaces"] = std::move(surfaces);
+  json other = json::array();
+  for (const auto& o : other_) other.push_back(json::parse(o));
+  header["other"] = std::move(other);
+  header["refused"] = {{"count", refused_}, {"first", refusals_}};
+  json arrays = json::array();
+  for (const EncodedArray& a : payload.arrays()) arrays.push_back(ArrayJson(a));
+  header["arrays"] = std::move(arrays);
+  header["payload_bytes"] = payload.bytes().size();
+  return {header.dump(), Base64Encode(Deflate(payload.bytes()))};
+}
+
+std::string DecodeReplay(std::string_view header_json, std::string_view payload_base64) {
+  const json h = json::parse(header_json);
+  if (Member(h, "format") != "dac-replay" || Member(h, "version") != kFormatVersion) {
+    throw std::invalid_argument("replay: not a dac-replay of version " +
+                                std::to_string(kFormatVersion));
+  }
+  const std::string payload = Inflate(Base64Decode(payload_base64));
+  std::vector<EncodedArray> arrays;
+  for (const json& a : h.at("arrays")) arrays.push_back(ArrayFromJson(a));
+  const auto array = [&](const json& k) -> const EncodedArray& {
+    const std::size_t i = k.get<std::size_t>();
+    if (i >= arrays.size()) throw std::invalid_argument("replay: no array " + std::to_string(i));
+    return arrays[i];
+  };
+  const auto values = [&](const json& k) { return DecodeValues(array(k), payload); };
+  const auto integers = [&](const json& k) { return DecodeIntegers(array(k), payload); };
+
+  json messages = json::array();
+  json scene = h.at("scene");
+  if (scene.is_object()) {
+    for (json& link : scene["links"]) {
+      if (!link.contains("visuals")) continue;
+      for (json& v : link["visuals"]) {
+        if (Member(v, "shape") != "mesh") continue;
+        v["vertices"] = values(v["vertices"].at("array"));
+        v["indices"] = integers(v["indices"].at("array"));
+      }
+    }
+    messages.push_back(std::move(scene));
+  }
+  const json& frames = h.at("frames");
+  const std::size_t n = frames.at("count").get<std::size_t>();
+  const std::size_t links = frames.at("links").get<std::size_t>();
+  const auto t = values(frames.at("t")), positions = values(frames.at("link_positions")),
+             quaternions = values(frames.at("link_quaternions")), tool = values(frames.at("tool")),
+             force = values(frames.at("force")), level_set = values(frames.at("level_set")),
+             clearance = values(frames.at("clearance"));
+  const auto engaged = integers(frames.at("engaged")),
+             has_clearance = integers(frames.at("has_clearance")),
+             dropped = integers(frames.at("dropped"));
+  if (t.size() != n || positions.size() != 3 * links * n || quaternions.size() != 4 * links * n ||
+      tool.size() != 3 * n || force.size() != 3 * n || level_set.size() != n ||
+      clearance.size() != n || engaged.size() != n || has_clearance.size() != n ||
+      dropped.size() != n) {
+    throw std::invalid_argument("replay: the frames' columns do not hold " + std::to_string(n) +
+                                " frames");
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    json poses = json::array();
+    for (std::size_t l = 0; l < links; ++l) {
+      const std::size_t p = 3 * (links * k + l), q = 4 * (links * k + l);
+      poses.push_back({positions[p], positions[p + 1], positions[p + 2], quaternions[q],
+                       quaternions[q + 1], quaternions[q + 2], quaternions[q + 3]});
+    }
+    messages.push_back({{"type", "frame"},
+                        {"t", t[k]},
+                        {"link_poses", std::move(poses)},
+                        {"tool", {tool[3 * k], tool[3 * k + 1], tool[3 * k + 2]}},
+                        {"force", {force[3 * k], force[3 * k + 1], force[3 * k + 2]}},
+                        {"engaged", engaged[k] != 0},
+                        {"level_set", level_set[k]},
+                        {"clearance", has_clearance[k] != 0 ? json(clearance[k]) : json(nullptr)},
+                        {"dropped", dropped[k]}});
+  }
+  for (const json& c : h.at("clouds")) {
+    messages.push_back({{"type", "cloud"}, {"t", c.at("t")}, {"points", values(c.at("points"))}});
+  }
+  for (const json& s : h.at("surfaces")) {
+    messages.push_back({{"type", "surface"},
+                        {"t", s.at("t")},
+                        {"vertices", values(s.at("vertices"))},
+                        {"indices", integers(s.at("indices"))}});
+  }
+  for (const json& o : h.at("other")) messages.push_back(o);
+  return messages.dump();
+}
+
+std::string DecodeReplayPage(std::string_view html) {
+  const auto element = [&](std::string_view open) {
+    const std::size_t begin = html.find(open);
+    if (begin == std::string_view::npos) {
+      throw std::invalid_argument("replay page: no " + std::string(open));
+    }
+    const std::size_t end = html.find("</script>", begin);
+    if (end == std::string_view::npos) throw std::invalid_argument("replay page: cut short");
+    return html.substr(begin + open.size(), end - begin - open.size());
+  };
+  return DecodeReplay(
+      element("<script type=\"application/json\" id=\"dac-replay-data\">"),
+      element("<script type=\"application/octet-stream\" id=\"dac-replay-payload\">"));
 }
 
 std::string ReplayRecorder::MessagesJson() const {
-  std::lock_guard lock(mutex_);
-  std::size_t size = scene_.size() + 4;
-  for (const auto& m : messages_) size += m.size() + 2;
-  std::string s;
-  s.reserve(size);
-  s += '[';
-  if (!scene_.empty()) s += scene_;
-  for (const auto& m : messages_) {
-    if (s.size() > 1) s += ",\n";
-    s += m;
-  }
-  s += "]";
-  return s;
+  const Data d = Encode();
+  return DecodeReplay(d.header, d.payload);
 }
 
 void ReplayRecorder::WriteHtml(const std::filesystem::path& path, std::string_view title) const {
@@ -140,7 +493,8 @@ void ReplayRecorder::WriteHtml(const std::filesystem::path& path, std::string_vi
     throw std::runtime_error("ReplayRecorder: no scene was published; cannot write '" +
                              path.string() + "'");
   }
-  const std::string page = ReplayPage(title, MessagesJson());
+  const Data d = Encode();
+  const std::string page = ReplayPage(title, EscapeLessThan(d.header), d.payload);
   std::ofstream f(path, std::ios::binary);
   f << page;
   f.close();
@@ -149,15 +503,31 @@ void ReplayRecorder::WriteHtml(const std::filesystem::path& path, std::string_vi
 
 std::size_t ReplayRecorder::num_frames() const {
   std::lock_guard lock(mutex_);
-  return frames_;
+  return frames_.size();
 }
 std::size_t ReplayRecorder::num_clouds() const {
   std::lock_guard lock(mutex_);
-  return clouds_;
+  return clouds_.size();
 }
 std::size_t ReplayRecorder::num_surfaces() const {
   std::lock_guard lock(mutex_);
-  return surfaces_;
+  return surfaces_.size();
+}
+std::size_t ReplayRecorder::num_cloud_blocks() const {
+  std::lock_guard lock(mutex_);
+  return cloud_blocks_.size();
+}
+std::size_t ReplayRecorder::num_surface_blocks() const {
+  std::lock_guard lock(mutex_);
+  return surface_blocks_.size();
+}
+std::size_t ReplayRecorder::num_refused() const {
+  std::lock_guard lock(mutex_);
+  return refused_;
+}
+std::vector<std::string> ReplayRecorder::refusals() const {
+  std::lock_guard lock(mutex_);
+  return refusals_;
 }
 bool ReplayRecorder::has_scene() const {
   std::lock_guard lock(mutex_);

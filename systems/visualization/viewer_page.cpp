@@ -83,22 +83,15 @@ std::string LivePage() {
   return page;
 }
 
-std::string ReplayPage(std::string_view title, std::string_view messages_json) {
-  // In JSON, '<' only occurs inside strings, where \u003c is the same character: nothing in the
-  // data can close its <script> element.
-  std::string data;
-  data.reserve(messages_json.size() + 64);
-  for (char c : messages_json) {
-    if (c == '<') {
-      data += "\\u003c";
-    } else {
-      data += c;
-    }
-  }
+std::string ReplayPage(std::string_view title, std::string_view header_json,
+                       std::string_view payload_base64) {
   std::string scripts;
-  scripts.reserve(data.size() + ThreeJs().size() + OrbitControlsJs().size() + 100000);
+  scripts.reserve(header_json.size() + payload_base64.size() + ThreeJs().size() +
+                  OrbitControlsJs().size() + 100000);
   scripts += "<script type=\"application/json\" id=\"dac-replay-data\">";
-  scripts += data;
+  scripts += header_json;
+  scripts += "</script>\n<script type=\"application/octet-stream\" id=\"dac-replay-payload\">";
+  scripts += payload_base64;
   scripts += "</script>\n<script>";
   scripts += EscapeScriptText(ThreeJs());
   scripts += "</script>\n<script>";

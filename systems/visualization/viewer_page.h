@@ -23,9 +23,11 @@ const std::string& OrbitControlsJs();
 /// /viewer.js, which reads /events.
 std::string LivePage();
 
-/// One self-contained page: viewer.html with three.js, OrbitControls, viewer.js and `messages`
-/// (a JSON array of viewer messages, the first a scene) inlined; it plays them back with no server.
-std::string ReplayPage(std::string_view title, std::string_view messages_json);
+/// One self-contained page: viewer.html with the replay's header (JSON with no '<'), its payload
+/// (base64), three.js, OrbitControls and viewer.js inlined; it plays the run back with no server
+/// (ReplayRecorder writes both).
+std::string ReplayPage(std::string_view title, std::string_view header_json,
+                       std::string_view payload_base64);
 
 /// `text` made safe inside a <script> element: "</script" and "<!--" cannot end or open a
 /// comment in it (for JavaScript source: "<\/script", "<\!--").

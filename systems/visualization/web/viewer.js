@@ -4,13 +4,17 @@
 //
 // Two modes, one script:
 //   live    messages arrive as server-sent events from /events (ViewerServer);
-//   replay  the messages are inlined in the page (the script element "dac-replay-data", written
-//           by ReplayRecorder):
-//           play/pause, a timeline and a speed; the cloud and surface shown are the latest at or
-//           before the shown frame's time.
+//   replay  the run is inlined in the page (written by ReplayRecorder, replay_codec.h): a JSON
+//           header (the script element "dac-replay-data": steps, scene, which arrays hold the
+//           frames', clouds' and surfaces' numbers) and a payload of binary arrays (the element
+//           "dac-replay-payload": zlib, base64; inflated by the browser's DecompressionStream),
+//           decoded here into the same messages as live (decodeReplay; the C++ twin is
+//           DecodeReplay): play/pause, a timeline and a speed; the cloud and surface shown are the
+//           latest at or before the shown frame's time.
 // Messages: {"type":"scene"|"cloud"|"surface"|"frame", ...} (systems/visualization).
 //
-// Test hook: with ?test=1[&frame=K][&probe_surface=N] the page, once it shows the scene, a cloud,
+// Test hook: with ?test=decode a replay page writes its decoded messages (JSON) into the pre
+// element "dac-test-report" and shows nothing else. With ?test=1[&frame=K][&probe_surface=N] the page, once it shows the scene, a cloud,
 // a surface and frame K (0-based: of the replay, or of the frames received live; the default K is
 // 0), builds a report {"type":"test_report","links","points","surface_triangles" (the arrays
 // received),"cloud_t","surface_t","tool","frame","t","drawn","view","tool_probe",
@@ -535,9 +539,123 @@
     }
   }
 
+  // ---- the replay's data ---------------------------------------------------------------------
+  function base64Bytes(text) {
+    const s = atob(text.trim());
+    const bytes = new Uint8Array(s.length);
+    for (let i = 0; i < s.length; ++i) bytes[i] = s.charCodeAt(i);
+    return bytes;
+  }
+
+  function inflate(bytes) {  // zlib (RFC 1950), by the browser
+    const stream = new Blob([bytes]).stream().pipeThrough(new DecompressionStream('deflate'));
+    return new Response(stream).arrayBuffer().then((b) => new Uint8Array(b));
+  }
+
+  // Array k of the header: its integers q (delta-coded over its stride from its origin,
+  // zigzagged, in `width` byte planes at byte `at` of the payload), as Numbers (exact: |q| < 2^52).
+  function decodeIntegers(header, payload, k) {
+    const a = header.arrays[k];
+    if (!a) throw new Error('replay: no array ' + k);
+    const stride = a[1], count = a[2], origin = a[3], width = a[4], at = a[5];
+    if (!(width === 1 || width === 2 || width === 4) || at + width * count > payload.length) {
+      throw new Error('replay: array ' + k + ' is not in the payload');
+    }
+    const q = new Array(count);
+    for (let i = 0; i < count; ++i) {
+      let z = payload[at + i];
+      if (width > 1) z += 256 * payload[at + count + i];
+      if (width > 2) z += 65536 * payload[at + 2 * count + i] + 16777216 * payload[at + 3 * count + i];
+      const d = z % 2 === 1 ? -(z + 1) / 2 : z / 2;
+      q[i] = d + (i < stride ? origin : q[i - stride]);
+    }
+    return q;
+  }
+
+  // The values x = q / scale (one division, as the C++ decoder does).
+  function decodeValues(header, payload, k) {
+    const scale = header.arrays[k][0];
+    const q = decodeIntegers(header, payload, k);
+    for (let i = 0; i < q.length; ++i) q[i] = q[i] / scale;
+    return q;
+  }
+
+  // The header and the inflated payload as the messages a live page receives: the scene, the
+  // frames, the clouds, the surfaces, the other messages (the order of the C++ DecodeReplay).
+  function decodeReplay(header, payload) {
+    if (header.format !== 'dac-replay' || header.version !== 2) {
+      throw new Error('replay: not a dac-replay of version 2');
+    }
+    const values = (k) => decodeValues(header, payload, k);
+    const integers = (k) => decodeIntegers(header, payload, k);
+    const messages = [];
+    const scene = header.scene;
+    if (scene) {
+      for (const link of scene.links || []) {
+        for (const v of link.visuals || []) {
+          if (v.shape !== 'mesh') continue;
+          v.vertices = values(v.vertices.array);
+          v.indices = integers(v.indices.array);
+        }
+      }
+      messages.push(scene);
+    }
+    const f = header.frames, n = f.count, links = f.links;
+    const t = values(f.t), positions = values(f.link_positions);
+    const quaternions = values(f.link_quaternions), tool = values(f.tool);
+    const force = values(f.force), levelSet = values(f.level_set);
+    const clearance = values(f.clearance), engaged = integers(f.engaged);
+    const hasClearance = integers(f.has_clearance), dropped = integers(f.dropped);
+    if (t.length !== n || positions.length !== 3 * links * n ||
+        quaternions.length !== 4 * links * n || tool.length !== 3 * n || force.length !== 3 * n ||
+        levelSet.length !== n || clearance.length !== n || engaged.length !== n ||
+        hasClearance.length !== n || dropped.length !== n) {
+      throw new Error('replay: the frames\' columns do not hold ' + n + ' frames');
+    }
+    for (let k = 0; k < n; ++k) {
+      const poses = [];
+      for (let l = 0; l < links; ++l) {
+        const p = 3 * (links * k + l), q = 4 * (links * k + l);
+        poses.push([positions[p], positions[p + 1], positions[p + 2], quaternions[q],
+                    quaternions[q + 1], quaternions[q + 2], quaternions[q + 3]]);
+      }
+      messages.push({type: 'frame', t: t[k], link_poses: poses,
+                     tool: [tool[3 * k], tool[3 * k + 1], tool[3 * k + 2]],
+                     force: [force[3 * k], force[3 * k + 1], force[3 * k + 2]],
+                     engaged: engaged[k] !== 0, level_set: levelSet[k],
+                     clearance: hasClearance[k] !== 0 ? clearance[k] : null,
+                     dropped: dropped[k]});
+    }
+    for (const c of header.clouds) {
+      messages.push({type: 'cloud', t: c.t, points: values(c.points)});
+    }
+    for (const s of header.surfaces) {
+      messages.push({type: 'surface', t: s.t, vertices: values(s.vertices),
+                     indices: integers(s.indices)});
+    }
+    for (const o of header.other) messages.push(o);
+    return messages;
+  }
+
+  // The messages of this page's replay (a promise).
+  function loadReplay() {
+    statusEl.textContent = 'decoding the replay…';
+    const header = JSON.parse(replayElement.textContent);
+    const payloadElement = el('dac-replay-payload');
+    if (!payloadElement) throw new Error('replay: no payload');
+    return inflate(base64Bytes(payloadElement.textContent)).then((payload) => {
+      if (payload.length !== header.payload_bytes) {
+        throw new Error('replay: the payload has ' + payload.length + ' bytes, not ' +
+                        header.payload_bytes);
+      }
+      const messages = decodeReplay(header, payload);
+      messages.refused = header.refused || {count: 0, first: []};
+      return messages;
+    });
+  }
+
   // ---- replay ---------------------------------------------------------------------------------
-  function startReplay() {
-    const messages = JSON.parse(replayElement.textContent);
+  function startReplay(messages) {
     const frames = [], clouds = [], surfaces = [];
     for (const m of messages) {
       if (m.type === 'scene') sceneMessage = m;
@@ -554,7 +672,11 @@
     fitCamera(framesBox(frames));
     cameraFitted = true;
     statusEl.textContent = frames.length + ' frames, ' + clouds.length + ' clouds, ' +
-                           surfaces.length + ' surfaces';
+                           surfaces.length + ' surfaces' +
+                           (messages.refused.count
+                                ? '; ' + messages.refused.count + ' refused (not shown): ' +
+                                      messages.refused.first.join('; ')
+                                : '');
 
     // The last of `list` (sorted by t) at or before t, or null.
     function latestAt(list, t) {
@@ -665,7 +787,22 @@
     return () => {};
   }
 
-  const advance = replayMode ? startReplay() : startLive();
+  let advance = () => {};
+  if (replayMode) {
+    Promise.resolve().then(loadReplay).then((messages) => {
+      if (params.get('test') === 'decode') {
+        const pre = el('dac-test-report');
+        pre.textContent = JSON.stringify(messages);
+        pre.hidden = false;
+        return;
+      }
+      advance = startReplay(messages);
+    }).catch((e) => {
+      statusEl.textContent = 'the replay cannot be shown: ' + e.message;
+    });
+  } else {
+    advance = startLive();
+  }
 
   window.addEventListener('resize', () => {
     camera.aspect = window.innerWidth / window.innerHeight;

@@ -1,13 +1,19 @@
 // ReplayRecorder's page in a real browser, opened from disk (file://, no server, no network):
 // headless Chromium's --dump-dom of run.html?test=1&frame=K&probe_surface=2 gives the page's test
-// report (what it shows and what its renderer drew), and a screenshot of frame K shows the
-// surface's and the tool's colours where the report says they are seen.
+// report (what it shows and what its renderer drew: the C++ side's frame decoded, which is the
+// frame sent to the replay's steps), and a screenshot of frame K shows the surface's and the
+// tool's colours where the report says they are seen. With ?test=decode the page writes what
+// its JavaScript decoder made of the file: the C++ decoder's messages exactly.
 #include <cstdio>
+#include <random>
 
 #include <gtest/gtest.h>
 
+#include "dac/systems/visualization/replay_codec.h"
 #include "dac/systems/visualization/replay_recorder.h"
+#include "support/text_file.h"
 #include "systems/visualization/headless_chromium.h"
+#include "systems/visualization/replay_checks.h"
 #include "systems/visualization/viewer_messages.h"
 
 namespace dac::visualization {
@@ -56,10 +62,82 @@ TEST(ReplayRecorderBrowser, TheReplayPageFromDiskShowsFrameKWithTheLatestCloudBe
   std::string dom;
   const json r = ReportOfFrame(page, kFrame, dir, &dom);
   ASSERT_TRUE(r.is_object());
-  t::ExpectReportShowsFrame(r, kFrame, kLinks, GridAt(45) * GridAt(45));
+  // Frame K as the file holds it (the C++ decoder's): the frame sent, to the steps.
+  const json messages = json::parse(DecodeReplayPage(test_support::ReadFile(page)));
+  const json shown = messages[1 + kFrame];
+  ASSERT_EQ(shown["type"], "frame");
+  t::ExpectToTheStep(shown, t::FrameMessage(kFrame, kLinks));
+  t::ExpectReportShowsFrame(r, kFrame, kLinks, GridAt(45) * GridAt(45), shown);
   // The HUD's clearance in the page's DOM: frame K's (12.0 mm), as the C++ side sent it.
-  EXPECT_EQ(t::ElementText(dom, "dac-clearance"),
-            t::ClearanceText(t::FrameMessage(kFrame, kLinks)));
+  EXPECT_EQ(t::ElementText(dom, "dac-clearance"), t::ClearanceText(shown));
+  EXPECT_EQ(t::ClearanceText(shown), t::ClearanceText(t::FrameMessage(kFrame, kLinks)));
+}
+
+// A run of awkward numbers: a scene with a mesh, frames whose numbers need 1, 2 and 4 bytes
+// (still, slow, and jumps of metres and of hours), negative and fractional values at every step,
+// frames without clearance, a cloud unchanged (written once), an empty surface, a refused frame.
+std::filesystem::path RecordAwkwardRun(const std::filesystem::path& dir, unsigned seed) {
+  std::mt19937 random(seed);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  ReplayRecorder r({.cloud_period = 0, .surface_period = 0});
+  json scene = t::SceneMessage(3);
+  json mesh = {{"shape", "mesh"}, {"origin", t::Identity16()}, {"color", {0.5, 0.5, 0.5, 1.0}}};
+  std::vector<double> vertices;
+  for (int i = 0; i < 30; ++i) vertices.push_back(0.1 * unit(random));
+  mesh["vertices"] = vertices;
+  mesh["indices"] = {0, 1, 2, 9, 8, 7, 3, 4, 5};
+  scene["links"][1]["visuals"].push_back(mesh);
+  Publish(r, scene);
+  double t = 0;
+  for (int k = 0; k < 40; ++k) {
+    t += k == 20 ? 2000.0 : 1.0 / 30.0;  // a jump of 2000 s: 4-byte time deltas
+    json f = t::FrameMessage(k, 3);
+    f["t"] = t;
+    for (auto& pose : f["link_poses"]) {
+      for (int i = 0; i < 7; ++i) pose[i] = (k % 7 == 0 ? 3.0 : 0.01) * unit(random);
+    }
+    f["tool"] = {unit(random), -2.0 * unit(random), k == 30 ? 150.0 : 0.0};
+    f["force"] = {20 * unit(random), 1e-4, -1e-3 * k};
+    f["level_set"] = unit(random) * (k % 2 ? 1e-5 : 2.0);
+    f["dropped"] = k * k * 1000;
+    if (k == 11) f["tool"][0] = std::nan("");  // refused (written null)
+    try {
+      Publish(r, f);
+    } catch (const std::invalid_argument&) {
+      EXPECT_EQ(k, 11);
+    }
+    if (k % 10 == 0) {
+      json cloud = t::CloudMessage(k < 20 ? 0.0 : t, 5);
+      cloud["t"] = t;
+      Publish(r, cloud);
+      json surface = t::SurfaceMessage(t);
+      if (k == 30) surface["vertices"] = json::array(), surface["indices"] = json::array();
+      Publish(r, surface);
+    }
+  }
+  EXPECT_EQ(r.num_refused(), 1u);
+  EXPECT_EQ(r.num_cloud_blocks(), 3u);  // t = 0 and 10 the same, then moving
+  const auto path = dir / ("awkward_" + std::to_string(seed) + ".html");
+  r.WriteHtml(path, "awkward numbers");
+  return path;
+}
+
+TEST(ReplayRecorderBrowser, ThePagesDecoderDecodesTheFileAsTheCppDecoderDoes) {
+  const auto dir = t::FreshDir("replay_recorder_decode");
+  for (unsigned seed : {1u, 2u}) {
+    const auto page = RecordAwkwardRun(dir, seed);
+    const json cpp = json::parse(DecodeReplayPage(test_support::ReadFile(page)));
+    const std::string dom = t::DumpDom("file://" + page.string() + "?test=decode", dir);
+    const std::string text = t::TestReportFromDom(dom);
+    ASSERT_FALSE(text.empty()) << "no decode in the DOM:\n" << dom.substr(0, 3000);
+    const json js = json::parse(text);
+    ASSERT_EQ(js.size(), cpp.size());
+    for (std::size_t i = 0; i < cpp.size(); ++i) {
+      // Every number the very same double (json's == compares numbers by value).
+      EXPECT_EQ(js[i], cpp[i]) << "message " << i << " (seed " << seed << ")";
+    }
+    EXPECT_EQ(cpp[0]["links"][1]["visuals"][2]["indices"], json({0, 1, 2, 9, 8, 7, 3, 4, 5}));
+  }
 }
 
 // The fraction of a PNG's pixels that differ from its most common colour (Debian's python3 with

@@ -1,7 +1,12 @@
 // ReplayRecorder: what it keeps (the scene first, every frame, clouds and surfaces thinned by sim
-// time), the numbers it shortens, and the one self-contained page it writes (scripts and data
-// inlined, nothing in the data able to close its <script> element).
+// time, a cloud or surface unchanged to the step written once), what it refuses (a non-finite
+// number, named), and the one self-contained page it writes (scripts and data inlined, nothing in
+// the data able to close its <script> element); its codec (replay_codec.h): decode(encode(x)) is
+// x to the step (rapidcheck), non-finite input refused naming the element.
 #include "dac/systems/visualization/replay_recorder.h"
+
+#include <cmath>
+#include <limits>
 
 #include <fstream>
 #include <sstream>
@@ -9,8 +14,10 @@
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
 
+#include "dac/systems/visualization/replay_codec.h"
 #include "dac/systems/visualization/viewer_page.h"
 #include "support/text_file.h"
+#include "systems/visualization/replay_checks.h"
 #include "systems/visualization/test_output_dir.h"
 #include "systems/visualization/viewer_messages.h"
 
@@ -24,15 +31,6 @@ using nlohmann::json;
 namespace t = testing;
 
 void Publish(ViewerSink& s, const json& m) { s.Publish(m["type"].get<std::string>(), m.dump()); }
-
-// The inlined messages of a replay page.
-json InlinedMessages(const std::string& page) {
-  const std::string open = "<script type=\"application/json\" id=\"dac-replay-data\">";
-  const std::size_t begin = page.find(open);
-  EXPECT_NE(begin, std::string::npos);
-  const std::size_t end = page.find("</script>", begin);
-  return json::parse(page.substr(begin + open.size(), end - begin - open.size()));
-}
 
 TEST(ReplayRecorder, KeepsTheSceneFirstEveryFrameAndThinsCloudsAndSurfacesBySimTime) {
   ReplayRecorderOptions o;
@@ -52,13 +50,13 @@ TEST(ReplayRecorder, KeepsTheSceneFirstEveryFrameAndThinsCloudsAndSurfacesBySimT
   EXPECT_EQ(r.num_surfaces(), 6u);  // t = 0, 0.5, …, 2.5
   const json all = json::parse(r.MessagesJson());
   ASSERT_EQ(all.size(), 1u + kFrames + 30u + 6u);
-  EXPECT_EQ(all[0], t::SceneMessage(4));
+  t::ExpectToTheStep(all[0], t::SceneMessage(4));
   double last_cloud = -1, last_surface = -1;
   int frame = 0;
   for (std::size_t i = 1; i < all.size(); ++i) {
     const json& m = all[i];
     if (m["type"] == "frame") {
-      EXPECT_EQ(m, t::FrameMessage(frame++, 4));  // frames exactly as published
+      t::ExpectToTheStep(m, t::FrameMessage(frame++, 4));  // every frame, to the steps
     } else if (m["type"] == "cloud") {
       EXPECT_GE(m["t"].get<double>(), last_cloud + 0.1 - 1e-9);
       last_cloud = m["t"];
@@ -80,24 +78,202 @@ TEST(ReplayRecorder, ZeroPeriodsKeepEveryCloudAndSurface) {
   EXPECT_EQ(r.num_clouds(), 10u);
   EXPECT_EQ(r.num_surfaces(), 10u);
   EXPECT_THROW(ReplayRecorder({.cloud_period = -1}), std::invalid_argument);
-  EXPECT_THROW(ReplayRecorder({.digits = 1}), std::invalid_argument);
 }
 
-TEST(ShortenNumbers, ShortensLongNumbersOnlyOutsideStrings) {
-  EXPECT_EQ(ShortenNumbers(R"({"a":[0.123456789012,-12.3456789,1e-7,42,"0.123456789012"]})", 6),
-            R"({"a":[0.123457,-12.3457,1e-7,42,"0.123456789012"]})");
-  EXPECT_EQ(ShortenNumbers(R"({"s":"a\"0.1234567890\"b","x":1.00000000001})", 6),
-            R"({"s":"a\"0.1234567890\"b","x":1})");
+TEST(ReplayRecorder, AnUnchangedCloudOrSurfaceIsWrittenOnceAndReferredToAgain) {
+  ReplayRecorder r({.cloud_period = 0, .surface_period = 0});
+  Publish(r, t::SceneMessage(1));
+  for (int k = 0; k < 6; ++k) {
+    json cloud = t::CloudMessage(0.0, 3);  // the same points every time (t = 0 in the motion)
+    cloud["t"] = k / 30.0;
+    if (k >= 4) cloud["points"][0] = cloud["points"][0].get<double>() + 2e-4;  // moved: 2 steps
+    // Moved by less than half a step: the same to the step.
+    if (k == 2) cloud["points"][1] = cloud["points"][1].get<double>() + 1e-6;
+    Publish(r, cloud);
+    Publish(r, t::SurfaceMessage(k / 30.0));
+    Publish(r, t::FrameMessage(k, 1));
+  }
+  EXPECT_EQ(r.num_clouds(), 6u);
+  EXPECT_EQ(r.num_cloud_blocks(), 2u);
+  EXPECT_EQ(r.num_surfaces(), 6u);
+  EXPECT_EQ(r.num_surface_blocks(), 1u);
+  const json all = json::parse(r.MessagesJson());
+  int clouds = 0;
+  for (const json& m : all) {
+    if (m["type"] == "cloud") {
+      EXPECT_NEAR(m["t"].get<double>(), clouds / 30.0, 0.5e-6);
+      EXPECT_NEAR(m["points"][0].get<double>(), clouds >= 4 ? 0.4002 : 0.4, 1e-12) << clouds;
+      ++clouds;
+    }
+  }
+  EXPECT_EQ(clouds, 6);
 }
 
-RC_GTEST_PROP(ShortenNumbers, KeepsEveryNumberToItsDigits, (std::vector<double> values)) {
-  json a = json::array();
-  for (double v : values) a.push_back(std::isfinite(v) ? v : 0.0);
-  const json b = json::parse(ShortenNumbers(a.dump(), 6));
-  RC_ASSERT(b.size() == a.size());
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    const double x = a[i].get<double>(), y = b[i].get<double>();
-    RC_ASSERT(std::abs(x - y) <= 1e-5 * std::abs(x) + 1e-300);
+TEST(ReplayRecorder, RefusesAFrameWithANonFiniteNumberNamingTheField) {
+  ReplayRecorder r;
+  Publish(r, t::SceneMessage(2));
+  Publish(r, t::FrameMessage(0, 2));
+  const auto refused = [&](json m, const std::string& field) {
+    try {
+      Publish(r, m);
+      ADD_FAILURE() << "kept: " << m.dump();
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  json f = t::FrameMessage(1, 2);
+  f["tool"][1] = std::numeric_limits<double>::quiet_NaN();  // json writes it null, as the feed
+  refused(f, "tool[1]");
+  f = t::FrameMessage(2, 2);
+  f["link_poses"] = nullptr;  // the feed's frame of a non-finite q
+  refused(f, "link_poses");
+  f = t::FrameMessage(3, 2);
+  f["link_poses"][1][5] = nullptr;
+  refused(f, "link_poses[1][5]");
+  f = t::FrameMessage(4, 2);
+  f["level_set"] = nullptr;
+  refused(f, "level_set");
+  f = t::FrameMessage(5, 2);
+  f["force"][2] = 1e300;  // finite, too large for its step
+  refused(f, "force");
+  // The raw text of a non-finite number is not JSON.
+  try {
+    r.Publish("frame", R"({"type":"frame","t":0.2,"tool":[NaN,0,0]})");
+    ADD_FAILURE();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("not JSON"), std::string::npos) << e.what();
+  }
+  json cloud = t::CloudMessage(0.0, 2);
+  cloud["points"][4] = std::numeric_limits<double>::infinity();
+  refused(cloud, "points[4]");
+  json surface = t::SurfaceMessage(0.0);
+  surface["indices"][5] = 4;  // 4 vertices: 0..3
+  refused(surface, "indices[5]");
+  Publish(r, t::FrameMessage(6, 2));
+  EXPECT_EQ(r.num_frames(), 2u);
+  EXPECT_EQ(r.num_refused(), 8u);
+  ASSERT_EQ(r.refusals().size(), 8u);
+  EXPECT_NE(r.refusals()[0].find("t = 0.0333333 s"), std::string::npos) << r.refusals()[0];
+  // The file says so (the page shows it in its status line).
+  const auto dir = t::FreshDir("replay_recorder_refused");
+  r.WriteHtml(dir / "run.html", "refused");
+  const std::string page = ReadFile(dir / "run.html");
+  EXPECT_NE(page.find("\"refused\":{\"count\":8"), std::string::npos);
+  EXPECT_NE(page.find("tool[1] is null (not finite)"), std::string::npos);
+  const json messages = json::parse(DecodeReplayPage(page));
+  ASSERT_EQ(messages.size(), 3u);  // the scene and the two good frames
+  t::ExpectToTheStep(messages[2], t::FrameMessage(6, 2));
+}
+
+// ---- the codec --------------------------------------------------------------------------------
+
+// Doubles in ±span with every kind of spacing (small steps, jumps of any size).
+rc::Gen<std::vector<double>> Values(double span) {
+  return rc::gen::container<std::vector<double>>(rc::gen::map(
+      rc::gen::pair(rc::gen::inRange(-1000000, 1000001), rc::gen::inRange(0, 4)),
+      [span](const std::pair<int, int>& p) {
+        const double unit = p.second == 0 ? 1e-6 : p.second == 1 ? 1e-3 : p.second == 2 ? 0.1 : 1;
+        return std::clamp(p.first * 1e-6 * span * unit + 0.0, -span, span);
+      }));
+}
+
+RC_GTEST_PROP(ReplayCodec, DecodeOfEncodeIsTheInputToTheStep, ()) {
+  const double scale = *rc::gen::element(1.0, 1e3, ReplaySteps::kPosition, ReplaySteps::kQuaternion,
+                                         ReplaySteps::kTime);
+  const std::size_t stride = *rc::gen::inRange<std::size_t>(1, 9);
+  const std::vector<double> before = *Values(1000.0);
+  const std::vector<double> x = *Values(*rc::gen::element(1e-3, 1.0, 30.0, 2000.0));
+  ReplayPayload p;
+  p.AddValues("before", before, 1e4);  // the array under test does not start at byte 0
+  const std::size_t k = p.AddValues("x", x, scale, stride);
+  // Through the file's text: deflate, base64, and back.
+  const std::string payload = Inflate(Base64Decode(Base64Encode(Deflate(p.bytes()))));
+  RC_ASSERT(payload == p.bytes());
+  const EncodedArray& a = p.arrays()[k];
+  RC_ASSERT(a.count == x.size());
+  RC_ASSERT(DecodeIntegers(a, payload) == QuantizeValues("x", x, scale));
+  const std::vector<double> y = DecodeValues(a, payload);
+  RC_ASSERT(y.size() == x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    // Half a step, and the rounding of x · scale and of q / scale.
+    RC_ASSERT(std::abs(y[i] - x[i]) <= 0.5 / scale + 4e-16 * std::abs(x[i]));
+  }
+  RC_ASSERT(a.width == 1 || a.width == 2 || a.width == 4);
+}
+
+RC_GTEST_PROP(ReplayCodec, IntegersComeBackExactly, (std::vector<std::uint32_t> indices)) {
+  for (auto& i : indices) i %= 1u << 31;  // a jump must stay under 2^31
+  std::vector<std::int64_t> q(indices.begin(), indices.end());
+  ReplayPayload p;
+  const std::size_t k = p.Add("indices", q, 1.0, *rc::gen::inRange<std::size_t>(1, 4));
+  RC_ASSERT(DecodeIntegers(p.arrays()[k], p.bytes()) == q);
+}
+
+RC_GTEST_PROP(ReplayCodec, ANonFiniteValueIsRefusedNamingItsElement, (std::vector<double> x)) {
+  for (double& v : x) v = std::isfinite(v) ? std::clamp(v, -1e3, 1e3) : 0.0;
+  const std::size_t at = *rc::gen::inRange<std::size_t>(0, x.size() + 1);
+  x.insert(x.begin() + static_cast<std::ptrdiff_t>(at),
+           *rc::gen::element(std::numeric_limits<double>::quiet_NaN(),
+                             std::numeric_limits<double>::infinity(),
+                             -std::numeric_limits<double>::infinity()));
+  ReplayPayload p;
+  try {
+    p.AddValues("tool", x, ReplaySteps::kPosition, 3);
+    RC_FAIL("not refused");
+  } catch (const std::invalid_argument& e) {
+    RC_ASSERT(std::string(e.what()).find("tool[" + std::to_string(at) + "]") != std::string::npos);
+  }
+}
+
+RC_GTEST_PROP(ReplayCodec, Base64ComesBackExactly, (std::string bytes)) {
+  const std::string text = Base64Encode(bytes);
+  RC_ASSERT(text.size() == (bytes.size() + 2) / 3 * 4);
+  RC_ASSERT(Base64Decode(text) == bytes);
+}
+
+TEST(ReplayCodec, RefusesWhatItCannotHold) {
+  const std::vector<double> far = {0.0, 1e6};  // 1000 km in one jump at 0.1 mm: 2^33 steps
+  ReplayPayload p;
+  EXPECT_THROW(p.AddValues("jump", far, 1e4), std::invalid_argument);
+  const std::vector<double> huge = {1e12};
+  EXPECT_THROW(QuantizeValues("huge", huge, 1e4), std::invalid_argument);
+  EXPECT_THROW(Base64Decode("abc"), std::invalid_argument);
+  EXPECT_THROW(Base64Decode("ab!d"), std::invalid_argument);
+  EXPECT_THROW(Inflate("not zlib"), std::invalid_argument);
+  EncodedArray a;
+  a.count = 10;
+  a.width = 2;
+  EXPECT_THROW(DecodeIntegers(a, std::string(19, '\0')), std::invalid_argument);
+}
+
+RC_GTEST_PROP(ReplayRecorder, FramesComeBackToTheStep, ()) {
+  const int links = *rc::gen::inRange(1, 9);
+  const int n = *rc::gen::inRange(1, 40);
+  ReplayRecorder r;
+  Publish(r, t::SceneMessage(links));
+  std::vector<json> sent;
+  for (int k = 0; k < n; ++k) {
+    json f = t::FrameMessage(k, links, *rc::gen::element(1e-3, 1.0 / 30.0, 0.1));
+    for (auto& pose : f["link_poses"]) {
+      for (int i = 0; i < 3; ++i) pose[i] = *rc::gen::inRange(-20000, 20000) * 1.234567e-4;
+      // A unit quaternion of any orientation.
+      double q[4], norm = 0;
+      for (double& c : q) {
+        c = *rc::gen::inRange(-1000, 1001) * 1e-3 + 1e-9;
+        norm += c * c;
+      }
+      for (int i = 0; i < 4; ++i) pose[3 + i] = q[i] / std::sqrt(norm);
+    }
+    f["force"] = {*rc::gen::inRange(-30000, 30000) * 1.1e-3, 0.0, -2.5};
+    f["level_set"] = *rc::gen::inRange(-2000000, 2000000) * 1.3e-7;
+    f["dropped"] = *rc::gen::inRange(0, 100000);
+    Publish(r, f);
+    sent.push_back(f);
+  }
+  const json all = json::parse(r.MessagesJson());
+  RC_ASSERT(all.size() == 1u + sent.size());
+  for (std::size_t k = 0; k < sent.size(); ++k) {
+    RC_ASSERT(t::ToTheStep(all[k + 1], sent[k]).empty());
   }
 }
 
@@ -122,13 +298,18 @@ TEST(ReplayRecorder, WritesOneSelfContainedPageThatNothingInTheDataCanBreak) {
   EXPECT_EQ(page.find("src=\""), std::string::npos) << "no file or URL is loaded";
   EXPECT_EQ(page.find("https://cdn"), std::string::npos);
   EXPECT_NE(page.find("a &lt;run&gt; &amp; its title"), std::string::npos);
-  // Four script elements (data, three.js, OrbitControls, viewer.js): nothing else closes one.
-  EXPECT_EQ(CountOccurrences(page, "</script"), 4u);
-  EXPECT_EQ(CountOccurrences(page, "<script"), 4u);
-  const json messages = InlinedMessages(page);
+  // Five script elements (header, payload, three.js, OrbitControls, viewer.js): nothing else
+  // closes one; three.js once.
+  EXPECT_EQ(CountOccurrences(page, "</script"), 5u);
+  EXPECT_EQ(CountOccurrences(page, "<script"), 5u);
+  EXPECT_EQ(CountOccurrences(page, ThreeJs().substr(0, 200)), 1u);
+  const json messages = json::parse(DecodeReplayPage(page));
   ASSERT_EQ(messages.size(), 4u);
   EXPECT_EQ(messages[0]["warnings"][0], hostile);
-  EXPECT_EQ(messages[3], t::FrameMessage(0, 2));
+  t::ExpectToTheStep(messages[1], t::FrameMessage(0, 2));
+  // The header states its steps.
+  EXPECT_NE(page.find("\"position_m\":0.0001"), std::string::npos);
+  EXPECT_NE(page.find("\"quaternion\":5e-05"), std::string::npos);
 }
 
 TEST(ReplayRecorder, WriteHtmlNamesThePathAtFaultAndNeedsAScene) {

@@ -95,15 +95,19 @@ inline constexpr int kSurfaceProbes = 2;
 /// surface's colour is seen at both triangles, the tool's where the tool is (nothing hides them:
 /// the links stand at x = y = 0); the HUD shows the frame's clearance, the plot's clearance axis
 /// holds it.
-inline void ExpectReportShowsFrame(const json& r, int frame, int links, int points) {
+/// `shown`: the frame as the page has it (a replay's: FrameMessage decoded, quantised to the
+/// replay's steps; null: FrameMessage itself, as the live page receives it), which the page's
+/// time and tool must equal.
+inline void ExpectReportShowsFrame(const json& r, int frame, int links, int points,
+                                   const json& shown = json()) {
   EXPECT_EQ(r["links"], links);
   EXPECT_EQ(r["points"], points);
   EXPECT_EQ(r["surface_triangles"], 2);
   EXPECT_EQ(r["frame"], frame);
-  const json expected = FrameMessage(frame, links);
+  const json expected = shown.is_null() ? FrameMessage(frame, links) : shown;
   EXPECT_DOUBLE_EQ(r["t"].get<double>(), expected["t"].get<double>());
   for (int i = 0; i < 3; ++i) {
-    EXPECT_NEAR(r["tool"][i].get<double>(), expected["tool"][i].get<double>(), 1e-6) << i;
+    EXPECT_NEAR(r["tool"][i].get<double>(), expected["tool"][i].get<double>(), 1e-12) << i;
   }
   EXPECT_GT(r["nonblank_pixels"].get<long>(), 0);
   ExpectDrawnAsSent(r, points, 2, RobotDrawCalls(SceneMessage(links)));
