@@ -149,6 +149,11 @@ std::filesystem::path ViewerAttachment::Finish(const std::filesystem::path& out,
   }
   const std::filesystem::path page = out / (name + ".html");
   recorder_->WriteHtml(page, title);
+  if (recorder_->num_refused() > 0) {
+    // Numbers the replay cannot show (non-finite): left out of it, named (the page says so too).
+    std::cout << "viewer: the replay refused " << recorder_->num_refused()
+              << " messages; the first: " << recorder_->refusals().front() << std::endl;
+  }
   return page;
 }
 

@@ -50,7 +50,7 @@ add_subdirectory(campaign)
 find_program(DAC_CHROMIUM NAMES chromium chromium-browser)
 if(TARGET dac_viewer_server AND DAC_CHROMIUM)
   dac_add_test(test_example_viewer SOURCES viewer_test.cpp
-               LIBS dac_experiment_io LABELS browser TIMEOUT 180 SERIAL)
+               LIBS dac_experiment_io dac::viewer_server LABELS browser TIMEOUT 180 SERIAL)
   target_compile_definitions(test_example_viewer PRIVATE DAC_CHROMIUM="${DAC_CHROMIUM}")
   add_dependencies(test_example_viewer dac_lwr_phantom dac_lwr_deploy dac_krc_emulator
                    dac_marker_sender)

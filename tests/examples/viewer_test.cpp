@@ -2,7 +2,9 @@
 // --viewer 0 serves the live page (the run waits for the browser, then keeps serving until the
 // page's test report comes), and DIR/lwr_phantom.html replays the same run from disk. Both
 // pages' reports of frame K are checked against the run: the URDF's links, the cloud's points, a
-// surface, frame K's tool as the replay file holds it; what the renderer drew (the mesh's
+// surface, frame K's tool as the replay file holds it (decoded by the C++ decoder, the page's
+// twin: the replay page must show exactly that, the live page what it received, to the replay's
+// 0.1 mm step); what the renderer drew (the mesh's
 // triangles and the cloud's points as the C++ side sent them, the robot's visuals, the tool), the
 // surface's colour at points of the mesh, in the page and in a screenshot of the replay, and the
 // clearance the page shows (its HUD's text, the plot's own axis).
@@ -14,6 +16,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "dac/systems/visualization/replay_codec.h"
+#include "dac/systems/visualization/replay_recorder.h"
 #include "examples/example_process.h"
 #include "support/text_file.h"
 #include "systems/visualization/headless_chromium.h"
@@ -33,14 +37,9 @@ constexpr int kFrame = 10;
 // few (the tool is not checked: it sits in the flange).
 constexpr int kSurfaceProbes = 9, kSurfaceSeen = 5;
 
-// The messages inlined in a replay page.
+// The messages of a replay page, as its decoder makes them (DecodeReplayPage).
 json ReplayMessages(const std::filesystem::path& page) {
-  const std::string text = ReadFile(page);
-  const std::string open = "<script type=\"application/json\" id=\"dac-replay-data\">";
-  const std::size_t begin = text.find(open);
-  if (begin == std::string::npos) return json::array();
-  const std::size_t end = text.find("</script>", begin);
-  return json::parse(text.substr(begin + open.size(), end - begin - open.size()));
+  return json::parse(visualization::DecodeReplayPage(ReadFile(page)));
 }
 
 json FrameK(const json& messages, int k) {
@@ -62,10 +61,14 @@ json LatestAt(const json& messages, const std::string& type, double t) {
   return latest;
 }
 
-// The replay's message of `type` at exactly time t, or null.
+// The replay's message of `type` at time t (to the replay's 1 µs: the live page has the exact
+// time), or null.
 json MessageAt(const json& messages, const std::string& type, double t) {
   for (const json& m : messages) {
-    if (m["type"] == type && m["t"].get<double>() == t) return m;
+    if (m["type"] == type &&
+        std::abs(m["t"].get<double>() - t) <= 0.5 / visualization::ReplaySteps::kTime) {
+      return m;
+    }
   }
   return json();
 }
@@ -79,7 +82,9 @@ std::string PageQuery() {
 // cloud and surface it drew are the replay's of the same time when it has them (the replay page
 // shows those; the live page may show one the replay thinned out: then what it drew is what it
 // received).
-void CheckReport(const json& r, const json& messages, const std::string& where) {
+// `tolerance`: of the tool and the surface's points, 0 for the replay page (it shows the file's
+// numbers), half the replay's step for the live page (it shows the numbers the file quantised).
+void CheckReport(const json& r, const json& messages, const std::string& where, double tolerance) {
   SCOPED_TRACE(where);
   const json frame = FrameK(messages, kFrame);
   const int links = static_cast<int>(CountOccurrences(
@@ -89,9 +94,11 @@ void CheckReport(const json& r, const json& messages, const std::string& where) 
   EXPECT_GT(r["surface_triangles"].get<int>(), 0);
   EXPECT_EQ(r["frame"], kFrame);
   ASSERT_TRUE(frame.is_object());
-  EXPECT_DOUBLE_EQ(r["t"].get<double>(), frame["t"].get<double>());
+  // The time to the replay's step (1 µs), exactly in the replay.
+  EXPECT_NEAR(r["t"].get<double>(), frame["t"].get<double>(),
+              tolerance > 0 ? 0.5 / visualization::ReplaySteps::kTime : 0.0);
   for (int i = 0; i < 3; ++i) {
-    EXPECT_NEAR(r["tool"][i].get<double>(), frame["tool"][i].get<double>(), 1e-6) << i;
+    EXPECT_NEAR(r["tool"][i].get<double>(), frame["tool"][i].get<double>(), tolerance + 1e-12) << i;
   }
   EXPECT_GT(r["nonblank_pixels"].get<long>(), 0);
 
@@ -105,11 +112,26 @@ void CheckReport(const json& r, const json& messages, const std::string& where) 
   }
   vt::ExpectDrawnAsSent(r, r["points"].get<long>(), r["surface_triangles"].get<long>(),
                         vt::RobotDrawCalls(messages[0]));
-  // The replay keeps the surface's coordinates to 5 significant digits, the live page has them
-  // at full precision.
+  // The centroids of the file's triangles: the replay's exactly (up to the sum's rounding), the
+  // live page's (full precision) to the replay's step.
   vt::ExpectSurfaceProbes(r, surface, kSurfaceProbes, kSurfaceSeen, frame["engaged"].get<bool>(),
-                          1e-5);
-  vt::ExpectClearanceShown(r, frame);
+                          tolerance + 1e-9);
+  if (tolerance == 0) {
+    vt::ExpectClearanceShown(r, frame);
+    return;
+  }
+  // The live page shows the clearance it received (full precision) to 0.1 mm, the file has it to
+  // 1 µm: the two texts may differ in the last digit at a rounding boundary, never by more.
+  if (frame["clearance"].is_null()) {
+    EXPECT_EQ(r["clearance_text"], "—");
+    return;
+  }
+  const double mm = 1000 * frame["clearance"].get<double>();
+  EXPECT_NEAR(std::atof(r["clearance_text"].get<std::string>().c_str()), mm, 0.05 + 1e-3)
+      << r["clearance_text"];
+  ASSERT_TRUE(r["plot"]["clearance_mm"].is_array()) << r["plot"].dump();
+  EXPECT_LE(r["plot"]["clearance_mm"][0].get<double>(), mm + 1e-3);
+  EXPECT_GE(r["plot"]["clearance_mm"][1].get<double>(), mm - 1e-3);
 }
 
 // The replay page of frame K from disk: its report (checked) and a screenshot of the same frame
@@ -129,7 +151,7 @@ void CheckReplay(const std::filesystem::path& page, const json& messages,
   ASSERT_TRUE(surface.is_object()) << where;
   EXPECT_EQ(r["surface_t"], surface["t"]) << where;
   EXPECT_EQ(r["cloud_t"], LatestAt(messages, "cloud", t)["t"]) << where;
-  CheckReport(r, messages, where);
+  CheckReport(r, messages, where, 0.0);
   const auto png = dir / "frame.png";
   ASSERT_TRUE(vt::Screenshot("file://" + page.string() + "?frame=" + std::to_string(kFrame), png,
                              dir, 1280, 800))
@@ -175,7 +197,8 @@ TEST(ExampleViewer, LwrPhantomLiveAndReplayPagesShowTheRun) {
   const std::regex report_line(R"(viewer: test report (\{[^\n]*\}))");
   std::smatch m;
   ASSERT_TRUE(std::regex_search(output, m, report_line)) << output << "\n" << browser_log;
-  CheckReport(json::parse(m[1].str()), messages, "live");
+  CheckReport(json::parse(m[1].str()), messages, "live",
+              0.5 / visualization::ReplaySteps::kPosition);
 
   // Replay: the same run from the file, no server.
   CheckReplay(page, messages, out / "replay", "replay");
