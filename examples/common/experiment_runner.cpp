@@ -14,6 +14,7 @@
 #include "dac/systems/framework/diagram_builder.h"
 #include "dac/systems/multibody/robot_state.h"
 #include "dac/systems/primitives/constant_vector_source.h"
+#include "dac/systems/visualization/replay_codec.h"
 #include "examples/common/output_files.h"
 #include "examples/common/run_recorder.h"
 #include "examples/common/viewer_attachment.h"
@@ -38,6 +39,31 @@ json Points(const Eigen::Matrix3Xd& points, Eigen::Index max_points) {
         {Round(points(0, i), 1e6), Round(points(1, i), 1e6), Round(points(2, i), 1e6)}));
   }
   return a;
+}
+
+// The grid's values as the snapshot file holds them ("f_zlib"): q = round(f · 1e5), each written
+// as its difference from the one before (int32, little-endian), zlib, base64; a non-finite value
+// (or one past ±10^4) is listed by index in "null_at" (its q repeats the one before). A 49 × 49 ×
+// 71 grid is ~0.1 MB so instead of 1.6 MB of JSON numbers.
+json GridValues(const std::vector<double>& f, double scale) {
+  std::string bytes(4 * f.size(), '\0');
+  json null_at = json::array();
+  std::int64_t last = 0;
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    const double r = std::round(f[i] * scale);
+    std::int64_t q = last;
+    if (std::isfinite(r) && std::abs(r) < 1073741824.0) {  // 2^30: a difference fits an int32
+      q = static_cast<std::int64_t>(r);
+    } else {
+      null_at.push_back(i);
+    }
+    const auto d = static_cast<std::uint32_t>(static_cast<std::int32_t>(q - last));
+    for (int b = 0; b < 4; ++b) bytes[4 * i + b] = static_cast<char>((d >> (8 * b)) & 0xffu);
+    last = q;
+  }
+  return {{"scale", scale},
+          {"null_at", std::move(null_at)},
+          {"data", visualization::Base64Encode(visualization::Deflate(bytes))}};
 }
 
 json TakeSnapshot(const ExperimentRun& run, const systems::System& experiment,
@@ -71,14 +97,14 @@ json TakeSnapshot(const ExperimentRun& run, const systems::System& experiment,
       for (int i = 0; i < nx; ++i) {
         const Eigen::Vector3d x(coord(lo.x(), hi.x(), nx, i), coord(lo.y(), hi.y(), ny, j),
                                 coord(lo.z(), hi.z(), nz, k));
-        values.push_back(Round(field.Value(x), 1e5));
+        values.push_back(field.Value(x));
       }
     }
   }
   grid["lower"] = Point(lo);
   grid["upper"] = Point(hi);
   grid["counts"] = json::array({nx, ny, nz});
-  grid["f"] = values;
+  grid["f_zlib"] = GridValues(values, 1e5);
 
   json s = json::object();
   s["t"] = context.get_time();

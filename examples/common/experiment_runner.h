@@ -16,7 +16,10 @@
 /// Snapshot file (JSON): {"name", "kind": "planar"|"lwr", "threshold", "snapshots": [{"t",
 /// "links": [[x,y,z] per link origin, root first, then the tool point], "tool": [x,y,z],
 /// "points": [[x,y,z]] of the controller's cloud, "true_points": [[x,y,z]] (LWR: subsampled),
-/// "grid": {"lower", "upper", "counts", "f": f at every grid node, x fastest then y then z}}]}.
+/// "grid": {"lower", "upper", "counts", "f_zlib": f at every grid node, x fastest then y then z,
+/// compact: {"scale": 1e5, "null_at": [indices of non-finite values], "data": base64 of the zlib of
+/// the int32 little-endian differences of round(f · scale), each from the one before}}}]}
+/// (plot_experiment.py's grid_values reads it; ~0.1 MB a snapshot instead of 1.6 MB of numbers).
 ///
 /// SimulateExperiment is the core without files: it wraps the diagram with the recorder,
 /// simulates (through the snapshot instants, so a run with and without snapshots follows the

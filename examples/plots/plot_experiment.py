@@ -17,9 +17,11 @@ Writes
 Snapshot file: see examples/common/experiment_runner.h.
 """
 import argparse
+import base64
 import csv
 import json
 import sys
+import zlib
 
 import matplotlib
 
@@ -140,10 +142,22 @@ def grid_axes(grid):
     return [np.linspace(lo[i], hi[i], n[i]) if n[i] > 1 else np.array([lo[i]]) for i in range(3)]
 
 
+def grid_values(grid):
+    """f at every node of a snapshot's grid (x fastest): its compact "f_zlib" (the int32
+    differences of round(f * scale), zlib, base64; NaN at "null_at") or plain "f" numbers."""
+    if "f" in grid:
+        return np.array(grid["f"], dtype=float)
+    c = grid["f_zlib"]
+    d = np.frombuffer(zlib.decompress(base64.b64decode(c["data"])), dtype="<i4")
+    f = np.cumsum(d.astype(np.int64)) / c["scale"]
+    f[np.array(c["null_at"], dtype=int)] = np.nan
+    return f
+
+
 def zero_height_field(grid):
     """For each (x, y) column of a 3D grid: the z of the topmost sign change of f (NaN if none)."""
     xs, ys, zs = grid_axes(grid)
-    f = np.array(grid["f"]).reshape(len(zs), len(ys), len(xs))  # [z][y][x]
+    f = grid_values(grid).reshape(len(zs), len(ys), len(xs))  # [z][y][x]
     height = np.full((len(ys), len(xs)), np.nan)
     for k in range(len(zs) - 1, 0, -1):
         upper, lower = f[k], f[k - 1]
@@ -161,7 +175,7 @@ def plot_snapshots(snap, args, path):
         fig, axes = plt.subplots(1, len(shots), figsize=(6 * len(shots), 4.8), squeeze=False)
         for ax, s in zip(axes[0], shots):
             xs, ys, _ = grid_axes(s["grid"])
-            f = np.array(s["grid"]["f"]).reshape(len(ys), len(xs))
+            f = grid_values(s["grid"]).reshape(len(ys), len(xs))
             ax.contourf(xs, ys, f, levels=[f.min() - 1, 0.0], colors=["tab:red"], alpha=0.15)
             ax.contour(xs, ys, f, levels=[0.0], colors=["tab:red"], linewidths=1.5)
             pts = np.array(s["points"])
