@@ -182,7 +182,10 @@ RC_GTEST_PROP(ReplayCodec, DecodeOfEncodeIsTheInputToTheStep, ()) {
                                          ReplaySteps::kTime);
   const std::size_t stride = *rc::gen::inRange<std::size_t>(1, 9);
   const std::vector<double> before = *Values(1000.0);
-  const std::vector<double> x = *Values(*rc::gen::element(1e-3, 1.0, 30.0, 2000.0));
+  // Within what the codec holds: a jump of less than 2^31 steps (RefusesWhatItCannotHold has
+  // the rest).
+  const double span = std::min(*rc::gen::element(1e-3, 1.0, 30.0, 2000.0), 1e9 / scale);
+  const std::vector<double> x = *Values(span);
   ReplayPayload p;
   p.AddValues("before", before, 1e4);  // the array under test does not start at byte 0
   const std::size_t k = p.AddValues("x", x, scale, stride);
