@@ -21,8 +21,8 @@ std::vector<std::string> PackageUris() {
 std::string_view PackageFile(std::string_view uri) {
   if (IsPackageUri(uri)) {
     const std::string_view path = uri.substr(kPackagePrefix.size());
-    for (const EmbeddedFile& f : EmbeddedPackageFiles()) {
-      if (f.path == path) return f.bytes;
+    if (const EmbeddedFile* f = systems::FindEmbeddedFile(EmbeddedPackageFiles(), path)) {
+      return f->bytes;
     }
   }
   std::string known;

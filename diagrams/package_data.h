@@ -17,15 +17,13 @@
 #include <vector>
 
 #include "dac/systems/constraints/point_cloud.h"
+#include "dac/systems/framework/embedded_file.h"
 #include "dac/systems/multibody/robot_model.h"
 
 namespace dac::diagrams {
 
-/// One embedded file: its path under package://dac/ and its bytes.
-struct EmbeddedFile {
-  std::string_view path;  ///< e.g. "models/lwr4plus.urdf"
-  std::string_view bytes;
-};
+/// An embedded file: its path under package://dac/ (e.g. "models/lwr4plus.urdf") and its bytes.
+using systems::EmbeddedFile;
 
 /// "package://dac/".
 inline constexpr std::string_view kPackagePrefix = "package://dac/";

@@ -34,8 +34,8 @@ void Run(const std::string& command, const char* what) {
 }  // namespace
 
 std::string_view PlotScript(const std::string& script) {
-  for (const EmbeddedFile& f : EmbeddedPlotScripts()) {
-    if (f.path == script) return f.bytes;
+  if (const EmbeddedFile* f = systems::FindEmbeddedFile(EmbeddedPlotScripts(), script)) {
+    return f->bytes;
   }
   std::string known;
   for (const EmbeddedFile& f : EmbeddedPlotScripts()) {

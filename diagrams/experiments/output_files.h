@@ -9,12 +9,12 @@
 #include <string>
 #include <vector>
 
-#include "dac/diagrams/package_data.h"
+#include "dac/systems/framework/embedded_file.h"
 #include "dac/systems/framework/system.h"
 
 namespace dac::experiments {
 
-using diagrams::EmbeddedFile;
+using systems::EmbeddedFile;
 
 struct DiagramFiles {
   std::filesystem::path dot;

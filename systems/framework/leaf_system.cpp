@@ -7,8 +7,8 @@
 #include <stdexcept>
 #include <variant>
 
+#include "dac/systems/framework/html_escape.h"
 #include "dac/systems/framework/internal/context_builder.h"
-#include "dac/systems/framework/internal/html_escape.h"
 
 namespace dac::systems {
 
@@ -328,18 +328,18 @@ void LeafSystem::WriteDotBody(std::string* out, const std::string& prefix) const
     table += "<TR>";
     if (r < num_input_ports()) {
       table += "<TD PORT=\"u" + std::to_string(r) + "\" ALIGN=\"LEFT\">" +
-               internal::HtmlEscape(get_input_port(r).get_name()) + "</TD>";
+               HtmlEscape(get_input_port(r).get_name()) + "</TD>";
     } else if (num_input_ports() > 0) {
       table += "<TD BORDER=\"0\"></TD>";
     }
     if (r == 0) {
       table += "<TD ROWSPAN=\"" + std::to_string(rows) + "\" BGCOLOR=\"lightgrey\"><B>" +
-               internal::HtmlEscape(get_name()) + "</B><BR/><FONT POINT-SIZE=\"8\">" +
-               internal::HtmlEscape(GetTypeName()) + "</FONT></TD>";
+               HtmlEscape(get_name()) + "</B><BR/><FONT POINT-SIZE=\"8\">" +
+               HtmlEscape(GetTypeName()) + "</FONT></TD>";
     }
     if (r < num_output_ports()) {
       table += "<TD PORT=\"y" + std::to_string(r) + "\" ALIGN=\"RIGHT\">" +
-               internal::HtmlEscape(get_output_port(r).get_name()) + "</TD>";
+               HtmlEscape(get_output_port(r).get_name()) + "</TD>";
     } else if (num_output_ports() > 0) {
       table += "<TD BORDER=\"0\"></TD>";
     }

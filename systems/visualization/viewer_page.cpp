@@ -1,29 +1,19 @@
 #include "dac/systems/visualization/viewer_page.h"
 
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
+#include <string>
 
-#include "dac/systems/framework/internal/html_escape.h"
+#include "dac/systems/framework/html_escape.h"
+#include "dac/systems/visualization/internal/web_assets.h"
 
 namespace dac::visualization {
 
-namespace web {
-std::string_view viewer_html();  // generated from web/ (embed.cmake)
-std::string_view viewer_js();
-}  // namespace web
-
 namespace {
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    throw std::runtime_error("viewer: cannot read '" + path +
-                             "' (three.js r111 of Debian's libjs-three; DAC_THREE_JS_DIR)");
-  }
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+std::string_view WebAsset(std::string_view name) {
+  const systems::EmbeddedFile* f = systems::FindEmbeddedFile(internal::WebAssets(), name);
+  if (f == nullptr) throw std::logic_error("viewer: no page file '" + std::string(name) + "'");
+  return f->bytes;
 }
 
 void ReplaceAll(std::string* s, std::string_view from, std::string_view to);
@@ -49,20 +39,10 @@ void ReplaceAll(std::string* s, std::string_view from, std::string_view to) {
 
 }  // namespace
 
-std::string_view ViewerHtml() { return web::viewer_html(); }
-std::string_view ViewerJs() { return web::viewer_js(); }
-
-std::string ThreeJsDir() { return DAC_THREE_JS_DIR; }
-
-const std::string& ThreeJs() {
-  static const std::string text = ReadFile(ThreeJsDir() + "/three.min.js");
-  return text;
-}
-
-const std::string& OrbitControlsJs() {
-  static const std::string text = ReadFile(ThreeJsDir() + "/examples/js/controls/OrbitControls.js");
-  return text;
-}
+std::string_view ViewerHtml() { return WebAsset("viewer.html"); }
+std::string_view ViewerJs() { return WebAsset("viewer.js"); }
+std::string_view ThreeJs() { return WebAsset("three.min.js"); }
+std::string_view OrbitControlsJs() { return WebAsset("OrbitControls.js"); }
 
 std::string EscapeScriptText(std::string_view text) {
   std::string s(text);
@@ -99,7 +79,7 @@ std::string ReplayPage(std::string_view title, std::string_view header_json,
   scripts += "</script>\n<script>";
   scripts += EscapeScriptText(ViewerJs());
   scripts += "</script>";
-  return WithScripts(scripts, systems::internal::HtmlEscape(title));
+  return WithScripts(scripts, systems::HtmlEscape(title));
 }
 
 }  // namespace dac::visualization

@@ -1,7 +1,7 @@
 #pragma once
 /// The viewer page's files, shared by the live server (ViewerServer) and the replay file
-/// (ReplayRecorder): web/viewer.html and web/viewer.js, built into the library, and three.js r111
-/// with its OrbitControls from Debian's libjs-three (the folder CMake found, DAC_THREE_JS_DIR).
+/// (ReplayRecorder): web/viewer.html and web/viewer.js, and three.js r111 with its OrbitControls
+/// from Debian's libjs-three, all four built into the library (nothing is read at run time).
 
 #include <string>
 #include <string_view>
@@ -12,12 +12,10 @@ namespace dac::visualization {
 std::string_view ViewerHtml();
 std::string_view ViewerJs();
 
-/// The folder holding three.min.js and examples/js/controls/OrbitControls.js.
-std::string ThreeJsDir();
-/// three.min.js and OrbitControls.js, read once from ThreeJsDir(); throws std::runtime_error
-/// naming the file if it cannot be read.
-const std::string& ThreeJs();
-const std::string& OrbitControlsJs();
+/// three.min.js and examples/js/controls/OrbitControls.js of libjs-three, as built into the
+/// library (the folder CMake found at configure time: DAC_THREE_JS_DIR).
+std::string_view ThreeJs();
+std::string_view OrbitControlsJs();
 
 /// The page for a live server: viewer.html loading /three.min.js, /OrbitControls.js and
 /// /viewer.js, which reads /events.

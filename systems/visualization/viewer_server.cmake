@@ -20,16 +20,20 @@ find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)  # the replay file's payload (replay_codec.cpp)
 
-# The page files as C++ text (regenerated when they change).
+# The page files as C++ text (regenerated when they change): web/ and three.js (internal/web_assets.h).
 set(_web ${CMAKE_CURRENT_SOURCE_DIR}/web)
 set(_assets ${CMAKE_CURRENT_BINARY_DIR}/viewer_web_assets.cpp)
+set(_three ${DAC_THREE_JS_DIR}/three.min.js)
+set(_orbit ${DAC_THREE_JS_DIR}/examples/js/controls/OrbitControls.js)
 add_custom_command(
   OUTPUT ${_assets}
-  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${_assets}
-          "-DINPUTS=viewer_html=${_web}/viewer.html|viewer_js=${_web}/viewer.js"
-          -P ${_web}/embed.cmake
-  DEPENDS ${_web}/viewer.html ${_web}/viewer.js ${_web}/embed.cmake
-  COMMENT "Embedding the viewer page (web/viewer.html, web/viewer.js)"
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${_assets} -DNAMESPACE=dac::visualization::internal
+          -DFUNCTION=WebAssets -DHEADER=dac/systems/visualization/internal/web_assets.h
+          "-DINPUTS=viewer.html=${_web}/viewer.html|viewer.js=${_web}/viewer.js|three.min.js=${_three}|OrbitControls.js=${_orbit}"
+          -P ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
+  DEPENDS ${_web}/viewer.html ${_web}/viewer.js ${_three} ${_orbit}
+          ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
+  COMMENT "Embedding the viewer page (web/viewer.html, web/viewer.js, three.js)"
   VERBATIM)
 
 dac_add_library(viewer_server
@@ -37,5 +41,4 @@ dac_add_library(viewer_server
   DEPS Threads::Threads
   PRIVATE_DEPS cpp-httplib $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> ${DAC_SODIUM_LIBRARY}
                ZLIB::ZLIB)
-target_compile_definitions(dac_viewer_server PRIVATE ${DAC_HTTPLIB_CFLAGS_OTHER}
-                           DAC_THREE_JS_DIR="${DAC_THREE_JS_DIR}")
+target_compile_definitions(dac_viewer_server PRIVATE ${DAC_HTTPLIB_CFLAGS_OTHER})

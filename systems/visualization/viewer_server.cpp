@@ -249,9 +249,9 @@ struct ViewerServer::Impl {
     res.status = 204;
   }
 
-  static void Serve(httplib::Response& res, const std::string& body, const char* type) {
+  static void Serve(httplib::Response& res, std::string_view body, const char* type) {
     res.set_header("Cache-Control", "no-cache");
-    res.set_content(body, type);
+    res.set_content(body.data(), body.size(), type);
   }
 };
 
@@ -272,10 +272,9 @@ ViewerServer::ViewerServer(ViewerServerOptions options) : impl_(std::make_unique
   }
   Impl& s = *impl_;
   s.options = options;
-  // The page files first: a missing three.js is an error now, not a broken page later.
   const std::string page = LivePage();
-  const std::string& three = ThreeJs();
-  const std::string& orbit = OrbitControlsJs();
+  const std::string_view three = ThreeJs();  // the library's own bytes: captured by value
+  const std::string_view orbit = OrbitControlsJs();
   const std::string viewer_js(ViewerJs());
 
   httplib::Server& http = s.server;
@@ -329,10 +328,10 @@ ViewerServer::ViewerServer(ViewerServerOptions options) : impl_(std::make_unique
   http.Get("/viewer.js", [viewer_js](const httplib::Request&, httplib::Response& res) {
     Impl::Serve(res, viewer_js, "application/javascript");
   });
-  http.Get("/three.min.js", [&three](const httplib::Request&, httplib::Response& res) {
+  http.Get("/three.min.js", [three](const httplib::Request&, httplib::Response& res) {
     Impl::Serve(res, three, "application/javascript");
   });
-  http.Get("/OrbitControls.js", [&orbit](const httplib::Request&, httplib::Response& res) {
+  http.Get("/OrbitControls.js", [orbit](const httplib::Request&, httplib::Response& res) {
     Impl::Serve(res, orbit, "application/javascript");
   });
   http.Get("/favicon.ico",

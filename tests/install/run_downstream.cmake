@@ -2,6 +2,7 @@
 # in PREFIX (install.Prefix); fail on any error.
 #   -DPREFIX -DSOURCE_DIR -DWORK_DIR -DGENERATOR -DCXX_FLAGS -DLINKER_FLAGS
 #   -DPROJECT_DIR (the repository) -DSTRACE (strace: the files the experiment program opens)
+#   -DTHREE_JS_DIR (the configure-time three.js folder, which the program must not read either)
 cmake_minimum_required(VERSION 3.25)  # the policies of a script run with -P
 file(REMOVE_RECURSE ${WORK_DIR})
 file(MAKE_DIRECTORY ${WORK_DIR})
@@ -49,8 +50,12 @@ foreach(_line ${_lines})
     list(APPEND _outside "${_line}")
   endif()
 endforeach()
+# Nor a folder fixed at configure time (three.js of libjs-three: the page embeds it).
+file(STRINGS ${_trace} _configured REGEX "\"${THREE_JS_DIR}/")
+list(APPEND _outside ${_configured})
 if(_outside)
   list(JOIN _outside "\n" _outside)
-  message(FATAL_ERROR "downstream_experiment reached into the repository (${PROJECT_DIR}):\n"
+  message(FATAL_ERROR "downstream_experiment reached into the repository (${PROJECT_DIR}) or "
+                      "the configure-time ${THREE_JS_DIR}:\n"
                       "${_outside}")
 endif()

@@ -305,7 +305,7 @@ TEST(ReplayRecorder, WritesOneSelfContainedPageThatNothingInTheDataCanBreak) {
   // closes one; three.js once.
   EXPECT_EQ(CountOccurrences(page, "</script"), 5u);
   EXPECT_EQ(CountOccurrences(page, "<script"), 5u);
-  EXPECT_EQ(CountOccurrences(page, ThreeJs().substr(0, 200)), 1u);
+  EXPECT_EQ(CountOccurrences(page, std::string(ThreeJs().substr(0, 200))), 1u);
   const json messages = json::parse(DecodeReplayPage(page));
   ASSERT_EQ(messages.size(), 4u);
   EXPECT_EQ(messages[0]["warnings"][0], hostile);

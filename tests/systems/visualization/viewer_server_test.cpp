@@ -87,10 +87,11 @@ TEST(ViewerServer, ServesThePageAndItsScriptsFromTheLibraryAndLibjsThree) {
   EXPECT_NE(js->body.find("EventSource('/events')"), std::string::npos);
   auto three = client.Get("/three.min.js");
   ASSERT_TRUE(three);
-  EXPECT_EQ(three->body, ReadFile(ThreeJsDir() + "/three.min.js"));
+  EXPECT_EQ(three->body, ReadFile(std::string(DAC_THREE_JS_DIR) + "/three.min.js"));
   auto orbit = client.Get("/OrbitControls.js");
   ASSERT_TRUE(orbit);
-  EXPECT_EQ(orbit->body, ReadFile(ThreeJsDir() + "/examples/js/controls/OrbitControls.js"));
+  EXPECT_EQ(orbit->body,
+            ReadFile(std::string(DAC_THREE_JS_DIR) + "/examples/js/controls/OrbitControls.js"));
   EXPECT_NE(orbit->body.find("THREE.OrbitControls"), std::string::npos);
 }
 

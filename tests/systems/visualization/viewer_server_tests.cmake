@@ -12,6 +12,8 @@ foreach(name viewer_server replay_recorder)
                LIBS dac::viewer_server cpp-httplib nlohmann_json::nlohmann_json
                LABELS visualization)
   list(APPEND _viewer_test_targets test_${name})
+  # The served three.js is compared with libjs-three's own files.
+  target_compile_definitions(test_${name} PRIVATE DAC_THREE_JS_DIR="${DAC_THREE_JS_DIR}")
   if(DAC_CHROMIUM)
     dac_add_test(test_${name}_browser SOURCES ${name}_browser_test.cpp
                  LIBS dac::viewer_server cpp-httplib nlohmann_json::nlohmann_json

@@ -1,11 +1,11 @@
 #pragma once
 /// HtmlEscape — text made safe inside HTML (and graphviz's HTML-like labels): & < > " escaped.
-/// Private to dac: used by the DOT output of LeafSystem and by the viewer's page.
+/// Used by the DOT output of LeafSystem and by the viewer's page.
 
 #include <string>
 #include <string_view>
 
-namespace dac::systems::internal {
+namespace dac::systems {
 
 inline std::string HtmlEscape(std::string_view text) {
   std::string out;
@@ -31,4 +31,4 @@ inline std::string HtmlEscape(std::string_view text) {
   return out;
 }
 
-}  // namespace dac::systems::internal
+}  // namespace dac::systems
