@@ -23,17 +23,21 @@ void MassMatrixFactorization::Factor(const Eigen::Ref<const Eigen::MatrixXd>& a,
                                 internal::Dims(n_, n_) + ", got " +
                                 internal::Dims(a.rows(), a.cols()));
   }
-  double scale = 0.0;
+  if (!a.allFinite()) {  // the per-entry loop only to name the entry
+    for (int j = 0; j < n_; ++j) {
+      for (int i = 0; i < n_; ++i) {
+        if (!std::isfinite(a(i, j))) {
+          throw std::invalid_argument(std::string(who) + ": mass_matrix(" + std::to_string(i) +
+                                      "," + std::to_string(j) + ") is not finite");
+        }
+      }
+    }
+  }
+  // max |A| and max |A − Aᵀ| (each pair once: the strict lower triangle against the upper).
+  const double scale = a.cwiseAbs().maxCoeff();
   double asymmetry = 0.0;
   for (int j = 0; j < n_; ++j) {
-    for (int i = 0; i < n_; ++i) {
-      if (!std::isfinite(a(i, j))) {
-        throw std::invalid_argument(std::string(who) + ": mass_matrix(" + std::to_string(i) + "," +
-                                    std::to_string(j) + ") is not finite");
-      }
-      scale = std::max(scale, std::abs(a(i, j)));
-      asymmetry = std::max(asymmetry, std::abs(a(i, j) - a(j, i)));
-    }
+    for (int i = j + 1; i < n_; ++i) asymmetry = std::max(asymmetry, std::abs(a(i, j) - a(j, i)));
   }
   if (asymmetry > 1e-9 * scale) {
     throw std::invalid_argument(

@@ -1,5 +1,6 @@
 #include "dac/systems/control/task_hierarchy_solver.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -19,6 +20,182 @@ std::string LevelName(int level, const TaskSpec& task) {
   return "level " + std::to_string(level) + " (task '" + task.name + "')";
 }
 
+// ---- small dense kernels of the null-space-basis path --------------------------------------
+// Loops on column-major storage: at the hierarchy's sizes (n ≈ 7) Eigen's blocked triangular
+// solves, GEMV and coefficient-based products of dynamic blocks cost more in set-up and index
+// arithmetic than in arithmetic (callgrind, LWR eq. 20 solve). Each takes Eigen matrices or
+// vectors already sized (the fixed-capacity Basis buffers, the LLT's factor).
+
+/// A column-major view: data, leading dimension, rows, columns.
+struct View {
+  double* data;
+  Eigen::Index ld, rows, cols;
+  double& operator()(Eigen::Index i, Eigen::Index j) const { return data[i + j * ld]; }
+};
+struct ConstView {
+  const double* data;
+  Eigen::Index ld, rows, cols;
+  double operator()(Eigen::Index i, Eigen::Index j) const { return data[i + j * ld]; }
+};
+template <typename M>
+View Of(M& m) {
+  return {m.data(), m.outerStride(), m.rows(), m.cols()};
+}
+template <typename M>
+ConstView OfConst(const M& m) {
+  return {m.data(), m.outerStride(), m.rows(), m.cols()};
+}
+
+/// X ← L⁻¹ X (forward substitution), L the lower triangle (n×n), X n×c.
+void ForwardSubstitute(ConstView l, View x) {
+  for (Eigen::Index j = 0; j < x.cols; ++j) {
+    double* __restrict xj = x.data + j * x.ld;
+    for (Eigen::Index k = 0; k < l.rows; ++k) {
+      const double* __restrict lk = l.data + k * l.ld;
+      if (xj[k] == 0.0) continue;  // e.g. the leading zeros of a column of J = I
+      const double xk = xj[k] /= lk[k];
+      for (Eigen::Index i = k + 1; i < l.rows; ++i) xj[i] -= lk[i] * xk;
+    }
+  }
+}
+
+/// X ← L⁻ᵀ X (back substitution with Lᵀ), X n×c.
+void BackSubstituteTransposed(ConstView l, View x) {
+  for (Eigen::Index j = 0; j < x.cols; ++j) {
+    double* __restrict xj = x.data + j * x.ld;
+    for (Eigen::Index i = l.rows - 1; i >= 0; --i) {
+      const double* __restrict li = l.data + i * l.ld;
+      double s = xj[i];
+      for (Eigen::Index k = i + 1; k < l.rows; ++k) s -= li[k] * xj[k];
+      xj[i] = s / li[i];
+    }
+  }
+}
+
+/// Y = L X, X n×c, Y n×c (not X's storage).
+void MultiplyLower(ConstView l, ConstView x, View y) {
+  for (Eigen::Index j = 0; j < x.cols; ++j) {
+    const double* __restrict xj = x.data + j * x.ld;
+    double* __restrict yj = y.data + j * y.ld;
+    for (Eigen::Index i = 0; i < l.rows; ++i) yj[i] = 0.0;
+    for (Eigen::Index k = 0; k < l.rows; ++k) {
+      const double* __restrict lk = l.data + k * l.ld;
+      const double xk = xj[k];
+      if (xk == 0.0) continue;
+      for (Eigen::Index i = k; i < l.rows; ++i) yj[i] += lk[i] * xk;
+    }
+  }
+}
+
+/// C = Aᵀ B (A r×p, B r×q, C p×q).
+void MultiplyTN(ConstView a, ConstView b, View c) {
+  for (Eigen::Index j = 0; j < b.cols; ++j) {
+    const double* __restrict bj = b.data + j * b.ld;
+    for (Eigen::Index i = 0; i < a.cols; ++i) {
+      const double* __restrict ai = a.data + i * a.ld;
+      double s = 0.0;
+      for (Eigen::Index k = 0; k < a.rows; ++k) s += ai[k] * bj[k];
+      c(i, j) = s;
+    }
+  }
+}
+
+/// C = sign · A B + (accumulate ? C : 0) (A p×r, B r×q, C p×q, not A's or B's storage).
+void MultiplyNN(ConstView a, ConstView b, View c, double sign = 1.0, bool accumulate = false) {
+  for (Eigen::Index j = 0; j < b.cols; ++j) {
+    double* __restrict cj = c.data + j * c.ld;
+    if (!accumulate) {
+      for (Eigen::Index i = 0; i < a.rows; ++i) cj[i] = 0.0;
+    }
+    for (Eigen::Index k = 0; k < a.cols; ++k) {
+      const double* __restrict ak = a.data + k * a.ld;
+      const double bkj = sign * b(k, j);
+      for (Eigen::Index i = 0; i < a.rows; ++i) cj[i] += ak[i] * bkj;
+    }
+  }
+}
+
+/// C = Aᵀ Bᵀ (A r×p, B q×r, C p×q).
+void MultiplyTT(ConstView a, ConstView b, View c) {
+  for (Eigen::Index j = 0; j < b.rows; ++j) {
+    for (Eigen::Index i = 0; i < a.cols; ++i) {
+      const double* __restrict ai = a.data + i * a.ld;
+      double s = 0.0;
+      for (Eigen::Index k = 0; k < a.rows; ++k) s += ai[k] * b(j, k);
+      c(i, j) = s;
+    }
+  }
+}
+
+/// Householder QR in place (LAPACK's geqr2, Eigen's convention): a (p×q, p >= q) becomes R in its
+/// upper triangle and the reflectors H_k = I − τ_k v_k v_kᵀ below it, v_k = (0…0, 1, a(k+1:p, k)),
+/// so that a = H_0 ⋯ H_{q−1} [R; 0].
+void HouseholderQrInPlace(View a, double* tau) {
+  for (Eigen::Index k = 0; k < a.cols; ++k) {
+    double* __restrict ak = a.data + k * a.ld;
+    double tail = 0.0;
+    for (Eigen::Index i = k + 1; i < a.rows; ++i) tail += ak[i] * ak[i];
+    const double alpha = ak[k];
+    if (tail == 0.0) {  // already upper triangular in this column
+      tau[k] = 0.0;
+      continue;
+    }
+    const double norm = std::sqrt(alpha * alpha + tail);
+    const double beta = alpha >= 0.0 ? -norm : norm;
+    tau[k] = (beta - alpha) / beta;
+    const double scale = 1.0 / (alpha - beta);
+    for (Eigen::Index i = k + 1; i < a.rows; ++i) ak[i] *= scale;
+    ak[k] = beta;
+    for (Eigen::Index j = k + 1; j < a.cols; ++j) {  // a(k:p, j) ← H_k a(k:p, j)
+      double* __restrict aj = a.data + j * a.ld;
+      double w = aj[k];
+      for (Eigen::Index i = k + 1; i < a.rows; ++i) w += ak[i] * aj[i];
+      w *= tau[k];
+      aj[k] -= w;
+      for (Eigen::Index i = k + 1; i < a.rows; ++i) aj[i] -= ak[i] * w;
+    }
+  }
+}
+
+/// R⁻¹ into r_inverse (r×r) for R the upper triangle of a's leading r×r block; false if a
+/// diagonal entry of R is zero or not finite.
+bool InvertUpper(ConstView a, Eigen::Index r, View r_inverse) {
+  for (Eigen::Index i = 0; i < r; ++i) {
+    if (!(std::abs(a(i, i)) > 0.0) || !std::isfinite(a(i, i))) return false;
+  }
+  for (Eigen::Index j = 0; j < r; ++j) {  // column j: R x = e_j
+    for (Eigen::Index i = j + 1; i < r; ++i) r_inverse(i, j) = 0.0;
+    r_inverse(j, j) = 1.0 / a(j, j);
+    for (Eigen::Index i = j - 1; i >= 0; --i) {
+      double s = 0.0;
+      for (Eigen::Index k = i + 1; k <= j; ++k) s += a(i, k) * r_inverse(k, j);
+      r_inverse(i, j) = -s / a(i, i);
+    }
+  }
+  return true;
+}
+
+/// Z ← Z H_0 ⋯ H_{q−1}, the reflectors of HouseholderQrInPlace (qr d×q, Z n×d); w: n scratch.
+void ApplyReflectorsOnTheRight(ConstView qr, const double* tau, View z, double* __restrict w) {
+  for (Eigen::Index k = 0; k < qr.cols; ++k) {
+    if (tau[k] == 0.0) continue;
+    const double* __restrict vk = qr.data + k * qr.ld;
+    const double* __restrict zk = z.data + k * z.ld;
+    for (Eigen::Index i = 0; i < z.rows; ++i) w[i] = zk[i];  // w = Z v_k
+    for (Eigen::Index j = k + 1; j < qr.rows; ++j) {
+      const double* __restrict zj = z.data + j * z.ld;
+      for (Eigen::Index i = 0; i < z.rows; ++i) w[i] += vk[j] * zj[i];
+    }
+    for (Eigen::Index i = 0; i < z.rows; ++i) w[i] *= tau[k];
+    double* __restrict zk_out = z.data + k * z.ld;  // Z ← Z − τ (Z v) vᵀ
+    for (Eigen::Index i = 0; i < z.rows; ++i) zk_out[i] -= w[i];
+    for (Eigen::Index j = k + 1; j < qr.rows; ++j) {
+      double* __restrict zj = z.data + j * z.ld;
+      for (Eigen::Index i = 0; i < z.rows; ++i) zj[i] -= vk[j] * w[i];
+    }
+  }
+}
+
 }  // namespace
 
 TaskHierarchySolver::TaskHierarchySolver(int num_joints, std::vector<int> task_dimensions,
@@ -36,6 +213,9 @@ TaskHierarchySolver::TaskHierarchySolver(int num_joints, std::vector<int> task_d
   }
   internal::CheckGain("TaskHierarchySolver", "options.singular_value_tolerance",
                       options_.singular_value_tolerance);
+  constexpr int kMax = TaskHierarchyWorkspace::kMaxBasisSize;
+  uses_basis_ = options_.factorization == HierarchyFactorization::kNullSpaceBasis && n_ <= kMax &&
+                std::all_of(dims_.begin(), dims_.end(), [](int m) { return m <= kMax; });
 }
 
 TaskHierarchyWorkspace TaskHierarchySolver::MakeWorkspace() const {
@@ -144,15 +324,166 @@ void TaskHierarchySolver::SolveImpl(const multibody::RobotDynamics& dynamics, in
     torque.setZero();
   }
 
+  bool null_space_is_identity = true;
+  int first = 0;
+  if (uses_basis_) {
+    first = BasisLevels(num_tasks, task_at, ws, &null_space_is_identity);
+  } else {
+    ws->null_space.setIdentity();
+  }
+  EigenLevels(first, num_tasks, task_at, ws, null_space_is_identity);
+
+  // Diagnostics: what the model predicts each level gets.
+  for (int k = 0; k < num_tasks; ++k) {
+    const TaskSpec& task = task_at(k);
+    TaskLevelDiagnostics& diag = ws->diagnostics[static_cast<std::size_t>(k)];
+    if (!task.active) {
+      diag.achieved_acceleration.setZero();
+      diag.acceleration_error = 0.0;
+      continue;
+    }
+    diag.achieved_acceleration = task.bias_acceleration;
+    MultiplyNN(OfConst(task.jacobian), OfConst(u), Of(diag.achieved_acceleration), 1.0, true);
+    diag.acceleration_error = (diag.achieved_acceleration - task.reference_acceleration).norm();
+  }
+}
+
+template <typename TaskAt>
+int TaskHierarchySolver::BasisLevels(int num_tasks, TaskAt task_at, TaskHierarchyWorkspace* ws,
+                                     bool* null_space_is_identity) const {
+  TaskHierarchyWorkspace::Basis& b = ws->basis;
+  const ConstView l = OfConst(ws->factor.llt().matrixLLT());  // L in the lower triangle
+  Eigen::VectorXd& torque = ws->torque;
+  Eigen::VectorXd& u = ws->joint_acceleration;
+  const double tolerance = options_.singular_value_tolerance;
+  const int n = n_;
+  bool identity = true;  // Z = I: no active level yet
+  int d = n;             // the DOF the levels above left, Z is n×d
+  int k = 0;
+  for (; k < num_tasks; ++k) {
+    const TaskSpec& task = task_at(k);
+    TaskHierarchyWorkspace::Level& lv = ws->levels[static_cast<std::size_t>(k)];
+    TaskLevelDiagnostics& diag = ws->diagnostics[static_cast<std::size_t>(k)];
+    diag.active = task.active;
+    diag.rank = 0;
+    if (!task.active) continue;
+    if (d == 0) break;  // nothing left to act on: the reference path gives it rank 0
+
+    // J̃_kᵀ = L⁻¹ J_kᵀ; the cut-off's scale is the reference's, trace(J_k A⁻¹ J_kᵀ) = ‖J̃_k‖²_F.
+    const int m = dims_[static_cast<std::size_t>(k)];
+    b.weighted_t = task.jacobian.transpose();
+    ForwardSubstitute(l, Of(b.weighted_t));
+    const double threshold = tolerance * b.weighted_t.squaredNorm();
+
+    // Bᵀ = Zᵀ J̃_kᵀ (d×m): the task in the DOF left; B Bᵀ = J_{k|prec} A⁻¹ J_{k|prec}ᵀ (eq. 19).
+    if (identity) {
+      b.reduced_t = b.weighted_t;
+    } else {
+      b.reduced_t.resize(d, m);
+      MultiplyTN(OfConst(b.basis), OfConst(b.weighted_t), Of(b.reduced_t));
+    }
+    // m <= d: Bᵀ = Q [R; 0], B Bᵀ = Rᵀ R;  m > d: B = Q [R; 0], the nonzero eigenvalues of B Bᵀ
+    // are those of Bᵀ B = Rᵀ R.
+    const int r = std::min(m, d);
+    if (m <= d) {
+      b.qr = b.reduced_t;
+    } else {
+      b.qr = b.reduced_t.transpose();
+    }
+    b.tau.resize(r);
+    HouseholderQrInPlace(Of(b.qr), b.tau.data());
+    // Rank check: λ_min(Rᵀ R) >= 1 / ‖R⁻¹‖²_F; at or below the cut-off the eigendecomposition
+    // decides which directions the level keeps (the reference path, from this level on).
+    b.r_inverse.resize(r, r);
+    if (!InvertUpper(OfConst(b.qr), r, Of(b.r_inverse))) break;
+    if (!(1.0 / b.r_inverse.squaredNorm() > threshold)) break;
+    diag.rank = r;
+
+    // e = ẍ_ref − J̇q̇ − J_k A⁻¹(Γ_prec − b̂ − ĝ)
+    lv.acceleration_error = task.reference_acceleration - task.bias_acceleration;
+    MultiplyNN(OfConst(task.jacobian), OfConst(u), Of(lv.acceleration_error), -1.0, true);
+    // J_{k|prec} = J_k N_prec(k) = B (L Z)ᵀ  (eq. 19)
+    if (identity) {
+      lv.projected_jacobian = task.jacobian;
+    } else {
+      b.lower_basis.resize(n, d);
+      MultiplyLower(l, OfConst(b.basis), Of(b.lower_basis));
+      MultiplyTT(OfConst(b.reduced_t), OfConst(b.lower_basis), Of(lv.projected_jacobian));
+    }
+    // F_{k|prec} = Λ_{k|prec} e (eq. 13 with Λ = (B Bᵀ)⁺) and Bᵀ F.
+    const ConstView r_inv = OfConst(b.r_inverse);
+    b.y.resize(r);
+    b.reduced_force.resize(d);
+    if (m <= d) {
+      MultiplyTN(r_inv, OfConst(lv.acceleration_error), Of(b.y));                // R⁻ᵀ e
+      MultiplyNN(r_inv, OfConst(b.y), Of(lv.force));                             // (Rᵀ R)⁻¹ e
+      MultiplyNN(OfConst(b.reduced_t), OfConst(lv.force), Of(b.reduced_force));  // = Q₁ R⁻ᵀ e
+    } else {
+      b.t.resize(r);
+      MultiplyNN(OfConst(b.reduced_t), OfConst(lv.acceleration_error), Of(b.t));  // Bᵀ e
+      MultiplyTN(r_inv, OfConst(b.t), Of(b.y));                                   // R⁻ᵀ Bᵀ e
+      MultiplyNN(r_inv, OfConst(b.y), Of(b.reduced_force));  // Bᵀ F = (Rᵀ R)⁻¹ Bᵀ e
+      MultiplyTN(r_inv, OfConst(b.reduced_force), Of(b.y));
+      MultiplyNN(r_inv, OfConst(b.y), Of(b.t));                      // (Rᵀ R)⁻¹ Bᵀ F
+      MultiplyTN(OfConst(b.reduced_t), OfConst(b.t), Of(lv.force));  // F = B (Rᵀ R)⁻² Bᵀ e
+    }
+    // Γ += J_{k|prec}ᵀ F = L Z Bᵀ F (eq. 19);  u += A⁻¹ J_{k|prec}ᵀ F = L⁻ᵀ Z Bᵀ F.
+    b.step.resize(n);
+    if (identity) {
+      b.step = b.reduced_force;
+    } else {
+      MultiplyNN(OfConst(b.basis), OfConst(b.reduced_force), Of(b.step));
+    }
+    b.lower_step.resize(n);
+    MultiplyLower(l, OfConst(b.step), Of(b.lower_step));
+    torque += b.lower_step;
+    BackSubstituteTransposed(l, Of(b.step));
+    u += b.step;
+
+    // N_prec(k+1) (eq. 19): the directions of B leave the basis, Z ← Z Q[:, m:d] (Q₂ spans the
+    // null space of B); a level with m >= d takes all that was left.
+    if (m < d) {
+      if (identity) b.basis.setIdentity(n, n);
+      b.w.resize(n);
+      ApplyReflectorsOnTheRight(OfConst(b.qr), b.tau.data(), Of(b.basis), b.w.data());
+      b.next_basis = b.basis.rightCols(d - m);
+      b.basis = b.next_basis;
+    } else {
+      b.basis.resize(n, 0);
+    }
+    d -= r;
+    identity = false;
+  }
+
+  // N_prec of level k (the first not solved here, or that of all): L⁻ᵀ Z Zᵀ Lᵀ.
+  *null_space_is_identity = identity;
+  if (identity) {
+    ws->null_space.setIdentity();
+  } else if (d == 0) {
+    ws->null_space.setZero();
+  } else {
+    b.upper_basis = b.basis;
+    BackSubstituteTransposed(l, Of(b.upper_basis));
+    b.lower_basis.resize(n, d);
+    MultiplyLower(l, OfConst(b.basis), Of(b.lower_basis));
+    ws->null_space.noalias() = b.upper_basis.lazyProduct(b.lower_basis.transpose());
+  }
+  return k;
+}
+
+template <typename TaskAt>
+void TaskHierarchySolver::EigenLevels(int first, int num_tasks, TaskAt task_at,
+                                      TaskHierarchyWorkspace* ws,
+                                      bool null_space_is_identity) const {
+  Eigen::VectorXd& torque = ws->torque;
+  Eigen::VectorXd& u = ws->joint_acceleration;
   // The matrices are small (n ≈ 7, m ≤ n): coefficient-based products (lazyProduct) skip the
   // blocked GEMM path and its set-up (callgrind, LWR eq. 20 tick: ~4 % fewer instructions per
   // Solve, 75.2k → 72.4k).
   Eigen::MatrixXd& null_space = ws->null_space;
-  null_space.setIdentity();
-  bool null_space_is_identity = true;
   const double tolerance = options_.singular_value_tolerance;
 
-  for (int k = 0; k < num_tasks; ++k) {
+  for (int k = first; k < num_tasks; ++k) {
     const TaskSpec& task = task_at(k);
     TaskHierarchyWorkspace::Level& lv = ws->levels[static_cast<std::size_t>(k)];
     TaskLevelDiagnostics& diag = ws->diagnostics[static_cast<std::size_t>(k)];
@@ -196,20 +527,6 @@ void TaskHierarchySolver::SolveImpl(const multibody::RobotDynamics& dynamics, in
     }
     null_space.noalias() -= lv.projected_inverse.lazyProduct(lv.projected_jacobian);
     null_space_is_identity = false;
-  }
-
-  // Diagnostics: what the model predicts each level gets.
-  for (int k = 0; k < num_tasks; ++k) {
-    const TaskSpec& task = task_at(k);
-    TaskLevelDiagnostics& diag = ws->diagnostics[static_cast<std::size_t>(k)];
-    if (!task.active) {
-      diag.achieved_acceleration.setZero();
-      diag.acceleration_error = 0.0;
-      continue;
-    }
-    diag.achieved_acceleration = task.bias_acceleration;
-    diag.achieved_acceleration.noalias() += task.jacobian * u;
-    diag.acceleration_error = (diag.achieved_acceleration - task.reference_acceleration).norm();
   }
 }
 

@@ -30,6 +30,27 @@
 /// dropped: such a level stays finite, contributes nothing in the lost directions, and its rank
 /// is reported. Inactive tasks are skipped (rank 0, no force, N unchanged).
 ///
+/// Factorisation (TaskHierarchyOptions::factorization). kEigen, the reference: every level's
+/// Λ_{k|prec} is the thresholded inverse of J_{k|prec} A⁻¹ J_{k|prec}ᵀ by a symmetric
+/// eigendecomposition (SymmetricPseudoInverse), and N_prec is carried as an n×n matrix.
+/// kNullSpaceBasis (default), the same quantities without an eigendecomposition while the levels
+/// keep their rank. In the mass-weighted coordinates of A = L Lᵀ (J̃ = J L⁻ᵀ, so that
+/// J A⁻¹ Jᵀ = J̃ J̃ᵀ), N_prec(k) = L⁻ᵀ Z Zᵀ Lᵀ with Z (n×d) an orthonormal basis of the d DOF the
+/// levels above left; for level k, with B = J̃_k Z (m×d, the task in what is left):
+///
+///   J_{k|prec} A⁻¹ J_{k|prec}ᵀ = B Bᵀ,   J_{k|prec} = B (L Z)ᵀ                eq. (19)
+///   m <= d: Bᵀ = Q [R; 0] (Householder QR), Λ_{k|prec} = (Rᵀ R)⁻¹,                eq. (13)
+///           J_{k|prec}ᵀ F = L Z Bᵀ F,  Z ← Z Q[:, m:d]  (N_prec(k+1), eq. 19)
+///   m >  d: B = Q [R; 0], Λ_{k|prec} e = B (Rᵀ R)⁻² Bᵀ e, Bᵀ Λ e = (Rᵀ R)⁻¹ Bᵀ e,  Z ← ∅
+///
+/// (the posture level of eq. 20/21, J = I, is the second case: it takes the d DOF that are left).
+/// The rank check: 1 / ‖R⁻¹‖²_F <= λ_min(Rᵀ R), so a level whose bound is above the threshold
+/// keeps all its min(m, d) directions, as the eigendecomposition would. A level whose bound is not
+/// (near rank loss, or a level with nothing left to act on) and every level below it are solved
+/// by the reference path from N_prec(k) = L⁻ᵀ Z Zᵀ Lᵀ, so the thresholding is the reference's
+/// own. Used for n and every m up to TaskHierarchyWorkspace::kMaxBasisSize (16), else kEigen.
+/// Both give the same Γ to rounding (tests: the reference comparison property).
+///
 /// Cost and memory: Solve allocates nothing once MakeWorkspace has sized the workspace;
 /// O(Σ_k (n² m_k + m_k³)) per tick.
 
@@ -47,11 +68,17 @@ enum class CompensationSpace {
   kTaskSpace,   ///< each level compensates b̂, ĝ in its own space only (eq. 13, 18)
 };
 
+enum class HierarchyFactorization {
+  kNullSpaceBasis,  ///< QR of each level in a basis of what is left; eigen only near rank loss
+  kEigen,           ///< the reference: a symmetric eigendecomposition per level, every tick
+};
+
 struct TaskHierarchyOptions {
   bool compensate_gravity = true;
   bool compensate_coriolis = true;  ///< false reproduces the LWR run (§IV.B)
   CompensationSpace compensation_space = CompensationSpace::kJointSpace;
   double singular_value_tolerance = 1e-6;  ///< relative to trace(J_k A⁻¹ J_kᵀ)
+  HierarchyFactorization factorization = HierarchyFactorization::kNullSpaceBasis;
 };
 
 class TaskHierarchySolver {
@@ -84,6 +111,15 @@ class TaskHierarchySolver {
   template <typename TaskAt>
   void SolveImpl(const multibody::RobotDynamics& dynamics, int num_tasks, TaskAt task_at,
                  TaskHierarchyWorkspace* workspace) const;
+  /// The levels by the null-space basis, from level 0 on; returns the first level it did not
+  /// solve (num_tasks when all) with workspace->null_space = N_prec of that level.
+  template <typename TaskAt>
+  int BasisLevels(int num_tasks, TaskAt task_at, TaskHierarchyWorkspace* workspace,
+                  bool* null_space_is_identity) const;
+  /// The levels by the eigendecomposition (the reference), from level `first` on.
+  template <typename TaskAt>
+  void EigenLevels(int first, int num_tasks, TaskAt task_at, TaskHierarchyWorkspace* workspace,
+                   bool null_space_is_identity) const;
   void CheckWorkspace(const TaskHierarchyWorkspace* workspace) const;
   void CheckDynamics(const multibody::RobotDynamics& dynamics) const;
   void CheckTask(int level, const TaskSpec& task) const;
@@ -91,6 +127,7 @@ class TaskHierarchySolver {
   int n_;
   std::vector<int> dims_;
   TaskHierarchyOptions options_;
+  bool uses_basis_ = false;  ///< kNullSpaceBasis and n, every m <= kMaxBasisSize
 };
 
 }  // namespace dac::control

@@ -24,7 +24,15 @@ struct TaskLevelDiagnostics {
 };
 
 struct TaskHierarchyWorkspace {
-  /// Scratch of one level (task dimension m).
+  /// Largest n and m the null-space-basis path takes (fixed-capacity storage: no allocation).
+  static constexpr int kMaxBasisSize = SymmetricPseudoInverse::kMaxStackSize;
+  using BasisMatrix =
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxBasisSize, kMaxBasisSize>;
+  using BasisVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxBasisSize, 1>;
+
+  /// Scratch of one level (task dimension m). After Solve, projected_jacobian, acceleration_error
+  /// and force hold the level's values on either path; the other members are the reference
+  /// (eigendecomposition) path's scratch and hold them only for levels that path solved.
   struct Level {
     Eigen::MatrixXd projected_jacobian;  ///< J_{k|prec} = J_k N_prec(k), m×n
     Eigen::MatrixXd lower_solve;         ///< L⁻¹ J_{k|prec}ᵀ then A⁻¹ J_{k|prec}ᵀ, n×m
@@ -38,11 +46,30 @@ struct TaskHierarchyWorkspace {
     SymmetricPseudoInverse pseudo_inverse;
   };
 
+  /// Scratch of the null-space-basis path (HierarchyFactorization::kNullSpaceBasis), in the
+  /// mass-weighted coordinates of A = L Lᵀ; d is the number of DOF the levels above left.
+  struct Basis {
+    BasisMatrix basis;          ///< Z, n×d, orthonormal: N_prec = L⁻ᵀ Z Zᵀ Lᵀ
+    BasisMatrix next_basis;     ///< Z Q[:, m:d] before it becomes Z
+    BasisMatrix lower_basis;    ///< L Z, n×d
+    BasisMatrix upper_basis;    ///< L⁻ᵀ Z, n×d (for N_prec)
+    BasisMatrix weighted_t;     ///< J̃_kᵀ = L⁻¹ J_kᵀ, n×m
+    BasisMatrix reduced_t;      ///< Bᵀ = Zᵀ J̃_kᵀ, d×m
+    BasisMatrix qr;             ///< Householder QR of Bᵀ (m <= d) or of B (m > d)
+    BasisMatrix r_inverse;      ///< R⁻¹, r×r, r = min(m, d)
+    BasisVector tau;            ///< the QR's reflector coefficients
+    BasisVector reduced_force;  ///< Bᵀ F_{k|prec}, d
+    BasisVector step;           ///< Z Bᵀ F_{k|prec}, then L⁻ᵀ Z Bᵀ F_{k|prec} (its q̈), n
+    BasisVector lower_step;     ///< L Z Bᵀ F_{k|prec} = J_{k|prec}ᵀ F_{k|prec} (its Γ), n
+    BasisVector y, t, w;        ///< R⁻ᵀ e, R⁻ᵀ Bᵀ e, ... (r); w: n
+  };
+
   MassMatrixFactorization factor{1};
   Eigen::MatrixXd null_space;  ///< N_prec(k), n×n; after Solve: N of all active levels
   Eigen::VectorXd torque;      ///< Γ (output), n
   Eigen::VectorXd joint_acceleration;  ///< q̈ = A⁻¹(Γ − b̂ − ĝ) predicted by the model (output), n
   std::vector<Level> levels;
+  Basis basis;
   std::vector<TaskLevelDiagnostics> diagnostics;  ///< one per level, in priority order (output)
 };
 

@@ -1,5 +1,7 @@
 // BM_HierarchySolve/lwr: TaskHierarchySolver with the three levels of eq. (20) on n = 7
-// (IF 1 DOF, tangent 2 DOF, posture 7 DOF). Baselines in the same binary: a hand-written
+// (IF 1 DOF, tangent 2 DOF, posture 7 DOF), by the null-space basis (the default). Baselines in
+// the same binary: BM_HierarchySolveEigen/lwr, the same solve by the eigendecomposition reference
+// (HierarchyFactorization::kEigen, what the solver did before the basis); a hand-written
 // single-task (3 DOF) operational-space controller with plain Eigen, and the tests' single-task
 // reference (tests/systems/control/operational_space_reference.h).
 //
@@ -59,7 +61,10 @@ dac::multibody::RobotDynamics LwrLikeDynamics() {
   return d;
 }
 
-void BM_HierarchySolve(benchmark::State& state) {
+/// BM_HierarchySolve/lwr (default, HierarchyFactorization::kNullSpaceBasis) and its baseline
+/// BM_HierarchySolveEigen/lwr (kEigen, the eigendecomposition reference: every level's Λ by a
+/// symmetric eigendecomposition, the posture level's 7×7 every tick), the same hierarchy.
+void HierarchySolve(benchmark::State& state, dac::control::HierarchyFactorization factorization) {
   const int n = 7;
   const auto d = LwrLikeDynamics();
   std::vector<TaskSpec> tasks = {TaskSpec("if", 1, n), TaskSpec("tangent", 2, n),
@@ -70,7 +75,7 @@ void BM_HierarchySolve(benchmark::State& state) {
     t.reference_acceleration.setRandom();
   }
   tasks[2].jacobian.setIdentity();
-  const dac::control::TaskHierarchySolver solver(n, {1, 2, n});
+  const dac::control::TaskHierarchySolver solver(n, {1, 2, n}, {.factorization = factorization});
   auto ws = solver.MakeWorkspace();
   for (auto _ : state) {
     solver.Solve(d, tasks, &ws);
@@ -78,7 +83,14 @@ void BM_HierarchySolve(benchmark::State& state) {
     benchmark::ClobberMemory();
   }
 }
+void BM_HierarchySolve(benchmark::State& state) {
+  HierarchySolve(state, dac::control::HierarchyFactorization::kNullSpaceBasis);
+}
 BENCHMARK(BM_HierarchySolve)->Name("BM_HierarchySolve/lwr");
+void BM_HierarchySolveEigen(benchmark::State& state) {
+  HierarchySolve(state, dac::control::HierarchyFactorization::kEigen);
+}
+BENCHMARK(BM_HierarchySolveEigen)->Name("BM_HierarchySolveEigen/lwr");
 
 void BM_SingleTaskOscBaseline(benchmark::State& state) {
   // Hand-written eq. (13)/(18)/(14) for the 3-DOF tool task, preallocated plain Eigen.

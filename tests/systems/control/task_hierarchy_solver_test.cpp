@@ -257,6 +257,153 @@ RC_GTEST_PROP(TaskHierarchy, UncompensatedTermsDoNotEnterTheTorque, ()) {
   (void)t1;
 }
 
+// ---- the null-space basis (default) against the eigendecomposition reference ------------------
+
+TaskHierarchyOptions WithFactorization(TaskHierarchyOptions o, HierarchyFactorization f) {
+  o.factorization = f;
+  return o;
+}
+
+/// "" if no level of the reference solve has an eigenvalue of J_{k|prec} A⁻¹ J_{k|prec}ᵀ within a
+/// factor 100 of the solver's cut-off (there, which directions a level keeps turns on rounding:
+/// the two paths may rightly differ); else which level.
+std::string NearTheCutOff(const multibody::RobotDynamics& d, const std::vector<TaskSpec>& tasks,
+                          const TaskHierarchyWorkspace& reference, double tolerance) {
+  const Eigen::MatrixXd a_inv = d.mass_matrix.inverse();
+  for (std::size_t k = 0; k < tasks.size(); ++k) {
+    if (!tasks[k].active) continue;
+    const Eigen::MatrixXd& jp = reference.levels[k].projected_jacobian;
+    const Eigen::VectorXd sv =
+        Eigen::JacobiSVD<Eigen::MatrixXd>(jp * a_inv * jp.transpose()).singularValues();
+    const double cut_off =
+        tolerance * (tasks[k].jacobian * a_inv * tasks[k].jacobian.transpose()).trace();
+    for (Eigen::Index i = 0; i < sv.size(); ++i) {
+      if (sv[i] > 1e-2 * cut_off && sv[i] < 1e2 * cut_off) return "level " + std::to_string(k);
+    }
+  }
+  return "";
+}
+
+/// Solves with the null-space basis and with the eigendecomposition reference and asserts the
+/// same Γ, q̈, per-level rank and force, and N: ‖x − x_ref‖ <= 1e-9 (1 + ‖x_ref‖), i.e. 1e-9
+/// relative for values of norm above 1, 1e-9 absolute below.
+void AssertSameAsReference(int n, const std::vector<int>& dims, const multibody::RobotDynamics& d,
+                           const std::vector<TaskSpec>& tasks, const TaskHierarchyOptions& o) {
+  const TaskHierarchySolver basis(n, dims,
+                                  WithFactorization(o, HierarchyFactorization::kNullSpaceBasis));
+  const TaskHierarchySolver eigen(n, dims, WithFactorization(o, HierarchyFactorization::kEigen));
+  auto wb = basis.MakeWorkspace();
+  auto we = eigen.MakeWorkspace();
+  eigen.Solve(d, tasks, &we);
+  const std::string near = NearTheCutOff(d, tasks, we, o.singular_value_tolerance);
+  RC_PRE(near.empty());
+  basis.Solve(d, tasks, &wb);
+  // A level that keeps fewer directions than it has in what the levels above left: the
+  // null-space path handed it (and those below) over to the eigendecomposition.
+  bool lost = false, out_of_dof = false;
+  int left = n;
+  for (std::size_t k = 0; k < dims.size(); ++k) {
+    if (!tasks[k].active) continue;
+    lost = lost || we.diagnostics[k].rank < std::min(dims[k], left);
+    out_of_dof = out_of_dof || dims[k] > left;
+    left -= we.diagnostics[k].rank;
+  }
+  RC_CLASSIFY(lost, "rank lost near the cut-off");
+  RC_CLASSIFY(out_of_dof, "out of DOF");
+  const auto close = [](const Eigen::MatrixXd& x, const Eigen::MatrixXd& ref) {
+    return (x - ref).norm() <= 1e-9 * (1.0 + ref.norm());
+  };
+  RC_ASSERT(close(wb.torque, we.torque));
+  RC_ASSERT(close(wb.joint_acceleration, we.joint_acceleration));
+  RC_ASSERT(close(wb.null_space, we.null_space));
+  for (std::size_t k = 0; k < dims.size(); ++k) {
+    RC_ASSERT(wb.diagnostics[k].active == we.diagnostics[k].active);
+    RC_ASSERT(wb.diagnostics[k].rank == we.diagnostics[k].rank);
+    if (!tasks[k].active) continue;
+    RC_ASSERT(close(wb.levels[k].force, we.levels[k].force));
+    RC_ASSERT(close(wb.levels[k].projected_jacobian, we.levels[k].projected_jacobian));
+    RC_ASSERT(
+        close(wb.diagnostics[k].achieved_acceleration, we.diagnostics[k].achieved_acceleration));
+  }
+}
+
+TaskHierarchyOptions RandomCompensation() {
+  TaskHierarchyOptions o = RandomOptions();
+  o.compensate_coriolis = *rc::gen::arbitrary<bool>();
+  return o;
+}
+
+RC_GTEST_PROP(TaskHierarchy, NullSpaceBasisGivesTheEigenReferenceTorque, ()) {
+  // Well-conditioned random hierarchies, possibly running out of DOF, often ending with the
+  // posture task (J = I) of eq. (20)/(21), with inactive levels now and then.
+  const int n = *rc::gen::inRange(2, 9);
+  auto dims = RandomDims(n, 2 * n);
+  const bool posture = *rc::gen::arbitrary<bool>();
+  if (posture) dims.push_back(n);
+  const auto d = RandomDynamics(n);
+  auto tasks = RandomTasks(dims, n);
+  if (posture) tasks.back().jacobian.setIdentity();
+  for (auto& t : tasks) t.active = *rc::gen::weightedElement<bool>({{5, true}, {1, false}});
+  AssertSameAsReference(n, dims, d, tasks, RandomCompensation());
+}
+
+RC_GTEST_PROP(TaskHierarchy, NullSpaceBasisGivesTheEigenReferenceTorqueNearRankLoss, ()) {
+  // A level whose first row is a combination of the rows above plus ε times a random row (ε = 0:
+  // exactly dependent; 1e-7, 1e-5: the projected mobility ~ε², below the cut-off, the direction
+  // is dropped; 3e-2: kept but ill-conditioned), optionally a repeated row inside the level, then
+  // the posture task: the null-space path must hand those levels over to the reference.
+  const int n = *rc::gen::inRange(3, 9);
+  auto dims = RandomDims(n, n - 1);
+  const int m = *rc::gen::inRange(1, n + 1);
+  dims.push_back(m);
+  dims.push_back(n);
+  const auto d = RandomDynamics(n);
+  auto tasks = RandomTasks(dims, n);
+  const std::size_t j = dims.size() - 2;
+  const double eps = *rc::gen::element(0.0, 1e-7, 1e-5, 3e-2);
+  Eigen::RowVectorXd row = eps * RandomVector(n).transpose();
+  for (std::size_t k = 0; k < j; ++k) {
+    row += RandomVector(dims[k]).transpose() * tasks[k].jacobian;
+  }
+  tasks[j].jacobian.row(0) = row;
+  if (m > 1 && *rc::gen::arbitrary<bool>()) tasks[j].jacobian.row(m - 1) = row;
+  tasks.back().jacobian.setIdentity();
+  AssertSameAsReference(n, dims, d, tasks, RandomCompensation());
+}
+
+TEST(TaskHierarchy, NullSpaceBasisKeepsAndDropsAtTheReferenceCutOff) {
+  // Unit point mass in 3D: x, then (1, ε, 0), whose projected mobility is ε², against the cut-off
+  // 1e-6 (1 + ε²); then (y, z). Above the cut-off the direction is kept (rank 1), below it is
+  // dropped (rank 0) and the posture level gets it, as with the eigendecomposition.
+  const int n = 3;
+  multibody::RobotDynamics d(n);
+  d.mass_matrix.setIdentity();
+  d.gravity << 0.1, -0.2, 9.81;
+  std::vector<TaskSpec> tasks = {TaskSpec("x", 1, n), TaskSpec("x_eps_y", 1, n),
+                                 TaskSpec("posture", 3, n)};
+  tasks[0].jacobian << 1, 0, 0;
+  tasks[0].reference_acceleration << 0.5;
+  tasks[1].reference_acceleration << -0.25;
+  tasks[2].jacobian.setIdentity();
+  tasks[2].reference_acceleration << 0.1, 0.2, 0.3;
+  for (const double eps2 : {2e-6, 0.5e-6}) {
+    tasks[1].jacobian << 1, std::sqrt(eps2), 0;
+    const TaskHierarchySolver basis(n, {1, 1, 3});
+    const TaskHierarchySolver eigen(n, {1, 1, 3},
+                                    {.factorization = HierarchyFactorization::kEigen});
+    auto wb = basis.MakeWorkspace();
+    auto we = eigen.MakeWorkspace();
+    basis.Solve(d, tasks, &wb);
+    eigen.Solve(d, tasks, &we);
+    const int expected = eps2 > 1e-6 ? 1 : 0;
+    EXPECT_EQ(wb.diagnostics[1].rank, expected) << eps2;
+    EXPECT_EQ(we.diagnostics[1].rank, expected) << eps2;
+    EXPECT_EQ(wb.diagnostics[2].rank, 2 - expected) << eps2;
+    EXPECT_LE((wb.torque - we.torque).norm(), 1e-9 * (1.0 + we.torque.norm())) << eps2;
+    EXPECT_LE((wb.null_space - we.null_space).norm(), 1e-9) << eps2;
+  }
+}
+
 TEST(TaskHierarchy, SolveAllocatesNothing) {
   // The LWR hierarchy of eq. (20): IF (1), tangent (2), posture (7).
   const int n = 7;
