@@ -11,9 +11,7 @@ namespace dac::control {
 
 MassMatrixFactorization::MassMatrixFactorization(int num_joints) : n_(num_joints) {
   internal::CheckJoints("MassMatrixFactorization", num_joints);
-  // Sized by factoring I, not by Eigen's sized constructor, which leaves the factor's info()
-  // uninitialised (moving or copying this object then reads it: UBSan rejects the load).
-  llt_.compute(Eigen::MatrixXd::Identity(num_joints, num_joints));
+  lower_.setIdentity(num_joints, num_joints);
 }
 
 void MassMatrixFactorization::Factor(const Eigen::Ref<const Eigen::MatrixXd>& a, const char* who) {
@@ -44,25 +42,35 @@ void MassMatrixFactorization::Factor(const Eigen::Ref<const Eigen::MatrixXd>& a,
         std::string(who) + ": mass_matrix is not symmetric (max |A - Aᵀ| = " +
         std::to_string(asymmetry) + ", max |A| = " + std::to_string(scale) + ")");
   }
-  llt_.compute(a);
-  if (llt_.info() != Eigen::Success) {
-    throw std::invalid_argument(std::string(who) + ": mass_matrix (" + internal::Dims(n_, n_) +
-                                ") is not positive definite (Cholesky failed)");
+  // A = L Lᵀ from A's lower triangle, row by row; a pivot <= 0 (or NaN) is not SPD.
+  for (int i = 0; i < n_; ++i) {
+    for (int j = 0; j <= i; ++j) {
+      double s = a(i, j);
+      for (int k = 0; k < j; ++k) s -= lower_(i, k) * lower_(j, k);
+      if (j < i) {
+        lower_(i, j) = s / lower_(j, j);
+      } else if (s > 0.0) {
+        lower_(i, i) = std::sqrt(s);
+      } else {
+        throw std::invalid_argument(std::string(who) + ": mass_matrix (" + internal::Dims(n_, n_) +
+                                    ") is not positive definite (Cholesky failed)");
+      }
+    }
   }
   factored_ = true;
 }
 
 void MassMatrixFactorization::SolveLowerInPlace(Eigen::Ref<Eigen::MatrixXd> x) const {
-  llt_.matrixL().solveInPlace(x);
+  lower_.triangularView<Eigen::Lower>().solveInPlace(x);
 }
 
 void MassMatrixFactorization::SolveUpperInPlace(Eigen::Ref<Eigen::MatrixXd> x) const {
-  llt_.matrixU().solveInPlace(x);
+  lower_.transpose().triangularView<Eigen::Upper>().solveInPlace(x);
 }
 
 void MassMatrixFactorization::SolveInPlace(Eigen::Ref<Eigen::VectorXd> x) const {
-  llt_.matrixL().solveInPlace(x);
-  llt_.matrixU().solveInPlace(x);
+  lower_.triangularView<Eigen::Lower>().solveInPlace(x);
+  lower_.transpose().triangularView<Eigen::Upper>().solveInPlace(x);
 }
 
 }  // namespace dac::control

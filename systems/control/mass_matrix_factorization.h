@@ -1,9 +1,10 @@
 #pragma once
 /// MassMatrixFactorization — A(q) of eq. (12) factored once per tick, A = L Lᵀ (Cholesky), and
 /// the solves the operational-space terms need (A⁻¹ X, L⁻¹ X). Sized once for n joints; Factor
-/// and the solves allocate nothing.
+/// and the solves allocate nothing. The factor is a coefficient loop (Cholesky–Banachiewicz) into
+/// an n×n matrix: at n ≈ 7 Eigen's LLT spends more on its set-up (the copy, the L1 norm it keeps
+/// for rcond) than on the factorisation.
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 namespace dac::control {
@@ -26,12 +27,13 @@ class MassMatrixFactorization {
 
   int num_joints() const { return n_; }
   bool factored() const { return factored_; }
-  const Eigen::LLT<Eigen::MatrixXd>& llt() const { return llt_; }
+  /// L (n×n): the factor in the lower triangle, zeros above.
+  const Eigen::MatrixXd& lower() const { return lower_; }
 
  private:
   int n_;
   bool factored_ = false;
-  Eigen::LLT<Eigen::MatrixXd> llt_;
+  Eigen::MatrixXd lower_;
 };
 
 }  // namespace dac::control

@@ -175,6 +175,38 @@ bool InvertUpper(ConstView a, Eigen::Index r, View r_inverse) {
   return true;
 }
 
+/// z = Q[:, q:p] = H_0 ⋯ H_{q−1} [0; I] (p×(p−q)), the reflectors of HouseholderQrInPlace (qr
+/// p×q): what ApplyReflectorsOnTheRight gives from Z = I, without the products with I.
+void TrailingQ(ConstView qr, const double* tau, View z) {
+  const Eigen::Index p = qr.rows, q = qr.cols;
+  for (Eigen::Index j = 0; j < p - q; ++j) {
+    double* __restrict zj = z.data + j * z.ld;
+    for (Eigen::Index i = 0; i < p; ++i) zj[i] = i == q + j ? 1.0 : 0.0;
+  }
+  for (Eigen::Index k = q - 1; k >= 0; --k) {  // z ← H_k z
+    if (tau[k] == 0.0) continue;
+    const double* __restrict vk = qr.data + k * qr.ld;
+    for (Eigen::Index j = 0; j < p - q; ++j) {
+      double* __restrict zj = z.data + j * z.ld;
+      double w = zj[k];
+      for (Eigen::Index i = k + 1; i < p; ++i) w += vk[i] * zj[i];
+      w *= tau[k];
+      zj[k] -= w;
+      for (Eigen::Index i = k + 1; i < p; ++i) zj[i] -= vk[i] * w;
+    }
+  }
+}
+
+/// true if x is exactly the identity (the posture task's Jacobian).
+bool IsIdentity(const Eigen::MatrixXd& x) {
+  for (Eigen::Index j = 0; j < x.cols(); ++j) {
+    for (Eigen::Index i = 0; i < x.rows(); ++i) {
+      if (x(i, j) != (i == j ? 1.0 : 0.0)) return false;
+    }
+  }
+  return true;
+}
+
 /// Z ← Z H_0 ⋯ H_{q−1}, the reflectors of HouseholderQrInPlace (qr d×q, Z n×d); w: n scratch.
 void ApplyReflectorsOnTheRight(ConstView qr, const double* tau, View z, double* __restrict w) {
   for (Eigen::Index k = 0; k < qr.cols; ++k) {
@@ -352,7 +384,7 @@ template <typename TaskAt>
 int TaskHierarchySolver::BasisLevels(int num_tasks, TaskAt task_at, TaskHierarchyWorkspace* ws,
                                      bool* null_space_is_identity) const {
   TaskHierarchyWorkspace::Basis& b = ws->basis;
-  const ConstView l = OfConst(ws->factor.llt().matrixLLT());  // L in the lower triangle
+  const ConstView l = OfConst(ws->factor.lower());  // L, zeros above
   Eigen::VectorXd& torque = ws->torque;
   Eigen::VectorXd& u = ws->joint_acceleration;
   const double tolerance = options_.singular_value_tolerance;
@@ -376,8 +408,13 @@ int TaskHierarchySolver::BasisLevels(int num_tasks, TaskAt task_at, TaskHierarch
     const double threshold = tolerance * b.weighted_t.squaredNorm();
 
     // Bᵀ = Zᵀ J̃_kᵀ (d×m): the task in the DOF left; B Bᵀ = J_{k|prec} A⁻¹ J_{k|prec}ᵀ (eq. 19).
+    // For J_k = I (the posture task, eq. 20/21) B = L⁻ᵀ Z by back substitution.
     if (identity) {
       b.reduced_t = b.weighted_t;
+    } else if (m == n && IsIdentity(task.jacobian)) {
+      b.upper_basis = b.basis;
+      BackSubstituteTransposed(l, Of(b.upper_basis));
+      b.reduced_t = b.upper_basis.transpose();
     } else {
       b.reduced_t.resize(d, m);
       MultiplyTN(OfConst(b.basis), OfConst(b.weighted_t), Of(b.reduced_t));
@@ -402,10 +439,10 @@ int TaskHierarchySolver::BasisLevels(int num_tasks, TaskAt task_at, TaskHierarch
     // e = ẍ_ref − J̇q̇ − J_k A⁻¹(Γ_prec − b̂ − ĝ)
     lv.acceleration_error = task.reference_acceleration - task.bias_acceleration;
     MultiplyNN(OfConst(task.jacobian), OfConst(u), Of(lv.acceleration_error), -1.0, true);
-    // J_{k|prec} = J_k N_prec(k) = B (L Z)ᵀ  (eq. 19)
-    if (identity) {
+    // J_{k|prec} = J_k N_prec(k) = B (L Z)ᵀ  (eq. 19), a diagnostic here (not on the tick).
+    if (options_.projected_jacobians && identity) {
       lv.projected_jacobian = task.jacobian;
-    } else {
+    } else if (options_.projected_jacobians) {
       b.lower_basis.resize(n, d);
       MultiplyLower(l, OfConst(b.basis), Of(b.lower_basis));
       MultiplyTT(OfConst(b.reduced_t), OfConst(b.lower_basis), Of(lv.projected_jacobian));
@@ -442,8 +479,10 @@ int TaskHierarchySolver::BasisLevels(int num_tasks, TaskAt task_at, TaskHierarch
 
     // N_prec(k+1) (eq. 19): the directions of B leave the basis, Z ← Z Q[:, m:d] (Q₂ spans the
     // null space of B); a level with m >= d takes all that was left.
-    if (m < d) {
-      if (identity) b.basis.setIdentity(n, n);
+    if (m < d && identity) {
+      b.basis.resize(n, d - m);
+      TrailingQ(OfConst(b.qr), b.tau.data(), Of(b.basis));
+    } else if (m < d) {
       b.w.resize(n);
       ApplyReflectorsOnTheRight(OfConst(b.qr), b.tau.data(), Of(b.basis), b.w.data());
       b.next_basis = b.basis.rightCols(d - m);

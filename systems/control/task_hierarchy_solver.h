@@ -43,16 +43,20 @@
 ///           J_{k|prec}ᵀ F = L Z Bᵀ F,  Z ← Z Q[:, m:d]  (N_prec(k+1), eq. 19)
 ///   m >  d: B = Q [R; 0], Λ_{k|prec} e = B (Rᵀ R)⁻² Bᵀ e, Bᵀ Λ e = (Rᵀ R)⁻¹ Bᵀ e,  Z ← ∅
 ///
-/// (the posture level of eq. 20/21, J = I, is the second case: it takes the d DOF that are left).
-/// The rank check: 1 / ‖R⁻¹‖²_F <= λ_min(Rᵀ R), so a level whose bound is above the threshold
-/// keeps all its min(m, d) directions, as the eigendecomposition would. A level whose bound is not
-/// (near rank loss, or a level with nothing left to act on) and every level below it are solved
-/// by the reference path from N_prec(k) = L⁻ᵀ Z Zᵀ Lᵀ, so the thresholding is the reference's
-/// own. Used for n and every m up to TaskHierarchyWorkspace::kMaxBasisSize (16), else kEigen.
-/// Both give the same Γ to rounding (tests: the reference comparison property).
+/// (the posture level of eq. 20/21, J = I, is the second case: it takes the d DOF that are left;
+/// its B = L⁻ᵀ Z is a back substitution). J_{k|prec} itself is only formed on request
+/// (TaskHierarchyOptions::projected_jacobians): Γ, q̈ and N_prec do not need it. The rank check: 1 /
+/// ‖R⁻¹‖²_F <= λ_min(Rᵀ R), so a level whose bound is above the threshold keeps all its min(m, d)
+/// directions, as the eigendecomposition would. A level whose bound is not (near rank loss, or a
+/// level with nothing left to act on) and every level below it are solved by the reference path
+/// from N_prec(k) = L⁻ᵀ Z Zᵀ Lᵀ, so the thresholding is the reference's own. Used for n and every m
+/// up to TaskHierarchyWorkspace::kMaxBasisSize (16), else kEigen. Both give the same Γ to rounding
+/// (tests: the reference comparison properties, 1e-9).
 ///
 /// Cost and memory: Solve allocates nothing once MakeWorkspace has sized the workspace;
-/// O(Σ_k (n² m_k + m_k³)) per tick.
+/// O(Σ_k (n² m_k + m_k³)) per tick either way; on the LWR's eq. (20) hierarchy (n = 7; 1, 2, 7)
+/// the null-space path is ~3.5x fewer instructions than the eigen path (~21k against ~75k,
+/// callgrind; BM_HierarchySolve/lwr against BM_HierarchySolveEigen/lwr).
 
 #include <span>
 #include <vector>
@@ -79,6 +83,10 @@ struct TaskHierarchyOptions {
   CompensationSpace compensation_space = CompensationSpace::kJointSpace;
   double singular_value_tolerance = 1e-6;  ///< relative to trace(J_k A⁻¹ J_kᵀ)
   HierarchyFactorization factorization = HierarchyFactorization::kNullSpaceBasis;
+  /// Also fill TaskHierarchyWorkspace::Level::projected_jacobian (J_{k|prec}) on the null-space
+  /// path, a diagnostic no output needs (n² d_k + m_k n d_k more per level); the eigen path always
+  /// fills it.
+  bool projected_jacobians = false;
 };
 
 class TaskHierarchySolver {

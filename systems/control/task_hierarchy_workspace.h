@@ -30,8 +30,9 @@ struct TaskHierarchyWorkspace {
       Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxBasisSize, kMaxBasisSize>;
   using BasisVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxBasisSize, 1>;
 
-  /// Scratch of one level (task dimension m). After Solve, projected_jacobian, acceleration_error
-  /// and force hold the level's values on either path; the other members are the reference
+  /// Scratch of one level (task dimension m). After Solve, acceleration_error and force hold the
+  /// level's values on either path, projected_jacobian too if the eigen path solved the level or
+  /// TaskHierarchyOptions::projected_jacobians is set; the other members are the reference
   /// (eigendecomposition) path's scratch and hold them only for levels that path solved.
   struct Level {
     Eigen::MatrixXd projected_jacobian;  ///< J_{k|prec} = J_k N_prec(k), m×n

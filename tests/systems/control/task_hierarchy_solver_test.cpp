@@ -84,7 +84,9 @@ RC_GTEST_PROP(TaskHierarchy, LowerTaskNeverChangesHigherTaskAcceleration, ()) {
   dims.push_back(*rc::gen::inRange(1, n + 1));
   const auto d = RandomDynamics(n);
   auto tasks = RandomTasks(dims, n);
-  const TaskHierarchySolver solver(n, dims, RandomOptions());
+  TaskHierarchyOptions options = RandomOptions();
+  options.projected_jacobians = true;  // read below
+  const TaskHierarchySolver solver(n, dims, options);
   auto ws = solver.MakeWorkspace();
   solver.Solve(d, tasks, &ws);
   // Strict priority holds in the directions a level keeps. A level whose projected mobility
@@ -122,7 +124,7 @@ RC_GTEST_PROP(TaskHierarchy, ProjectedJacobiansAndNullSpaceSatisfyTheIdentities,
   const auto dims = RandomDims(n, n);
   const auto d = RandomDynamics(n);
   const auto tasks = RandomTasks(dims, n);
-  const TaskHierarchySolver solver(n, dims);
+  const TaskHierarchySolver solver(n, dims, {.projected_jacobians = true});
   auto ws = solver.MakeWorkspace();
   solver.Solve(d, tasks, &ws);
   for (std::size_t k = 0; k < dims.size(); ++k) RC_PRE(ws.diagnostics[k].rank == dims[k]);
@@ -261,6 +263,7 @@ RC_GTEST_PROP(TaskHierarchy, UncompensatedTermsDoNotEnterTheTorque, ()) {
 
 TaskHierarchyOptions WithFactorization(TaskHierarchyOptions o, HierarchyFactorization f) {
   o.factorization = f;
+  o.projected_jacobians = true;  // compared too
   return o;
 }
 
@@ -434,6 +437,25 @@ TEST(TaskHierarchy, SolveAllocatesNothing) {
     EXPECT_EQ(count, 0);
     EXPECT_TRUE(ws.torque.allFinite());
     EXPECT_EQ(ws.diagnostics[2].rank, 4);
+  }
+  // Either factorisation, with the projected Jacobians, the posture task's J = I, and a tangent
+  // level whose first row is the IF row (rank 1: the null-space path hands it to the reference).
+  tasks[2].jacobian.setIdentity();
+  std::vector<TaskSpec> singular = tasks;
+  singular[1].jacobian.row(0) = singular[0].jacobian.row(0);
+  for (auto f : {HierarchyFactorization::kNullSpaceBasis, HierarchyFactorization::kEigen}) {
+    const TaskHierarchySolver solver(
+        n, dims, TaskHierarchyOptions{.factorization = f, .projected_jacobians = true});
+    auto ws = solver.MakeWorkspace();
+    const long count = test::CountAllocations([&] {
+      for (int i = 0; i < 20; ++i) {
+        solver.Solve(d, tasks, &ws);
+        solver.Solve(d, singular, &ws);
+      }
+    });
+    EXPECT_EQ(count, 0);
+    EXPECT_EQ(ws.diagnostics[1].rank, 1);
+    EXPECT_EQ(ws.diagnostics[2].rank, 5);
   }
   // The counter does see Eigen's allocations (it is not vacuous).
   EXPECT_GT(test::CountAllocations([] {
