@@ -16,6 +16,14 @@ dac_add_library(diagrams
     ${CMAKE_CURRENT_BINARY_DIR}/package_data_files.cpp
   DEPS dac::framework dac::primitives dac::multibody dac::constraints dac::constraint_blocks
        dac::control dac::hardware dac::visualization)
+# RobotChoice::SimbodyPlant: with dac::simbody (DAC_WITH_SIMBODY; SimbodyPlant's header has no
+# Simbody type, so the link is enough).
+if(TARGET dac_simbody)
+  target_link_libraries(dac_diagrams PUBLIC dac::simbody)
+  target_compile_definitions(dac_diagrams PRIVATE DAC_DIAGRAMS_WITH_SIMBODY=1)
+else()
+  target_compile_definitions(dac_diagrams PRIVATE DAC_DIAGRAMS_WITH_SIMBODY=0)
+endif()
 
 # The package's data files, embedded (package_data.h): package://dac/<key>.
 set(_package_files models/lwr4plus.urdf=${PROJECT_SOURCE_DIR}/systems/multibody/models/lwr4plus.urdf

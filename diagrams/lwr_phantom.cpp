@@ -89,8 +89,8 @@ ExperimentDiagram BuildLwrPhantom(const LwrPhantomConfig& c, const RobotChoice& 
 
   DiagramBuilder b;
   const multibody::RobotModel plant_model = LoadPlantModel(c.arm, c.plant, model, "lwr_phantom");
+  CheckPlantRobot(c.plant, robot_choice, "lwr_phantom");
   multibody::RobotSystem* robot = AddRobot(&b, robot_choice, plant_model, c.arm.initial_positions);
-  CheckPlantRobot(c.plant, *robot, "lwr_phantom");
 
   // The phantom and its true surface (same dynamics and actuator, finer points).
   auto* actuator = b.AddNamedSystem<systems::Sine>("actuator", c.actuator.amplitude,

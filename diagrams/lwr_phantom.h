@@ -74,8 +74,9 @@ struct LwrPhantomConfig {
   static LwrPhantomConfig Default();
 };
 
-/// `robot_choice` makes the robot from the plant's model; for plant.dynamics = "simbody" it must
-/// not make a MultibodyPlant (dac/diagrams/experiments/plant_choice.h: PlantRobotChoice).
+/// `robot_choice` makes the robot from the plant's model; for plant.dynamics = kSimbody it must
+/// not make a MultibodyPlant (PlantRobotChoice(config.plant), plant_effects.h, makes the right
+/// one).
 ExperimentDiagram BuildLwrPhantom(const LwrPhantomConfig& config,
                                   const RobotChoice& robot_choice = RobotChoice::SimulatedPlant());
 

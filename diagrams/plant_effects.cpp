@@ -68,9 +68,6 @@ Eigen::VectorXd PerJoint(const Eigen::VectorXd& value, int n, const std::string&
 
 void CheckPlantConfig(const PlantConfig& p, int n, double controller_period,
                       const std::string& scenario) {
-  if (p.dynamics != "nominal" && p.dynamics != "simbody") {
-    Bad(scenario, "dynamics", "= '" + p.dynamics + "' must be one of 'nominal', 'simbody'");
-  }
   CheckRange(std::isfinite(p.mass_percent) && p.mass_percent >= 0.0 && p.mass_percent < 100.0,
              scenario, "mass_percent", p.mass_percent, "in [0, 100) (the mass must stay > 0)");
   CheckRange(
@@ -119,13 +116,27 @@ multibody::RobotModel LoadPlantModel(const ArmConfig& arm, const PlantConfig& pl
   }
 }
 
-void CheckPlantRobot(const PlantConfig& plant, const multibody::RobotSystem& robot,
+RobotChoice PlantRobotChoice(const PlantConfig& plant) {
+  switch (plant.dynamics) {
+    case PlantDynamics::kNominal:
+      return RobotChoice::SimulatedPlant();
+    case PlantDynamics::kSimbody:
+      if (!RobotChoice::HasSimbody()) {
+        throw std::invalid_argument(
+            "'plant.dynamics' = 'simbody' needs dac::simbody, which this build does not have "
+            "(DAC_WITH_SIMBODY=OFF)");
+      }
+      return RobotChoice::SimbodyPlant(RobotChoice::SimbodyDynamicsOutput::kModel);
+  }
+  throw std::logic_error("PlantRobotChoice: unknown PlantDynamics");
+}
+
+void CheckPlantRobot(const PlantConfig& plant, const RobotChoice& choice,
                      const std::string& scenario) {
-  if (plant.dynamics == "simbody" &&
-      dynamic_cast<const multibody::MultibodyPlant*>(&robot) != nullptr) {
+  if (plant.dynamics == PlantDynamics::kSimbody && choice.kind == RobotKind::kMultibodyPlant) {
     Bad(scenario, "dynamics",
-        "= 'simbody' but the robot is a MultibodyPlant: build the RobotChoice from the "
-        "PlantConfig (dac/diagrams/experiments/plant_choice.h, PlantRobotChoice)");
+        "= 'simbody' but the robot is a MultibodyPlant: make the RobotChoice from the "
+        "PlantConfig (PlantRobotChoice, dac/diagrams/plant_effects.h)");
   }
 }
 

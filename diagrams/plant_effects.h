@@ -4,10 +4,10 @@
 /// controller always keeps the scenario's nominal model; only the plant changes. Every default is
 /// "no effect", and then the diagram is exactly the scenario's own (no block added).
 ///
-///   dynamics         "nominal": MultibodyPlant; "simbody": dac::simbody's SimbodyPlant
-///                    (Simbody's own forward dynamics). A link-time choice: BuildLwrPhantom takes
-///                    the robot block from its RobotChoice (dac/diagrams/experiments/plant_choice.h
-///                    makes it from this config) and refuses a MultibodyPlant for "simbody".
+///   dynamics         PlantDynamics::kNominal ("nominal"): MultibodyPlant; kSimbody ("simbody"):
+///                    dac::simbody's SimbodyPlant (Simbody's own forward dynamics). BuildLwrPhantom
+///                    takes the robot block from its RobotChoice — PlantRobotChoice(plant) makes
+///                    it from this config — and refuses one of the wrong kind (RobotChoice::kind).
 ///   mass_percent, com_offset_m, inertia_percent
 ///                    the plant is built from the scenario's URDF with each link's inertial
 ///                    perturbed (multibody::PerturbUrdfInertials, from `seed`); the controller
@@ -37,12 +37,16 @@
 /// The exported "torque" stays the command as delivered (the hold's output): the disturbances
 /// are the plant's, not something the controller commands.
 
+#include <array>
 #include <cstdint>
 #include <string>
+#include <string_view>
+#include <utility>
 
 #include <Eigen/Core>
 
 #include "dac/diagrams/experiment_diagram.h"
+#include "dac/diagrams/robot_choice.h"
 #include "dac/systems/framework/diagram_builder.h"
 #include "dac/systems/framework/output_port.h"
 #include "dac/systems/multibody/robot_model.h"
@@ -51,8 +55,13 @@
 
 namespace dac::diagrams {
 
+/// The plant's forward dynamics; its names (in configs and messages) are kPlantDynamicsNames.
+enum class PlantDynamics { kNominal, kSimbody };
+inline constexpr std::array<std::pair<PlantDynamics, std::string_view>, 2> kPlantDynamicsNames{
+    {{PlantDynamics::kNominal, "nominal"}, {PlantDynamics::kSimbody, "simbody"}}};
+
 struct PlantConfig {
-  std::string dynamics = "nominal";    ///< "nominal" | "simbody"
+  PlantDynamics dynamics = PlantDynamics::kNominal;
   double mass_percent = 0.0;           ///< [0, 100)
   double com_offset_m = 0.0;           ///< ≥ 0 (m)
   double inertia_percent = 0.0;        ///< [0, 100)
@@ -84,9 +93,17 @@ multibody::RobotModel LoadPlantModel(const ArmConfig& arm, const PlantConfig& pl
                                      const multibody::RobotModel& nominal,
                                      const std::string& scenario);
 
-/// Throws std::invalid_argument when `robot` cannot be the plant `plant.dynamics` asks for
-/// ("simbody" with a MultibodyPlant: the RobotChoice was not made from the PlantConfig).
-void CheckPlantRobot(const PlantConfig& plant, const multibody::RobotSystem& robot,
+/// The robot block `plant.dynamics` asks for: RobotChoice::SimulatedPlant for kNominal,
+/// RobotChoice::SimbodyPlant (its "dynamics" output from the handed model's recursions: the
+/// controller's numbers come from RobotModel in every case, only the integrated physics is
+/// Simbody's) for kSimbody; a build without Simbody throws std::invalid_argument for kSimbody.
+/// The scenario hands it the plant's model, nominal or perturbed.
+RobotChoice PlantRobotChoice(const PlantConfig& plant);
+
+/// Throws std::invalid_argument, naming `scenario`'s 'plant.dynamics', when `choice` makes a
+/// robot of another kind than `plant.dynamics` asks for (kSimbody with a MultibodyPlant: the
+/// choice was not made by PlantRobotChoice).
+void CheckPlantRobot(const PlantConfig& plant, const RobotChoice& choice,
                      const std::string& scenario);
 
 /// The dynamics the controller reads: robot.dynamics, or, for a perturbed plant, the nominal

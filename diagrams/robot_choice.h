@@ -23,9 +23,17 @@
 
 namespace dac::diagrams {
 
+/// What a choice's block integrates, for the checks a scenario makes (no cast of the block).
+enum class RobotKind {
+  kMultibodyPlant,  ///< dac's own recursions (MultibodyPlant)
+  kSimbodyPlant,    ///< Simbody's forward dynamics (dac::simbody's SimbodyPlant)
+  kOther,           ///< anything else with the robot's ports, e.g. the arm itself (FriRobot)
+};
+
 struct RobotChoice {
   /// Shown in messages and the diagram (e.g. "simulated plant").
   std::string description;
+  RobotKind kind = RobotKind::kOther;
   /// Makes the robot block. The builder names it "robot".
   std::function<std::unique_ptr<multibody::RobotSystem>(const multibody::RobotModel& model,
                                                         const Eigen::VectorXd& initial_positions)>
@@ -34,6 +42,15 @@ struct RobotChoice {
   /// The simulated plant (MultibodyPlant) starting at rest at the scenario's initial positions.
   /// `options.initial_positions` is overwritten by the scenario's.
   static RobotChoice SimulatedPlant(multibody::MultibodyPlantOptions options = {});
+  /// What a SimbodyPlant's "dynamics" output reports: Simbody's own numbers, or the recursions
+  /// of the model it was made from (RobotModel) at Simbody's state.
+  enum class SimbodyDynamicsOutput { kSimbody, kModel };
+  /// dac::simbody's SimbodyPlant of the model handed to make(), at rest at the scenario's
+  /// initial positions. Throws std::invalid_argument in a build without Simbody
+  /// (DAC_WITH_SIMBODY=OFF; HasSimbody()).
+  static RobotChoice SimbodyPlant(SimbodyDynamicsOutput output = SimbodyDynamicsOutput::kSimbody);
+  /// Whether this build has SimbodyPlant (DAC_WITH_SIMBODY).
+  static bool HasSimbody();
 };
 
 /// Checks that `robot` drives `num_joints` joints (the scenario's model); throws

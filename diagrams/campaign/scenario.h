@@ -6,7 +6,7 @@
 /// example program, which then simulates the same run.
 ///
 /// The LWR scenario's robot is the example's: PlantRobotChoice of its plant section
-/// (dac/diagrams/experiments/plant_choice.h).
+/// (dac/diagrams/plant_effects.h).
 
 #include <string>
 #include <vector>

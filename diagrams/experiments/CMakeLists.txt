@@ -20,7 +20,7 @@ find_package(nlohmann_json REQUIRED)
 find_package(yaml-cpp REQUIRED)
 dac_add_library(experiments
   SOURCES config_io.cpp run_log.cpp run_summary.cpp output_files.cpp run_recorder.cpp
-          experiment_configs.cpp experiment_runner.cpp experiment_runs.cpp plant_choice.cpp
+          experiment_configs.cpp experiment_runner.cpp experiment_runs.cpp
           viewer_attachment.cpp ${CMAKE_CURRENT_BINARY_DIR}/plot_scripts.cpp
   DEPS Eigen3::Eigen nlohmann_json::nlohmann_json dac::diagrams dac::analysis
        dac::visualization dac::viewer_server dac::constraint_blocks
@@ -40,9 +40,3 @@ add_custom_command(
           ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
   COMMENT "Embedding the plotting scripts (plots/)"
   VERBATIM)
-# plant.dynamics = "simbody" (plant_choice.cpp): SimbodyPlant's header has no Simbody type, so
-# linking dac::simbody is enough (no C++17 / NDEBUG settings here).
-if(TARGET dac_simbody)
-  target_link_libraries(dac_experiments PUBLIC dac::simbody)
-  target_compile_definitions(dac_experiments PRIVATE DAC_EXPERIMENTS_WITH_SIMBODY=1)
-endif()

@@ -17,6 +17,8 @@
 /// (naming the type wanted and the one found), a value outside its physical range, a vector of
 /// the wrong size, a file that cannot be read or parsed (with the parser's line and column).
 
+#include <array>
+#include <cstddef>
 #include <filesystem>
 #include <functional>
 #include <limits>
@@ -24,6 +26,8 @@
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -85,6 +89,22 @@ class ConfigReader {
   void String(const std::string& key, std::string& value);
   /// One of `choices` (listed in the message otherwise).
   void Choice(const std::string& key, std::string& value, const std::vector<std::string>& choices);
+  /// An enum by name: `names` is the enum's one table of {value, name} (e.g.
+  /// diagrams::kPlantDynamicsNames); an unknown name is refused listing them.
+  template <class Enum, std::size_t N>
+  void Choice(const std::string& key, Enum& value,
+              const std::array<std::pair<Enum, std::string_view>, N>& names) {
+    std::string name;
+    std::vector<std::string> choices;
+    for (const auto& [v, n] : names) {
+      choices.emplace_back(n);
+      if (v == value) name = n;
+    }
+    Choice(key, name, choices);
+    for (const auto& [v, n] : names) {
+      if (n == name) value = v;
+    }
+  }
   /// A list of numbers; `size` ≥ 0 requires that many, kAnyLength any non-empty length,
   /// kAnyLengthOrEmpty also [] (an optional vector whose empty value means "the default", which
   /// is how ConfigWriter writes it).
@@ -135,6 +155,13 @@ class ConfigWriter {
   void String(const std::string& key, std::string& value) { node_[key] = value; }
   void Choice(const std::string& key, std::string& value, const std::vector<std::string>&) {
     node_[key] = value;
+  }
+  template <class Enum, std::size_t N>
+  void Choice(const std::string& key, Enum& value,
+              const std::array<std::pair<Enum, std::string_view>, N>& names) {
+    for (const auto& [v, n] : names) {
+      if (v == value) node_[key] = std::string(n);
+    }
   }
   void Vector(const std::string& key, Eigen::VectorXd& value, int = -1, Limits = {});
   void Vector3(const std::string& key, Eigen::Vector3d& value, Limits = {});

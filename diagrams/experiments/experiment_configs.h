@@ -250,7 +250,7 @@ void VisitControllerPeriod(V& v, double& period) {
 template <class V>
 void VisitPlant(V& v, diagrams::PlantConfig& p, double controller_period) {
   v.Section("plant", [&](V& s) {
-    s.Choice("dynamics", p.dynamics, {"nominal", "simbody"});
+    s.Choice("dynamics", p.dynamics, diagrams::kPlantDynamicsNames);
     s.Number("mass_percent", p.mass_percent, Limits{0.0, 100.0, false, true});
     s.Number("com_offset_m", p.com_offset_m, Limits::NonNegative());
     s.Number("inertia_percent", p.inertia_percent, Limits{0.0, 100.0, false, true});

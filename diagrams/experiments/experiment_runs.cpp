@@ -3,10 +3,10 @@
 #include <string>
 #include <utility>
 
-#include "dac/diagrams/experiments/plant_choice.h"
 #include "dac/diagrams/lwr_phantom.h"
 #include "dac/diagrams/planar_known_motion.h"
 #include "dac/diagrams/planar_unknown_motion.h"
+#include "dac/diagrams/plant_effects.h"
 
 namespace dac::experiments {
 
@@ -17,8 +17,8 @@ ExperimentRun MakeExperimentRun(const LwrPhantomExampleConfig& config) {
       .title = std::string("LWR 4+ on the moving phantom, ") +
                (predicted ? "predicted motion (eq. 15)" : "unpredicted motion (eq. 17)"),
       .kind = "lwr",
-      .experiment =
-          diagrams::BuildLwrPhantom(config.scenario, PlantRobotChoice(config.scenario.plant)),
+      .experiment = diagrams::BuildLwrPhantom(config.scenario,
+                                              diagrams::PlantRobotChoice(config.scenario.plant)),
       .run = config.run,
       .has_tracking = false,
       .has_settling = false,

@@ -28,8 +28,8 @@
 #include "dac/diagrams/campaign/campaign.h"
 #include "dac/diagrams/experiments/config_io.h"
 #include "dac/diagrams/experiments/experiment_configs.h"
-#include "dac/diagrams/experiments/plant_choice.h"
 #include "dac/diagrams/lwr_phantom.h"
+#include "dac/diagrams/plant_effects.h"
 #include "dac/systems/analysis/campaign/engine.h"
 #include "dac/systems/analysis/simulator.h"
 #include "dac/systems/analysis/simulator_config.h"
@@ -78,7 +78,7 @@ const std::vector<xp::LwrPhantomExampleConfig>& Configs() {
 
 void DirectRun(const xp::LwrPhantomExampleConfig& c) {
   auto experiment =
-      dac::diagrams::BuildLwrPhantom(c.scenario, xp::PlantRobotChoice(c.scenario.plant));
+      dac::diagrams::BuildLwrPhantom(c.scenario, dac::diagrams::PlantRobotChoice(c.scenario.plant));
   dac::systems::SimulatorConfig config = dac::systems::NonStiffConfig();
   config.relative_tolerance = c.run.relative_tolerance;
   dac::systems::Simulator simulator(*experiment.diagram, nullptr, config);

@@ -9,7 +9,7 @@
 //  - the config reader names the plant keys at fault;
 //  - run.integrator rk3 integrates friction and torque noise as Adams does, with fewer derivative
 //    evaluations, and the key takes only its listed names.
-#include "dac/diagrams/experiments/plant_choice.h"
+#include "dac/diagrams/plant_effects.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -50,7 +50,7 @@ const std::set<std::string> kScenarioBlocks = {
     "sensor", "controller", "torque_hold", "hand_path",    "hand_target", "hand"};
 
 diagrams::ExperimentDiagram Build(const diagrams::LwrPhantomConfig& c) {
-  return diagrams::BuildLwrPhantom(c, PlantRobotChoice(c.plant));
+  return diagrams::BuildLwrPhantom(c, diagrams::PlantRobotChoice(c.plant));
 }
 
 TEST(PlantConfig, DefaultBuildsTheScenarioUnchanged) {
@@ -92,7 +92,7 @@ TEST(PlantConfig, EachEffectAddsItsBlocksOnly) {
   EXPECT_EQ(perturbed.model.total_mass(),
             diagrams::BuildLwrPhantom(diagrams::LwrPhantomConfig::Default()).model.total_mass());
 
-  c.plant.dynamics = "simbody";
+  c.plant.dynamics = diagrams::PlantDynamics::kSimbody;
   const auto simbody = Build(c);
   const auto& splant =
       dynamic_cast<const simbody::SimbodyPlant&>(simbody.diagram->GetSubsystemByName("robot"));
@@ -109,11 +109,15 @@ TEST(PlantConfig, RejectsWhatOnlyTheWiringKnowsNamingTheKey) {
   EXPECT_THAT([&] { Build(c); },
               ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("'plant.period_jitter'")));
   c = diagrams::LwrPhantomConfig::Default();
-  c.plant.dynamics = "simbody";  // but the default RobotChoice: a MultibodyPlant
+  c.plant.dynamics =
+      diagrams::PlantDynamics::kSimbody;  // but the default RobotChoice: a MultibodyPlant
   EXPECT_THAT([&] { diagrams::BuildLwrPhantom(c); },
               ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("PlantRobotChoice")));
-  c.plant.dynamics = "bullet";
-  EXPECT_THAT([&] { PlantRobotChoice(c.plant); },
+  // A choice of the right kind passes the check; the wrong kind fails it, whatever its name.
+  EXPECT_NO_THROW(diagrams::CheckPlantRobot(c.plant, diagrams::PlantRobotChoice(c.plant), "s"));
+  diagrams::RobotChoice renamed = diagrams::RobotChoice::SimulatedPlant();
+  renamed.description = "Simbody plant (SimbodyPlant)";
+  EXPECT_THAT([&] { diagrams::CheckPlantRobot(c.plant, renamed, "s"); },
               ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("'plant.dynamics'")));
 }
 
@@ -127,7 +131,7 @@ TEST(PlantConfig, TheConfigFileNamesThePlantKeys) {
   const auto c = read(
       "plant:\n  dynamics: simbody\n  mass_percent: 10\n  coulomb_friction: 0.5\n"
       "  viscous_friction: [1, 1, 1, 1, 1, 1, 1]\n  period_jitter: 0.0002\n  seed: 9\n");
-  EXPECT_EQ(c.scenario.plant.dynamics, "simbody");
+  EXPECT_EQ(c.scenario.plant.dynamics, diagrams::PlantDynamics::kSimbody);
   EXPECT_EQ(c.scenario.plant.mass_percent, 10.0);
   EXPECT_EQ(c.scenario.plant.coulomb_friction, Eigen::VectorXd::Constant(1, 0.5));
   EXPECT_EQ(c.scenario.plant.viscous_friction.size(), 7);
@@ -137,6 +141,7 @@ TEST(PlantConfig, TheConfigFileNamesThePlantKeys) {
         << yaml;
   };
   fails("plant:\n  dynamics: ode\n", "'plant.dynamics'");
+  fails("plant:\n  dynamics: ode\n", "'nominal', 'simbody'");  // the names listed
   fails("plant:\n  mass_percent: 100\n", "'plant.mass_percent'");
   fails("plant:\n  torque_noise_sigma: -1\n", "'plant.torque_noise_sigma'");
   fails("plant:\n  period_jitter: 0.001\n", "'plant.period_jitter'");
@@ -148,7 +153,8 @@ TEST(PlantConfig, TheConfigFileNamesThePlantKeys) {
   const auto json = ConfigWriter::Write(d, [](auto& v, auto& x) { VisitFields(v, x); });
   const auto back = read(json.dump(), "json");
   EXPECT_EQ(back.scenario.plant.coulomb_friction, c.scenario.plant.coulomb_friction);
-  EXPECT_EQ(back.scenario.plant.dynamics, "simbody");
+  EXPECT_EQ(back.scenario.plant.dynamics, diagrams::PlantDynamics::kSimbody);
+  EXPECT_EQ(json.at("plant").at("dynamics"), "simbody");
 }
 
 // The first engage of the paper's run under `c`: first engage time, the smallest signed
@@ -198,7 +204,7 @@ constexpr double kDuration = 8.0;
 
 TEST(PlantEffectsRun, SimbodyDynamics) {
   auto c = diagrams::LwrPhantomConfig::Default();
-  c.plant.dynamics = "simbody";
+  c.plant.dynamics = diagrams::PlantDynamics::kSimbody;
   ExpectEngagesAndStaysOut(RunFirstEngage(c, kDuration), "simbody");
 }
 

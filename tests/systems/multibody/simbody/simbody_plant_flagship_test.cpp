@@ -16,7 +16,7 @@
 #include "dac/diagrams/experiments/experiment_runner.h"
 #include "dac/diagrams/experiments/experiment_runs.h"
 #include "dac/diagrams/lwr_phantom.h"
-#include "dac/diagrams/simbody_robot_choice.h"
+#include "dac/diagrams/robot_choice.h"
 
 namespace dac::experiments {
 namespace {
@@ -40,7 +40,7 @@ nlohmann::json RunFlagship(const diagrams::RobotChoice& robot, const std::string
 TEST(SimbodyPlantFlagship, SwitchTimesAndClearanceMatchTheDefaultPlant) {
   ASSERT_EQ(LwrPhantomExampleConfig::Default().run.duration, 30.0);
   const nlohmann::json own = RunFlagship(diagrams::RobotChoice::SimulatedPlant(), "multibody");
-  const nlohmann::json simbody = RunFlagship(diagrams::SimbodyRobot(), "simbody");
+  const nlohmann::json simbody = RunFlagship(diagrams::RobotChoice::SimbodyPlant(), "simbody");
 
   for (const char* key : {"engage_times_s", "disengage_times_s"}) {
     SCOPED_TRACE(key);
