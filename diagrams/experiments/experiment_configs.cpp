@@ -2,6 +2,26 @@
 
 namespace dac::experiments {
 
+systems::SimulatorConfig SimulatorConfigFor(RunIntegrator integrator, double relative_tolerance) {
+  systems::SimulatorConfig config = systems::NonStiffConfig();
+  config.relative_tolerance = relative_tolerance;
+  switch (integrator) {
+    case RunIntegrator::kAdams:
+      return config;
+    case RunIntegrator::kRk3:
+      config.explicit_rk_order = 3;
+      break;
+    case RunIntegrator::kRk4:
+      config.explicit_rk_order = 4;
+      break;
+    case RunIntegrator::kRk5:
+      config.explicit_rk_order = 5;
+      break;
+  }
+  config.integrator = systems::IntegratorScheme::kArkodeExplicitRk;
+  return config;
+}
+
 PlanarUnknownExampleConfig PlanarUnknownExampleConfig::Default() {
   PlanarUnknownExampleConfig c;
   c.run.duration = 15.0;

@@ -14,8 +14,11 @@
 ///              mass_percent, com_offset_m, inertia_percent, torque_noise_sigma,
 ///              coulomb_friction, friction_velocity, viscous_friction, period_jitter, seed
 
+#include <array>
 #include <cmath>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -24,8 +27,21 @@
 #include "dac/diagrams/lwr_phantom.h"
 #include "dac/diagrams/planar_known_motion.h"
 #include "dac/diagrams/planar_unknown_motion.h"
+#include "dac/systems/analysis/simulator_config.h"
 
 namespace dac::experiments {
+
+/// The integrator of a run; its names (in configs and messages) are kRunIntegratorNames.
+enum class RunIntegrator { kAdams, kRk3, kRk4, kRk5 };
+inline constexpr std::array<std::pair<RunIntegrator, std::string_view>, 4> kRunIntegratorNames{
+    {{RunIntegrator::kAdams, "adams"},
+     {RunIntegrator::kRk3, "rk3"},
+     {RunIntegrator::kRk4, "rk4"},
+     {RunIntegrator::kRk5, "rk5"}}};
+
+/// The Simulator's settings for `integrator` at `relative_tolerance`: NonStiffConfig (CVODE
+/// Adams, fixed point) or ARKODE explicit Runge–Kutta of the named order.
+systems::SimulatorConfig SimulatorConfigFor(RunIntegrator integrator, double relative_tolerance);
 
 /// How a run is simulated and logged (not part of the diagram).
 struct RunConfig {
@@ -41,7 +57,7 @@ struct RunConfig {
   /// millisecond transients that an order-1 restart of Adams at every 1 kHz tick resolves only
   /// with several small steps, while rk3 takes one step per tick: 2–3× fewer derivative
   /// evaluations there.
-  std::string integrator = "adams";
+  RunIntegrator integrator = RunIntegrator::kAdams;
   Eigen::VectorXd snapshot_times = Eigen::Vector2d(2.5, 7.5);  ///< s: instants of Figs. 2 / 4
   /// The box on which the field is evaluated for the snapshots' surface (counts[i] = 1: that
   /// coordinate is fixed at lower[i], e.g. z for the planar runs).
@@ -76,7 +92,7 @@ void VisitRun(V& v, RunConfig& r) {
     s.Number("duration", r.duration, Limits::Positive());
     s.Number("log_period", r.log_period, Limits::Positive());
     s.Number("relative_tolerance", r.relative_tolerance, Limits::OpenClosed(0.0, 0.1));
-    s.Choice("integrator", r.integrator, {"adams", "rk3", "rk4", "rk5"});
+    s.Choice("integrator", r.integrator, kRunIntegratorNames);
     s.Vector("snapshot_times", r.snapshot_times, kAnyLength, Limits::NonNegative());
     s.Section("grid", [&](V& g) {
       g.Vector3("lower", r.grid_lower);

@@ -176,12 +176,8 @@ SimulationResult SimulateExperiment(ExperimentRun run, const SimulateOptions& op
   const systems::Diagram& diagram = *result.diagram;
   if (options.built) options.built(diagram);
 
-  systems::SimulatorConfig sim_config = systems::NonStiffConfig();
-  sim_config.relative_tolerance = run.run.relative_tolerance;
-  if (run.run.integrator != "adams") {  // "rk<order>"
-    sim_config.integrator = systems::IntegratorScheme::kArkodeExplicitRk;
-    sim_config.explicit_rk_order = std::stoi(run.run.integrator.substr(2));
-  }
+  const systems::SimulatorConfig sim_config =
+      SimulatorConfigFor(run.run.integrator, run.run.relative_tolerance);
   systems::Simulator simulator(diagram, nullptr, sim_config);
   const auto& root = simulator.get_context();
   recorder->GetLog(root);  // sized at construction

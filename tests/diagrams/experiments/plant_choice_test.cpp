@@ -251,7 +251,7 @@ TEST(PlantEffectsRun, Rk3IntegratesFrictionAndNoiseLikeAdamsWithFewerEvaluations
   c.scenario.plant.seed = 3;
   nlohmann::json summary[2];
   for (int k = 0; k < 2; ++k) {
-    c.run.integrator = k == 0 ? "adams" : "rk3";
+    c.run.integrator = k == 0 ? RunIntegrator::kAdams : RunIntegrator::kRk3;
     SimulateOptions options;
     options.snapshots = false;
     summary[k] = SimulateExperiment(MakeExperimentRun(c), options).summary;
@@ -268,7 +268,11 @@ TEST(PlantEffectsRun, Rk3IntegratesFrictionAndNoiseLikeAdamsWithFewerEvaluations
                        [](auto& v, auto& x) { VisitFields(v, x); });
     return r;
   };
-  EXPECT_EQ(read("run:\n  integrator: rk5\n").run.integrator, "rk5");
+  EXPECT_EQ(read("run:\n  integrator: rk5\n").run.integrator, RunIntegrator::kRk5);
+  EXPECT_EQ(SimulatorConfigFor(RunIntegrator::kRk5, 1e-3).explicit_rk_order, 5);
+  EXPECT_EQ(SimulatorConfigFor(RunIntegrator::kRk4, 1e-3).integrator,
+            systems::IntegratorScheme::kArkodeExplicitRk);
+  EXPECT_EQ(SimulatorConfigFor(RunIntegrator::kAdams, 1e-4).relative_tolerance, 1e-4);
   EXPECT_THAT([&] { read("run:\n  integrator: euler\n"); },
               ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("'run.integrator'")));
 }
