@@ -25,10 +25,9 @@ std::string_view PackageFile(std::string_view uri) {
       return f->bytes;
     }
   }
-  std::string known;
-  for (const std::string& u : PackageUris()) known += (known.empty() ? "" : ", ") + u;
   throw std::invalid_argument("'" + std::string(uri) + "' is not a file of the dac package (" +
-                              known + ")");
+                              systems::EmbeddedFileNames(EmbeddedPackageFiles(), kPackagePrefix) +
+                              ")");
 }
 
 std::string ReadDataFile(const std::string& name) {

@@ -37,11 +37,8 @@ std::string_view PlotScript(const std::string& script) {
   if (const EmbeddedFile* f = systems::FindEmbeddedFile(EmbeddedPlotScripts(), script)) {
     return f->bytes;
   }
-  std::string known;
-  for (const EmbeddedFile& f : EmbeddedPlotScripts()) {
-    known += (known.empty() ? "" : ", ") + std::string(f.path);
-  }
-  throw std::invalid_argument("no plot script '" + script + "' (" + known + ")");
+  throw std::invalid_argument("no plot script '" + script + "' (" +
+                              systems::EmbeddedFileNames(EmbeddedPlotScripts()) + ")");
 }
 
 namespace {

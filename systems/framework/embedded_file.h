@@ -5,6 +5,7 @@
 /// reads nothing at run time from the source tree or from a path fixed when it was configured.
 
 #include <span>
+#include <string>
 #include <string_view>
 
 namespace dac::systems {
@@ -21,6 +22,18 @@ inline const EmbeddedFile* FindEmbeddedFile(std::span<const EmbeddedFile> files,
     if (f.path == path) return &f;
   }
   return nullptr;
+}
+
+/// The names of `files`, each after `prefix`, joined by ", " (for the message that refuses a
+/// name none of them has).
+inline std::string EmbeddedFileNames(std::span<const EmbeddedFile> files,
+                                     std::string_view prefix = {}) {
+  std::string names;
+  for (const EmbeddedFile& f : files) {
+    if (!names.empty()) names += ", ";
+    names.append(prefix).append(f.path);
+  }
+  return names;
 }
 
 }  // namespace dac::systems

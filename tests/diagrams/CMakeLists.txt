@@ -11,3 +11,5 @@ target_compile_definitions(test_surface_compensation PRIVATE DAC_SOURCE_DIR="${P
 
 add_subdirectory(experiments)
 add_subdirectory(campaign)
+# The package's embedded data files (package_data.h).
+dac_add_test(test_package_data SOURCES package_data_test.cpp LIBS dac::diagrams)
