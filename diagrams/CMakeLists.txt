@@ -15,7 +15,7 @@ dac_add_library(diagrams
     package_data.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/package_data_files.cpp
   DEPS dac::framework dac::primitives dac::multibody dac::constraints dac::constraint_blocks
-       dac::control dac::hardware dac::visualization)
+       dac::control dac::hardware)
 # RobotChoice::SimbodyPlant: with dac::simbody (DAC_WITH_SIMBODY; SimbodyPlant's header has no
 # Simbody type, so the link is enough).
 if(TARGET dac_simbody)

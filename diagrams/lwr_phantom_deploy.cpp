@@ -11,7 +11,6 @@
 #include "dac/systems/primitives/adder.h"
 #include "dac/systems/primitives/constant_vector_source.h"
 #include "dac/systems/primitives/zero_order_hold.h"
-#include "dac/systems/visualization/visualizer.h"
 
 namespace dac::diagrams {
 
@@ -74,7 +73,6 @@ struct DeployBlocks {
   const constraints::SurfaceMotionPredictor* predictor = nullptr;
   const hardware::SafetyMonitor* safety = nullptr;
   const control::HandsOnController* controller = nullptr;
-  const visualization::Visualizer* visualizer = nullptr;
 };
 
 // Where the markers come from: a given source (tests, replays; its cloud always fresh) or the
@@ -203,27 +201,12 @@ void AddSafety(DiagramBuilder* b, const LwrPhantomDeployConfig& c,
   b->ExportOutput(*command, "command");
 }
 
-// The browser viewer's tap; no operator force on the robot: zero.
-void AddViewer(DiagramBuilder* b, int n, double cycle, multibody::RobotSystem* robot,
-               const systems::OutputPortOf<constraints::ImplicitField>& field,
-               const systems::OutputPort& no_force, DeployBlocks* out) {
-  visualization::VisualizerOptions vo;
-  vo.publish_period = visualization::PublishPeriodForTick(1.0 / 30.0, cycle);
-  auto* viewer = b->AddNamedSystem<visualization::Visualizer>("viewer", n, vo);
-  b->Connect(robot->get_robot_state_output_port(), viewer->get_robot_state_input_port());
-  b->Connect(robot->get_tool_position_output_port(), viewer->get_tool_position_input_port());
-  b->Connect(field, viewer->get_field_input_port());
-  b->Connect(out->controller->get_mode_output_port(), viewer->get_engaged_input_port());
-  b->Connect(out->controller->get_level_set_output_port(), viewer->get_level_set_input_port());
-  b->Connect(no_force, viewer->get_user_force_input_port());
-  out->visualizer = viewer;
-}
-
 }  // namespace
 
 LwrPhantomDeployDiagram BuildLwrPhantomDeploy(const LwrPhantomDeployConfig& c,
                                               const RobotChoice* robot_choice,
-                                              std::unique_ptr<systems::System> given_markers) {
+                                              std::unique_ptr<systems::System> given_markers,
+                                              const DeployExtension& extend) {
   multibody::RobotModel model = LoadArm(c.arm, "lwr_phantom_deploy");
   const int n = model.num_joints();
   CheckSize(c.arm.initial_positions, n, "arm.initial_positions", true);
@@ -268,7 +251,7 @@ LwrPhantomDeployDiagram BuildLwrPhantomDeploy(const LwrPhantomDeployConfig& c,
   b.ExportOutput(field, "field");
   b.ExportOutput(out.safety->get_mode_output_port(), "safety_mode");
   b.ExportOutput(*markers.cloud_age, "cloud_age");
-  if (c.visualizer) AddViewer(&b, n, cycle, robot, field, no_force->get_output_port(), &out);
+  if (extend) extend(b, model);
 
   const double threshold = constraints::ImplicitField(c.field).threshold();
   return LwrPhantomDeployDiagram{b.Build("lwr_phantom_deploy"),
@@ -278,7 +261,6 @@ LwrPhantomDeployDiagram BuildLwrPhantomDeploy(const LwrPhantomDeployConfig& c,
                                  out.receiver,
                                  out.safety,
                                  out.controller,
-                                 out.visualizer,
                                  out.predictor};
 }
 

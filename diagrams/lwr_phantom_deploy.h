@@ -35,9 +35,10 @@
 /// config.torque_offset_input (added to the controller's torque before the safety monitor: a
 /// fault-injection hook for tests, e.g. a NaN).
 ///
-/// With config.visualizer the diagram also holds a visualization::Visualizer ("viewer":
-/// robot_state, tool_position, field, engaged, level_set, and a zero user_force; 30 Hz rounded to
-/// whole FRI cycles) whose channel a ViewerFeed thread, outside the real-time loop, reads.
+/// The browser viewer is attached from outside, through `extend` (called with the builder once
+/// every output above is exported, before Build): e.g. visualization::AddVisualizer on
+/// VisualizerSources::ExportedBy(builder) (robot_state, tool_position, field, engaged,
+/// level_set; a zero user_force), as experiments::ViewerAttachment does for dac_lwr_deploy.
 ///
 /// There is no true surface on the robot, so the diagram has no "true_field" (the deploy log's
 /// clearance is NaN) and no operator ("user_force" comes from the KRC's force estimate).
@@ -49,10 +50,6 @@
 #include "dac/hardware/fri/fri_robot.h"
 #include "dac/hardware/markers/marker_receiver.h"
 #include "dac/hardware/safety/safety_monitor.h"
-
-namespace dac::visualization {
-class Visualizer;
-}  // namespace dac::visualization
 
 namespace dac::diagrams {
 
@@ -75,7 +72,6 @@ struct LwrPhantomDeployConfig {
   CompensationConfig compensation;
   double max_cloud_age = 0.1;        ///< s: older markers → safe hold
   bool torque_offset_input = false;  ///< export "torque_offset" (fault injection)
-  bool visualizer = false;           ///< add the browser viewer's Visualizer
   /// Called by the safety monitor for each transition, from the real-time tick (must not block).
   std::function<void(const hardware::SafetyTransition&)> on_safety_transition;
 
@@ -92,7 +88,6 @@ struct LwrPhantomDeployDiagram {
   const hardware::MarkerReceiver* receiver = nullptr;  ///< null with given markers
   const hardware::SafetyMonitor* safety = nullptr;
   const control::HandsOnController* controller = nullptr;
-  const visualization::Visualizer* visualizer = nullptr;  ///< with config.visualizer
   /// The latency compensation's predictor (its status: frames, the compensated age), when on.
   const constraints::SurfaceMotionPredictor* predictor = nullptr;
 };
@@ -107,9 +102,13 @@ RobotChoice FriRobotChoice(const hardware::FriRobotConfig& config);
 /// `robot`: null = FriRobotChoice(config.fri). `markers`: null = the network (MarkerReceiver on
 /// config.marker_stream); else a system with an output "markers" (or, without one, output 0) of
 /// size 3M (M = the number of config.phantom.marker_offsets). Throws std::invalid_argument naming
-/// the config key at fault.
+/// the config key at fault. `extend`: blocks added from outside (the viewer), given the builder
+/// with every output exported and the robot's model.
+using DeployExtension =
+    std::function<void(systems::DiagramBuilder& builder, const multibody::RobotModel& model)>;
 LwrPhantomDeployDiagram BuildLwrPhantomDeploy(const LwrPhantomDeployConfig& config,
                                               const RobotChoice* robot = nullptr,
-                                              std::unique_ptr<systems::System> markers = nullptr);
+                                              std::unique_ptr<systems::System> markers = nullptr,
+                                              const DeployExtension& extend = {});
 
 }  // namespace dac::diagrams

@@ -244,10 +244,12 @@ ExperimentResult RunExperiment(ExperimentRun run, const ExperimentOptions& optio
             : visualization::PublishPeriodForTick(viewer_options.publish_period, controller_period);
   }
   PhaseTimer timer;
-  ViewerAttachment viewer(run.experiment.model, UrdfFromConfig(run.config), viewer_options);
+  ViewerAttachment viewer(UrdfFromConfig(run.config), viewer_options);
   SimulateOptions simulate_options;
-  simulate_options.extend = [&viewer](systems::DiagramBuilder& b, const systems::Diagram& e) {
-    viewer.Attach(b, e);
+  // The model is copied: `run` is moved into SimulateExperiment before the hook runs.
+  simulate_options.extend = [&viewer, model = run.experiment.model](systems::DiagramBuilder& b,
+                                                                    const systems::Diagram& e) {
+    viewer.Attach(b, visualization::VisualizerSources::Of(e), model);
   };
   // The diagram's picture (graphviz) is rendered while the run simulates: `dot` is a process of
   // its own (0.2 s of a 30 s flagship's 2 s), waited for after the other files are written.

@@ -8,7 +8,6 @@
 #include <stdexcept>
 #include <thread>
 
-#include "dac/systems/constraints/clearance_sensor.h"
 #include "dac/systems/visualization/robot_visuals.h"
 
 namespace dac::experiments {
@@ -53,10 +52,8 @@ vis::RobotVisuals LoadVisuals(const multibody::RobotModel& model, const std::str
 
 }  // namespace
 
-ViewerAttachment::ViewerAttachment(const multibody::RobotModel& model, const std::string& urdf,
-                                   ViewerAttachmentOptions options)
-    : model_(model),
-      urdf_(urdf),
+ViewerAttachment::ViewerAttachment(std::string urdf, ViewerAttachmentOptions options)
+    : urdf_(std::move(urdf)),
       options_(std::move(options)),
       recorder_(std::make_shared<vis::ReplayRecorder>()) {
   if (options_.port >= 0) {
@@ -74,34 +71,20 @@ ViewerAttachment::~ViewerAttachment() {
 }
 
 void ViewerAttachment::Attach(systems::DiagramBuilder& builder,
-                              const systems::Diagram& experiment) {
+                              const vis::VisualizerSources& sources,
+                              const multibody::RobotModel& model) {
+  if (feed_) throw std::logic_error("ViewerAttachment: the viewer is already attached");
   vis::VisualizerOptions vo;
   vo.publish_period = options_.publish_period;
   // Without a browser the clouds only go to the replay, which keeps one per cloud_period.
   if (!server_) vo.cloud_period = vis::ReplayRecorderOptions{}.cloud_period;
-  vo.with_clearance_input = experiment.HasOutputPort("true_field");
-  auto* viewer = builder.AddNamedSystem<vis::Visualizer>("viewer", model_.num_joints(), vo);
-  if (vo.with_clearance_input) {
-    // Evaluated only by the viewer's publishes: no event, no integrator stop of its own.
-    auto* clearance = builder.AddNamedSystem<constraints::ClearanceSensor>("viewer_clearance",
-                                                                           options_.surface_normal);
-    builder.Connect(experiment.GetOutputPort("true_field"), clearance->get_true_field_input_port());
-    builder.Connect(experiment.GetOutputPort("tool_position"),
-                    clearance->get_tool_position_input_port());
-    builder.Connect(clearance->get_clearance_output_port(), viewer->get_clearance_input_port());
-  }
-  builder.Connect(experiment.GetOutputPort("robot_state"), viewer->get_robot_state_input_port());
-  builder.Connect(experiment.GetOutputPort("tool_position"),
-                  viewer->get_tool_position_input_port());
-  builder.Connect(experiment.GetOutputPort("field"), viewer->get_field_input_port());
-  builder.Connect(experiment.GetOutputPort("engaged"), viewer->get_engaged_input_port());
-  builder.Connect(experiment.GetOutputPort("user_force"), viewer->get_user_force_input_port());
-  builder.Connect(experiment.GetOutputPort("level_set"), viewer->get_level_set_input_port());
-  Start(*viewer);
+  const vis::Visualizer& viewer =
+      vis::AddVisualizer(builder, sources, model.num_joints(), vo, options_.surface_normal);
+  Start(viewer, model);
 }
 
-void ViewerAttachment::Start(const visualization::Visualizer& viewer) {
-  if (feed_) throw std::logic_error("ViewerAttachment: the feed is already started");
+void ViewerAttachment::Start(const visualization::Visualizer& viewer,
+                             const multibody::RobotModel& model) {
   // Without a browser the clouds and surfaces only go to the replay, which keeps one per
   // cloud_period and surface_period: the feed sends no more than that.
   vis::ViewerFeedOptions fo;
@@ -114,8 +97,7 @@ void ViewerAttachment::Start(const visualization::Visualizer& viewer) {
     fo.surface_rate = 1.0 / vis::ReplayRecorderOptions{}.surface_period;
     fo.thread_nice = 0;
   }
-  feed_ =
-      std::make_unique<vis::ViewerFeed>(viewer.channel(), model_, LoadVisuals(model_, urdf_), fo);
+  feed_ = std::make_unique<vis::ViewerFeed>(viewer.channel(), model, LoadVisuals(model, urdf_), fo);
   feed_->AddSink(recorder_);
   if (server_) feed_->AddSink(server_);
   feed_->Start();

@@ -6,11 +6,14 @@
 /// thread with a ReplayRecorder (always) and, with --viewer, a ViewerServer (the URL is printed
 /// on stdout when it is up).
 ///
-///   Attach(builder, experiment)  adds and wires the Visualizer (before Build) and starts the
-///                                feed; with --viewer-wait, waits for a first browser
-///   Start(visualizer)            the same for a Visualizer already in a diagram
-///   Finish(out, name, title)     stops the feed, keeps the server up --viewer-keep s (prints a
-///                                browser's test report if one came), writes DIR/<name>.html
+///   Attach(builder, sources, model)   adds and wires the Visualizer (before Build) with
+///                                     visualization::AddVisualizer and starts the feed; with
+///                                     --viewer-wait, waits for a first browser. The sources:
+///                                     an experiment subsystem's outputs (simulation) or what the
+///                                     deploy builder exported (its extension hook)
+///   Finish(out, name, title)          stops the feed, keeps the server up --viewer-keep s
+///                                     (prints a browser's test report if one came), writes
+///                                     DIR/<name>.html
 ///
 /// The run is not paced: it goes at full speed while the browser watches (--viewer-keep keeps the
 /// last state on screen; the replay file plays the whole run at any speed).
@@ -26,6 +29,7 @@
 #include "dac/systems/framework/diagram.h"
 #include "dac/systems/framework/diagram_builder.h"
 #include "dac/systems/multibody/robot_model.h"
+#include "dac/systems/visualization/add_visualizer.h"
 #include "dac/systems/visualization/replay_recorder.h"
 #include "dac/systems/visualization/viewer_feed.h"
 #include "dac/systems/visualization/viewer_server.h"
@@ -53,18 +57,16 @@ class ViewerAttachment {
  public:
   /// `urdf`: the robot's file, for its visual geometry ("" or unreadable: links without visuals,
   /// and a warning in the scene). Starts the server (with options.port ≥ 0) and prints its URL.
-  ViewerAttachment(const multibody::RobotModel& model, const std::string& urdf,
-                   ViewerAttachmentOptions options);
+  ViewerAttachment(std::string urdf, ViewerAttachmentOptions options);
   ~ViewerAttachment();
   ViewerAttachment(const ViewerAttachment&) = delete;
   ViewerAttachment& operator=(const ViewerAttachment&) = delete;
 
-  /// Adds the Visualizer ("viewer") and connects the exported outputs of `experiment` by name,
-  /// with a ClearanceSensor ("viewer_clearance") on true_field and tool_position for its
-  /// clearance input when the experiment exports true_field. Then starts the feed.
-  void Attach(systems::DiagramBuilder& builder, const systems::Diagram& experiment);
-  /// Starts the feed on a Visualizer already in a diagram (e.g. the deployment's real-time one).
-  void Start(const visualization::Visualizer& viewer);
+  /// Adds the Visualizer ("viewer") on `sources` (visualization::AddVisualizer: a clearance when
+  /// they include a true_field, signed by options.surface_normal), then starts the feed of
+  /// `model`'s links. Once per attachment.
+  void Attach(systems::DiagramBuilder& builder, const visualization::VisualizerSources& sources,
+              const multibody::RobotModel& model);
 
   /// Stops the feed (every frame published), serves --viewer-keep s more, stops the server and
   /// writes the replay page DIR/<name>.html; returns its path.
@@ -76,7 +78,8 @@ class ViewerAttachment {
   const visualization::ViewerServer* server() const { return server_.get(); }
 
  private:
-  multibody::RobotModel model_;
+  void Start(const visualization::Visualizer& viewer, const multibody::RobotModel& model);
+
   std::string urdf_;
   ViewerAttachmentOptions options_;
   std::shared_ptr<visualization::ReplayRecorder> recorder_;

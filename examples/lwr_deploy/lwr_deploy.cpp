@@ -311,7 +311,6 @@ DeployExampleConfig LoadConfig(const DeployOptions& options) {
     dac::diagrams::SetCompensationModel(options.compensation, &sc.compensation);
   }
   sc.torque_offset_input = options.nan_at >= 0;
-  sc.visualizer = options.viewer_port >= 0;
   return config;
 }
 
@@ -893,16 +892,24 @@ int Run(int argc, char** argv) {
   std::filesystem::create_directories(options.out);
   DeployLogs logs(options.out);
   sc.on_safety_transition = logs.SafetyTransitionRecorder();
-  const dac::diagrams::LwrPhantomDeployDiagram deploy = dac::diagrams::BuildLwrPhantomDeploy(sc);
-  // The browser viewer: its feed thread reads the Visualizer's channel outside the tick.
+  // The browser viewer, attached from outside: its Visualizer publishes from the tick (30 Hz in
+  // whole FRI cycles), its feed thread reads the channel outside it.
   std::optional<xp::ViewerAttachment> viewer;
-  if (deploy.visualizer != nullptr) {
-    viewer.emplace(deploy.model, sc.arm.urdf,
-                   xp::ViewerAttachmentOptions{.port = options.viewer_port,
-                                               .host = options.viewer_host,
-                                               .keep_s = options.viewer_keep});
-    viewer->Start(*deploy.visualizer);
+  dac::diagrams::DeployExtension attach_viewer;
+  if (options.viewer_port >= 0) {
+    viewer.emplace(sc.arm.urdf, xp::ViewerAttachmentOptions{
+                                    .port = options.viewer_port,
+                                    .host = options.viewer_host,
+                                    .keep_s = options.viewer_keep,
+                                    .publish_period = dac::visualization::PublishPeriodForTick(
+                                        1.0 / 30.0, sc.fri.cycle)});
+    attach_viewer = [&viewer](dac::systems::DiagramBuilder& b,
+                              const dac::multibody::RobotModel& model) {
+      viewer->Attach(b, dac::visualization::VisualizerSources::ExportedBy(b), model);
+    };
   }
+  const dac::diagrams::LwrPhantomDeployDiagram deploy =
+      dac::diagrams::BuildLwrPhantomDeploy(sc, nullptr, nullptr, attach_viewer);
   std::vector<std::filesystem::path> files =
       WriteDiagramAndConfig(*deploy.diagram, config, options.out);
 

@@ -141,6 +141,14 @@ int DiagramBuilder::ExportOutput(const OutputPort& output, std::string name) {
   return static_cast<int>(exported_outputs_.size()) - 1;
 }
 
+const OutputPort* DiagramBuilder::FindExportedOutput(std::string_view name) const {
+  for (const auto& e : exported_outputs_) {
+    if (e.name == name)
+      return &systems_[static_cast<std::size_t>(e.subsystem)]->get_output_port(e.output);
+  }
+  return nullptr;
+}
+
 void DiagramBuilder::FixInput(const InputPort& input, const AbstractValue& value) {
   const char* fn = "DiagramBuilder::FixInput";
   const int d = IndexOf(input.get_system(), fn, input.description());

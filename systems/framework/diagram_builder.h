@@ -7,6 +7,7 @@
 
 #include <memory>
 #include <string>
+#include <string_view>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -57,6 +58,9 @@ class DiagramBuilder {
   void ConnectToExportedInput(int diagram_input, const InputPort& input);
   /// Makes `output` an output port of the diagram; returns the diagram port index.
   int ExportOutput(const OutputPort& output, std::string name = "");
+  /// The subsystem output exported as `name` so far, or null: what a function that extends a
+  /// diagram before Build (e.g. visualization::AddVisualizer) connects to.
+  const OutputPort* FindExportedOutput(std::string_view name) const;
 
   /// Gives an input a fixed value in every context of the built diagram.
   void FixInput(const InputPort& input, const AbstractValue& value);

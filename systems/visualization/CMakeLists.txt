@@ -1,13 +1,15 @@
 # dac::visualization — the viewer's core: the Visualizer block (copies a run's state into a
 # lock-free channel from the real-time tick), the ViewerFeed thread (link poses, the constraint
-# surface, JSON messages for sinks), the robot's URDF visuals and the level-surface extraction.
+# surface, JSON messages for sinks), AddVisualizer (the viewer attached to any diagram with the
+# scene's outputs), the robot's URDF visuals and the level-surface extraction.
 find_package(assimp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 
 dac_add_library(visualization
   SOURCES robot_visuals.cpp level_surface.cpp visualizer_channel.cpp visualizer.cpp
-          viewer_feed.cpp
-  DEPS Eigen3::Eigen dac::framework dac::constraints dac::multibody Threads::Threads
+          viewer_feed.cpp add_visualizer.cpp
+  DEPS Eigen3::Eigen dac::framework dac::constraints dac::constraint_blocks dac::primitives
+       dac::multibody Threads::Threads
   PRIVATE_DEPS ${urdfdom_LIBRARIES} assimp::assimp nlohmann_json::nlohmann_json)
 target_include_directories(dac_visualization SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
 

@@ -98,6 +98,20 @@ TEST(DiagramBuilder, FixedInputIsNotUnconnected) {
                         "needs size 2, was given size 3");
 }
 
+TEST(DiagramBuilder, AnExportedOutputIsFoundByItsNameBeforeBuild) {
+  DiagramBuilder builder;
+  auto* g = builder.AddNamedSystem<test::CountingGain>("g", 2, 5.0);
+  auto* h = builder.AddNamedSystem<test::CountingGain>("h", 2, 1.0);
+  builder.FixInput(g->get_input_port(0), Eigen::Vector2d(1, 2));
+  builder.Connect(g->get_output_port(0), h->get_input_port(0));
+  EXPECT_EQ(builder.FindExportedOutput("y"), nullptr);
+  builder.ExportOutput(g->get_output_port(0), "y");
+  builder.ExportOutput(h->get_output_port(0), "z");
+  EXPECT_EQ(builder.FindExportedOutput("y"), &g->get_output_port(0));
+  EXPECT_EQ(builder.FindExportedOutput("z"), &h->get_output_port(0));
+  EXPECT_EQ(builder.FindExportedOutput("g_y"), nullptr);
+}
+
 TEST(DiagramBuilder, DuplicateNamesAreRejected) {
   DiagramBuilder builder;
   builder.AddNamedSystem<test::CountingGain>("twin", 1);

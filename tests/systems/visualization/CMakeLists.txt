@@ -5,6 +5,7 @@ dac_add_test(test_level_surface SOURCES level_surface_test.cpp LIBS dac::visuali
 dac_add_test(test_robot_visuals SOURCES robot_visuals_test.cpp LIBS dac::visualization)
 dac_add_test(test_visualizer_channel SOURCES visualizer_channel_test.cpp LIBS dac::visualization)
 dac_add_test(test_visualizer SOURCES visualizer_test.cpp LIBS dac::visualization dac::analysis)
+dac_add_test(test_add_visualizer SOURCES add_visualizer_test.cpp LIBS dac::visualization dac::analysis)
 dac_add_test(test_viewer_feed SOURCES viewer_feed_test.cpp
              LIBS dac::visualization dac::analysis nlohmann_json::nlohmann_json)
 # Counts heap allocations (replaces operator new and malloc): a binary of its own, run by the
