@@ -27,6 +27,7 @@
 #include "dac/diagrams/robot_choice.h"
 #include "dac/systems/framework/diagram.h"
 #include "dac/systems/framework/diagram_builder.h"
+#include "dac/systems/framework/option_fields.h"
 #include "dac/systems/multibody/robot_model.h"
 
 namespace dac::diagrams {
@@ -87,6 +88,54 @@ struct PostureConfig {
   double kd = 10.0;
   Eigen::VectorXd target;  ///< q_des, size n; empty: zero
 };
+
+// The fields of the scenario-level structs above, their ranges and rules
+// (systems/framework/option_fields.h): one declaration for the config files and the checks.
+
+template <class V>
+void VisitFields(V& v, ArmConfig& a) {
+  using systems::Limits;
+  v.String("urdf", a.urdf);
+  v.Vector3("gravity", a.gravity);
+  v.Vector("initial_positions", a.initial_positions);
+  v.Vector("joint_damping", a.joint_damping, systems::kAnyLengthOrEmpty, Limits::NonNegative());
+  v.Vector("armature", a.armature, systems::kAnyLengthOrEmpty, Limits::NonNegative());
+}
+
+template <class V>
+void VisitFields(V& v, Sinusoid1& m) {
+  v.Number("amplitude", m.amplitude);
+  v.Number("frequency_hz", m.frequency_hz, systems::Limits::NonNegative());
+  v.Number("phase", m.phase);
+  v.Number("bias", m.bias);
+}
+
+template <class V>
+void VisitFields(V& v, Sinusoid3& m) {
+  v.Vector3("amplitude", m.amplitude);
+  v.Vector3("frequency_hz", m.frequency_hz, systems::Limits::NonNegative());
+  v.Vector3("phase", m.phase);
+  v.Vector3("bias", m.bias);
+}
+
+template <class V>
+void VisitFields(V& v, XTaskConfig& x) {
+  using systems::Limits;
+  v.Number("centre", x.centre);
+  v.Number("amplitude", x.amplitude);
+  v.Number("frequency_hz", x.frequency_hz, Limits::NonNegative());
+  v.Number("phase", x.phase);
+  v.Number("kp", x.kp, Limits::NonNegative());
+  v.Number("kd", x.kd, Limits::NonNegative());
+}
+
+template <class V>
+void VisitFields(V& v, PostureConfig& p) {
+  using systems::Limits;
+  v.Number("kp", p.kp, Limits::NonNegative());
+  v.Number("kd", p.kd, Limits::NonNegative());
+  v.Vector("target", p.target, systems::kAnyLengthOrEmpty);
+}
 
 /// Loads the arm's model (gravity from the config). Throws naming `scenario`.arm.urdf.
 /// Models are parsed once per (path, gravity, joint_damping, armature) and shared (RobotModel is

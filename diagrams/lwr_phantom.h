@@ -42,6 +42,7 @@
 #include "dac/systems/constraints/sampled_cloud_sensor.h"
 #include "dac/systems/control/hands_on_controller.h"
 #include "dac/systems/control/operator_hand_law.h"
+#include "dac/systems/framework/option_fields.h"
 
 namespace dac::diagrams {
 
@@ -53,6 +54,28 @@ struct HandConfig {
   control::OperatorHandLaw::Parameters spring{
       .stiffness = 500.0, .damping = 50.0, .max_force = 20.0};
 };
+
+/// The fields of HandConfig, their ranges and rules (option_fields.h): waypoints as [[t, x, y,
+/// z], ...], cubic, and the spring's stiffness, damping and max_force.
+template <class V>
+void VisitFields(V& v, HandConfig& h) {
+  Eigen::MatrixXd waypoints(4, static_cast<Eigen::Index>(h.times.size()));
+  for (Eigen::Index i = 0; i < waypoints.cols(); ++i) {
+    waypoints(0, i) = h.times[static_cast<std::size_t>(i)];
+    waypoints.block(1, i, 3, 1) = h.positions.col(i);
+  }
+  v.Matrix("waypoints", waypoints, 4);
+  v.Check(waypoints.cols() >= 2, "waypoints", "needs at least 2 waypoints [t, x, y, z]");
+  for (Eigen::Index i = 1; i < waypoints.cols(); ++i) {
+    v.Check(waypoints(0, i) > waypoints(0, i - 1), "waypoints",
+            "times must increase strictly (waypoint " + std::to_string(i) + ")");
+  }
+  h.times.clear();
+  for (Eigen::Index i = 0; i < waypoints.cols(); ++i) h.times.push_back(waypoints(0, i));
+  h.positions = waypoints.bottomRows(3);
+  v.Boolean("cubic", h.cubic);
+  VisitFields(v, h.spring);
+}
 
 struct LwrPhantomConfig {
   ArmConfig arm;  ///< lwr4plus.urdf, gravity (0, 0, −9.81)

@@ -22,16 +22,10 @@ PlanarKnownMotionConfig PlanarKnownMotionConfig::Default() {
 }
 
 PlanarScenarioConfig ToPlanarScenario(const PlanarKnownMotionConfig& c) {
-  return PlanarScenarioConfig{.arm = c.arm,
-                              .surface = KnownSurfaceMotion{.template_file = c.template_file,
-                                                            .marker_motion = c.marker_motion,
-                                                            .markers = c.markers},
-                              .field = c.field,
-                              .implicit_function = c.implicit_function,
-                              .x_task = c.x_task,
-                              .posture = c.posture,
-                              .hierarchy = c.hierarchy,
-                              .controller_period = c.controller_period};
+  PlanarScenarioConfig s;
+  static_cast<PlanarControllerConfig&>(s) = c;
+  s.surface = static_cast<const KnownSurfaceMotion&>(c);
+  return s;
 }
 
 ExperimentDiagram BuildPlanarKnownMotion(const PlanarKnownMotionConfig& c,

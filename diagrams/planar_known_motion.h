@@ -15,21 +15,9 @@
 
 namespace dac::diagrams {
 
-struct PlanarKnownMotionConfig {
-  ArmConfig arm;
-  /// Points of the surface at rest (a point-cloud file: .xyz/.ply/mesh), in the pose where the
-  /// marker is at marker_motion.bias. Default: package://dac/data/wave_template.xyz.
-  std::string template_file;
-  /// Each point moves as x_i(t) = p_i + marker(t) − marker.bias, marker(t) = a sin(2π f t + φ) + b.
-  Sinusoid3 marker_motion;
-  constraints::MarkerTemplateOptions markers;
-  constraints::ImplicitFieldOptions field;
-  control::ImplicitFunctionTaskLaw::Parameters implicit_function;  ///< eq. (15)
-  XTaskConfig x_task;
-  PostureConfig posture;
-  control::TaskHierarchyOptions hierarchy;
-  double controller_period = 1e-3;
-
+/// The family's arm and controller (planar_scenario.h) with a known surface motion:
+/// template_file (default package://dac/data/wave_template.xyz), marker_motion, markers.
+struct PlanarKnownMotionConfig : PlanarControllerConfig, KnownSurfaceMotion {
   static PlanarKnownMotionConfig Default();
 };
 

@@ -69,9 +69,9 @@ struct UnknownSurfaceMotion {
   CompensationConfig compensation;
 };
 
-struct PlanarScenarioConfig {
+/// What every scenario of the family has besides its surface: the arm and the controller.
+struct PlanarControllerConfig {
   ArmConfig arm;
-  std::variant<KnownSurfaceMotion, UnknownSurfaceMotion> surface;
   constraints::ImplicitFieldOptions field;
   /// eq. (15) or (17); use_feed_forward is set by the builder from `surface` (on for the known
   /// motion, off for the unknown one).
@@ -80,6 +80,10 @@ struct PlanarScenarioConfig {
   PostureConfig posture;
   control::TaskHierarchyOptions hierarchy;
   double controller_period = 1e-3;  ///< s: the torque's zero-order hold
+};
+
+struct PlanarScenarioConfig : PlanarControllerConfig {
+  std::variant<KnownSurfaceMotion, UnknownSurfaceMotion> surface;
 };
 
 /// Builds the diagram of the planar family. Throws std::invalid_argument naming the config key

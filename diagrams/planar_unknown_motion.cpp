@@ -34,17 +34,10 @@ PlanarUnknownMotionConfig PlanarUnknownMotionConfig::Default() {
 }
 
 PlanarScenarioConfig ToPlanarScenario(const PlanarUnknownMotionConfig& c) {
-  return PlanarScenarioConfig{.arm = c.arm,
-                              .surface = UnknownSurfaceMotion{.phantom = c.phantom,
-                                                              .actuator = c.actuator,
-                                                              .sensor = c.sensor,
-                                                              .compensation = c.compensation},
-                              .field = c.field,
-                              .implicit_function = c.implicit_function,
-                              .x_task = c.x_task,
-                              .posture = c.posture,
-                              .hierarchy = c.hierarchy,
-                              .controller_period = c.controller_period};
+  PlanarScenarioConfig s;
+  static_cast<PlanarControllerConfig&>(s) = c;
+  s.surface = static_cast<const UnknownSurfaceMotion&>(c);
+  return s;
 }
 
 ExperimentDiagram BuildPlanarUnknownMotion(const PlanarUnknownMotionConfig& c,

@@ -12,21 +12,10 @@
 
 namespace dac::diagrams {
 
-struct PlanarUnknownMotionConfig {
-  ArmConfig arm;                                  ///< planar3.urdf, gravity (0, −9.81, 0)
-  constraints::PhantomOptions phantom;            ///< the surface: a row of points, normal +y
-  Sinusoid1 actuator;                             ///< the phantom's actuator displacement (m)
-  constraints::SampledCloudSensorOptions sensor;  ///< 40 Hz
-  /// Latency compensation of the sampled surface: auto (on where sensor.latency > 0; the
-  /// paper's runs have none), off, or a model (planar_scenario.h).
-  CompensationConfig compensation;
-  constraints::ImplicitFieldOptions field;
-  control::ImplicitFunctionTaskLaw::Parameters implicit_function;  ///< eq. (17)
-  XTaskConfig x_task;
-  PostureConfig posture;
-  control::TaskHierarchyOptions hierarchy;
-  double controller_period = 1e-3;  ///< s: the torque's zero-order hold
-
+/// The family's arm and controller (planar_scenario.h: planar3.urdf, gravity (0, −9.81, 0))
+/// with a surface of unknown motion: phantom (a row of points, normal +y), actuator, sensor
+/// (40 Hz), compensation (auto: on where sensor.latency > 0; the paper's runs have none).
+struct PlanarUnknownMotionConfig : PlanarControllerConfig, UnknownSurfaceMotion {
   /// The scenario's defaults (the values the example runs with).
   static PlanarUnknownMotionConfig Default();
 };

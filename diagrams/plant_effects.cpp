@@ -26,23 +26,13 @@ bool AnyNonZero(const Eigen::VectorXd& v) { return v.size() > 0 && (v.array() !=
   throw std::invalid_argument(scenario + ": 'plant." + key + "' " + message);
 }
 
-void CheckRange(bool ok, const std::string& scenario, const std::string& key, double value,
-                const std::string& rule) {
-  if (!ok) Bad(scenario, key, "= " + std::to_string(value) + " must be " + rule);
-}
-
+// A per-joint key's size against the robot (its entries' range is VisitFields').
 void CheckJointValues(const Eigen::VectorXd& v, int n, const std::string& scenario,
                       const std::string& key) {
   try {
     PerJoint(v, n, key);
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(scenario + ": " + e.what());
-  }
-  for (Eigen::Index i = 0; i < v.size(); ++i) {
-    if (!(std::isfinite(v[i]) && v[i] >= 0.0)) {
-      Bad(scenario, key + "[" + std::to_string(i) + "]",
-          "= " + std::to_string(v[i]) + " must be finite and >= 0");
-    }
   }
 }
 
@@ -68,22 +58,17 @@ Eigen::VectorXd PerJoint(const Eigen::VectorXd& value, int n, const std::string&
 
 void CheckPlantConfig(const PlantConfig& p, int n, double controller_period,
                       const std::string& scenario) {
-  CheckRange(std::isfinite(p.mass_percent) && p.mass_percent >= 0.0 && p.mass_percent < 100.0,
-             scenario, "mass_percent", p.mass_percent, "in [0, 100) (the mass must stay > 0)");
-  CheckRange(
-      std::isfinite(p.inertia_percent) && p.inertia_percent >= 0.0 && p.inertia_percent < 100.0,
-      scenario, "inertia_percent", p.inertia_percent, "in [0, 100)");
-  CheckRange(std::isfinite(p.com_offset_m) && p.com_offset_m >= 0.0, scenario, "com_offset_m",
-             p.com_offset_m, "finite and >= 0");
+  // The ranges of VisitFields, named as config keys ("scenario: 'plant.mass_percent' = …").
+  systems::OptionChecker checker(scenario, "plant.", true);
+  PlantConfig fields = p;
+  VisitFields(checker, fields);
+  checker.Check(
+      p.period_jitter < controller_period, "period_jitter",
+      "= " + systems::FormatOptionNumber(p.period_jitter) + " must be below controller_period = " +
+          systems::FormatOptionNumber(controller_period) + " (the commands must arrive in order)");
   CheckJointValues(p.torque_noise_sigma, n, scenario, "torque_noise_sigma");
   CheckJointValues(p.coulomb_friction, n, scenario, "coulomb_friction");
   CheckJointValues(p.viscous_friction, n, scenario, "viscous_friction");
-  CheckRange(std::isfinite(p.friction_velocity) && p.friction_velocity > 0.0, scenario,
-             "friction_velocity", p.friction_velocity, "finite and > 0");
-  CheckRange(std::isfinite(p.period_jitter) && p.period_jitter >= 0.0 &&
-                 p.period_jitter < controller_period,
-             scenario, "period_jitter", p.period_jitter,
-             "in [0, controller_period = " + std::to_string(controller_period) + ")");
 }
 
 multibody::RobotModel LoadPlantModel(const ArmConfig& arm, const PlantConfig& plant,

@@ -48,6 +48,7 @@
 #include "dac/diagrams/experiment_diagram.h"
 #include "dac/diagrams/robot_choice.h"
 #include "dac/systems/framework/diagram_builder.h"
+#include "dac/systems/framework/option_fields.h"
 #include "dac/systems/framework/output_port.h"
 #include "dac/systems/multibody/robot_model.h"
 #include "dac/systems/multibody/robot_state.h"
@@ -77,6 +78,27 @@ struct PlantConfig {
   bool HasFriction() const;
   bool HasJitter() const;
 };
+
+/// The fields of PlantConfig and their ranges (option_fields.h); the per-joint keys take one
+/// number (every joint) or a list (one per joint). What only the wiring knows (the joint count,
+/// period_jitter below the controller period) is checked by CheckPlantConfig.
+template <class V>
+void VisitFields(V& v, PlantConfig& p) {
+  using systems::Limits;
+  v.Choice("dynamics", p.dynamics, kPlantDynamicsNames);
+  v.Number("mass_percent", p.mass_percent, Limits{0.0, 100.0, false, true});
+  v.Number("com_offset_m", p.com_offset_m, Limits::NonNegative());
+  v.Number("inertia_percent", p.inertia_percent, Limits{0.0, 100.0, false, true});
+  v.Vector("torque_noise_sigma", p.torque_noise_sigma, systems::kScalarOrAnyLengthOrEmpty,
+           Limits::NonNegative());
+  v.Vector("coulomb_friction", p.coulomb_friction, systems::kScalarOrAnyLengthOrEmpty,
+           Limits::NonNegative());
+  v.Number("friction_velocity", p.friction_velocity, Limits::Positive());
+  v.Vector("viscous_friction", p.viscous_friction, systems::kScalarOrAnyLengthOrEmpty,
+           Limits::NonNegative());
+  v.Number("period_jitter", p.period_jitter, Limits::NonNegative());
+  v.Integer("seed", p.seed);
+}
 
 /// A per-joint key as n values: empty → zeros, one value → n copies, n values → themselves.
 /// Throws std::invalid_argument naming `key` for any other size.

@@ -12,32 +12,49 @@ constraints::SurfaceMotionPredictorOptions DefaultSurfacePredictorOptions() {
   return o;
 }
 
+CompensationChoice CompensationChoiceOf(const CompensationConfig& config) {
+  if (config.mode == CompensationMode::kAuto) return CompensationChoice::kAuto;
+  if (config.mode == CompensationMode::kOff) return CompensationChoice::kOff;
+  return config.predictor.filter.model == constraints::MotionModel::kQuasiPeriodic
+             ? CompensationChoice::kQuasiPeriodic
+             : CompensationChoice::kConstantAcceleration;
+}
+
+void SetCompensationChoice(CompensationChoice choice, CompensationConfig* config) {
+  using constraints::MotionModel;
+  switch (choice) {
+    case CompensationChoice::kAuto:
+    case CompensationChoice::kOff:
+      config->mode =
+          choice == CompensationChoice::kAuto ? CompensationMode::kAuto : CompensationMode::kOff;
+      config->predictor.filter.model = MotionModel::kConstantAcceleration;
+      return;
+    case CompensationChoice::kConstantAcceleration:
+    case CompensationChoice::kQuasiPeriodic:
+      config->mode = CompensationMode::kOn;
+      config->predictor.filter.model = choice == CompensationChoice::kQuasiPeriodic
+                                           ? MotionModel::kQuasiPeriodic
+                                           : MotionModel::kConstantAcceleration;
+      return;
+  }
+  throw std::invalid_argument("SetCompensationChoice: not a CompensationChoice");
+}
+
 std::string CompensationModelName(const CompensationConfig& config) {
-  if (config.mode == CompensationMode::kAuto) return "auto";
-  if (config.mode == CompensationMode::kOff) return "off";
-  return std::string(constraints::ToString(config.predictor.filter.model));
+  const CompensationChoice choice = CompensationChoiceOf(config);
+  for (const auto& [c, name] : kCompensationChoiceNames) {
+    if (c == choice) return std::string(name);
+  }
+  return "unknown";
 }
 
 void SetCompensationModel(const std::string& name, CompensationConfig* config) {
-  using constraints::MotionModel;
-  for (const MotionModel model :
-       {MotionModel::kConstantAcceleration, MotionModel::kQuasiPeriodic}) {
-    if (name == constraints::ToString(model)) {
-      config->mode = CompensationMode::kOn;
-      config->predictor.filter.model = model;
-      return;
-    }
+  std::string names;
+  for (const auto& [choice, n] : kCompensationChoiceNames) {
+    if (n == name) return SetCompensationChoice(choice, config);
+    names += (names.empty() ? "" : ", ") + std::string(n);
   }
-  if (name == "auto") {
-    config->mode = CompensationMode::kAuto;
-    config->predictor.filter.model = constraints::MotionModel::kConstantAcceleration;
-    return;
-  }
-  if (name != "off") {
-    throw std::invalid_argument("compensation model '" + name +
-                                "' is not one of auto, off, constant_acceleration, quasi_periodic");
-  }
-  config->mode = CompensationMode::kOff;
+  throw std::invalid_argument("compensation model '" + name + "' is not one of " + names);
 }
 
 namespace {

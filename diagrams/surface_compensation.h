@@ -18,7 +18,10 @@
 /// The field then carries the prediction's rates (eq. 15's ∂f/∂t terms: the controller should
 /// use its feed-forward) and the margin's moving threshold (the zero set ≈ m further out).
 
+#include <array>
 #include <string>
+#include <string_view>
+#include <utility>
 
 #include <Eigen/Core>
 
@@ -29,6 +32,7 @@
 #include "dac/systems/constraints/surface_motion_predictor.h"
 #include "dac/systems/constraints/uncertainty_margin.h"
 #include "dac/systems/framework/diagram_builder.h"
+#include "dac/systems/framework/option_fields.h"
 
 namespace dac::diagrams {
 
@@ -58,10 +62,35 @@ struct CompensationConfig {
   double max_margin = 5e-4;  ///< M (m); bounded by the controller's disengage level
 };
 
-/// "auto", "off", or the model's name (constraints::ToString(MotionModel)) when on.
+/// The config's one key for both the mode and the predictor's model ("compensation.model"):
+/// auto and off keep the default model; a model's name switches the compensation on with it.
+enum class CompensationChoice { kAuto, kOff, kConstantAcceleration, kQuasiPeriodic };
+inline constexpr std::array<std::pair<CompensationChoice, std::string_view>, 4>
+    kCompensationChoiceNames{{{CompensationChoice::kAuto, "auto"},
+                              {CompensationChoice::kOff, "off"},
+                              {CompensationChoice::kConstantAcceleration, "constant_acceleration"},
+                              {CompensationChoice::kQuasiPeriodic, "quasi_periodic"}}};
+CompensationChoice CompensationChoiceOf(const CompensationConfig& config);
+void SetCompensationChoice(CompensationChoice choice, CompensationConfig* config);
+
+/// The choice's name (kCompensationChoiceNames).
 std::string CompensationModelName(const CompensationConfig& config);
 /// Sets the mode and the model from a name; throws std::invalid_argument listing the names.
 void SetCompensationModel(const std::string& name, CompensationConfig* config);
+
+/// The fields of CompensationConfig, their ranges (option_fields.h): model (the choice above),
+/// feed_forward, the predictor's fields in the same section, margin_gain, max_margin.
+template <class V>
+void VisitFields(V& v, CompensationConfig& c) {
+  using systems::Limits;
+  CompensationChoice choice = CompensationChoiceOf(c);
+  v.Choice("model", choice, kCompensationChoiceNames);
+  SetCompensationChoice(choice, &c);
+  v.Boolean("feed_forward", c.feed_forward);
+  VisitFields(v, c.predictor);
+  v.Number("margin_gain", c.margin_gain, Limits::NonNegative());
+  v.Number("max_margin", c.max_margin, Limits::Positive());
+}
 
 struct CompensatedField {
   constraints::SurfaceMotionPredictor* predictor = nullptr;

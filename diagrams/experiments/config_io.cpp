@@ -94,24 +94,6 @@ std::string Join(const std::set<std::string>& keys) {
 
 }  // namespace
 
-bool Limits::Contains(double x) const {
-  if (!std::isfinite(x)) return false;
-  if (lo_open ? !(x > lo) : !(x >= lo)) return false;
-  if (hi_open ? !(x < hi) : !(x <= hi)) return false;
-  return true;
-}
-
-std::string Limits::Describe() const {
-  const bool has_lo = std::isfinite(lo), has_hi = std::isfinite(hi);
-  if (has_lo && has_hi) {
-    return std::string("in ") + (lo_open ? "(" : "[") + Num(lo) + ", " + Num(hi) +
-           (hi_open ? ")" : "]");
-  }
-  if (has_lo) return std::string(lo_open ? "> " : ">= ") + Num(lo);
-  if (has_hi) return std::string(hi_open ? "< " : "<= ") + Num(hi);
-  return "finite";
-}
-
 ConfigTree ParseConfigText(const std::string& text, const std::string& format,
                            const std::string& source) {
   ConfigTree tree;

@@ -33,6 +33,8 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "dac/systems/framework/option_fields.h"
+
 namespace dac::experiments {
 
 class ConfigError : public std::invalid_argument {
@@ -40,21 +42,12 @@ class ConfigError : public std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
-/// The allowed range of a number: [lo, hi] with either end open or closed; always finite.
-struct Limits {
-  double lo = -std::numeric_limits<double>::infinity();
-  double hi = std::numeric_limits<double>::infinity();
-  bool lo_open = false;
-  bool hi_open = false;
-
-  static Limits Any() { return {}; }
-  static Limits Positive() { return {0.0, std::numeric_limits<double>::infinity(), true, false}; }
-  static Limits NonNegative() { return {0.0, std::numeric_limits<double>::infinity()}; }
-  static Limits Closed(double lo, double hi) { return {lo, hi, false, false}; }
-  static Limits OpenClosed(double lo, double hi) { return {lo, hi, true, false}; }
-  bool Contains(double x) const;
-  std::string Describe() const;  ///< e.g. "> 0", "in [0, 1]"
-};
+/// The fields' ranges and vector sizes: the options structs' own declarations
+/// (dac/systems/framework/option_fields.h), which these readers and writers visit.
+using systems::kAnyLength;
+using systems::kAnyLengthOrEmpty;
+using systems::kScalarOrAnyLengthOrEmpty;
+using systems::Limits;
 
 /// A parsed config file: its tree, and (for YAML) the line of each key path.
 struct ConfigTree {
@@ -70,12 +63,6 @@ ConfigTree LoadConfigTree(const std::filesystem::path& file);
 /// The same from text; `format` is "json" or "yaml".
 ConfigTree ParseConfigText(const std::string& text, const std::string& format,
                            const std::string& source);
-
-/// Vector sizes for ConfigReader::Vector besides an exact count.
-inline constexpr int kAnyLength = -1;
-inline constexpr int kAnyLengthOrEmpty = -2;
-/// kAnyLengthOrEmpty, or a single number (read as a one-entry vector).
-inline constexpr int kScalarOrAnyLengthOrEmpty = -3;
 
 /// Fills a config struct from a ConfigTree (see the header comment).
 class ConfigReader {

@@ -72,6 +72,7 @@
 #include <iterator>
 #include <limits>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -83,12 +84,15 @@
 #include "dac/diagrams/experiments/output_files.h"
 #include "dac/diagrams/experiments/run_log.h"
 #include "dac/diagrams/experiments/run_summary.h"
-#include "dac/diagrams/experiments/viewer_attachment.h"
 #include "dac/diagrams/lwr_phantom_deploy.h"
 #include "dac/hardware/markers/marker_key.h"
 #include "dac/hardware/realtime/csv_log_writer.h"
 #include "dac/hardware/realtime/realtime_executor.h"
 #include "dac/systems/framework/context.h"
+#if DAC_LWR_DEPLOY_WITH_VIEWER
+#include "dac/diagrams/experiments/viewer_attachment.h"
+#include "dac/systems/visualization/visualizer.h"
+#endif
 
 namespace {
 
@@ -105,28 +109,29 @@ struct DeployExampleConfig {
   dac::diagrams::LwrPhantomDeployConfig scenario = dac::diagrams::LwrPhantomDeployConfig::Default();
 };
 
+// The deploy's keys: the sections of lwr_phantom's that a deployment has (each its struct's
+// VisitFields), and the safety monitor's cloud age. The controller's mode is updated every FRI
+// cycle without witnesses (the builder's wiring), so those two keys are not among its own; the
+// levels' rule (f_disengage > f_engage) is the controller's, checked when it is built.
 template <class V>
 void VisitFields(V& v, DeployExampleConfig& c) {
   using xp::Limits;
   auto& s = c.scenario;
-  xp::VisitArm(v, s.arm);
-  xp::VisitPhantom(v, s.phantom);
-  v.Section("markers",
-            [&](V& m) { m.Number("hold_period", s.markers.hold_period, Limits::NonNegative()); });
-  xp::VisitField(v, s.field);
-  xp::VisitCompensation(v, s.compensation);
+  xp::VisitSection(v, "arm", s.arm);
+  xp::VisitSection(v, "phantom", s.phantom);
+  xp::VisitSection(v, "markers", s.markers);
+  xp::VisitSection(v, "field", s.field);
+  xp::VisitSection(v, "compensation", s.compensation);
   auto& o = s.controller;
   v.Section("controller", [&](V& k) {
     k.Number("f_engage", o.engage_level);
     k.Number("f_disengage", o.disengage_level);
-    k.Check(o.disengage_level > o.engage_level, "f_disengage", "must be greater than f_engage");
-    xp::VisitImplicitFunction(k, o.implicit_function);
+    xp::VisitSection(k, "implicit_function", o.implicit_function);
     k.Section("posture", [&](V& t) {
-      t.Number("kp", o.posture.kp, Limits::NonNegative());
-      t.Number("kd", o.posture.kd, Limits::NonNegative());
+      VisitFields(t, o.posture);
       t.Vector("target", o.posture_target, xp::kAnyLengthOrEmpty);
     });
-    xp::VisitHierarchy(k, o.hierarchy);
+    xp::VisitSection(k, "hierarchy", o.hierarchy);
   });
   v.Section("safety",
             [&](V& k) { k.Number("max_cloud_age", s.max_cloud_age, Limits::Positive()); });
@@ -401,10 +406,66 @@ struct Exposure {
   std::string fri, markers, viewer;
 };
 
+#if DAC_LWR_DEPLOY_WITH_VIEWER
+/// The browser viewer (--viewer), attached from outside the deploy diagram: its Visualizer
+/// publishes from the tick (30 Hz in whole FRI cycles), its feed thread reads the channel outside
+/// it; the replay page DIR/lwr_deploy.html at the end.
+class DeployViewer {
+ public:
+  DeployViewer(const DeployOptions& options, const dac::diagrams::LwrPhantomDeployConfig& sc) {
+    if (options.viewer_port < 0) return;
+    attachment_.emplace(sc.arm.urdf, xp::ViewerAttachmentOptions{
+                                         .port = options.viewer_port,
+                                         .host = options.viewer_host,
+                                         .keep_s = options.viewer_keep,
+                                         .publish_period = dac::visualization::PublishPeriodForTick(
+                                             1.0 / 30.0, sc.fri.cycle)});
+  }
+  /// The hook that adds it to the deploy diagram (empty without --viewer).
+  dac::diagrams::DeployExtension Extension() {
+    if (!attachment_) return {};
+    return [this](dac::systems::DiagramBuilder& b, const dac::multibody::RobotModel& model) {
+      attachment_->Attach(b, dac::visualization::VisualizerSources::ExportedBy(b), model);
+    };
+  }
+  /// Where a browser reaches it, for the exposure lines: "off", or the URL without its token.
+  std::string Exposure() const {
+    if (!attachment_ || attachment_->server() == nullptr) return "off";
+    const std::string url = attachment_->server()->url();
+    return url.substr(0, url.find('?')) +  // the token only in the "viewer:" line
+           (attachment_->server()->requires_token()
+                ? " (beyond loopback: every request needs the token of the viewer: URL)"
+                : " (loopback only)");
+  }
+  std::optional<std::filesystem::path> Finish(const std::filesystem::path& out) {
+    if (!attachment_) return std::nullopt;
+    return attachment_->Finish(out, "lwr_deploy", "LWR 4+ on the phantom (FRI)");
+  }
+
+ private:
+  std::optional<xp::ViewerAttachment> attachment_;
+};
+#else
+/// A build without the viewer (DAC_WITH_VIEWER=OFF): --viewer is refused.
+class DeployViewer {
+ public:
+  DeployViewer(const DeployOptions& options, const dac::diagrams::LwrPhantomDeployConfig&) {
+    if (options.viewer_port >= 0) {
+      throw std::invalid_argument(
+          "--viewer: this build of dac has no browser viewer (configured with "
+          "DAC_WITH_VIEWER=OFF)");
+    }
+  }
+  dac::diagrams::DeployExtension Extension() { return {}; }
+  std::string Exposure() const { return "off (built without the viewer)"; }
+  std::optional<std::filesystem::path> Finish(const std::filesystem::path&) { return std::nullopt; }
+};
+#endif
+
 Exposure DescribeExposure(const hw::RealtimeExecutor& executor,
                           const dac::diagrams::LwrPhantomDeployDiagram& deploy,
                           const dac::diagrams::LwrPhantomDeployConfig& sc,
-                          const DeployOptions& options, const xp::ViewerAttachment* viewer) {
+                          const DeployOptions& options, const DeployViewer& viewer) {
   const dac::systems::Context& root = executor.get_context();
   const hw::Endpoint fri = deploy.fri_robot->GetSession(root).local();
   const hw::Endpoint markers = deploy.receiver->GetSocket(root).local();
@@ -433,15 +494,7 @@ Exposure DescribeExposure(const hw::RealtimeExecutor& executor,
   if (sc.marker_stream.sender) {
     x.markers += "; only from " + sc.marker_stream.sender->ToString();
   }
-  if (viewer == nullptr || viewer->server() == nullptr) {
-    x.viewer = "off";
-  } else {
-    const std::string url = viewer->server()->url();
-    x.viewer = url.substr(0, url.find('?'));  // the token only in the "viewer:" line
-    x.viewer += viewer->server()->requires_token()
-                    ? " (beyond loopback: every request needs the token of the viewer: URL)"
-                    : " (loopback only)";
-  }
+  x.viewer = viewer.Exposure();
   return x;
 }
 
@@ -892,31 +945,15 @@ int Run(int argc, char** argv) {
   std::filesystem::create_directories(options.out);
   DeployLogs logs(options.out);
   sc.on_safety_transition = logs.SafetyTransitionRecorder();
-  // The browser viewer, attached from outside: its Visualizer publishes from the tick (30 Hz in
-  // whole FRI cycles), its feed thread reads the channel outside it.
-  std::optional<xp::ViewerAttachment> viewer;
-  dac::diagrams::DeployExtension attach_viewer;
-  if (options.viewer_port >= 0) {
-    viewer.emplace(sc.arm.urdf, xp::ViewerAttachmentOptions{
-                                    .port = options.viewer_port,
-                                    .host = options.viewer_host,
-                                    .keep_s = options.viewer_keep,
-                                    .publish_period = dac::visualization::PublishPeriodForTick(
-                                        1.0 / 30.0, sc.fri.cycle)});
-    attach_viewer = [&viewer](dac::systems::DiagramBuilder& b,
-                              const dac::multibody::RobotModel& model) {
-      viewer->Attach(b, dac::visualization::VisualizerSources::ExportedBy(b), model);
-    };
-  }
+  DeployViewer viewer(options, sc);
   const dac::diagrams::LwrPhantomDeployDiagram deploy =
-      dac::diagrams::BuildLwrPhantomDeploy(sc, nullptr, nullptr, attach_viewer);
+      dac::diagrams::BuildLwrPhantomDeploy(sc, nullptr, nullptr, viewer.Extension());
   std::vector<std::filesystem::path> files =
       WriteDiagramAndConfig(*deploy.diagram, config, options.out);
 
   hw::RealtimeExecutor executor(*deploy.diagram, nullptr, ExecutorConfig(options));
   const int offset_input = InitializeExecutor(&executor, deploy, sc, options);
-  const Exposure exposure =
-      DescribeExposure(executor, deploy, sc, options, viewer ? &*viewer : nullptr);
+  const Exposure exposure = DescribeExposure(executor, deploy, sc, options, viewer);
   PrintExposure(exposure);
   TickMonitor monitor(deploy, &executor, &logs, offset_input, options);
   executor.set_monitor([&monitor](const hw::TickInfo& info, const dac::systems::Context& root) {
@@ -930,8 +967,7 @@ int Run(int argc, char** argv) {
     ReturnKrcToMonitorMode(&executor, *deploy.fri_robot, &monitor);
   }
   Append(&files, logs.Close());
-  if (viewer)
-    files.push_back(viewer->Finish(options.out, "lwr_deploy", "LWR 4+ on the phantom (FRI)"));
+  if (const auto page = viewer.Finish(options.out)) files.push_back(*page);
 
   PrintStatistics(executor, deploy, logs);
   const json summary = Summarize(executor, deploy, sc, logs, outcome, monitor.fault_seen(),

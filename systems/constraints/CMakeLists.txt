@@ -16,7 +16,7 @@ dac_add_library(constraints
     blended_motion_predictor.cpp
     motion_predictor.cpp
     rigid_point_fit.cpp
-  DEPS Eigen3::Eigen nanoflann::nanoflann
+  DEPS Eigen3::Eigen nanoflann::nanoflann dac::framework
   PRIVATE_DEPS assimp::assimp)
 
 # dac_constraint_blocks — the systems-framework blocks on top of the math above (paper §III.A,

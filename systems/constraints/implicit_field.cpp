@@ -14,6 +14,7 @@ namespace dac::constraints {
 namespace {
 
 WendlandKernel MakeKernel(const ImplicitFieldOptions& o) {
+  systems::CheckOptionFields("ImplicitField", o);  // every range and rule of VisitFields
   try {
     return WendlandKernel(o.radius);
   } catch (const std::invalid_argument& e) {
@@ -152,12 +153,6 @@ ImplicitField::ImplicitField(PointCloud cloud, const ImplicitFieldOptions& optio
       kernel_(MakeKernel(options)),
       nominal_threshold_(MakeThreshold(kernel_, options)),
       threshold_(nominal_threshold_) {
-  if (!(std::isfinite(options.skin) && options.skin >= 0.0)) {
-    std::ostringstream msg;
-    msg << "ImplicitField: options.skin = " << options.skin
-        << " must be finite and >= 0 (a fraction of the radius; 0: off)";
-    throw std::invalid_argument(msg.str());
-  }
   switch (options.index) {
     case IndexKind::kHashGrid:
       index_.emplace<SpatialHashGrid>();

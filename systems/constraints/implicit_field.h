@@ -45,10 +45,13 @@
 /// O(N) (grid) or O(N log N) (k-d tree). NearestDistance is O(neighbours) near the cloud and at
 /// most O(N) far from it (see SpatialHashGrid::Nearest).
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <span>
+#include <string_view>
+#include <utility>
 #include <variant>
 
 #include <Eigen/Core>
@@ -58,10 +61,15 @@
 #include "dac/systems/constraints/point_cloud.h"
 #include "dac/systems/constraints/spatial_hash_grid.h"
 #include "dac/systems/constraints/wendland_kernel.h"
+#include "dac/systems/framework/option_fields.h"
 
 namespace dac::constraints {
 
 enum class IndexKind { kHashGrid, kKdTree, kBruteForce };
+inline constexpr std::array<std::pair<IndexKind, std::string_view>, 3> kIndexKindNames{
+    {{IndexKind::kHashGrid, "hash_grid"},
+     {IndexKind::kKdTree, "kd_tree"},
+     {IndexKind::kBruteForce, "brute_force"}}};
 
 struct ImplicitFieldOptions {
   double radius = 0.005;  ///< R, radius of effect of each point (m); > 0
@@ -76,6 +84,20 @@ struct ImplicitFieldOptions {
   /// candidates.
   double skin = 0.0;
 };
+
+/// The fields of ImplicitFieldOptions, their ranges and rules (systems/framework/option_fields.h).
+template <class V>
+void VisitFields(V& v, ImplicitFieldOptions& f) {
+  using systems::Limits;
+  v.Number("radius", f.radius, Limits::Positive());
+  v.Number("r_min", f.r_min, Limits::Positive());
+  v.Check(f.r_min < f.radius, "r_min",
+          "must be smaller than radius (" + systems::FormatOptionNumber(f.radius) + "), got " +
+              systems::FormatOptionNumber(f.r_min));
+  v.Integer("max_points", f.max_points);
+  v.Choice("index", f.index, kIndexKindNames);
+  v.Number("skin", f.skin, Limits::NonNegative());
+}
 
 /// Everything a query returns. Written in place by ImplicitField::Evaluate.
 struct FieldSample {

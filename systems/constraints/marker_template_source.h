@@ -61,6 +61,7 @@
 #include "dac/systems/constraints/point_cloud.h"
 #include "dac/systems/constraints/rigid_point_fit.h"
 #include "dac/systems/framework/leaf_system.h"
+#include "dac/systems/framework/option_fields.h"
 
 namespace dac::constraints {
 
@@ -71,6 +72,13 @@ struct MarkerTemplateOptions {
   /// eq. 15-16, needs ẍᵢ). Needs velocity_input, and M = 1 or M >= 3.
   bool acceleration_input = false;
 };
+
+/// The fields of MarkerTemplateOptions (option_fields.h); the two inputs are the scenario's
+/// wiring, not among them.
+template <class V>
+void VisitFields(V& v, MarkerTemplateOptions& o) {
+  v.Number("hold_period", o.hold_period, systems::Limits::NonNegative());
+}
 
 class MarkerTemplateSource final : public systems::LeafSystem {
  public:

@@ -23,52 +23,10 @@ constexpr int kMaxDim = 2 + 2 * kMaxHarmonics;  // the largest per-channel state
   throw std::invalid_argument(msg.str());
 }
 
-void RequireSigma(const char* option, double value) {
-  if (!(std::isfinite(value) && value > 0.0)) Reject(option, value, "must be finite and > 0");
-}
-
-void RequirePsd(const char* option, double value) {
-  if (!(std::isfinite(value) && value >= 0.0)) Reject(option, value, "must be finite and >= 0");
-}
-
-// Every option is checked, whichever the model: a set value that makes no sense is a mistake
-// even where the chosen model does not read it.
 const MotionPredictorOptions& Validated(int channels, const MotionPredictorOptions& o) {
   if (channels < 1) Reject("channels", channels, "must be >= 1");
-  if (o.model != MotionModel::kConstantAcceleration && o.model != MotionModel::kQuasiPeriodic) {
-    Reject("model", static_cast<double>(static_cast<int>(o.model)), "is not a MotionModel");
-  }
-  RequireSigma("measurement_sigma", o.measurement_sigma);
-  RequireSigma("initial_rate_sigma", o.initial_rate_sigma);
-  RequireSigma("initial_acceleration_sigma", o.initial_acceleration_sigma);
-  RequireSigma("frequency_sigma_hz", o.frequency_sigma_hz);
-  RequireSigma("initial_amplitude_sigma", o.initial_amplitude_sigma);
-  RequirePsd("jerk_psd", o.jerk_psd);
-  RequirePsd("bias_psd", o.bias_psd);
-  RequirePsd("frequency_psd", o.frequency_psd);
-  RequirePsd("amplitude_psd", o.amplitude_psd);
-  if (o.harmonics < 1 || o.harmonics > kMaxHarmonics) {
-    Reject("harmonics", o.harmonics, "must lie in [1, 4]");
-  }
-  if (!(std::isfinite(o.min_frequency_hz) && o.min_frequency_hz > 0.0)) {
-    Reject("min_frequency_hz", o.min_frequency_hz, "must be finite and > 0");
-  }
-  if (!(std::isfinite(o.max_frequency_hz) && o.max_frequency_hz >= o.min_frequency_hz)) {
-    std::ostringstream req;
-    req << "must be finite and >= min_frequency_hz = " << o.min_frequency_hz;
-    Reject("max_frequency_hz", o.max_frequency_hz, req.str().c_str());
-  }
-  if (!(o.initial_frequency_hz >= o.min_frequency_hz &&
-        o.initial_frequency_hz <= o.max_frequency_hz)) {
-    std::ostringstream req;
-    req << "must lie in [min_frequency_hz, max_frequency_hz] = [" << o.min_frequency_hz << ", "
-        << o.max_frequency_hz << "]";
-    Reject("initial_frequency_hz", o.initial_frequency_hz, req.str().c_str());
-  }
-  // +inf is allowed for both: never freeze the mean, never take a step back for a restart.
-  if (!(o.max_horizon > 0.0)) Reject("max_horizon", o.max_horizon, "must be > 0");
-  if (!(o.restart_after > 0.0)) Reject("restart_after", o.restart_after, "must be > 0");
-  return o;
+  systems::OptionChecker("MotionPredictor").Choice("model", o.model, kMotionModelNames);
+  return systems::CheckOptionFields("MotionPredictor", o);  // every range and rule of VisitFields
 }
 
 int StateSize(const MotionPredictorOptions& o) {

@@ -54,9 +54,12 @@
 #include <array>
 #include <cstdint>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
+
+#include "dac/systems/framework/option_fields.h"
 
 namespace dac::constraints {
 
@@ -64,6 +67,9 @@ enum class MotionModel {
   kConstantAcceleration,  ///< white-jerk Kalman filter on (y, ẏ, ÿ)
   kQuasiPeriodic,         ///< adaptive-frequency Fourier series (EKF)
 };
+inline constexpr std::array<std::pair<MotionModel, std::string_view>, 2> kMotionModelNames{
+    {{MotionModel::kConstantAcceleration, "constant_acceleration"},
+     {MotionModel::kQuasiPeriodic, "quasi_periodic"}}};
 std::string_view ToString(MotionModel model);
 
 struct MotionPredictorOptions {
@@ -87,6 +93,42 @@ struct MotionPredictorOptions {
   double max_horizon = 0.3;    ///< s; the mean is not extrapolated further than this
   double restart_after = 1.0;  ///< s; a capture time this far back means a restarted sender
 };
+
+/// The fields of MotionPredictorOptions, their ranges and rules (option_fields.h). Every option is
+/// checked, whichever the model: a set value that makes no sense is a mistake even where the
+/// chosen model does not read it. The model itself is not among them: whoever owns the
+/// predictor chooses it (the scenarios' compensation.model, which also switches it on or off);
+/// MotionPredictor checks it is one of kMotionModelNames.
+template <class V>
+void VisitFields(V& v, MotionPredictorOptions& o) {
+  using systems::Limits;
+  v.Number("measurement_sigma", o.measurement_sigma, Limits::Positive());
+  v.Number("jerk_psd", o.jerk_psd, Limits::NonNegative());
+  v.Number("initial_rate_sigma", o.initial_rate_sigma, Limits::Positive());
+  v.Number("initial_acceleration_sigma", o.initial_acceleration_sigma, Limits::Positive());
+  v.Integer("harmonics", o.harmonics, Limits::Closed(1, 4));
+  v.Number("initial_frequency_hz", o.initial_frequency_hz, Limits::Positive());
+  v.Number("frequency_sigma_hz", o.frequency_sigma_hz, Limits::Positive());
+  v.Number("min_frequency_hz", o.min_frequency_hz, Limits::Positive());
+  v.Number("max_frequency_hz", o.max_frequency_hz, Limits::Positive());
+  v.Check(o.max_frequency_hz >= o.min_frequency_hz, "max_frequency_hz",
+          "= " + systems::FormatOptionNumber(o.max_frequency_hz) +
+              " must be >= min_frequency_hz = " + systems::FormatOptionNumber(o.min_frequency_hz));
+  v.Check(
+      o.initial_frequency_hz >= o.min_frequency_hz && o.initial_frequency_hz <= o.max_frequency_hz,
+      "initial_frequency_hz",
+      "= " + systems::FormatOptionNumber(o.initial_frequency_hz) +
+          " must lie in [min_frequency_hz, max_frequency_hz] = [" +
+          systems::FormatOptionNumber(o.min_frequency_hz) + ", " +
+          systems::FormatOptionNumber(o.max_frequency_hz) + "]");
+  v.Number("initial_amplitude_sigma", o.initial_amplitude_sigma, Limits::Positive());
+  v.Number("bias_psd", o.bias_psd, Limits::NonNegative());
+  v.Number("frequency_psd", o.frequency_psd, Limits::NonNegative());
+  v.Number("amplitude_psd", o.amplitude_psd, Limits::NonNegative());
+  // +inf is allowed for both: never freeze the mean, never take a step back for a restart.
+  v.Number("max_horizon", o.max_horizon, Limits::PositiveOrInfinite());
+  v.Number("restart_after", o.restart_after, Limits::PositiveOrInfinite());
+}
 
 /// What Update did with a sample.
 enum class SampleVerdict {

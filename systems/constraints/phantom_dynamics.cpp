@@ -20,43 +20,13 @@ constexpr double kMaxPoints = 4e6;
   throw std::invalid_argument("PhantomDynamics: " + what);
 }
 
-void RequirePositive(const char* name, double value) {
-  if (!(std::isfinite(value) && value > 0.0)) {
-    std::ostringstream msg;
-    msg << "options." << name << " = " << value << " must be finite and > 0";
-    Bad(msg.str());
-  }
-}
-
 // Points per axis of a centred grid covering [−half, half].
 Eigen::Index GridCount(double half, double spacing) {
   return static_cast<Eigen::Index>(std::floor(2.0 * half / spacing + 1e-9)) + 1;
 }
 
 PhantomOptions Validated(const PhantomOptions& o) {
-  RequirePositive("natural_frequency", o.natural_frequency);
-  if (!(std::isfinite(o.damping_ratio) && o.damping_ratio >= 0.0)) {
-    std::ostringstream msg;
-    msg << "options.damping_ratio = " << o.damping_ratio << " must be finite and >= 0";
-    Bad(msg.str());
-  }
-  RequirePositive("half_width", o.half_width);
-  if (o.shape == PhantomShape::kRectangle) RequirePositive("half_length", o.half_length);
-  RequirePositive("spacing", o.spacing);
-  if (o.shape == PhantomShape::kDome) {
-    RequirePositive("dome_radius", o.dome_radius);
-    if (o.dome_radius < o.half_width) {
-      std::ostringstream msg;
-      msg << "options.dome_radius = " << o.dome_radius
-          << " is smaller than options.half_width = " << o.half_width
-          << " (the dome's base radius)";
-      Bad(msg.str());
-    }
-  } else if (o.shape != PhantomShape::kRectangle) {
-    std::ostringstream msg;
-    msg << "options.shape = " << static_cast<int>(o.shape) << " is not a PhantomShape";
-    Bad(msg.str());
-  }
+  systems::CheckOptionFields("PhantomDynamics", o);  // every range and rule of VisitFields
   const double nu = std::floor(2.0 * o.half_width / o.spacing) + 1.0;
   const double nv =
       o.shape == PhantomShape::kRectangle ? std::floor(2.0 * o.half_length / o.spacing) + 1.0 : nu;
@@ -65,42 +35,6 @@ PhantomOptions Validated(const PhantomOptions& o) {
     msg << "options.spacing = " << o.spacing << " gives " << nu << " x " << nv
         << " grid points, more than " << kMaxPoints;
     Bad(msg.str());
-  }
-  if (!(std::isfinite(o.rim_fraction) && o.rim_fraction >= 0.0 && o.rim_fraction <= 1.0)) {
-    std::ostringstream msg;
-    msg << "options.rim_fraction = " << o.rim_fraction << " is not in [0, 1]";
-    Bad(msg.str());
-  }
-  if (!o.centre.allFinite()) {
-    std::ostringstream msg;
-    msg << "options.centre = (" << o.centre.transpose() << ") is not finite";
-    Bad(msg.str());
-  }
-  if (!o.normal.allFinite() || o.normal.norm() < 1e-12) {
-    std::ostringstream msg;
-    msg << "options.normal = (" << o.normal.transpose() << ") is zero or not finite";
-    Bad(msg.str());
-  }
-  if (!std::isfinite(o.initial_displacement) || !std::isfinite(o.initial_velocity)) {
-    std::ostringstream msg;
-    msg << "options.initial_displacement = " << o.initial_displacement
-        << ", options.initial_velocity = " << o.initial_velocity << ": must be finite";
-    Bad(msg.str());
-  }
-  if (o.marker_offsets.empty()) Bad("options.marker_offsets is empty (need at least 1 marker)");
-  for (std::size_t k = 0; k < o.marker_offsets.size(); ++k) {
-    const Eigen::Vector2d& m = o.marker_offsets[k];
-    const double tol = 1e-12;
-    const bool inside = m.allFinite() && (o.shape == PhantomShape::kRectangle
-                                              ? std::abs(m.x()) <= o.half_width + tol &&
-                                                    std::abs(m.y()) <= o.half_length + tol
-                                              : m.norm() <= o.half_width + tol);
-    if (!inside) {
-      std::ostringstream msg;
-      msg << "options.marker_offsets[" << k << "] = (" << m.transpose()
-          << ") is not finite or lies outside the patch";
-      Bad(msg.str());
-    }
   }
   return o;
 }

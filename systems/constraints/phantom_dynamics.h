@@ -34,17 +34,24 @@
 /// [0, 1], a zero or non-finite normal, a non-finite centre, no markers, or a marker outside the
 /// patch.
 
+#include <array>
+#include <cmath>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "dac/systems/constraints/point_cloud.h"
 #include "dac/systems/framework/leaf_system.h"
+#include "dac/systems/framework/option_fields.h"
 
 namespace dac::constraints {
 
 enum class PhantomShape { kRectangle, kDome };
+inline constexpr std::array<std::pair<PhantomShape, std::string_view>, 2> kPhantomShapeNames{
+    {{PhantomShape::kRectangle, "rectangle"}, {PhantomShape::kDome, "dome"}}};
 
 struct PhantomOptions {
   double natural_frequency = 2.0 * 3.14159265358979323846 * 5.0;  ///< ω, rad/s
@@ -65,6 +72,45 @@ struct PhantomOptions {
   double initial_velocity = 0.0;      ///< ż(0), m/s
   std::string frame = "world";        ///< frame name given to the output cloud
 };
+
+/// The fields of PhantomOptions, their ranges and rules (systems/framework/option_fields.h).
+template <class V>
+void VisitFields(V& v, PhantomOptions& p) {
+  using systems::Limits;
+  v.Number("natural_frequency", p.natural_frequency, Limits::Positive());
+  v.Number("damping_ratio", p.damping_ratio, Limits::NonNegative());
+  v.Choice("shape", p.shape, kPhantomShapeNames);
+  v.Number("half_width", p.half_width, Limits::Positive());
+  v.Number("half_length", p.half_length, Limits::Positive());
+  v.Number("dome_radius", p.dome_radius, Limits::Positive());
+  v.Check(p.shape != PhantomShape::kDome || p.dome_radius >= p.half_width, "dome_radius",
+          "= " + systems::FormatOptionNumber(p.dome_radius) + " is smaller than half_width = " +
+              systems::FormatOptionNumber(p.half_width) + " (the dome's base radius)");
+  v.Number("spacing", p.spacing, Limits::Positive());
+  v.Number("rim_fraction", p.rim_fraction, Limits::Closed(0.0, 1.0));
+  v.Vector3("centre", p.centre);
+  v.Vector3("normal", p.normal);
+  v.Check(p.normal.norm() > 0.0, "normal", "must not be the zero vector");
+  Eigen::MatrixXd offsets(2, static_cast<Eigen::Index>(p.marker_offsets.size()));
+  for (std::size_t k = 0; k < p.marker_offsets.size(); ++k) {
+    offsets.col(static_cast<Eigen::Index>(k)) = p.marker_offsets[k];
+  }
+  v.Matrix("marker_offsets", offsets, 2);
+  p.marker_offsets.clear();
+  for (Eigen::Index k = 0; k < offsets.cols(); ++k) p.marker_offsets.emplace_back(offsets.col(k));
+  v.Check(!p.marker_offsets.empty(), "marker_offsets", "is empty (need at least 1 marker)");
+  for (std::size_t k = 0; k < p.marker_offsets.size(); ++k) {
+    const Eigen::Vector2d& m = p.marker_offsets[k];
+    const double tol = 1e-12;
+    v.Check(p.shape == PhantomShape::kRectangle
+                ? std::abs(m.x()) <= p.half_width + tol && std::abs(m.y()) <= p.half_length + tol
+                : m.norm() <= p.half_width + tol,
+            "marker_offsets[" + std::to_string(k) + "]", "lies outside the patch");
+  }
+  v.Number("initial_displacement", p.initial_displacement);
+  v.Number("initial_velocity", p.initial_velocity);
+  v.String("frame", p.frame);
+}
 
 class PhantomDynamics final : public systems::LeafSystem {
  public:

@@ -16,27 +16,8 @@ using systems::State;
 
 namespace {
 
-[[noreturn]] void Bad(const char* name, double value, const char* rule) {
-  std::ostringstream msg;
-  msg << "SampledCloudSensor: options." << name << " = " << value << " " << rule;
-  throw std::invalid_argument(msg.str());
-}
-
-void CheckProbability(const char* name, double p) {
-  if (!(std::isfinite(p) && p >= 0.0 && p <= 1.0)) Bad(name, p, "is not in [0, 1]");
-}
-
 SampledCloudSensorOptions Validated(const SampledCloudSensorOptions& o) {
-  if (!(std::isfinite(o.rate) && o.rate > 0.0)) Bad("rate", o.rate, "must be finite and > 0");
-  if (!(std::isfinite(o.offset) && o.offset >= 0.0))
-    Bad("offset", o.offset, "must be finite and >= 0");
-  if (!(std::isfinite(o.latency) && o.latency >= 0.0))
-    Bad("latency", o.latency, "must be finite and >= 0");
-  if (!(std::isfinite(o.noise_sigma) && o.noise_sigma >= 0.0))
-    Bad("noise_sigma", o.noise_sigma, "must be finite and >= 0");
-  CheckProbability("point_dropout", o.point_dropout);
-  CheckProbability("frame_dropout", o.frame_dropout);
-  return o;
+  return systems::CheckOptionFields("SampledCloudSensor", o);  // the ranges of VisitFields
 }
 
 // --- xoshiro256** (Blackman & Vigna), seeded by splitmix64 --------------------------------------

@@ -33,6 +33,7 @@
 
 #include "dac/systems/constraints/point_cloud.h"
 #include "dac/systems/framework/leaf_system.h"
+#include "dac/systems/framework/option_fields.h"
 
 namespace dac::constraints {
 
@@ -45,6 +46,19 @@ struct SampledCloudSensorOptions {
   double frame_dropout = 0.0;  ///< probability that a whole sample is lost
   std::uint64_t seed = 0;
 };
+
+/// The fields of SampledCloudSensorOptions and their ranges (systems/framework/option_fields.h).
+template <class V>
+void VisitFields(V& v, SampledCloudSensorOptions& o) {
+  using systems::Limits;
+  v.Number("rate", o.rate, Limits::Positive());
+  v.Number("offset", o.offset, Limits::NonNegative());
+  v.Number("latency", o.latency, Limits::NonNegative());
+  v.Number("noise_sigma", o.noise_sigma, Limits::NonNegative());
+  v.Number("point_dropout", o.point_dropout, Limits::Closed(0.0, 1.0));
+  v.Number("frame_dropout", o.frame_dropout, Limits::Closed(0.0, 1.0));
+  v.Integer("seed", o.seed);
+}
 
 /// The sensor's abstract state (public so tests and loggers can inspect it).
 struct SampledCloudSensorState {

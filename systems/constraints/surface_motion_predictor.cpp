@@ -35,18 +35,7 @@ double TemplateRadius(const Eigen::Matrix3Xd& centred) {
 
 const SurfaceMotionPredictorOptions& ValidatedPredictorTiming(
     const SurfaceMotionPredictorOptions& o, const char* owner) {
-  const auto bad = [owner](const char* name, double value, const char* rule) {
-    std::ostringstream msg;
-    msg << owner << ": options." << name << " = " << value << " " << rule;
-    throw std::invalid_argument(msg.str());
-  };
-  if (!(std::isfinite(o.update_period) && o.update_period > 0.0)) {
-    bad("update_period", o.update_period, "must be finite and > 0");
-  }
-  if (!(std::isfinite(o.max_future) && o.max_future >= 0.0)) {
-    bad("max_future", o.max_future, "must be finite and >= 0");
-  }
-  return o;
+  return systems::CheckOptionFields(owner, o);
 }
 
 bool PredictorFrameLog::Admit(const PointCloud& measured, double now, double max_future) {

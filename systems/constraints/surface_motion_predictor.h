@@ -59,6 +59,7 @@
 #include "dac/systems/constraints/point_cloud.h"
 #include "dac/systems/constraints/rigid_point_fit.h"
 #include "dac/systems/framework/leaf_system.h"
+#include "dac/systems/framework/option_fields.h"
 
 namespace dac::constraints {
 
@@ -73,9 +74,19 @@ struct SurfaceMotionPredictorOptions {
   double blend_time = 0.05;
 };
 
-/// Checks the options' timing (the filter and the blend are checked by their own classes):
-/// throws std::invalid_argument "<owner>: options.<key> = <value> ..." for an update_period
-/// ≤ 0 or a max_future < 0 (or either not finite). Returns o.
+/// The fields of SurfaceMotionPredictorOptions (option_fields.h): the filter's, in the same
+/// section (a config's compensation keys), then the predictor's timing.
+template <class V>
+void VisitFields(V& v, SurfaceMotionPredictorOptions& o) {
+  using systems::Limits;
+  VisitFields(v, o.filter);
+  v.Number("update_period", o.update_period, Limits::Positive());
+  v.Number("max_future", o.max_future, Limits::NonNegative());
+  v.Number("blend_time", o.blend_time, Limits::NonNegative());
+}
+
+/// Checks the options against VisitFields (the filter's fields and the timing): throws
+/// std::invalid_argument "<owner>: options.<key> = <value> ...". Returns o.
 const SurfaceMotionPredictorOptions& ValidatedPredictorTiming(
     const SurfaceMotionPredictorOptions& o, const char* owner);
 

@@ -19,9 +19,7 @@ constexpr double kReseedNorm = 1e-6;
 CartesianTangentTaskLaw::CartesianTangentTaskLaw(int num_joints, const Parameters& parameters)
     : n_(num_joints), parameters_(parameters) {
   internal::CheckJoints(kWho, num_joints);
-  internal::CheckGain(kWho, "kp", parameters.kp);
-  internal::CheckGain(kWho, "kd", parameters.kd);
-  internal::CheckPositive(kWho, "min_gradient_norm", parameters.min_gradient_norm);
+  systems::CheckOptionFields(kWho, parameters);  // the ranges of VisitFields
 }
 
 TaskSpec CartesianTangentTaskLaw::MakeTaskSpec(std::string name) const {

@@ -23,6 +23,7 @@
 #include "dac/systems/control/cartesian_target.h"
 #include "dac/systems/control/tangent_frame.h"
 #include "dac/systems/control/task_spec.h"
+#include "dac/systems/framework/option_fields.h"
 #include "dac/systems/multibody/robot_state.h"
 
 namespace dac::control {
@@ -58,5 +59,13 @@ class CartesianTangentTaskLaw {
   int n_;
   Parameters parameters_;
 };
+
+/// The fields of CartesianTangentTaskLaw::Parameters and their ranges (option_fields.h).
+template <class V>
+void VisitFields(V& v, CartesianTangentTaskLaw::Parameters& p) {
+  v.Number("kp", p.kp, systems::Limits::NonNegative());
+  v.Number("kd", p.kd, systems::Limits::NonNegative());
+  v.Number("min_gradient_norm", p.min_gradient_norm, systems::Limits::Positive());
+}
 
 }  // namespace dac::control

@@ -14,8 +14,7 @@ constexpr const char* kWho = "CartesianTaskLaw";
 CartesianTaskLaw::CartesianTaskLaw(int num_joints, const Parameters& parameters)
     : n_(num_joints), dimension_(0), parameters_(parameters) {
   internal::CheckJoints(kWho, num_joints);
-  internal::CheckGain(kWho, "kp", parameters.kp);
-  internal::CheckGain(kWho, "kd", parameters.kd);
+  systems::CheckOptionFields(kWho, parameters);  // the ranges of VisitFields
   for (bool a : parameters.axes) dimension_ += a ? 1 : 0;
   if (dimension_ == 0) {
     throw std::invalid_argument("CartesianTaskLaw: parameters.axes selects no axis");

@@ -16,6 +16,7 @@
 
 #include "dac/systems/control/cartesian_target.h"
 #include "dac/systems/control/task_spec.h"
+#include "dac/systems/framework/option_fields.h"
 #include "dac/systems/multibody/robot_state.h"
 
 namespace dac::control {
@@ -47,5 +48,13 @@ class CartesianTaskLaw {
   int dimension_;
   Parameters parameters_;
 };
+
+/// The fields of CartesianTaskLaw::Parameters and their ranges (option_fields.h); the axes are
+/// the scenario's wiring, not among them.
+template <class V>
+void VisitFields(V& v, CartesianTaskLaw::Parameters& p) {
+  v.Number("kp", p.kp, systems::Limits::NonNegative());
+  v.Number("kd", p.kd, systems::Limits::NonNegative());
+}
 
 }  // namespace dac::control

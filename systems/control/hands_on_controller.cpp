@@ -21,16 +21,7 @@ const HandsOnControllerOptions& Validated(int n, const HandsOnControllerOptions&
     throw std::invalid_argument(std::string(kWho) + ": num_joints must be >= 1, got " +
                                 std::to_string(n));
   }
-  if (!(o.mode_update_period >= 0.0) || !std::isfinite(o.mode_update_period)) {
-    throw std::invalid_argument(std::string(kWho) +
-                                ": mode_update_period must be finite and >= 0, got " +
-                                std::to_string(o.mode_update_period));
-  }
-  if (!o.use_witnesses && o.mode_update_period == 0.0) {
-    throw std::invalid_argument(std::string(kWho) +
-                                ": with use_witnesses false, mode_update_period must be > 0 "
-                                "(else the mode never changes)");
-  }
+  systems::CheckOptionFields(kWho, o);  // every range and rule of VisitFields
   if (o.posture_target.size() != 0 && o.posture_target.size() != n) {
     throw std::invalid_argument(std::string(kWho) + ": posture_target has size " +
                                 std::to_string(o.posture_target.size()) + ", expected 0 or " +

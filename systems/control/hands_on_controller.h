@@ -50,6 +50,7 @@
 #include "dac/systems/control/tangent_frame.h"
 #include "dac/systems/control/task_hierarchy.h"
 #include "dac/systems/framework/diagram.h"
+#include "dac/systems/framework/option_fields.h"
 #include "dac/systems/multibody/robot_state.h"
 
 namespace dac::control {
@@ -73,6 +74,30 @@ struct HandsOnControllerOptions {
   ConstraintMode initial_mode = ConstraintMode::kFree;
   TangentFrame initial_frame{.valid = true};  ///< n = z, t₁ = x, t₂ = y
 };
+
+/// The fields of HandsOnControllerOptions, their ranges and rules (option_fields.h): the levels
+/// as f_engage / f_disengage, the laws' sections, the posture target, the hierarchy and the mode
+/// update; the initial mode and frame are the run's start, not among them.
+template <class V>
+void VisitFields(V& v, HandsOnControllerOptions& o) {
+  v.Number("f_engage", o.engage_level);
+  v.Number("f_disengage", o.disengage_level);
+  v.Check(o.disengage_level > o.engage_level, "f_disengage",
+          "must be greater than f_engage (" + systems::FormatOptionNumber(o.engage_level) +
+              "), got " + systems::FormatOptionNumber(o.disengage_level));
+  v.Section("implicit_function", [&](V& s) { VisitFields(s, o.implicit_function); });
+  v.Section("cartesian", [&](V& s) { VisitFields(s, o.cartesian); });
+  v.Section("tangent", [&](V& s) { VisitFields(s, o.tangent); });
+  v.Section("posture", [&](V& s) {
+    VisitFields(s, o.posture);
+    s.Vector("target", o.posture_target, systems::kAnyLengthOrEmpty);
+  });
+  v.Section("hierarchy", [&](V& s) { VisitFields(s, o.hierarchy); });
+  v.Boolean("use_witnesses", o.use_witnesses);
+  v.Number("mode_update_period", o.mode_update_period, systems::Limits::NonNegative());
+  v.Check(o.use_witnesses || o.mode_update_period > 0.0, "mode_update_period",
+          "must be > 0 with use_witnesses false (else the mode never changes)");
+}
 
 class HandsOnController final : public systems::Diagram {
  public:

@@ -16,9 +16,7 @@ constexpr const char* kWho = "ImplicitFunctionTaskLaw";
 ImplicitFunctionTaskLaw::ImplicitFunctionTaskLaw(int num_joints, const Parameters& parameters)
     : n_(num_joints), parameters_(parameters) {
   internal::CheckJoints(kWho, num_joints);
-  internal::CheckGain(kWho, "kp", parameters.kp);
-  internal::CheckGain(kWho, "kd", parameters.kd);
-  internal::CheckPositive(kWho, "min_jacobian_norm", parameters.min_jacobian_norm);
+  systems::CheckOptionFields(kWho, parameters);  // the ranges of VisitFields
 }
 
 TaskSpec ImplicitFunctionTaskLaw::MakeTaskSpec(std::string name) const {

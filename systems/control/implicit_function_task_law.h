@@ -44,6 +44,7 @@
 
 #include "dac/systems/constraints/implicit_field.h"
 #include "dac/systems/control/task_spec.h"
+#include "dac/systems/framework/option_fields.h"
 #include "dac/systems/multibody/robot_state.h"
 
 namespace dac::control {
@@ -95,5 +96,17 @@ class ImplicitFunctionTaskLaw {
   int n_;
   Parameters parameters_;
 };
+
+/// The fields of ImplicitFunctionTaskLaw::Parameters and their ranges (option_fields.h).
+/// use_feed_forward is not among them: eq. (15) or (17) is the scenario's wiring (the builders
+/// set it from what the field knows of the surface's motion).
+template <class V>
+void VisitFields(V& v, ImplicitFunctionTaskLaw::Parameters& p) {
+  using systems::Limits;
+  v.Number("kp", p.kp, Limits::NonNegative());
+  v.Number("kd", p.kd, Limits::NonNegative());
+  v.Boolean("normalize_level", p.normalize_level);
+  v.Number("min_jacobian_norm", p.min_jacobian_norm, Limits::Positive());
+}
 
 }  // namespace dac::control

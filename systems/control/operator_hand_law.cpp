@@ -5,9 +5,7 @@
 namespace dac::control {
 
 OperatorHandLaw::OperatorHandLaw(const Parameters& parameters) : parameters_(parameters) {
-  internal::CheckGain("OperatorHandLaw", "stiffness", parameters.stiffness);
-  internal::CheckGain("OperatorHandLaw", "damping", parameters.damping);
-  internal::CheckPositive("OperatorHandLaw", "max_force", parameters.max_force);
+  systems::CheckOptionFields("OperatorHandLaw", parameters);  // the ranges of VisitFields
 }
 
 OperatorHandForce OperatorHandLaw::Compute(const Eigen::Vector3d& hand_position,

@@ -7,6 +7,8 @@
 
 #include <Eigen/Core>
 
+#include "dac/systems/framework/option_fields.h"
+
 namespace dac::control {
 
 struct OperatorHandForce {
@@ -38,5 +40,14 @@ class OperatorHandLaw {
  private:
   Parameters parameters_;
 };
+
+/// The fields of OperatorHandLaw::Parameters and their ranges (option_fields.h).
+template <class V>
+void VisitFields(V& v, OperatorHandLaw::Parameters& p) {
+  using systems::Limits;
+  v.Number("stiffness", p.stiffness, Limits::NonNegative());
+  v.Number("damping", p.damping, Limits::NonNegative());
+  v.Number("max_force", p.max_force, Limits::Positive());
+}
 
 }  // namespace dac::control

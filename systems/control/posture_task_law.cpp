@@ -15,8 +15,7 @@ constexpr const char* kWho = "PostureTaskLaw";
 PostureTaskLaw::PostureTaskLaw(int num_joints, const Parameters& parameters)
     : n_(num_joints), parameters_(parameters) {
   internal::CheckJoints(kWho, num_joints);
-  internal::CheckGain(kWho, "kp", parameters.kp);
-  internal::CheckGain(kWho, "kd", parameters.kd);
+  systems::CheckOptionFields(kWho, parameters);  // the ranges of VisitFields
 }
 
 TaskSpec PostureTaskLaw::MakeTaskSpec(std::string name) const {

@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 
 #include "dac/systems/control/task_spec.h"
+#include "dac/systems/framework/option_fields.h"
 #include "dac/systems/multibody/robot_state.h"
 
 namespace dac::control {
@@ -38,5 +39,12 @@ class PostureTaskLaw {
   int n_;
   Parameters parameters_;
 };
+
+/// The fields of PostureTaskLaw::Parameters and their ranges (option_fields.h).
+template <class V>
+void VisitFields(V& v, PostureTaskLaw::Parameters& p) {
+  v.Number("kp", p.kp, systems::Limits::NonNegative());
+  v.Number("kd", p.kd, systems::Limits::NonNegative());
+}
 
 }  // namespace dac::control

@@ -243,8 +243,7 @@ TaskHierarchySolver::TaskHierarchySolver(int num_joints, std::vector<int> task_d
                                   "] must be >= 1, got " + std::to_string(dims_[k]));
     }
   }
-  internal::CheckGain("TaskHierarchySolver", "options.singular_value_tolerance",
-                      options_.singular_value_tolerance);
+  systems::CheckOptionFields("TaskHierarchySolver", options_);  // the ranges of VisitFields
   constexpr int kMax = TaskHierarchyWorkspace::kMaxBasisSize;
   uses_basis_ = options_.factorization == HierarchyFactorization::kNullSpaceBasis && n_ <= kMax &&
                 std::all_of(dims_.begin(), dims_.end(), [](int m) { return m <= kMax; });

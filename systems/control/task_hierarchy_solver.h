@@ -58,11 +58,15 @@
 /// the null-space path is ~3.5x fewer instructions than the eigen path (~21k against ~75k,
 /// callgrind; BM_HierarchySolve/lwr against BM_HierarchySolveEigen/lwr).
 
+#include <array>
 #include <span>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "dac/systems/control/task_hierarchy_workspace.h"
 #include "dac/systems/control/task_spec.h"
+#include "dac/systems/framework/option_fields.h"
 #include "dac/systems/multibody/robot_state.h"
 
 namespace dac::control {
@@ -77,6 +81,13 @@ enum class HierarchyFactorization {
   kEigen,           ///< the reference: a symmetric eigendecomposition per level, every tick
 };
 
+inline constexpr std::array<std::pair<CompensationSpace, std::string_view>, 2>
+    kCompensationSpaceNames{
+        {{CompensationSpace::kJointSpace, "joint"}, {CompensationSpace::kTaskSpace, "task"}}};
+inline constexpr std::array<std::pair<HierarchyFactorization, std::string_view>, 2>
+    kHierarchyFactorizationNames{{{HierarchyFactorization::kNullSpaceBasis, "null_space_basis"},
+                                  {HierarchyFactorization::kEigen, "eigen"}}};
+
 struct TaskHierarchyOptions {
   bool compensate_gravity = true;
   bool compensate_coriolis = true;  ///< false reproduces the LWR run (§IV.B)
@@ -88,6 +99,17 @@ struct TaskHierarchyOptions {
   /// fills it.
   bool projected_jacobians = false;
 };
+
+/// The fields of TaskHierarchyOptions and their ranges (systems/framework/option_fields.h).
+template <class V>
+void VisitFields(V& v, TaskHierarchyOptions& h) {
+  v.Boolean("compensate_gravity", h.compensate_gravity);
+  v.Boolean("compensate_coriolis", h.compensate_coriolis);
+  v.Choice("compensation_space", h.compensation_space, kCompensationSpaceNames);
+  v.Number("singular_value_tolerance", h.singular_value_tolerance, systems::Limits::NonNegative());
+  v.Choice("factorization", h.factorization, kHierarchyFactorizationNames);
+  v.Boolean("projected_jacobians", h.projected_jacobians);
+}
 
 class TaskHierarchySolver {
  public:

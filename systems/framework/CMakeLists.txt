@@ -4,6 +4,7 @@ dac_add_library(framework
     dependency_ticket.cpp
     diagram.cpp
     diagram_builder.cpp
+    option_fields.cpp
     event.cpp
     event_engine.cpp
     input_port.cpp

@@ -66,7 +66,7 @@ TEST(BadConfig, PhysicallyMeaninglessValueIsRejectedNamingTheKey) {
   ExpectRejected({"dac_lwr_phantom", "c.json", R"({"sensor": {"frame_dropout": 1.5}})",
                   "sensor.frame_dropout", "in [0, 1]"});
   ExpectRejected({"dac_lwr_phantom", "c.json", R"({"field": {"r_min": 0.03}})", "field.r_min",
-                  "smaller than field.radius"});
+                  "smaller than radius"});
   // The sampled surface's compensation: a model it does not have, and points it cannot follow.
   ExpectRejected({"dac_planar_unknown", "c.yaml", "compensation:\n  model: kalman\n",
                   "compensation.model", "quasi_periodic"});

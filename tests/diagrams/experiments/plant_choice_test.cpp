@@ -144,7 +144,11 @@ TEST(PlantConfig, TheConfigFileNamesThePlantKeys) {
   fails("plant:\n  dynamics: ode\n", "'nominal', 'simbody'");  // the names listed
   fails("plant:\n  mass_percent: 100\n", "'plant.mass_percent'");
   fails("plant:\n  torque_noise_sigma: -1\n", "'plant.torque_noise_sigma'");
-  fails("plant:\n  period_jitter: 0.001\n", "'plant.period_jitter'");
+  // Its rule against the controller period (outside the plant's section) is checked once, when
+  // the scenario is built: the file's value is refused there, naming the key.
+  const auto jittery = read("plant:\n  period_jitter: 0.001\n");
+  EXPECT_THAT([&] { diagrams::BuildLwrPhantom(jittery.scenario); },
+              ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("'plant.period_jitter'")));
   fails("plant:\n  friction_velocity: 0\n", "'plant.friction_velocity'");
   fails("plant:\n  stiction: 1\n", "stiction");
   // The writer's dump reads back to the same plant.

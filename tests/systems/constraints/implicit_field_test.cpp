@@ -474,7 +474,7 @@ TEST(ImplicitField, RejectsBadRadiusAndRmin) {
   std::string m = ErrorOf([] { ImplicitField(PointCloud(), Options(0.0, 0.5)); });
   EXPECT_NE(m.find("options.radius"), std::string::npos) << m;
   m = ErrorOf([] { ImplicitField(PointCloud(), Options(-1.0, 0.5)); });
-  EXPECT_NE(m.find("R = -1"), std::string::npos) << m;
+  EXPECT_NE(m.find("options.radius = -1"), std::string::npos) << m;
   for (double r_min : {0.0, -0.1, 1.0, 1.5}) {
     m = ErrorOf([&] { ImplicitField(PointCloud(), Options(1.0, r_min)); });
     EXPECT_NE(m.find("options.r_min"), std::string::npos) << m;

@@ -586,7 +586,7 @@ TEST(MotionPredictor, RejectsInvalidOptions) {
     c.set(&o);
     EXPECT_THROW(MotionPredictor(1, o), std::invalid_argument) << c.expected;
     EXPECT_THAT(ThrowMessage([&] { MotionPredictor p(1, o); }),
-                HasSubstr("MotionPredictor: " + c.expected));
+                HasSubstr("MotionPredictor: options." + c.expected));
   }
   EXPECT_THAT(ThrowMessage([] { MotionPredictor p(0, MotionPredictorOptions{}); }),
               HasSubstr("MotionPredictor: channels = 0"));

@@ -552,11 +552,11 @@ TEST(HandsOnController, BadOptionsNameTheOption) {
   test::ExpectThrowNaming<std::invalid_argument>(
       [] { HandsOnController(0, HandsOnControllerOptions{}); }, {"num_joints"});
   test::ExpectThrowNaming<std::invalid_argument>([] { HandsOnController(7, Options(0.1, 0.1)); },
-                                                 {"disengage_level", "engage_level"});
+                                                 {"options.f_disengage", "f_engage"});
   test::ExpectThrowNaming<std::invalid_argument>([] { HandsOnController(7, Options(0.2, 0.1)); },
-                                                 {"disengage_level"});
+                                                 {"options.f_disengage"});
   test::ExpectThrowNaming<std::invalid_argument>(
-      [] { HandsOnController(7, Options(std::nan(""), 0.1)); }, {"engage_level"});
+      [] { HandsOnController(7, Options(std::nan(""), 0.1)); }, {"options.f_engage"});
   HandsOnControllerOptions o;
   o.mode_update_period = -1e-3;
   test::ExpectThrowNaming<std::invalid_argument>([&] { HandsOnController(7, o); },
@@ -574,23 +574,23 @@ TEST(HandsOnController, BadOptionsNameTheOption) {
                                                  {"posture_target", "3", "7"});
   o.posture_target = Eigen::VectorXd::Constant(7, std::nan(""));
   test::ExpectThrowNaming<std::invalid_argument>([&] { HandsOnController(7, o); },
-                                                 {"posture_target"});
+                                                 {"posture.target"});
   o = HandsOnControllerOptions{};
   o.implicit_function.kp = -1.0;
   test::ExpectThrowNaming<std::invalid_argument>([&] { HandsOnController(7, o); },
-                                                 {"ImplicitFunctionTaskLaw", "kp"});
+                                                 {"options.implicit_function.kp"});
   o = HandsOnControllerOptions{};
   o.tangent.kd = -1.0;
   test::ExpectThrowNaming<std::invalid_argument>([&] { HandsOnController(7, o); },
-                                                 {"CartesianTangentTaskLaw", "kd"});
+                                                 {"options.tangent.kd"});
   o = HandsOnControllerOptions{};
   o.cartesian.kp = std::nan("");
   test::ExpectThrowNaming<std::invalid_argument>([&] { HandsOnController(7, o); },
-                                                 {"CartesianTaskLaw", "kp"});
+                                                 {"options.cartesian.kp"});
   o = HandsOnControllerOptions{};
   o.posture.kd = -1.0;
   test::ExpectThrowNaming<std::invalid_argument>([&] { HandsOnController(7, o); },
-                                                 {"PostureTaskLaw", "kd"});
+                                                 {"options.posture.kd"});
   o = HandsOnControllerOptions{};
   o.hierarchy.singular_value_tolerance = -1.0;
   test::ExpectThrowNaming<std::invalid_argument>([&] { HandsOnController(7, o); },

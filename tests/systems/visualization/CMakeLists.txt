@@ -1,5 +1,9 @@
 # The viewer's core: the surface extraction and the URDF visuals (dac::visualization alone), the
 # Visualizer block and its channel under the Simulator, the feed's JSON messages.
+# Only in a build with the viewer (DAC_WITH_VIEWER).
+if(NOT TARGET dac_visualization)
+  return()
+endif()
 find_package(nlohmann_json REQUIRED)
 dac_add_test(test_level_surface SOURCES level_surface_test.cpp LIBS dac::visualization)
 dac_add_test(test_robot_visuals SOURCES robot_visuals_test.cpp LIBS dac::visualization)
