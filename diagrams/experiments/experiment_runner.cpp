@@ -6,11 +6,12 @@
 #include <fstream>
 #include <future>
 #include <iostream>
+#include <optional>
 #include <sstream>
+#include <stdexcept>
 
 #include "dac/diagrams/experiments/output_files.h"
 #include "dac/diagrams/experiments/run_recorder.h"
-#include "dac/diagrams/experiments/viewer_attachment.h"
 #include "dac/systems/analysis/simulator.h"
 #include "dac/systems/analysis/simulator_config.h"
 #include "dac/systems/constraints/implicit_field.h"
@@ -18,6 +19,10 @@
 #include "dac/systems/multibody/robot_state.h"
 #include "dac/systems/primitives/constant_vector_source.h"
 #include "dac/systems/visualization/replay_codec.h"
+#if DAC_EXPERIMENTS_WITH_VIEWER
+#include "dac/diagrams/experiments/viewer_attachment.h"
+#include "dac/systems/visualization/visualizer.h"
+#endif
 
 namespace dac::experiments {
 
@@ -216,6 +221,72 @@ SimulationResult SimulateExperiment(ExperimentRun run, const SimulateOptions& op
   return result;
 }
 
+namespace {
+
+#if DAC_EXPERIMENTS_WITH_VIEWER
+// The browser viewer of a run: the replay page always, the live server with --viewer. Its frames
+// fall on rows of the log (30 Hz rounded to whole log periods, 33 Hz at 10 ms) when those are
+// whole controller ticks, else on ticks: its publishes then add no integrator stop (the run's
+// figures are those of the run without a viewer), and at a log row the clearance it shows reuses
+// the true field the recorder evaluated (the fine true surface is re-indexed as it moves).
+class RunViewer {
+ public:
+  RunViewer(const ExperimentRun& run, const ExperimentOptions& options)
+      : model_(run.experiment.model),
+        attachment_(UrdfFromConfig(run.config), Options(run, options)) {}
+
+  void AttachThrough(SimulateOptions* simulate) {
+    simulate->extend = [this](systems::DiagramBuilder& b, const systems::Diagram& e) {
+      attachment_.Attach(b, visualization::VisualizerSources::Of(e), model_);
+    };
+  }
+  std::optional<std::filesystem::path> Finish(const std::filesystem::path& out,
+                                              const std::string& name, const std::string& title) {
+    return attachment_.Finish(out, name, title);
+  }
+
+ private:
+  static ViewerAttachmentOptions Options(const ExperimentRun& run,
+                                         const ExperimentOptions& options) {
+    ViewerAttachmentOptions o = ViewerOptionsFrom(options);
+    o.surface_normal = run.experiment.surface_normal;
+    const auto tick = run.config.find("controller_period");
+    if (tick == run.config.end() || !tick->is_number()) return o;
+    const double controller_period = tick->get<double>();
+    const double on_log_rows =
+        visualization::PublishPeriodForTick(o.publish_period, run.run.log_period);
+    const double ticks = on_log_rows / controller_period;
+    o.publish_period =
+        std::abs(ticks - std::round(ticks)) < 1e-9 * ticks
+            ? on_log_rows
+            : visualization::PublishPeriodForTick(o.publish_period, controller_period);
+    return o;
+  }
+
+  multibody::RobotModel model_;  // a copy: the run is moved into SimulateExperiment
+  ViewerAttachment attachment_;
+};
+#else
+// A build without the viewer (DAC_WITH_VIEWER=OFF): no replay page, and --viewer is refused.
+class RunViewer {
+ public:
+  RunViewer(const ExperimentRun&, const ExperimentOptions& options) {
+    if (options.viewer_port >= 0) {
+      throw std::invalid_argument(
+          "--viewer: this build of dac has no browser viewer (configured with "
+          "DAC_WITH_VIEWER=OFF)");
+    }
+  }
+  void AttachThrough(SimulateOptions*) {}
+  std::optional<std::filesystem::path> Finish(const std::filesystem::path&, const std::string&,
+                                              const std::string&) {
+    return std::nullopt;
+  }
+};
+#endif
+
+}  // namespace
+
 ExperimentResult RunExperiment(ExperimentRun run, const ExperimentOptions& options) {
   namespace fs = std::filesystem;
   const fs::path out = options.out;
@@ -225,32 +296,10 @@ ExperimentResult RunExperiment(ExperimentRun run, const ExperimentOptions& optio
   const double f_engage = run.f_engage, f_disengage = run.f_disengage;
   const json config = run.config;
 
-  // The browser viewer: the replay page always, the live server with --viewer. Its frames fall
-  // on rows of the log (30 Hz rounded to whole log periods, 33 Hz at 10 ms) when those are whole
-  // controller ticks, else on ticks: its publishes then add no integrator stop (the run's figures
-  // are those of the run without a viewer), and at a log row the clearance it shows reuses the
-  // true field the recorder evaluated (the fine true surface is re-indexed as it moves).
-  ViewerAttachmentOptions viewer_options = ViewerOptionsFrom(options);
-  viewer_options.surface_normal = run.experiment.surface_normal;
-  if (const auto tick = run.config.find("controller_period");
-      tick != run.config.end() && tick->is_number()) {
-    const double controller_period = tick->get<double>();
-    const double on_log_rows =
-        visualization::PublishPeriodForTick(viewer_options.publish_period, run.run.log_period);
-    const double ticks = on_log_rows / controller_period;
-    viewer_options.publish_period =
-        std::abs(ticks - std::round(ticks)) < 1e-9 * ticks
-            ? on_log_rows
-            : visualization::PublishPeriodForTick(viewer_options.publish_period, controller_period);
-  }
   PhaseTimer timer;
-  ViewerAttachment viewer(UrdfFromConfig(run.config), viewer_options);
+  RunViewer viewer(run, options);
   SimulateOptions simulate_options;
-  // The model is copied: `run` is moved into SimulateExperiment before the hook runs.
-  simulate_options.extend = [&viewer, model = run.experiment.model](systems::DiagramBuilder& b,
-                                                                    const systems::Diagram& e) {
-    viewer.Attach(b, visualization::VisualizerSources::Of(e), model);
-  };
+  viewer.AttachThrough(&simulate_options);
   // The diagram's picture (graphviz) is rendered while the run simulates: `dot` is a process of
   // its own (0.2 s of a 30 s flagship's 2 s), waited for after the other files are written.
   std::future<DiagramFiles> diagram_files;
@@ -259,7 +308,7 @@ ExperimentResult RunExperiment(ExperimentRun run, const ExperimentOptions& optio
   };
   const SimulationResult sim = SimulateExperiment(std::move(run), simulate_options);
   timer.Lap("build_and_simulate_s");
-  const fs::path replay_page = viewer.Finish(out, name, title);
+  const std::optional<fs::path> replay_page = viewer.Finish(out, name, title);
   timer.Lap("replay_s");
 
   ExperimentResult result;
@@ -286,7 +335,7 @@ ExperimentResult RunExperiment(ExperimentRun run, const ExperimentOptions& optio
   const fs::path config_path = out / (name + ".config.json");
   WriteJson(config, config_path.string());
   result.files.push_back(config_path);
-  result.files.push_back(replay_page);
+  if (replay_page) result.files.push_back(*replay_page);
   timer.Lap("log_and_summary_s");
   const DiagramFiles drawn = diagram_files.get();  // rethrows graphviz's error
   result.files.push_back(drawn.dot);

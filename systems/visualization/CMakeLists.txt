@@ -2,6 +2,15 @@
 # lock-free channel from the real-time tick), the ViewerFeed thread (link poses, the constraint
 # surface, JSON messages for sinks), AddVisualizer (the viewer attached to any diagram with the
 # scene's outputs), the robot's URDF visuals and the level-surface extraction.
+# dac::replay_codec — the replay's binary arrays (quantised, delta-coded, deflated, base64):
+# zlib only, built with or without the viewer (the runs' snapshots.json uses it too).
+find_package(ZLIB REQUIRED)
+dac_add_library(replay_codec SOURCES replay_codec.cpp PRIVATE_DEPS ZLIB::ZLIB)
+
+# The rest is the viewer, an optional component (DAC_WITH_VIEWER).
+if(NOT DAC_WITH_VIEWER)
+  return()
+endif()
 find_package(assimp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 

@@ -18,7 +18,6 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(DAC_HTTPLIB REQUIRED cpp-httplib>=0.11)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
-find_package(ZLIB REQUIRED)  # the replay file's payload (replay_codec.cpp)
 
 # The page files as C++ text (regenerated when they change): web/ and three.js (internal/web_assets.h).
 set(_web ${CMAKE_CURRENT_SOURCE_DIR}/web)
@@ -37,8 +36,7 @@ add_custom_command(
   VERBATIM)
 
 dac_add_library(viewer_server
-  SOURCES viewer_page.cpp viewer_server.cpp replay_codec.cpp replay_recorder.cpp ${_assets}
-  DEPS Threads::Threads
-  PRIVATE_DEPS cpp-httplib $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> ${DAC_SODIUM_LIBRARY}
-               ZLIB::ZLIB)
+  SOURCES viewer_page.cpp viewer_server.cpp replay_recorder.cpp ${_assets}
+  DEPS Threads::Threads dac::replay_codec
+  PRIVATE_DEPS cpp-httplib $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> ${DAC_SODIUM_LIBRARY})
 target_compile_definitions(dac_viewer_server PRIVATE ${DAC_HTTPLIB_CFLAGS_OTHER})

@@ -1,3 +1,6 @@
+if(NOT TARGET dac_visualization)
+  return()
+endif()
 # The Visualizer's cost in the real-time tick: a 1 kHz LWR control diagram (RobotDynamicsEvaluator,
 # MetaballField, HandsOnController, a hold on the torque) under the RealtimeExecutor with and
 # without the Visualizer (the baseline in the same binary), the publish alone with its per-publish

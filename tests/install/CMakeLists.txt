@@ -51,7 +51,7 @@ add_test(NAME install.DownstreamProjectBuildsAndRuns
                  -DWORK_DIR=${_work}/downstream -DGENERATOR=${CMAKE_GENERATOR}
                  "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}" "-DLINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
                  -DPROJECT_DIR=${PROJECT_SOURCE_DIR} -DSTRACE=${DAC_STRACE}
-                 -DTHREE_JS_DIR=${DAC_THREE_JS_DIR}
+                 -DTHREE_JS_DIR=${DAC_THREE_JS_DIR} -DWITH_VIEWER=${DAC_WITH_VIEWER}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/run_downstream.cmake)
 set_tests_properties(install.DownstreamProjectBuildsAndRuns PROPERTIES
                      FIXTURES_REQUIRED dac_install TIMEOUT 600 LABELS install)

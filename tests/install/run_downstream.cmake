@@ -33,8 +33,12 @@ set(_trace ${WORK_DIR}/experiment.strace)
 step(${CMAKE_COMMAND} -E env PWD=${WORK_DIR} ${STRACE} -f -qq -s 4096 -e trace=open,openat,execve,stat,newfstatat,access -o ${_trace}
      ${WORK_DIR}/build/downstream_experiment ${_out})
 message(STATUS "downstream_experiment: ${step_output}")
-foreach(_file planar_known.csv planar_known.summary.json planar_known_level_set.png
-              planar_known_diagram.png planar_known.html)
+set(_written planar_known.csv planar_known.summary.json planar_known_level_set.png
+             planar_known_diagram.png)
+if(WITH_VIEWER)
+  list(APPEND _written planar_known.html)  # the replay page: only a build with the viewer
+endif()
+foreach(_file ${_written})
   if(NOT EXISTS ${_out}/${_file})
     message(FATAL_ERROR "downstream_experiment did not write ${_out}/${_file}")
   endif()
