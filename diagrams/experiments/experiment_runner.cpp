@@ -285,6 +285,47 @@ class RunViewer {
 };
 #endif
 
+// DIR/<name>.snapshots.json, the field's snapshots that plot_experiment.py draws; returns its
+// path.
+std::filesystem::path WriteSnapshots(const std::filesystem::path& out, const std::string& name,
+                                     const std::string& kind, double threshold,
+                                     const json& snapshots) {
+  json file = json::object();
+  file["name"] = name;
+  file["kind"] = kind;
+  file["threshold"] = threshold;
+  file["snapshots"] = snapshots;
+  const std::filesystem::path path = out / (name + ".snapshots.json");
+  std::ofstream f(path);
+  f << file.dump() << '\n';
+  if (!f) throw std::runtime_error("cannot write '" + path.string() + "'");
+  return path;
+}
+
+struct PlotInputs {
+  std::filesystem::path csv, snapshots;
+  std::string prefix, kind, title;
+  double threshold = 0.0, f_engage = 0.0, f_disengage = 0.0;
+  bool has_snapshots = false;  ///< a snapshot instant fell within the run
+};
+
+// The run's plots (plot_experiment.py); returns the pictures it draws.
+std::vector<std::filesystem::path> PlotRun(const PlotInputs& p) {
+  std::vector<std::string> args = {
+      "--csv",   p.csv.string(), "--snapshots", p.snapshots.string(),
+      "--out",   p.prefix,       "--kind",      p.kind,
+      "--title", p.title,        "--threshold", std::to_string(p.threshold)};
+  if (std::isfinite(p.f_engage)) {
+    args.insert(args.end(), {"--f-engage", std::to_string(p.f_engage), "--f-disengage",
+                             std::to_string(p.f_disengage)});
+  }
+  RunPlotScript("plot_experiment.py", args);
+  std::vector<std::filesystem::path> pictures = {p.prefix + "_level_set.png", p.prefix + "_x.png"};
+  if (p.has_snapshots) pictures.emplace_back(p.prefix + "_snapshots.png");
+  if (p.kind == "lwr") pictures.emplace_back(p.prefix + "_user_force.png");
+  return pictures;
+}
+
 }  // namespace
 
 ExperimentResult RunExperiment(ExperimentRun run, const ExperimentOptions& options) {
@@ -320,17 +361,7 @@ ExperimentResult RunExperiment(ExperimentRun run, const ExperimentOptions& optio
 
   result.summary = sim.summary;
 
-  json snapshot_file = json::object();
-  snapshot_file["name"] = name;
-  snapshot_file["kind"] = kind;
-  snapshot_file["threshold"] = threshold;
-  snapshot_file["snapshots"] = sim.snapshots;
-  const fs::path snapshot_path = out / (name + ".snapshots.json");
-  {
-    std::ofstream f(snapshot_path);
-    f << snapshot_file.dump() << '\n';
-    if (!f) throw std::runtime_error("cannot write '" + snapshot_path.string() + "'");
-  }
+  const fs::path snapshot_path = WriteSnapshots(out, name, kind, threshold, sim.snapshots);
   result.files.push_back(snapshot_path);
   const fs::path config_path = out / (name + ".config.json");
   WriteJson(config, config_path.string());
@@ -349,21 +380,16 @@ ExperimentResult RunExperiment(ExperimentRun run, const ExperimentOptions& optio
   result.files.push_back(summary);
 
   if (!options.no_plots) {
-    const std::string prefix = (out / name).string();
-    std::vector<std::string> args = {
-        "--csv",   csv.string(), "--snapshots", snapshot_path.string(),
-        "--out",   prefix,       "--kind",      kind,
-        "--title", title,        "--threshold", std::to_string(threshold)};
-    if (std::isfinite(f_engage)) {
-      args.insert(args.end(), {"--f-engage", std::to_string(f_engage), "--f-disengage",
-                               std::to_string(f_disengage)});
-    }
-    RunPlotScript("plot_experiment.py", args);
-    result.files.push_back(prefix + "_level_set.png");
-    result.files.push_back(prefix + "_x.png");
-    // The snapshots' picture only if a snapshot instant fell within the run.
-    if (!snapshot_file["snapshots"].empty()) result.files.push_back(prefix + "_snapshots.png");
-    if (kind == "lwr") result.files.push_back(prefix + "_user_force.png");
+    const PlotInputs plot{.csv = csv,
+                          .snapshots = snapshot_path,
+                          .prefix = (out / name).string(),
+                          .kind = kind,
+                          .title = title,
+                          .threshold = threshold,
+                          .f_engage = f_engage,
+                          .f_disengage = f_disengage,
+                          .has_snapshots = !sim.snapshots.empty()};
+    for (auto& picture : PlotRun(plot)) result.files.push_back(std::move(picture));
     timer.Lap("plots_s");
   }
   result.phases = timer.phases();
