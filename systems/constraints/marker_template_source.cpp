@@ -29,12 +29,7 @@ const MarkerTemplateOptions& CheckedOptions(const MarkerTemplateOptions& options
       Bad("options.acceleration_input is not offered for M = 2 markers (use 1, or 3 or more)");
     }
   }
-  if (!(std::isfinite(options.hold_period) && options.hold_period >= 0.0)) {
-    std::ostringstream msg;
-    msg << "options.hold_period = " << options.hold_period << " must be finite and >= 0";
-    Bad(msg.str());
-  }
-  return options;
+  return systems::CheckOptionFields("MarkerTemplateSource", options);  // VisitFields' ranges
 }
 
 // The "cloud" model: the template without its own motion.

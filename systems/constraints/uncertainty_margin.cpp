@@ -15,31 +15,7 @@ using systems::DependencyTicket;
 namespace {
 
 const UncertaintyMarginOptions& Validated(const UncertaintyMarginOptions& o) {
-  const auto bad = [](const char* name, double value, const std::string& rule) {
-    std::ostringstream msg;
-    msg << "UncertaintyMargin: options." << name << " = " << value << " " << rule;
-    throw std::invalid_argument(msg.str());
-  };
-  if (!(std::isfinite(o.gain) && o.gain >= 0.0)) bad("gain", o.gain, "must be finite and >= 0");
-  if (!(std::isfinite(o.max_margin) && o.max_margin > 0.0)) {
-    bad("max_margin", o.max_margin, "must be finite and > 0");
-  }
-  if (!(std::isfinite(o.nominal_threshold) && o.nominal_threshold > 0.0)) {
-    bad("nominal_threshold", o.nominal_threshold, "must be finite and > 0 (psi(r_min))");
-  }
-  if (!(std::isfinite(o.gradient_scale) && o.gradient_scale > 0.0)) {
-    bad("gradient_scale", o.gradient_scale, "must be finite and > 0 (|grad f| on the zero set)");
-  }
-  const double lowest = o.nominal_threshold - o.gradient_scale * o.max_margin;
-  if (!std::isfinite(o.min_threshold) || !(lowest > o.min_threshold) || !(lowest > 0.0)) {
-    std::ostringstream rule;
-    rule << "takes the threshold down to T0 - s0 M = " << lowest
-         << ", not above min_threshold = " << o.min_threshold << " (and 0): at most "
-         << (o.nominal_threshold - std::max(o.min_threshold, 0.0)) / o.gradient_scale
-         << " m with these levels";
-    bad("max_margin", o.max_margin, rule.str());
-  }
-  return o;
+  return systems::CheckOptionFields("UncertaintyMargin", o);  // every range and rule of VisitFields
 }
 
 }  // namespace

@@ -23,10 +23,13 @@
 /// Errors (std::invalid_argument naming the option and its value): gain k < 0, max_margin ≤ 0,
 /// a non-finite or non-positive T₀ or s₀, T₀ − s₀ M ≤ min_threshold.
 
+#include <algorithm>
+
 #include <Eigen/Core>
 
 #include "dac/systems/constraints/implicit_field.h"
 #include "dac/systems/framework/leaf_system.h"
+#include "dac/systems/framework/option_fields.h"
 
 namespace dac::constraints {
 
@@ -37,6 +40,26 @@ struct UncertaintyMarginOptions {
   double gradient_scale = 0.0;     ///< s₀ = ‖∇f‖ on the zero set (1/m)
   double min_threshold = 0.0;      ///< T must stay above this (e.g. the disengage level)
 };
+
+/// The fields of UncertaintyMarginOptions, their ranges and rules (option_fields.h).
+template <class V>
+void VisitFields(V& v, UncertaintyMarginOptions& o) {
+  using systems::Limits;
+  v.Number("gain", o.gain, Limits::NonNegative());
+  v.Number("max_margin", o.max_margin, Limits::Positive());
+  v.Number("nominal_threshold", o.nominal_threshold, Limits::Positive());
+  v.Number("gradient_scale", o.gradient_scale, Limits::Positive());
+  v.Number("min_threshold", o.min_threshold);
+  const double lowest = o.nominal_threshold - o.gradient_scale * o.max_margin;
+  v.Check(lowest > o.min_threshold && lowest > 0.0, "max_margin",
+          "= " + systems::FormatOptionNumber(o.max_margin) +
+              " takes the threshold down to T0 - s0 M = " + systems::FormatOptionNumber(lowest) +
+              ", not above min_threshold = " + systems::FormatOptionNumber(o.min_threshold) +
+              " (and 0): at most " +
+              systems::FormatOptionNumber((o.nominal_threshold - std::max(o.min_threshold, 0.0)) /
+                                          o.gradient_scale) +
+              " m with these levels");
+}
 
 class UncertaintyMargin final : public systems::LeafSystem {
  public:
