@@ -4,6 +4,7 @@ project(dac VERSION 0.1.0 DESCRIPTION "Dynamic Active Constraints: Drake-style s
 option(DAC_BUILD_TESTS "Build the tests" ON)
 option(DAC_BUILD_BENCHMARKS "Build the benchmarks (tests/benchmarks)" ON)
 option(DAC_BUILD_EXAMPLES "Build the examples" ON)
+option(DAC_WITH_PYTHON "Build the Python module dac (diagrams/python; needs pybind11)" ON)
 option(DAC_WERROR "Treat warnings in dac's own code as errors" ON)
 
 set(CMAKE_CXX_STANDARD 20)

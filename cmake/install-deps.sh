@@ -18,7 +18,9 @@ packages=(
   nlohmann-json3-dev         # JSON configs and summaries
   libyaml-cpp-dev            # YAML configs
   liborocos-kdl-dev          # outside reference in the multibody benchmark
-  python3-matplotlib python3-numpy  # plots from the CSV logs
+  python3-matplotlib python3-numpy  # plots from the CSV logs; numpy arrays in the Python module
+  pybind11-dev python3-dev   # the Python module dac (diagrams/python)
+  python3-pytest python3-hypothesis  # its tests (tests/diagrams/python), property tests from Python
   graphviz                   # diagram pictures from DOT
   clang libclang-rt-14-dev   # libFuzzer targets and sanitizer runtimes
   rt-tests                   # cyclictest, the real-time latency baseline

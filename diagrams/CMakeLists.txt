@@ -46,3 +46,7 @@ add_custom_command(
 # The experiments as runs (dac::experiments) and the studies over them (dac::campaigns).
 add_subdirectory(experiments)
 add_subdirectory(campaign)
+# The Python module dac (pybind11), when DAC_WITH_PYTHON and pybind11 is found.
+if(DAC_WITH_PYTHON)
+  add_subdirectory(python)
+endif()

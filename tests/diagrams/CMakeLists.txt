@@ -13,3 +13,5 @@ add_subdirectory(experiments)
 add_subdirectory(campaign)
 # The package's embedded data files (package_data.h).
 dac_add_test(test_package_data SOURCES package_data_test.cpp LIBS dac::diagrams)
+# The Python module dac (diagrams/python), when it is built.
+add_subdirectory(python)

@@ -1,0 +1,38 @@
+# The Python module `dac` (pybind11): the framework, the Simulator, the blocks, the scenarios and
+# the campaign from Python (README.md, "Python"). One source per bound area; module.cpp makes the
+# extension dac._dac, and the package (dac/__init__.py) re-exports it. Built into
+# <build>/python/dac so that PYTHONPATH=<build>/python python3 -c "import dac" works, installed
+# under <prefix>/lib/python3/dist-packages/dac (where Debian's python3 looks).
+#
+# The module is built for the Python the plots run with (DAC_PYTHON_EXECUTABLE,
+# diagrams/experiments: the first python3 that has numpy and matplotlib, Debian's), not whatever
+# python3 is first on PATH. Without pybind11 (pybind11-dev) the module is skipped.
+set(PYBIND11_FINDPYTHON ON)
+set(Python_EXECUTABLE ${DAC_PYTHON_EXECUTABLE})
+find_package(pybind11 CONFIG QUIET)
+if(NOT pybind11_FOUND)
+  message(STATUS "dac: pybind11 not found, the Python module is not built (DAC_WITH_PYTHON)")
+  set(DAC_PYTHON_MODULE OFF CACHE INTERNAL "")
+  return()
+endif()
+set(DAC_PYTHON_MODULE ON CACHE INTERNAL "Whether the Python module dac is built")
+set(_package_dir ${PROJECT_BINARY_DIR}/python/dac)
+pybind11_add_module(dac_python MODULE NO_EXTRAS
+  module.cpp framework_py.cpp leaf_system_py.cpp analysis_py.cpp primitives_py.cpp)
+target_link_libraries(dac_python PRIVATE dac::framework dac::analysis dac::primitives
+                                         dac::realtime)
+# SUNDIALS ahead of everything (systems/README.md: Simbody's copies of N_V* must not win).
+dac_link_executable(dac_python)
+set_target_properties(dac_python PROPERTIES OUTPUT_NAME _dac LIBRARY_OUTPUT_DIRECTORY ${_package_dir})
+# pybind11's headers are not dac's code: only the project's own warnings are errors.
+target_compile_options(dac_python PRIVATE -Wno-shadow -Wno-old-style-cast)
+
+set(_python_files __init__.py)
+foreach(f ${_python_files})
+  configure_file(dac/${f} ${_package_dir}/${f} COPYONLY)
+endforeach()
+
+set(DAC_PYTHON_INSTALL_DIR "lib/python3/dist-packages" CACHE STRING
+    "Where the Python package dac is installed, relative to the prefix")
+install(TARGETS dac_python LIBRARY DESTINATION ${DAC_PYTHON_INSTALL_DIR}/dac)
+install(FILES ${_python_files} DESTINATION ${DAC_PYTHON_INSTALL_DIR}/dac)
