@@ -18,14 +18,17 @@ endif()
 set(DAC_PYTHON_MODULE ON CACHE INTERNAL "Whether the Python module dac is built")
 set(_package_dir ${PROJECT_BINARY_DIR}/python/dac)
 pybind11_add_module(dac_python MODULE NO_EXTRAS
-  module.cpp framework_py.cpp leaf_system_py.cpp analysis_py.cpp primitives_py.cpp)
+  module.cpp framework_py.cpp leaf_system_py.cpp analysis_py.cpp primitives_py.cpp
+  constraints_py.cpp)
 target_link_libraries(dac_python PRIVATE dac::framework dac::analysis dac::primitives
-                                         dac::realtime)
+                                         dac::realtime dac::constraints dac::constraint_blocks)
 # SUNDIALS ahead of everything (systems/README.md: Simbody's copies of N_V* must not win).
 dac_link_executable(dac_python)
 set_target_properties(dac_python PROPERTIES OUTPUT_NAME _dac LIBRARY_OUTPUT_DIRECTORY ${_package_dir})
-# pybind11's headers are not dac's code: only the project's own warnings are errors.
-target_compile_options(dac_python PRIVATE -Wno-shadow -Wno-old-style-cast)
+# pybind11's headers are not dac's code: their shadowing and casts are not errors here; nor is
+# GCC 12's maybe-uninitialized inside Eigen's moves of fixed-size vectors held by pybind11's
+# argument casters (a false positive, as DAC_TEST_GCC12_O1_FALSE_POSITIVES in DacHelpers.cmake).
+target_compile_options(dac_python PRIVATE -Wno-shadow -Wno-old-style-cast -Wno-maybe-uninitialized)
 
 set(_python_files __init__.py)
 foreach(f ${_python_files})

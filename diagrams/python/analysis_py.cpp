@@ -7,10 +7,10 @@
 #include <optional>
 #include <string>
 
-#include "internal/bindings.h"
 #include "dac/hardware/realtime/realtime_executor.h"
 #include "dac/systems/analysis/simulator.h"
 #include "dac/systems/analysis/simulator_config.h"
+#include "internal/bindings.h"
 
 namespace dac::python {
 

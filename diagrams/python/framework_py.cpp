@@ -1,5 +1,5 @@
-/// The framework from Python: System, ports, Context, DiagramBuilder, Diagram (internal/bindings.h: the
-/// ownership of systems and contexts).
+/// The framework from Python: System, ports, Context, DiagramBuilder, Diagram (internal/bindings.h:
+/// the ownership of systems and contexts).
 
 #include <cmath>
 #include <map>
@@ -8,12 +8,12 @@
 #include <string>
 #include <typeindex>
 
-#include "internal/bindings.h"
 #include "dac/systems/framework/diagram.h"
 #include "dac/systems/framework/diagram_builder.h"
 #include "dac/systems/framework/input_port.h"
 #include "dac/systems/framework/output_port.h"
 #include "dac/systems/framework/state.h"
+#include "internal/bindings.h"
 
 namespace dac::python {
 

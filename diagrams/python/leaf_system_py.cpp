@@ -7,14 +7,15 @@
 /// write (an output, the derivatives, a discrete update's vectors) are numpy views of the C++
 /// storage, valid during the call only; the values it reads (EvalVectorInput, the state) are
 /// copies. The callbacks are kept in the block's `_dac_callbacks` list and C++ holds them without
-/// a reference of its own (internal/bindings.h: C++ never holds a strong reference to a Python object).
+/// a reference of its own (internal/bindings.h: C++ never holds a strong reference to a Python
+/// object).
 
 #include <string>
 #include <utility>
 
-#include "internal/bindings.h"
 #include "dac/systems/framework/leaf_system.h"
 #include "dac/systems/framework/state.h"
+#include "internal/bindings.h"
 
 namespace dac::python {
 

@@ -9,4 +9,5 @@ PYBIND11_MODULE(_dac, m) {
   dac::python::BindLeafSystem(m);
   dac::python::BindAnalysis(m);
   dac::python::BindPrimitives(m);
+  dac::python::BindConstraints(m);
 }

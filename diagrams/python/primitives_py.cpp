@@ -5,7 +5,6 @@
 #include <cstdint>
 #include <vector>
 
-#include "internal/bindings.h"
 #include "dac/systems/primitives/adder.h"
 #include "dac/systems/primitives/constant_vector_source.h"
 #include "dac/systems/primitives/demultiplexer.h"
@@ -20,6 +19,7 @@
 #include "dac/systems/primitives/trajectory_source.h"
 #include "dac/systems/primitives/vector_logger.h"
 #include "dac/systems/primitives/zero_order_hold.h"
+#include "internal/bindings.h"
 
 namespace dac::python {
 

@@ -8,7 +8,7 @@ endif()
 add_executable(dac_python_twin python_twin.cpp)
 dac_link_executable(dac_python_twin dac::framework dac::analysis dac::primitives)
 
-foreach(area framework analysis primitives leaf_system)
+foreach(area framework analysis primitives leaf_system constraints)
   add_test(NAME python.${area}
            COMMAND ${DAC_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
                    ${CMAKE_CURRENT_SOURCE_DIR}/test_${area}_py.py

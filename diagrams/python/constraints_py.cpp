@@ -1,0 +1,203 @@
+/// The constraint blocks and their math from Python: point clouds from files or numpy arrays,
+/// the metaball field (paper §III.A, eqs. (1)–(3)) and its value, gradient and Hessian at numpy
+/// points, PointCloudSource, MetaballField, ClearanceSensor. Points are rows in Python (an N×3
+/// array), columns in C++ (3×N).
+
+#include <filesystem>
+#include <string>
+
+#include "dac/systems/constraints/clearance_sensor.h"
+#include "dac/systems/constraints/implicit_field.h"
+#include "dac/systems/constraints/metaball_field.h"
+#include "dac/systems/constraints/point_cloud.h"
+#include "dac/systems/constraints/point_cloud_io.h"
+#include "dac/systems/constraints/point_cloud_source.h"
+#include "internal/bindings.h"
+
+namespace dac::python {
+
+using namespace constraints;  // NOLINT: the constraint names
+using systems::LeafSystem;
+using systems::OutputPort;
+
+namespace {
+
+using RowPoints = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
+
+/// An N×3 numpy array as 3×N; refuses another shape naming `what`.
+Eigen::Matrix3Xd Columns(const py::array_t<double, py::array::c_style | py::array::forcecast>& a,
+                         const std::string& what) {
+  if (a.ndim() != 2 || a.shape(1) != 3) {
+    std::string shape = "(";
+    for (py::ssize_t i = 0; i < a.ndim(); ++i) {
+      shape += (i > 0 ? ", " : "") + std::to_string(a.shape(i));
+    }
+    throw std::invalid_argument(what + ": expected an N×3 array of points, got shape " + shape +
+                                (a.ndim() == 1 ? ",)" : ")"));
+  }
+  Eigen::Matrix3Xd out(3, a.shape(0));
+  auto r = a.unchecked<2>();
+  for (py::ssize_t i = 0; i < a.shape(0); ++i) {
+    for (int k = 0; k < 3; ++k) out(k, i) = r(i, k);
+  }
+  return out;
+}
+
+RowPoints Rows(const Eigen::Matrix3Xd& m) { return m.transpose(); }
+
+}  // namespace
+
+void BindConstraints(py::module_& m) {
+  py::register_exception<PointCloudFileError>(m, "PointCloudFileError", PyExc_RuntimeError);
+  py::enum_<NonFinitePolicy>(m, "NonFinitePolicy")
+      .value("kReject", NonFinitePolicy::kReject)
+      .value("kDropAndCount", NonFinitePolicy::kDropAndCount);
+  py::enum_<IndexKind>(m, "IndexKind")
+      .value("kHashGrid", IndexKind::kHashGrid)
+      .value("kKdTree", IndexKind::kKdTree)
+      .value("kBruteForce", IndexKind::kBruteForce);
+
+  py::class_<PointCloud>(m, "PointCloud", "Points (an N×3 array in Python) and their motion.")
+      .def(py::init<>())
+      .def(py::init([](const py::array_t<double, py::array::c_style | py::array::forcecast>& p,
+                       NonFinitePolicy policy) {
+             return PointCloud(Columns(p, "PointCloud: positions"), policy);
+           }),
+           py::arg("positions"), py::arg("policy") = NonFinitePolicy::kReject)
+      .def(
+          py::init([](const py::array_t<double, py::array::c_style | py::array::forcecast>& p,
+                      const py::array_t<double, py::array::c_style | py::array::forcecast>& v,
+                      NonFinitePolicy policy) {
+            return PointCloud(Columns(p, "PointCloud: positions"),
+                              Columns(v, "PointCloud: velocities"), Eigen::Matrix3Xd(3, 0), policy);
+          }),
+          py::arg("positions"), py::arg("velocities"), py::arg("policy") = NonFinitePolicy::kReject)
+      .def("size", &PointCloud::size)
+      .def("__len__", &PointCloud::size)
+      .def(
+          "positions", [](const PointCloud& c) { return Rows(c.positions()); }, "N×3 (a copy).")
+      .def("velocities", [](const PointCloud& c) { return Rows(c.velocities()); })
+      .def("has_velocities", &PointCloud::has_velocities)
+      .def("dropped_count", &PointCloud::dropped_count)
+      .def("timestamp", &PointCloud::timestamp);
+  RegisterAbstractType<PointCloud>();
+
+  m.def(
+      "LoadPointCloud",
+      [](const std::string& file, NonFinitePolicy policy) { return LoadPointCloud(file, policy); },
+      py::arg("file"), py::arg("policy") = NonFinitePolicy::kReject,
+      "XYZ, PLY, or a mesh's vertices (STL/OBJ/...), by the extension.");
+  m.def(
+      "SaveXyz", [](const PointCloud& c, const std::string& file) { SaveXyz(c, file); },
+      py::arg("cloud"), py::arg("file"));
+
+  py::class_<ImplicitFieldOptions>(m, "ImplicitFieldOptions")
+      .def(py::init<>())
+      .def(py::init([](double radius, double r_min) {
+             ImplicitFieldOptions o;
+             o.radius = radius;
+             o.r_min = r_min;
+             return o;
+           }),
+           py::arg("radius"), py::arg("r_min"))
+      .def_readwrite("radius", &ImplicitFieldOptions::radius)
+      .def_readwrite("r_min", &ImplicitFieldOptions::r_min)
+      .def_readwrite("max_points", &ImplicitFieldOptions::max_points)
+      .def_readwrite("index", &ImplicitFieldOptions::index)
+      .def_readwrite("skin", &ImplicitFieldOptions::skin);
+
+  py::class_<ImplicitField>(m, "ImplicitField",
+                            "The metaball field f(x) of a cloud, eq. (2); T = psi(r_min), eq. (3).")
+      .def(py::init<PointCloud, const ImplicitFieldOptions&>(), py::arg("cloud"),
+           py::arg("options"))
+      .def("threshold", &ImplicitField::threshold)
+      .def("radius", &ImplicitField::radius)
+      .def(
+          "Evaluate",
+          [](const ImplicitField& field,
+             const py::array_t<double, py::array::c_style | py::array::forcecast>& points) {
+            const Eigen::Matrix3Xd x = Columns(points, "ImplicitField.Evaluate: points");
+            for (Eigen::Index i = 0; i < x.cols(); ++i) {
+              if (!x.col(i).allFinite()) {
+                throw std::invalid_argument("ImplicitField.Evaluate: point " + std::to_string(i) +
+                                            " is not finite");
+              }
+            }
+            const auto n = static_cast<py::ssize_t>(x.cols());
+            py::array_t<double> f(n);
+            py::array_t<double> gradient({n, py::ssize_t{3}});
+            py::array_t<double> hessian({n, py::ssize_t{3}, py::ssize_t{3}});
+            auto fv = f.mutable_unchecked<1>();
+            auto gv = gradient.mutable_unchecked<2>();
+            auto hv = hessian.mutable_unchecked<3>();
+            {
+              py::gil_scoped_release release;
+              FieldSample sample;
+              for (py::ssize_t i = 0; i < n; ++i) {
+                field.Evaluate(x.col(i), &sample);
+                fv(i) = sample.f;
+                for (int a = 0; a < 3; ++a) {
+                  gv(i, a) = sample.gradient[a];
+                  for (int b = 0; b < 3; ++b) hv(i, a, b) = sample.hessian(a, b);
+                }
+              }
+            }
+            return py::make_tuple(f, gradient, hessian);
+          },
+          py::arg("points"),
+          "(f, gradient, hessian) at N points (N×3): arrays (N,), (N, 3), (N, 3, 3); eq. (2).")
+      .def(
+          "Value",
+          [](const ImplicitField& field, const Eigen::Vector3d& x) { return field.Value(x); },
+          py::arg("x"));
+  RegisterAbstractType<ImplicitField>();
+
+  const auto ref = py::return_value_policy::reference_internal;
+  py::class_<PointCloudSource, LeafSystem>(m, "PointCloudSource")
+      .def(py::init<PointCloud>(), py::arg("cloud"))
+      .def(py::init([](const std::string& file, NonFinitePolicy policy) {
+             return std::make_unique<PointCloudSource>(std::filesystem::path(file), policy);
+           }),
+           py::arg("file"), py::arg("policy") = NonFinitePolicy::kReject)
+      .def("cloud", &PointCloudSource::cloud, ref)
+      .def(
+          "get_cloud_output_port",
+          [](const PointCloudSource& s) -> const OutputPort& { return s.get_cloud_output_port(); },
+          ref);
+  py::class_<MetaballField, LeafSystem>(m, "MetaballField")
+      .def(py::init<const ImplicitFieldOptions&, bool>(),
+           py::arg("options") = ImplicitFieldOptions{}, py::arg("with_frame_motion_input") = false)
+      .def(
+          "get_cloud_input_port",
+          [](const MetaballField& f) -> const systems::InputPort& {
+            return f.get_cloud_input_port();
+          },
+          ref)
+      .def(
+          "get_field_output_port",
+          [](const MetaballField& f) -> const OutputPort& { return f.get_field_output_port(); },
+          ref)
+      .def("num_rebuilds", &MetaballField::num_rebuilds, py::arg("context"));
+  py::class_<ClearanceSensor, LeafSystem>(m, "ClearanceSensor")
+      .def(py::init<const Eigen::Vector3d&>(), py::arg("surface_normal") = Eigen::Vector3d::Zero())
+      .def(
+          "get_true_field_input_port",
+          [](const ClearanceSensor& s) -> const systems::InputPort& {
+            return s.get_true_field_input_port();
+          },
+          ref)
+      .def(
+          "get_tool_position_input_port",
+          [](const ClearanceSensor& s) -> const systems::InputPort& {
+            return s.get_tool_position_input_port();
+          },
+          ref)
+      .def(
+          "get_clearance_output_port",
+          [](const ClearanceSensor& s) -> const OutputPort& {
+            return s.get_clearance_output_port();
+          },
+          ref);
+}
+
+}  // namespace dac::python

@@ -1,0 +1,111 @@
+// dac_bench_python — a block written in Python (dac.LeafSystem) against the same block in C++.
+//
+// The diagram: a constant source -> a hold (a periodic discrete update every 1 ms, d = u, and an
+// output y = d) -> a periodic VectorLogger at 1 ms, simulated from Python (dac.Simulator, which
+// releases the GIL; the Python block takes it back for each call). The hold is either the C++
+// ZeroOrderHold (BM_HoldTick/cpp, the baseline) or a Python LeafSystem doing the same
+// (BM_HoldTick/python). Each iteration advances 1000 ticks; the time per item is per tick.
+// BM_PythonOverheadPerTick runs both in turn and reports the difference per tick (two Python
+// calls: the update and the output) as the counter overhead_us, robust to a loaded machine.
+#include <benchmark/benchmark.h>
+#include <pybind11/embed.h>
+
+#include <chrono>
+#include <string>
+
+namespace py = pybind11;
+
+namespace {
+
+constexpr int kTicksPerIteration = 1000;
+
+const char* kSetup = R"(
+import sys
+sys.path.insert(0, PACKAGE_DIR)
+import numpy as np
+import dac
+
+class Hold(dac.LeafSystem):
+    def __init__(self):
+        super().__init__()
+        self.DeclareVectorInputPort("u", 1)
+        self.DeclareDiscreteState(np.zeros(1))
+        self.DeclareVectorOutputPort("y", 1, self.calc, depends_on="d")
+        self.DeclarePeriodicDiscreteUpdateEvent(1e-3, 0.0, self.update)
+
+    def update(self, context, values):
+        values.get_mutable_vector(0)[:] = self.EvalVectorInput(context, 0)
+
+    def calc(self, context, out):
+        out[:] = context.get_discrete_state(0)
+
+def make(python_block):
+    b = dac.DiagramBuilder()
+    src = b.AddSystem(dac.ConstantVectorSource(np.ones(1)))
+    hold = b.AddSystem(Hold() if python_block else dac.ZeroOrderHold(1e-3, 1))
+    logger = b.AddSystem(dac.VectorLogger(1, 1e-3))
+    b.Connect(src.get_output_port(), hold.get_input_port())
+    b.Connect(hold.get_output_port(), logger.get_input_port())
+    config = dac.SimulatorConfig()
+    config.progress_bar = False
+    simulator = dac.Simulator(b.Build(), None, config)
+    simulator.Initialize()
+    return simulator
+)";
+
+py::object MakeSimulator(bool python_block) {
+  py::module_ main = py::module_::import("__main__");
+  return main.attr("make")(python_block);
+}
+
+/// Advances `simulator` by kTicksPerIteration ticks from `*t`; returns the seconds it took.
+double AdvanceTicks(py::object& simulator, double* t) {
+  *t += kTicksPerIteration * 1e-3;
+  const auto start = std::chrono::steady_clock::now();
+  simulator.attr("AdvanceTo")(*t);
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+void BM_HoldTick(benchmark::State& state) {
+  py::object simulator = MakeSimulator(state.range(0) == 1);
+  double t = 0;
+  for (auto _ : state) {
+    state.SetIterationTime(AdvanceTicks(simulator, &t));
+  }
+  state.SetItemsProcessed(state.iterations() * kTicksPerIteration);
+  state.SetLabel(state.range(0) == 1 ? "python" : "cpp");
+}
+BENCHMARK(BM_HoldTick)->Arg(0)->Arg(1)->UseManualTime()->Unit(benchmark::kMicrosecond);
+
+void BM_PythonOverheadPerTick(benchmark::State& state) {
+  py::object cpp = MakeSimulator(false);
+  py::object python = MakeSimulator(true);
+  double t_cpp = 0;
+  double t_python = 0;
+  double cpp_s = 0;
+  double python_s = 0;
+  for (auto _ : state) {
+    cpp_s += AdvanceTicks(cpp, &t_cpp);
+    python_s += AdvanceTicks(python, &t_python);
+  }
+  const double ticks = static_cast<double>(state.iterations()) * kTicksPerIteration;
+  state.counters["cpp_us_per_tick"] = 1e6 * cpp_s / ticks;
+  state.counters["python_us_per_tick"] = 1e6 * python_s / ticks;
+  state.counters["overhead_us"] = 1e6 * (python_s - cpp_s) / ticks;
+  state.counters["overhead_us_per_call"] = 1e6 * (python_s - cpp_s) / ticks / 2;  // 2 calls/tick
+}
+BENCHMARK(BM_PythonOverheadPerTick)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  py::scoped_interpreter interpreter;
+  py::module_ main = py::module_::import("__main__");
+  main.attr("PACKAGE_DIR") = DAC_PYTHON_PACKAGE_DIR;
+  py::exec(kSetup);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
