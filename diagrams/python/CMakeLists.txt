@@ -19,9 +19,10 @@ set(DAC_PYTHON_MODULE ON CACHE INTERNAL "Whether the Python module dac is built"
 set(_package_dir ${PROJECT_BINARY_DIR}/python/dac)
 pybind11_add_module(dac_python MODULE NO_EXTRAS
   module.cpp framework_py.cpp leaf_system_py.cpp analysis_py.cpp primitives_py.cpp
-  constraints_py.cpp)
+  constraints_py.cpp experiments_py.cpp)
 target_link_libraries(dac_python PRIVATE dac::framework dac::analysis dac::primitives
-                                         dac::realtime dac::constraints dac::constraint_blocks)
+                                         dac::realtime dac::constraints dac::constraint_blocks
+                                         dac::experiments dac::campaigns dac::campaign_engine)
 # SUNDIALS ahead of everything (systems/README.md: Simbody's copies of N_V* must not win).
 dac_link_executable(dac_python)
 set_target_properties(dac_python PROPERTIES OUTPUT_NAME _dac LIBRARY_OUTPUT_DIRECTORY ${_package_dir})
@@ -30,7 +31,7 @@ set_target_properties(dac_python PROPERTIES OUTPUT_NAME _dac LIBRARY_OUTPUT_DIRE
 # argument casters (a false positive, as DAC_TEST_GCC12_O1_FALSE_POSITIVES in DacHelpers.cmake).
 target_compile_options(dac_python PRIVATE -Wno-shadow -Wno-old-style-cast -Wno-maybe-uninitialized)
 
-set(_python_files __init__.py)
+set(_python_files __init__.py studies.py)
 foreach(f ${_python_files})
   configure_file(dac/${f} ${_package_dir}/${f} COPYONLY)
 endforeach()

@@ -10,4 +10,5 @@ PYBIND11_MODULE(_dac, m) {
   dac::python::BindAnalysis(m);
   dac::python::BindPrimitives(m);
   dac::python::BindConstraints(m);
+  dac::python::BindExperiments(m);
 }

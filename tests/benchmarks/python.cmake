@@ -6,7 +6,7 @@ if(DAC_PYTHON_MODULE)
   find_package(pybind11 CONFIG REQUIRED)
   dac_add_benchmark(dac_bench_python
     SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/python_bench.cpp
-    LIBS pybind11::embed)
+    LIBS pybind11::embed dac::experiments)
   target_compile_definitions(dac_bench_python PRIVATE
     DAC_PYTHON_PACKAGE_DIR="${PROJECT_BINARY_DIR}/python")
   target_compile_options(dac_bench_python PRIVATE -Wno-shadow -Wno-old-style-cast)

@@ -7,11 +7,19 @@
 // (BM_HoldTick/python). Each iteration advances 1000 ticks; the time per item is per tick.
 // BM_PythonOverheadPerTick runs both in turn and reports the difference per tick (two Python
 // calls: the update and the output) as the counter overhead_us, robust to a loaded machine.
+//
+// BM_FlagshipRatio: the flagship (the LWR phantom scenario, 5 s of it) run from Python
+// (dac.run_experiment with a dict config) against the same run called from C++
+// (SimulateExperiment), in turn; the counter python_over_cpp is the ratio of their wall times.
 #include <benchmark/benchmark.h>
 #include <pybind11/embed.h>
 
 #include <chrono>
 #include <string>
+
+#include "dac/diagrams/experiments/experiment_configs.h"
+#include "dac/diagrams/experiments/experiment_runner.h"
+#include "dac/diagrams/experiments/experiment_runs.h"
 
 namespace py = pybind11;
 
@@ -95,6 +103,39 @@ void BM_PythonOverheadPerTick(benchmark::State& state) {
   state.counters["overhead_us_per_call"] = 1e6 * (python_s - cpp_s) / ticks / 2;  // 2 calls/tick
 }
 BENCHMARK(BM_PythonOverheadPerTick)->Unit(benchmark::kMillisecond);
+
+double Seconds(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+void BM_FlagshipRatio(benchmark::State& state) {
+  namespace xp = dac::experiments;
+  constexpr double kDuration = 5.0;
+  py::module_ dac_module = py::module_::import("dac");
+  py::dict config;
+  py::dict run;
+  run["duration"] = kDuration;
+  config["run"] = run;
+  double cpp_s = 0;
+  double python_s = 0;
+  for (auto _ : state) {
+    auto start = std::chrono::steady_clock::now();
+    xp::LwrPhantomExampleConfig cpp_config = xp::LwrPhantomExampleConfig::Default();
+    cpp_config.run.duration = kDuration;
+    xp::SimulateOptions options;
+    options.snapshots = false;
+    auto result = xp::SimulateExperiment(xp::MakeExperimentRun(cpp_config), options);
+    benchmark::DoNotOptimize(result.summary);
+    cpp_s += Seconds(start);
+    start = std::chrono::steady_clock::now();
+    py::object py_result = dac_module.attr("run_experiment")("lwr_phantom", config);
+    python_s += Seconds(start);
+  }
+  state.counters["cpp_s"] = cpp_s / static_cast<double>(state.iterations());
+  state.counters["python_s"] = python_s / static_cast<double>(state.iterations());
+  state.counters["python_over_cpp"] = python_s / cpp_s;
+}
+BENCHMARK(BM_FlagshipRatio)->Unit(benchmark::kMillisecond)->Iterations(10);
 
 }  // namespace
 

@@ -8,3 +8,4 @@ dac.SimulationError for the Simulator's).
 
 from ._dac import *  # noqa: F401,F403
 from ._dac import __doc__ as _cpp_doc  # noqa: F401
+from .studies import run_campaign  # noqa: F401

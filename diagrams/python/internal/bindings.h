@@ -41,6 +41,7 @@ void BindLeafSystem(py::module_& m);
 void BindAnalysis(py::module_& m);
 void BindPrimitives(py::module_& m);
 void BindConstraints(py::module_& m);
+void BindExperiments(py::module_& m);
 
 /// `owner`'s `_dac_systems` list (made on first use).
 py::list OwnedList(py::handle owner);

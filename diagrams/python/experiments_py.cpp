@@ -1,0 +1,153 @@
+/// The paper's scenarios and studies from Python: run_experiment(scenario, config) with the
+/// config a dict of the same keys as a --config file (read by the same ConfigReader, so unknown
+/// keys and bad values raise ValueError with the same messages), returning the summary and the
+/// run's log as a numpy array; default_config(scenario); run_campaign(spec) with the spec a dict
+/// or a file, returning its table.
+
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "dac/diagrams/campaign/campaign.h"
+#include "dac/diagrams/campaign/spec.h"
+#include "dac/diagrams/experiments/config_io.h"
+#include "dac/diagrams/experiments/experiment_configs.h"
+#include "dac/diagrams/experiments/experiment_runner.h"
+#include "dac/diagrams/experiments/experiment_runs.h"
+#include "dac/systems/analysis/campaign/engine.h"
+#include "internal/bindings.h"
+
+namespace dac::python {
+
+namespace xp = experiments;
+
+namespace {
+
+const char* const kScenarios = "lwr_phantom, planar_known, planar_unknown";
+
+/// A dict (or None) as the ConfigTree a --config file would give; `source` names it in errors.
+xp::ConfigTree TreeOf(py::handle dict, const std::string& source) {
+  xp::ConfigTree tree;
+  tree.source = source;
+  if (dict.is_none()) return tree;
+  if (!py::isinstance<py::dict>(dict)) {
+    throw py::type_error(source + ": expected a dict, got " +
+                         std::string(py::str(py::type::of(dict).attr("__name__"))));
+  }
+  const std::string text = py::str(py::module_::import("json").attr("dumps")(dict));
+  return xp::ParseConfigText(text, "json", source);
+}
+
+py::object ToPython(const nlohmann::json& j) {
+  return py::module_::import("json").attr("loads")(j.dump());
+}
+
+template <class Config>
+Config Read(const xp::ConfigTree& tree) {
+  Config config = Config::Default();
+  xp::ConfigReader::Read(tree, config, [](xp::ConfigReader& r, Config& c) { VisitFields(r, c); });
+  return config;
+}
+
+xp::ExperimentRun MakeRun(const std::string& scenario, py::handle config) {
+  const xp::ConfigTree tree = TreeOf(config, "config of " + scenario);
+  if (scenario == "lwr_phantom")
+    return xp::MakeExperimentRun(Read<xp::LwrPhantomExampleConfig>(tree));
+  if (scenario == "planar_known")
+    return xp::MakeExperimentRun(Read<xp::PlanarKnownExampleConfig>(tree));
+  if (scenario == "planar_unknown") {
+    return xp::MakeExperimentRun(Read<xp::PlanarUnknownExampleConfig>(tree));
+  }
+  throw std::invalid_argument("run_experiment: unknown scenario '" + scenario + "' (" + kScenarios +
+                              ")");
+}
+
+/// The log as a rows × columns numpy array (one pass, no Python object per sample).
+py::array_t<double> LogArray(const xp::RunLog& log) {
+  py::array_t<double> out({log.num_rows(), log.num_columns()});
+  auto v = out.mutable_unchecked<2>();
+  for (int r = 0; r < log.num_rows(); ++r) {
+    for (int c = 0; c < log.num_columns(); ++c) v(r, c) = log.At(r, c);
+  }
+  return out;
+}
+
+py::dict RunExperimentPy(const std::string& scenario, py::handle config) {
+  xp::ExperimentRun run = MakeRun(scenario, config);
+  xp::SimulationResult result;
+  {
+    py::gil_scoped_release release;
+    xp::SimulateOptions options;
+    options.snapshots = false;
+    result = xp::SimulateExperiment(std::move(run), options);
+  }
+  py::dict out;
+  out["summary"] = ToPython(result.summary);
+  out["columns"] = py::cast(result.log.names());
+  out["log"] = LogArray(result.log);
+  py::list switches;
+  for (const auto& s : result.switches) {
+    switches.append(py::make_tuple(s.time, s.engaged, s.level_set));
+  }
+  out["switches"] = switches;
+  return out;
+}
+
+py::dict DefaultConfig(const std::string& scenario) {
+  if (scenario == "lwr_phantom")
+    return ToPython(xp::DumpConfig(xp::LwrPhantomExampleConfig::Default()));
+  if (scenario == "planar_known")
+    return ToPython(xp::DumpConfig(xp::PlanarKnownExampleConfig::Default()));
+  if (scenario == "planar_unknown") {
+    return ToPython(xp::DumpConfig(xp::PlanarUnknownExampleConfig::Default()));
+  }
+  throw std::invalid_argument("default_config: unknown scenario '" + scenario + "' (" + kScenarios +
+                              ")");
+}
+
+py::dict RunCampaignPy(py::handle spec, const std::string& out, int workers, py::object limit) {
+  campaign::CampaignSpec parsed = py::isinstance<py::dict>(spec)
+                                      ? campaign::ParseSpec(TreeOf(spec, "campaign spec"))
+                                      : campaign::LoadSpec(py::str(spec).cast<std::string>());
+  campaign::CampaignReport report;
+  {
+    py::gil_scoped_release release;
+    const campaign::Campaign c(std::move(parsed));
+    auto engine = campaign::MakeLocalEngine(workers);
+    campaign::CampaignOptions options;
+    options.out = out;
+    options.force = true;
+    options.no_plots = true;
+    if (!limit.is_none()) options.limit = limit.cast<std::size_t>();
+    report = campaign::RunCampaign(c, *engine, options);
+  }
+  py::dict result;
+  result["total"] = report.total;
+  result["ran"] = report.ran;
+  result["ok"] = report.ok;
+  result["errors"] = report.errors;
+  result["failures"] = report.failures;
+  result["complete"] = report.complete;
+  result["first_error"] = report.first_error;
+  py::list files;
+  for (const auto& f : report.files) files.append(f.string());
+  result["files"] = files;
+  return result;
+}
+
+}  // namespace
+
+void BindExperiments(py::module_& m) {
+  m.def("run_experiment", &RunExperimentPy, py::arg("scenario"), py::arg("config") = py::none(),
+        "Simulates one of the paper's scenarios (lwr_phantom, planar_known, planar_unknown) with "
+        "`config`, a dict of the keys of its --config file (None: the defaults). Returns a dict: "
+        "summary (dict), columns (list), log (rows × columns numpy array), switches. Releases "
+        "the GIL while it simulates.");
+  m.def("default_config", &DefaultConfig, py::arg("scenario"),
+        "The scenario's default config, every key, as a dict.");
+  m.def("_run_campaign", &RunCampaignPy, py::arg("spec"), py::arg("out"), py::arg("workers"),
+        py::arg("limit"));
+}
+
+}  // namespace dac::python
