@@ -19,10 +19,11 @@ set(DAC_PYTHON_MODULE ON CACHE INTERNAL "Whether the Python module dac is built"
 set(_package_dir ${PROJECT_BINARY_DIR}/python/dac)
 pybind11_add_module(dac_python MODULE NO_EXTRAS
   module.cpp framework_py.cpp leaf_system_py.cpp analysis_py.cpp primitives_py.cpp
-  constraints_py.cpp experiments_py.cpp)
+  constraints_py.cpp multibody_py.cpp control_py.cpp experiments_py.cpp)
 target_link_libraries(dac_python PRIVATE dac::framework dac::analysis dac::primitives
                                          dac::realtime dac::constraints dac::constraint_blocks
-                                         dac::experiments dac::campaigns dac::campaign_engine)
+                                         dac::experiments dac::campaigns dac::campaign_engine
+                                         dac::multibody dac::control dac::diagrams)
 # SUNDIALS ahead of everything (systems/README.md: Simbody's copies of N_V* must not win).
 dac_link_executable(dac_python)
 set_target_properties(dac_python PROPERTIES OUTPUT_NAME _dac LIBRARY_OUTPUT_DIRECTORY ${_package_dir})
@@ -38,5 +39,6 @@ endforeach()
 
 set(DAC_PYTHON_INSTALL_DIR "lib/python3/dist-packages" CACHE STRING
     "Where the Python package dac is installed, relative to the prefix")
-install(TARGETS dac_python LIBRARY DESTINATION ${DAC_PYTHON_INSTALL_DIR}/dac)
-install(FILES ${_python_files} DESTINATION ${DAC_PYTHON_INSTALL_DIR}/dac)
+install(TARGETS dac_python LIBRARY DESTINATION ${DAC_PYTHON_INSTALL_DIR}/dac COMPONENT development)
+list(TRANSFORM _python_files PREPEND ${_package_dir}/)
+install(FILES ${_python_files} DESTINATION ${DAC_PYTHON_INSTALL_DIR}/dac COMPONENT development)

@@ -10,5 +10,7 @@ PYBIND11_MODULE(_dac, m) {
   dac::python::BindAnalysis(m);
   dac::python::BindPrimitives(m);
   dac::python::BindConstraints(m);
+  dac::python::BindMultibody(m);
+  dac::python::BindControl(m);
   dac::python::BindExperiments(m);
 }

@@ -44,3 +44,4 @@ if(TARGET dac_viewer_server AND DAC_CHROMIUM)
   add_dependencies(test_example_viewer dac_lwr_phantom dac_lwr_deploy dac_krc_emulator
                    dac_marker_sender)
 endif()
+add_subdirectory(python)

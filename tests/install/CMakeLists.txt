@@ -17,6 +17,9 @@
 #                                           writes a run's files and plots under strace, which
 #                                           must show nothing opened in the repository
 #                                           (models, template, plot scripts are embedded)
+#   install.PythonModuleImports             (with the Python module) `import dac` from the prefix's
+#                                           lib/python3/dist-packages alone, outside the build
+#                                           tree, builds and simulates a diagram
 # The projects get this build's global compiler and linker flags: a program linking the asan
 # preset's instrumented libraries needs the sanitizer runtime too.
 set(_work ${CMAKE_CURRENT_BINARY_DIR}/work)
@@ -55,3 +58,13 @@ add_test(NAME install.DownstreamProjectBuildsAndRuns
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/run_downstream.cmake)
 set_tests_properties(install.DownstreamProjectBuildsAndRuns PROPERTIES
                      FIXTURES_REQUIRED dac_install TIMEOUT 600 LABELS install)
+
+if(DAC_PYTHON_MODULE)
+  add_test(NAME install.PythonModuleImports
+           COMMAND ${DAC_PYTHON_EXECUTABLE} -c
+                   "import dac, numpy as np; assert dac.__file__.startswith('${_prefix}/'), dac.__file__; b = dac.DiagramBuilder(); s = b.AddSystem(dac.Sine(1.0, 1.0, 0.0, 1)); l = b.AddSystem(dac.VectorLogger(1, 0.01)); b.Connect(s.get_value_output_port(), l.get_input_port()); sim = dac.Simulator(b.Build()); sim.AdvanceTo(0.1); assert l.GetLog(l.GetMyContextFromRoot(sim.get_context())).num_samples() == 11; print(dac.__file__)"
+           WORKING_DIRECTORY ${_work})
+  set_tests_properties(install.PythonModuleImports PROPERTIES
+                       FIXTURES_REQUIRED dac_install TIMEOUT 60 LABELS "install;python"
+                       ENVIRONMENT "PYTHONPATH=${_prefix}/${DAC_PYTHON_INSTALL_DIR};PYTHONNOUSERSITE=1")
+endif()

@@ -41,6 +41,8 @@ void BindLeafSystem(py::module_& m);
 void BindAnalysis(py::module_& m);
 void BindPrimitives(py::module_& m);
 void BindConstraints(py::module_& m);
+void BindMultibody(py::module_& m);
+void BindControl(py::module_& m);
 void BindExperiments(py::module_& m);
 
 /// `owner`'s `_dac_systems` list (made on first use).

@@ -1,0 +1,68 @@
+"""The robots and the controller from Python (multibody_py.cpp, control_py.cpp): the README's
+hands-on diagram built in Python from the package's URDF and surface, simulated."""
+
+import numpy as np
+import pytest
+
+import dac
+
+
+def hands_on_diagram(hand=None):
+    model = dac.RobotModel.FromUrdf("package://dac/models/lwr4plus.urdf")
+    b = dac.DiagramBuilder()
+    robot = b.AddNamedSystem("robot", dac.MultibodyPlant(
+        model, initial_positions=np.array([0.0, 0.5, 0.0, -1.2, 0.0, 0.8, 0.0])))
+    surface = b.AddNamedSystem("surface", dac.PointCloudSource(
+        dac.PointCloud(np.array([[0.5 + 0.01 * i, 0.01 * j, 0.3] for i in range(-5, 6)
+                                 for j in range(-5, 6)]))))
+    field = b.AddNamedSystem("field", dac.MetaballField(dac.ImplicitFieldOptions(0.02, 0.01)))
+    controller = b.AddNamedSystem("controller", dac.HandsOnController(7))
+    hold = b.AddNamedSystem("torque_hold", dac.ZeroOrderHold(1e-3, 7))
+    hand = b.AddNamedSystem("hand", hand or dac.ConstantVectorSource(np.zeros(3)))
+    b.Connect(surface.get_cloud_output_port(), field.get_cloud_input_port())
+    b.Connect(robot.get_dynamics_output_port(), controller.get_dynamics_input_port())
+    b.Connect(robot.get_robot_state_output_port(), controller.get_robot_state_input_port())
+    b.Connect(field.get_field_output_port(), controller.get_field_input_port())
+    b.Connect(controller.get_torque_output_port(), hold.get_input_port())
+    b.Connect(hold.get_output_port(), robot.get_torque_input_port())
+    b.Connect(hand.get_output_port(), robot.get_tool_force_input_port())
+    logger = b.AddNamedSystem("logger", dac.VectorLogger(7, 1e-3))
+    b.Connect(robot.get_positions_output_port(), logger.get_input_port())
+    return b.Build("hands_on"), robot, logger
+
+
+def test_readme_diagram_from_python():
+    diagram, robot, logger = hands_on_diagram()
+    assert robot.num_joints() == 7
+    assert "controller" in diagram.GetGraphvizString()
+    simulator = dac.Simulator(diagram, None, dac.NonStiffConfig())
+    simulator.AdvanceTo(0.2)
+    data = logger.GetLog(logger.GetMyContextFromRoot(simulator.get_context())).data()
+    assert data.shape == (7, 201) and np.all(np.isfinite(data))
+    assert data[1, 0] == 0.5
+
+
+def test_a_python_hand_in_the_loop():
+    class Hand(dac.LeafSystem):
+        def __init__(self):
+            super().__init__()
+            self.DeclareVectorOutputPort("force", 3, self.calc, depends_on="t")
+
+        def calc(self, context, out):
+            out[:] = [2.0 if context.get_time() > 0.05 else 0.0, 0.0, 0.0]
+
+    pushed, _, log_pushed = hands_on_diagram(Hand())
+    free, _, log_free = hands_on_diagram()
+    results = []
+    for diagram, logger in ((pushed, log_pushed), (free, log_free)):
+        simulator = dac.Simulator(diagram, None, dac.NonStiffConfig())
+        simulator.AdvanceTo(0.2)
+        results.append(logger.GetLog(logger.GetMyContextFromRoot(simulator.get_context())).data())
+    assert not np.array_equal(results[0], results[1])  # the push moved the arm
+
+
+def test_bad_urdf_is_named(tmp_path):
+    with pytest.raises(RuntimeError, match="cannot open .*nowhere.urdf"):
+        dac.RobotModel.FromUrdf(str(tmp_path / "nowhere.urdf"))
+    with pytest.raises(ValueError, match="package://dac/models/none.urdf"):
+        dac.RobotModel.FromUrdf("package://dac/models/none.urdf")
