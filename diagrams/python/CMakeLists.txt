@@ -24,6 +24,13 @@ target_link_libraries(dac_python PRIVATE dac::framework dac::analysis dac::primi
                                          dac::realtime dac::constraints dac::constraint_blocks
                                          dac::experiments dac::campaigns dac::campaign_engine
                                          dac::multibody dac::control dac::diagrams)
+# SimbodyPlant when the build has dac::simbody (its header has no Simbody type).
+if(TARGET dac_simbody)
+  target_link_libraries(dac_python PRIVATE dac::simbody)
+  target_compile_definitions(dac_python PRIVATE DAC_PYTHON_WITH_SIMBODY=1)
+else()
+  target_compile_definitions(dac_python PRIVATE DAC_PYTHON_WITH_SIMBODY=0)
+endif()
 # SUNDIALS ahead of everything (systems/README.md: Simbody's copies of N_V* must not win).
 dac_link_executable(dac_python)
 set_target_properties(dac_python PROPERTIES OUTPUT_NAME _dac LIBRARY_OUTPUT_DIRECTORY ${_package_dir})

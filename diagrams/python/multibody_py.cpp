@@ -1,5 +1,6 @@
 /// The robots from Python: a RobotModel from a URDF file or a package URI
-/// (package://dac/models/lwr4plus.urdf), the simulated plant MultibodyPlant and the ports every
+/// (package://dac/models/lwr4plus.urdf), the two simulated plants — MultibodyPlant (dac's own
+/// recursions) and SimbodyPlant (Simbody's, when the build has dac::simbody) — and the ports every
 /// robot block has (RobotSystem).
 
 #include <optional>
@@ -10,6 +11,9 @@
 #include "dac/systems/multibody/robot_model.h"
 #include "dac/systems/multibody/robot_system.h"
 #include "dac/systems/multibody/simulated_robot.h"
+#if DAC_PYTHON_WITH_SIMBODY
+#include "dac/systems/multibody/simbody/simbody_plant.h"
+#endif
 #include "internal/bindings.h"
 
 namespace dac::python {
@@ -55,6 +59,20 @@ void BindMultibody(py::module_& m) {
            }),
            py::arg("model"), py::arg("initial_positions") = py::none(),
            py::arg("joint_damping") = py::none());
+#if DAC_PYTHON_WITH_SIMBODY
+  py::class_<simbody::SimbodyPlant, multibody::SimulatedRobot>(
+      m, "SimbodyPlant", "The simulated arm on Simbody's dynamics (systems/multibody/simbody).")
+      .def(py::init([](RobotModel model, std::optional<Eigen::VectorXd> q0,
+                       std::optional<Eigen::VectorXd> damping) {
+             simbody::SimbodyPlantOptions options;
+             if (q0) options.initial_positions = *q0;
+             if (damping) options.joint_damping = *damping;
+             return std::make_unique<simbody::SimbodyPlant>(std::move(model), options);
+           }),
+           py::arg("model"), py::arg("initial_positions") = py::none(),
+           py::arg("joint_damping") = py::none());
+#endif
+  m.attr("HAS_SIMBODY") = py::bool_(DAC_PYTHON_WITH_SIMBODY != 0);
 }
 
 }  // namespace dac::python

@@ -7,10 +7,10 @@ import pytest
 import dac
 
 
-def hands_on_diagram(hand=None):
+def hands_on_diagram(hand=None, plant="MultibodyPlant"):
     model = dac.RobotModel.FromUrdf("package://dac/models/lwr4plus.urdf")
     b = dac.DiagramBuilder()
-    robot = b.AddNamedSystem("robot", dac.MultibodyPlant(
+    robot = b.AddNamedSystem("robot", getattr(dac, plant)(
         model, initial_positions=np.array([0.0, 0.5, 0.0, -1.2, 0.0, 0.8, 0.0])))
     surface = b.AddNamedSystem("surface", dac.PointCloudSource(
         dac.PointCloud(np.array([[0.5 + 0.01 * i, 0.01 * j, 0.3] for i in range(-5, 6)
@@ -31,8 +31,12 @@ def hands_on_diagram(hand=None):
     return b.Build("hands_on"), robot, logger
 
 
-def test_readme_diagram_from_python():
-    diagram, robot, logger = hands_on_diagram()
+PLANTS = ["MultibodyPlant"] + (["SimbodyPlant"] if dac.HAS_SIMBODY else [])
+
+
+@pytest.mark.parametrize("plant", PLANTS)
+def test_readme_diagram_from_python(plant):
+    diagram, robot, logger = hands_on_diagram(plant=plant)
     assert robot.num_joints() == 7
     assert "controller" in diagram.GetGraphvizString()
     simulator = dac.Simulator(diagram, None, dac.NonStiffConfig())
@@ -66,3 +70,14 @@ def test_bad_urdf_is_named(tmp_path):
         dac.RobotModel.FromUrdf(str(tmp_path / "nowhere.urdf"))
     with pytest.raises(ValueError, match="package://dac/models/none.urdf"):
         dac.RobotModel.FromUrdf("package://dac/models/none.urdf")
+
+
+@pytest.mark.skipif(not dac.HAS_SIMBODY, reason="built without Simbody")
+def test_both_plants_agree_over_a_short_run():
+    results = []
+    for plant in PLANTS:
+        diagram, _, logger = hands_on_diagram(plant=plant)
+        simulator = dac.Simulator(diagram, None, dac.NonStiffConfig())
+        simulator.AdvanceTo(0.1)
+        results.append(logger.GetLog(logger.GetMyContextFromRoot(simulator.get_context())).data())
+    np.testing.assert_allclose(results[0], results[1], atol=1e-6)
