@@ -1,7 +1,8 @@
 /// The paper's scenarios and studies from Python: run_experiment(scenario, config) with the
 /// config a dict of the same keys as a --config file (read by the same ConfigReader, so unknown
 /// keys and bad values raise ValueError with the same messages), returning the summary and the
-/// run's log as a numpy array; default_config(scenario); run_campaign(spec) with the spec a dict
+/// run's log as a numpy array; write_experiment (the program's files, the live browser view);
+/// default_config(scenario); run_campaign(spec) with the spec a dict
 /// or a file, returning its table.
 
 #include <filesystem>
@@ -94,6 +95,28 @@ py::dict RunExperimentPy(const std::string& scenario, py::handle config) {
   return out;
 }
 
+py::dict WriteExperimentPy(const std::string& scenario, py::handle config, const std::string& out,
+                           bool plots, int viewer_port, double viewer_wait, double viewer_keep) {
+  xp::ExperimentRun run = MakeRun(scenario, config);
+  xp::ExperimentOptions options;
+  options.out = out;
+  options.no_plots = !plots;
+  options.viewer_port = viewer_port;
+  options.viewer_wait = viewer_wait;
+  options.viewer_keep = viewer_keep;
+  xp::ExperimentResult result;
+  {
+    py::gil_scoped_release release;
+    result = xp::RunExperiment(std::move(run), options);
+  }
+  py::dict d;
+  d["summary"] = ToPython(result.summary);
+  py::list files;
+  for (const auto& f : result.files) files.append(f.string());
+  d["files"] = files;
+  return d;
+}
+
 py::dict DefaultConfig(const std::string& scenario) {
   if (scenario == "lwr_phantom")
     return ToPython(xp::DumpConfig(xp::LwrPhantomExampleConfig::Default()));
@@ -144,6 +167,14 @@ void BindExperiments(py::module_& m) {
         "`config`, a dict of the keys of its --config file (None: the defaults). Returns a dict: "
         "summary (dict), columns (list), log (rows × columns numpy array), switches. Releases "
         "the GIL while it simulates.");
+  m.def("write_experiment", &WriteExperimentPy, py::arg("scenario"), py::arg("config") = py::none(),
+        py::arg("out") = "out", py::arg("plots") = false, py::arg("viewer_port") = -1,
+        py::arg("viewer_wait") = 0.0, py::arg("viewer_keep") = 0.0,
+        "What the example program writes (RunExperiment): the log, summary, effective config, "
+        "diagram, replay page, and with plots=True the figures, into `out`; with viewer_port >= "
+        "0 (0: a free one) the live browser view of the run is served meanwhile (viewer_wait: "
+        "wait up to that long for a first browser; viewer_keep: serve that long after). "
+        "Returns summary and files.");
   m.def("default_config", &DefaultConfig, py::arg("scenario"),
         "The scenario's default config, every key, as a dict.");
   m.def("_run_campaign", &RunCampaignPy, py::arg("spec"), py::arg("out"), py::arg("workers"),

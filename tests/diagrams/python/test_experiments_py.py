@@ -74,3 +74,13 @@ def test_small_campaign_table(tmp_path):
     bad = dict(spec, parameters={"sensor.latencyx": {"range": [0.0, 0.05]}})
     with pytest.raises(ValueError, match="latencyx"):
         dac.run_campaign(bad, tmp_path / "bad")
+
+
+def test_write_experiment_files_and_live_view(tmp_path, capfd):
+    result = dac.write_experiment("planar_unknown", CONFIG, str(tmp_path), viewer_port=0)
+    names = {os.path.basename(f) for f in result["files"]}
+    assert {"planar_unknown.csv", "planar_unknown.summary.json", "planar_unknown.html"} <= names
+    assert result["summary"]["min_clearance_m"] == dac.run_experiment(
+        "planar_unknown", CONFIG)["summary"]["min_clearance_m"]
+    printed = capfd.readouterr()
+    assert "http://127.0.0.1:" in printed.out + printed.err  # the live viewer's address
