@@ -13,4 +13,5 @@ PYBIND11_MODULE(_dac, m) {
   dac::python::BindMultibody(m);
   dac::python::BindControl(m);
   dac::python::BindExperiments(m);
+  dac::python::BindVisualization(m);
 }

@@ -44,6 +44,7 @@ void BindConstraints(py::module_& m);
 void BindMultibody(py::module_& m);
 void BindControl(py::module_& m);
 void BindExperiments(py::module_& m);
+void BindVisualization(py::module_& m);
 
 /// `owner`'s `_dac_systems` list (made on first use).
 py::list OwnedList(py::handle owner);

@@ -14,7 +14,7 @@ set(_planar_unknown "")
 if(TARGET dac_planar_unknown)
   set(_planar_unknown $<TARGET_FILE:dac_planar_unknown>)
 endif()
-foreach(area framework analysis primitives leaf_system constraints control experiments)
+foreach(area framework analysis primitives leaf_system constraints control experiments visualization)
   add_test(NAME python.${area}
            COMMAND ${DAC_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
                    ${CMAKE_CURRENT_SOURCE_DIR}/test_${area}_py.py
