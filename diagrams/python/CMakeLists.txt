@@ -7,6 +7,13 @@
 # The module is built for the Python the plots run with (DAC_PYTHON_EXECUTABLE,
 # diagrams/experiments: the first python3 that has numpy and matplotlib, Debian's), not whatever
 # python3 is first on PATH. Without pybind11 (pybind11-dev) the module is skipped.
+# A sanitized build (the asan preset) is skipped too: its module would need the sanitizer
+# runtime preloaded into python3.
+if(CMAKE_CXX_FLAGS MATCHES "-fsanitize")
+  message(STATUS "dac: sanitized build, the Python module is not built")
+  set(DAC_PYTHON_MODULE OFF CACHE INTERNAL "")
+  return()
+endif()
 set(PYBIND11_FINDPYTHON ON)
 set(Python_EXECUTABLE ${DAC_PYTHON_EXECUTABLE})
 find_package(pybind11 CONFIG QUIET)
