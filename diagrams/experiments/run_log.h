@@ -47,6 +47,8 @@ class RunLog {
   double At(int row, int column) const {
     return data_[static_cast<std::size_t>(row * num_columns() + column)];
   }
+  /// Every value, row by row (num_rows() × num_columns(), row-major).
+  const std::vector<double>& values() const { return data_; }
 
   /// Appends a row (size num_columns(); else std::invalid_argument).
   void Append(const std::vector<double>& row);

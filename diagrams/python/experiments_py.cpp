@@ -1,8 +1,8 @@
 /// The paper's scenarios and studies from Python: run_experiment(scenario, config) with the
 /// config a dict of the same keys as a --config file (read by the same ConfigReader, so unknown
 /// keys and bad values raise ValueError with the same messages), returning the summary and the
-/// run's log as a numpy array; write_experiment (the program's files, the live browser view);
-/// default_config(scenario); run_campaign(spec) with the spec a dict
+/// run's log as a numpy array (the run's own buffer, no copy); write_experiment (the program's
+/// files, the live browser view); default_config(scenario); run_campaign(spec) with the spec a dict
 /// or a file, returning its table.
 
 #include <filesystem>
@@ -64,14 +64,16 @@ xp::ExperimentRun MakeRun(const std::string& scenario, py::handle config) {
                               ")");
 }
 
-/// The log as a rows × columns numpy array (one pass, no Python object per sample).
-py::array_t<double> LogArray(const xp::RunLog& log) {
-  py::array_t<double> out({log.num_rows(), log.num_columns()});
-  auto v = out.mutable_unchecked<2>();
-  for (int r = 0; r < log.num_rows(); ++r) {
-    for (int c = 0; c < log.num_columns(); ++c) v(r, c) = log.At(r, c);
-  }
-  return out;
+/// The log as a rows × columns numpy array without a copy: the RunLog moves into a capsule that
+/// the array keeps alive (nothing else holds the log, so nothing can change or move its values).
+py::array_t<double> LogArray(xp::RunLog&& log) {
+  auto* owned = new xp::RunLog(std::move(log));
+  py::capsule base(owned, [](void* p) { delete static_cast<xp::RunLog*>(p); });
+  const auto rows = static_cast<py::ssize_t>(owned->num_rows());
+  const auto cols = static_cast<py::ssize_t>(owned->num_columns());
+  const auto row_stride = static_cast<py::ssize_t>(sizeof(double)) * cols;
+  return py::array_t<double>({rows, cols}, {row_stride, static_cast<py::ssize_t>(sizeof(double))},
+                             owned->values().data(), base);
 }
 
 py::dict RunExperimentPy(const std::string& scenario, py::handle config) {
@@ -86,7 +88,7 @@ py::dict RunExperimentPy(const std::string& scenario, py::handle config) {
   py::dict out;
   out["summary"] = ToPython(result.summary);
   out["columns"] = py::cast(result.log.names());
-  out["log"] = LogArray(result.log);
+  out["log"] = LogArray(std::move(result.log));
   py::list switches;
   for (const auto& s : result.switches) {
     switches.append(py::make_tuple(s.time, s.engaged, s.level_set));

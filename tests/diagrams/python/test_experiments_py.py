@@ -2,6 +2,7 @@
 with a dict config gives the same log, bit for bit, as the example program with the same
 --config file; the keys and errors are the --config file's; a small campaign's table."""
 
+import gc
 import json
 import os
 import subprocess
@@ -20,6 +21,7 @@ def test_same_log_as_the_example_program(tmp_path):
     assert result["columns"][:3] == ["t", "level_set", "clearance"]
     log = result["log"]
     assert log.shape == (201, len(result["columns"])) and log.dtype == np.float64
+    assert not log.flags["OWNDATA"] and log.base is not None  # the run's buffer, not a copy
     config_file = tmp_path / "c.json"
     config_file.write_text(json.dumps(CONFIG))
     subprocess.run([os.environ["DAC_PLANAR_UNKNOWN"], "--config", str(config_file), "--out",
@@ -29,6 +31,9 @@ def test_same_log_as_the_example_program(tmp_path):
     summary = json.loads((tmp_path / "out" / "planar_unknown.summary.json").read_text())
     for key in ("min_clearance_m", "penetration", "engage_times_s", "level_set_rms_engaged"):
         assert result["summary"][key] == summary[key], key
+    del result
+    gc.collect()
+    np.testing.assert_array_equal(log, cpp)  # the array alone keeps the run's buffer alive
 
 
 def test_default_config_has_every_key_and_reads_back():
