@@ -32,7 +32,15 @@ target_link_libraries(dac_python PRIVATE dac::framework dac::analysis dac::primi
                                          dac::realtime dac::constraints dac::constraint_blocks
                                          dac::experiments dac::campaigns dac::campaign_engine
                                          dac::multibody dac::control dac::diagrams
-                                         dac::viewer_server)
+                                         dac::replay_codec)
+# The browser viewer from a script (dac.Viewer) when the build has it (DAC_WITH_VIEWER).
+if(TARGET dac_viewer_server)
+  target_sources(dac_python PRIVATE viewer_py.cpp)
+  target_link_libraries(dac_python PRIVATE dac::visualization dac::viewer_server)
+  target_compile_definitions(dac_python PRIVATE DAC_PYTHON_WITH_VIEWER=1)
+else()
+  target_compile_definitions(dac_python PRIVATE DAC_PYTHON_WITH_VIEWER=0)
+endif()
 # SimbodyPlant when the build has dac::simbody (its header has no Simbody type).
 if(TARGET dac_simbody)
   target_link_libraries(dac_python PRIVATE dac::simbody)

@@ -76,6 +76,20 @@ py::array_t<double> LogArray(xp::RunLog&& log) {
                              owned->values().data(), base);
 }
 
+/// The scenario's diagram (the experiment's, as SimulateExperiment simulates it, without the
+/// run's recorder), its robot, T and the true surface's normal: to put into a diagram of one's
+/// own, attach a viewer to, simulate.
+py::dict BuildScenarioPy(const std::string& scenario, py::handle config) {
+  xp::ExperimentRun run = MakeRun(scenario, config);
+  py::dict out;
+  out["diagram"] = py::cast(std::move(run.experiment.diagram));
+  out["model"] = py::cast(run.experiment.model);
+  out["threshold"] = run.experiment.threshold;
+  out["surface_normal"] = Eigen::Vector3d(run.experiment.surface_normal);
+  out["config"] = ToPython(run.config);
+  return out;
+}
+
 py::dict RunExperimentPy(const std::string& scenario, py::handle config) {
   xp::ExperimentRun run = MakeRun(scenario, config);
   xp::SimulationResult result;
@@ -177,6 +191,11 @@ void BindExperiments(py::module_& m) {
         "0 (0: a free one) the live browser view of the run is served meanwhile (viewer_wait: "
         "wait up to that long for a first browser; viewer_keep: serve that long after). "
         "Returns summary and files.");
+  m.def("build_scenario", &BuildScenarioPy, py::arg("scenario"), py::arg("config") = py::none(),
+        "The scenario's diagram built from a config dict (the keys of --config): a dict of "
+        "'diagram' (a Diagram to add to a builder of one's own or simulate), 'model' (the "
+        "robot's RobotModel), 'threshold' (T), 'surface_normal' and 'config' (the effective "
+        "config).");
   m.def("default_config", &DefaultConfig, py::arg("scenario"),
         "The scenario's default config, every key, as a dict.");
   m.def("_run_campaign", &RunCampaignPy, py::arg("spec"), py::arg("out"), py::arg("workers"),

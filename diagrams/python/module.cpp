@@ -14,4 +14,7 @@ PYBIND11_MODULE(_dac, m) {
   dac::python::BindControl(m);
   dac::python::BindExperiments(m);
   dac::python::BindVisualization(m);
+#if DAC_PYTHON_WITH_VIEWER
+  dac::python::BindViewer(m);
+#endif
 }

@@ -14,7 +14,11 @@ set(_planar_unknown "")
 if(TARGET dac_planar_unknown)
   set(_planar_unknown $<TARGET_FILE:dac_planar_unknown>)
 endif()
-foreach(area framework analysis primitives leaf_system constraints control experiments visualization)
+set(_areas framework analysis primitives leaf_system constraints control experiments visualization)
+if(TARGET dac_viewer_server)
+  list(APPEND _areas viewer)  # dac.Viewer: only in a build with the viewer
+endif()
+foreach(area ${_areas})
   add_test(NAME python.${area}
            COMMAND ${DAC_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
                    ${CMAKE_CURRENT_SOURCE_DIR}/test_${area}_py.py
