@@ -81,3 +81,44 @@ def test_both_plants_agree_over_a_short_run():
         simulator.AdvanceTo(0.1)
         results.append(logger.GetLog(logger.GetMyContextFromRoot(simulator.get_context())).data())
     np.testing.assert_allclose(results[0], results[1], atol=1e-6)
+
+
+def test_a_posture_controller_built_from_the_blocks_reaches_its_target():
+    """PostureTask → TaskHierarchy (gravity compensated) on the planar arm: the joints settle at
+    the target, which a hierarchy without the task (or with the wrong sign) would not do."""
+    model = dac.RobotModel.FromUrdf("package://dac/models/planar3.urdf")
+    b = dac.DiagramBuilder()
+    robot = b.AddNamedSystem("robot", dac.MultibodyPlant(model, initial_positions=np.zeros(3)))
+    target = np.array([0.3, -0.4, 0.2])
+    q_des = b.AddNamedSystem("q_des", dac.ConstantVectorSource(target))
+    posture = b.AddNamedSystem("posture", dac.PostureTask(3, {"kp": 100.0, "kd": 20.0}))
+    hierarchy = b.AddNamedSystem("hierarchy", dac.TaskHierarchy(3, [3], {"factorization": "eigen"}))
+    hold = b.AddNamedSystem("hold", dac.ZeroOrderHold(1e-3, 3))
+    no_force = b.AddNamedSystem("no_force", dac.ConstantVectorSource(np.zeros(3)))
+    b.Connect(robot.get_robot_state_output_port(), posture.get_robot_state_input_port())
+    b.Connect(q_des.get_output_port(), posture.get_q_desired_input_port())
+    b.Connect(robot.get_dynamics_output_port(), hierarchy.get_dynamics_input_port())
+    b.Connect(posture.get_task_output_port(), hierarchy.get_task_input_port(0))
+    b.Connect(hierarchy.get_torque_output_port(), hold.get_input_port())
+    b.Connect(hold.get_output_port(), robot.get_torque_input_port())
+    b.Connect(no_force.get_output_port(), robot.get_tool_force_input_port())
+    logger = b.AddNamedSystem("logger", dac.VectorLogger(3, 1e-2))
+    b.Connect(robot.get_positions_output_port(), logger.get_input_port())
+    diagram = b.Build("posture")
+    simulator = dac.Simulator(diagram)
+    simulator.AdvanceTo(2.0)
+    q = logger.GetLog(logger.GetMyContextFromRoot(simulator.get_context())).data()[:, -1]
+    np.testing.assert_allclose(q, target, atol=1e-3)
+
+
+def test_block_parameters_are_read_as_a_config_section():
+    with pytest.raises(ValueError, match=r"PostureTask parameters: 'kp'.*>= 0, got -1"):
+        dac.PostureTask(3, {"kp": -1.0})
+    with pytest.raises(ValueError, match="kq"):
+        dac.ImplicitFunctionTask(3, {"kq": 1.0})
+    with pytest.raises(ValueError, match="'eigen', 'null_space_basis'|null_space_basis"):
+        dac.TaskHierarchy(3, [1], {"factorization": "svd"})
+    options = dac.task_hierarchy_options({"factorization": "eigen"})
+    assert options["factorization"] == "eigen" and options["compensate_gravity"] is True
+    with pytest.raises(TypeError, match="expected a dict"):
+        dac.OperatorHand([1.0, 2.0])
