@@ -27,7 +27,7 @@ set(_package_dir ${PROJECT_BINARY_DIR}/python/dac)
 pybind11_add_module(dac_python MODULE NO_EXTRAS
   module.cpp framework_py.cpp leaf_system_py.cpp analysis_py.cpp primitives_py.cpp
   constraints_py.cpp multibody_py.cpp control_py.cpp experiments_py.cpp
-  visualization_py.cpp)
+  visualization_py.cpp plant_py.cpp)
 target_link_libraries(dac_python PRIVATE dac::framework dac::analysis dac::primitives
                                          dac::realtime dac::constraints dac::constraint_blocks
                                          dac::experiments dac::campaigns dac::campaign_engine

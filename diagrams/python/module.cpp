@@ -13,6 +13,7 @@ PYBIND11_MODULE(_dac, m) {
   dac::python::BindMultibody(m);
   dac::python::BindControl(m);
   dac::python::BindExperiments(m);
+  dac::python::BindPlantEffects(m);
   dac::python::BindVisualization(m);
 #if DAC_PYTHON_WITH_VIEWER
   dac::python::BindViewer(m);

@@ -45,6 +45,7 @@ void BindMultibody(py::module_& m);
 void BindControl(py::module_& m);
 void BindExperiments(py::module_& m);
 void BindVisualization(py::module_& m);
+void BindPlantEffects(py::module_& m);
 /// Only in a build with the viewer (DAC_PYTHON_WITH_VIEWER).
 void BindViewer(py::module_& m);
 

@@ -14,7 +14,8 @@ set(_planar_unknown "")
 if(TARGET dac_planar_unknown)
   set(_planar_unknown $<TARGET_FILE:dac_planar_unknown>)
 endif()
-set(_areas framework analysis primitives leaf_system constraints control experiments visualization)
+set(_areas framework analysis primitives leaf_system constraints control experiments visualization
+           plant)
 if(TARGET dac_viewer_server)
   list(APPEND _areas viewer)  # dac.Viewer: only in a build with the viewer
 endif()
