@@ -28,6 +28,7 @@ packages=(
   chromium                   # the viewer's tests in a headless browser
   openmpi-bin libopenmpi-dev # campaigns across MPI ranks (dac_campaign under mpirun; optional)
   strace                     # the install test: an installed program reads nothing of the source tree
+  slurmctld slurmd slurm-client munge  # a one-node Slurm cluster started by a test: srun and sbatch of a campaign
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -6,8 +6,8 @@ add_dependencies(test_campaign dac_lwr_phantom dac_planar_known dac_planar_unkno
 
 # dac_campaign killed with SIGKILL and resumed; and across a real `mpirun -n N`: the table, the
 # engine (its probe program, with fault injection) and a bad spec on every rank; two campaigns
-# on one folder (the lock, also under mpirun). Label mpi; the
-# MPI cases skip in a build without MPI.
+# on one folder (the lock, also under mpirun); under a one-node Slurm (srun, sbatch). Label mpi;
+# the MPI cases skip in a build without MPI.
 find_package(MPI COMPONENTS C)
 set(_mpiexec "")
 if(MPI_C_FOUND)
@@ -15,7 +15,7 @@ if(MPI_C_FOUND)
   add_executable(campaign_mpi_probe campaign_mpi_probe.cpp)
   dac_link_executable(campaign_mpi_probe dac::campaign_mpi MPI::MPI_C)
 endif()
-foreach(_t campaign_resume campaign_mpi campaign_lock)
+foreach(_t campaign_resume campaign_mpi campaign_lock campaign_slurm)
   dac_add_test(test_${_t} SOURCES ${_t}_test.cpp LIBS dac::campaigns LABELS mpi TIMEOUT 120)
   target_compile_definitions(test_${_t} PRIVATE DAC_MPIEXEC="${_mpiexec}")
   add_dependencies(test_${_t} dac_campaign)
@@ -27,6 +27,11 @@ if(MPI_C_FOUND)
 else()
   target_compile_definitions(test_campaign_mpi PRIVATE DAC_CAMPAIGN_MPI_PROBE="")
 endif()
+
+# A one-node Slurm cluster (munged, slurmctld, slurmd) started by the test: srun and sbatch of
+# examples/campaigns/campaign.sbatch; skips without MPI or without Debian's Slurm packages.
+target_compile_definitions(test_campaign_slurm PRIVATE
+  DAC_CAMPAIGN_SBATCH="${PROJECT_SOURCE_DIR}/examples/campaigns/campaign.sbatch")
 
 # The shipped study's spec stays valid as the scenario's keys change (every point is applied
 # through the scenario's config reader; no run).
