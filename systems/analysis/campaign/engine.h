@@ -2,8 +2,8 @@
 /// Engine — how a campaign's runs are executed: given the indices still to run and a thread-safe
 /// function that performs one run, an engine runs each index once, in any order, and hands every
 /// result to a sink (on one thread at a time). MakeLocalEngine: a thread pool with a dynamic work
-/// queue (runs differ in cost); the MPI engine (mpi_engine.h) spreads the same work over the
-/// ranks of an MPI job.
+/// queue (runs differ in cost), the sink on the calling thread; the MPI engine (mpi_engine.h)
+/// spreads the same work over the ranks of an MPI job.
 ///
 /// RunResult travels between processes as one line of JSON (Encode / Decode), which is also the
 /// campaign journal's line format: {"index": i, "ok": b, "error": "...", "values": [...],
@@ -63,9 +63,11 @@ class Engine {
   virtual bool is_root() const { return true; }  // the process that writes the outputs
 };
 
-/// Threads; 0 = one per core (std::thread::hardware_concurrency). A run function that throws
-/// anyway is reported as a failed result with the exception's text; an exception from the sink
-/// stops the pool (no new runs start) and is rethrown by Run once the workers have finished.
+/// Threads; 0 = one per core (std::thread::hardware_concurrency). The workers never wait for the
+/// sink: the calling thread calls it while they go on with their next runs (a worker pauses only
+/// while `workers` results already wait for a sink slower than the runs). A run function that
+/// throws anyway is reported as a failed result with the exception's text; an exception from the
+/// sink stops the pool (no new runs start) and is rethrown by Run once the workers have finished.
 /// Throws std::invalid_argument for workers < 0.
 std::unique_ptr<Engine> MakeLocalEngine(int workers);
 

@@ -1,10 +1,13 @@
 // MakeLocalEngine: every pending index runs exactly once, the sink is never entered by two
-// threads at once, a throwing run becomes a failed result, a throwing sink stops the pool.
+// threads at once, a throwing run becomes a failed result, a throwing sink stops the pool, and the
+// workers go on with their runs while the sink works.
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <map>
+#include <mutex>
 #include <stdexcept>
 #include <thread>
 
@@ -78,6 +81,40 @@ TEST(CampaignLocalEngine, AThrowingSinkStopsThePoolAndIsRethrown) {
                    [](const RunResult&) { throw std::runtime_error("disk full"); }),
                std::runtime_error);
   EXPECT_LE(started.load(), 4);  // at most one more run per worker after the failure
+}
+
+// A campaign's sink writes and fsyncs the journal: no worker waits for it. While the sink still
+// holds the first result, the workers finish further runs (with one worker, the second run).
+TEST(CampaignLocalEngine, TheWorkersGoOnWhileTheSinkWorks) {
+  for (int workers : {1, 2}) {
+    SCOPED_TRACE(std::to_string(workers) + " workers");
+    const auto engine = MakeLocalEngine(workers);
+    std::mutex mutex;
+    std::condition_variable changed;
+    int finished = 0, finished_meanwhile = 0;
+    bool first = true, went_on = false;
+    engine->Run(
+        {0, 1, 2, 3},
+        [&](std::size_t i) {
+          {
+            const std::lock_guard lock(mutex);
+            ++finished;
+          }
+          changed.notify_all();
+          return RunResult::Ok(i);
+        },
+        [&](const RunResult&) {
+          if (!first) return;
+          first = false;
+          std::unique_lock lock(mutex);
+          // 10 s: only a bound on the wait where the workers do wait for the sink.
+          went_on = changed.wait_for(lock, std::chrono::seconds(10),
+                                     [&] { return finished >= workers + 1; });
+          finished_meanwhile = finished;
+        });
+    EXPECT_TRUE(went_on) << "runs finished while the sink held the first result: "
+                         << finished_meanwhile;
+  }
 }
 
 }  // namespace
