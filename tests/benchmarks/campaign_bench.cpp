@@ -1,6 +1,8 @@
 // dac_bench_campaign — what a robustness campaign (examples/campaign) costs beyond its simulations,
 // and how its local engine scales. The runs are those of a small LWR phantom campaign (6 s: the
-// approach, the engage near 4.3 s and the push), 8 points of sensor latency, noise and push force.
+// approach, the engage near 4.3 s and the push), 16 points of sensor latency, noise and push force
+// x 2 seeds = 32 runs (enough that the queue's tail, one worker idle while the other finishes the
+// last run, is a small part of the time).
 //
 //   BM_DirectRun                  baseline: the same runs in a hand-written loop — the scenario's
 //                                 config read once, then per iteration BuildLwrPhantom, a
@@ -9,18 +11,28 @@
 //                                 simulation, summary, metrics
 //   BM_CampaignOverheadRatio      the two in turn, run by run; counters direct_s, campaign_s and
 //                                 the median of campaign/direct per run (target <= 1.2)
-//   BM_LocalEngine/workers:W      the 8 runs on MakeLocalEngine(W); counter runs_per_s
-//   BM_LocalEngineRatio           1 and 2 workers in turn on the 8 runs; counter speedup = median
-//                                 of time(1 worker)/time(2 workers) (target >= 1.8 on 2 cores),
-//                                 and plain_threads_speedup, the same runs on 1 and 2 plain
-//                                 std::threads in fixed halves: what the machine itself gives
+//   BM_LocalEngine/workers:W      the 32 runs as dac_campaign runs them (RunCampaign on
+//                                 MakeLocalEngine(W): lock, journal fsync'd per run, table,
+//                                 summary; no plots); counter runs_per_s
+//   BM_LocalEngineRatio           1 and 2 workers in turn; counter speedup = median of
+//                                 time(1 worker)/time(2 workers) (target >= 1.9 on 2 cores), and
+//                                 the baseline plain_threads_speedup: the bare runs on 1 and 2
+//                                 plain std::threads in fixed halves (no queue, no journal), what
+//                                 the machine itself gives; idle_fraction: the share of the two
+//                                 workers' time spent outside a run (the tail and the engine's own
+//                                 cost); run_slowdown: a run's time with two at once over alone
+//                                 (the machine's sharing); one_worker_vs_plain: the whole campaign
+//                                 on 1 worker over the bare runs on 1 thread
 //
-// Ratios are medians over rounds that alternate the two sides, so both see the same machine.
+// Ratios are medians over rounds that alternate the sides, so all see the same machine.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
+#include <filesystem>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -46,8 +58,8 @@ parameters:
   sensor.latency: {range: [0.0, 0.05]}
   sensor.noise_sigma: {range: [0.0, 0.001]}
   hand.max_force: {range: [10, 30]}
-design: {type: latin_hypercube, points: 8}
-seeds: 1
+design: {type: latin_hypercube, points: 16}
+seeds: 2
 seed: 5
 metrics: [min_clearance_m, first_engage_s, max_abs_torque_nm]
 )";
@@ -143,27 +155,54 @@ void BM_CampaignOverheadRatio(benchmark::State& state) {
 }
 BENCHMARK(BM_CampaignOverheadRatio)->Unit(benchmark::kSecond)->Iterations(3);
 
-double EngineSeconds(int workers) {
-  std::vector<std::size_t> pending(NumRuns());
-  for (std::size_t i = 0; i < pending.size(); ++i) pending[i] = i;
+// One campaign on the local engine as dac_campaign runs it (RunCampaign: the folder's lock, the
+// journal written and fsync'd per run, the table and summary; no plots) into a fresh folder: its
+// wall time, and the runs' own wall times (measured inside the run function), summed.
+struct EnginePass {
+  double seconds = 0;
+  double run_seconds = 0;
+};
+
+EnginePass EngineSeconds(int workers) {
+  // The campaigns' folder, removed at exit.
+  struct Folder {
+    std::filesystem::path path;
+    Folder() {
+      std::string dir =
+          (std::filesystem::temp_directory_path() / "dac_bench_campaign_XXXXXX").string();
+      if (::mkdtemp(dir.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
+      path = dir;
+    }
+    ~Folder() {
+      std::error_code ignored;
+      std::filesystem::remove_all(path, ignored);
+    }
+  };
+  static const Folder out;
   const auto engine = cp::MakeLocalEngine(workers);
-  std::size_t done = 0;
-  const double s = Seconds([&] {
-    engine->Run(
-        pending, [](std::size_t i) { return TheCampaign().Run(i); },
-        [&](const cp::RunResult& r) {
-          if (!r.ok) throw std::runtime_error(r.error);
-          ++done;
-        });
+  cp::CampaignOptions options;
+  options.out = out.path;
+  options.force = true;
+  options.no_plots = true;
+  std::mutex mutex;
+  EnginePass pass;
+  cp::CampaignReport report;
+  pass.seconds = Seconds([&] {
+    report = cp::RunCampaign(TheCampaign(), *engine, options, [&](std::size_t i) {
+      cp::RunResult r = TheCampaign().Run(i);
+      const std::lock_guard<std::mutex> lock(mutex);
+      pass.run_seconds += r.wall_time_s;
+      return r;
+    });
   });
-  if (done != pending.size()) throw std::runtime_error("engine lost runs");
-  return s;
+  if (report.ok != NumRuns()) throw std::runtime_error("the campaign lost or failed runs");
+  return pass;
 }
 
 void BM_LocalEngine(benchmark::State& state) {
   const int workers = static_cast<int>(state.range(0));
   double total = 0;
-  for (auto _ : state) total += EngineSeconds(workers);
+  for (auto _ : state) total += EngineSeconds(workers).seconds;
   state.counters["runs_per_s"] =
       static_cast<double>(NumRuns()) * static_cast<double>(state.iterations()) / total;
 }
@@ -173,7 +212,7 @@ BENCHMARK(BM_LocalEngine)
     ->Arg(2)
     ->Unit(benchmark::kSecond)
     ->UseRealTime()
-    ->Iterations(3);
+    ->Iterations(2);
 
 // The machine's own speedup for the same work: the runs split in two fixed halves over two plain
 // threads, against one thread running all of them (no queue, no engine).
@@ -193,23 +232,34 @@ double PlainThreadsSeconds(int threads) {
 }
 
 void BM_LocalEngineRatio(benchmark::State& state) {
-  std::vector<double> speedups, plain;
+  std::vector<double> speedups, plain, idle, slowdown, one_vs_plain;
   double one = 0, two = 0;
   for (auto _ : state) {
-    const double a = EngineSeconds(1);
-    const double b = EngineSeconds(2);
-    one += a;
-    two += b;
-    speedups.push_back(a / b);
-    plain.push_back(PlainThreadsSeconds(1) / PlainThreadsSeconds(2));
+    const EnginePass a = EngineSeconds(1);
+    const EnginePass b = EngineSeconds(2);
+    const double p1 = PlainThreadsSeconds(1);
+    const double p2 = PlainThreadsSeconds(2);
+    one += a.seconds;
+    two += b.seconds;
+    speedups.push_back(a.seconds / b.seconds);
+    plain.push_back(p1 / p2);
+    // Of the two workers' time, the share not spent inside a run: the queue's tail (one worker
+    // done, the other on its last run) and whatever the engine costs between runs.
+    idle.push_back(1.0 - b.run_seconds / (2.0 * b.seconds));
+    // A run's own time with two at once against one alone: what the machine's sharing costs.
+    slowdown.push_back(b.run_seconds / a.run_seconds);
+    one_vs_plain.push_back(a.seconds / p1);
   }
   const double n = static_cast<double>(speedups.size());
   state.counters["one_worker_s"] = one / n;
   state.counters["two_workers_s"] = two / n;
   state.counters["speedup"] = Median(speedups);
   state.counters["plain_threads_speedup"] = Median(plain);
+  state.counters["idle_fraction"] = Median(idle);
+  state.counters["run_slowdown"] = Median(slowdown);
+  state.counters["one_worker_vs_plain"] = Median(one_vs_plain);
 }
-BENCHMARK(BM_LocalEngineRatio)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(5);
+BENCHMARK(BM_LocalEngineRatio)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(3);
 
 }  // namespace
 

@@ -2,7 +2,7 @@
 # campaign_mpi.sh — one campaign under `mpirun -n 2` (two ranks of one run at a time, rank 0
 # computing too) against the same campaign on the local engine with 2 worker threads, in
 # alternating rounds so both see the same background load. Prints each side's median wall time
-# (the whole process: start-up, spec, runs, outputs) and the ratio mpi / local (target <= 1.10),
+# (the whole process: start-up, spec, runs, outputs) and the ratio mpi / local (target <= 1.05),
 # and what a side costs with nothing to run (--resume of its finished campaign: the launch,
 # MPI_Init and MPI_Finalize, the spec, the journal and the outputs), which gives the ratio of the
 # runs alone.
@@ -79,7 +79,7 @@ cmp -s <(awk -F, -v OFS=, '{ NF--; print }' "$tmp/local/$name.csv") \
 local_s=$(median < "$tmp/local.txt")
 mpi_s=$(median < "$tmp/mpi.txt")
 ratio=$(awk -v a="$mpi_s" -v b="$local_s" 'BEGIN { printf "%.3f", a / b }')
-verdict=$(awk -v r="$ratio" 'BEGIN { print (r <= 1.10) ? "met" : "NOT met" }')
+verdict=$(awk -v r="$ratio" 'BEGIN { print (r <= 1.05) ? "met" : "NOT met" }')
 echo "campaign of ${runs} runs ($(basename "$spec")), ${rounds} alternating rounds, median wall time:"
 echo "  local engine, 2 workers: ${local_s} s   ($(tr '\n' ' ' < "$tmp/local.txt")s)"
 echo "  mpirun -n 2:             ${mpi_s} s   ($(tr '\n' ' ' < "$tmp/mpi.txt")s)"
@@ -90,4 +90,4 @@ runs_ratio=$(awk -v a="$mpi_s" -v b="$local_s" -v c="$mpi_fixed" -v d="$local_fi
 echo "  nothing to run (--resume of the finished campaign): local ${local_fixed} s, mpirun ${mpi_fixed} s"
 echo "  the runs alone (total minus nothing-to-run): ratio mpi / local = ${runs_ratio}"
 echo "  same table row for row (without wall_time_s): ${same}"
-echo "  ratio mpi / local = ${ratio} (target <= 1.10: ${verdict})"
+echo "  ratio mpi / local = ${ratio} (target <= 1.05: ${verdict})"
