@@ -73,9 +73,9 @@ LwrPhantomConfig LwrPhantomConfig::Default() {
   return c;
 }
 
-ExperimentDiagram BuildLwrPhantom(const LwrPhantomConfig& c, const RobotChoice& robot_choice) {
-  multibody::RobotModel model = LoadArm(c.arm, "lwr_phantom");
-  const int n = model.num_joints();
+namespace {
+
+void CheckLwrPhantomSizes(const LwrPhantomConfig& c, int n) {
   CheckSize(c.arm.initial_positions, n, "arm.initial_positions", false);
   CheckSize(c.controller.posture_target, n, "controller.posture_target", true);
   if (static_cast<Eigen::Index>(c.hand.times.size()) != c.hand.positions.cols()) {
@@ -83,7 +83,99 @@ ExperimentDiagram BuildLwrPhantom(const LwrPhantomConfig& c, const RobotChoice& 
                                 std::to_string(c.hand.positions.cols()) + " waypoints, " +
                                 "'hand.times' has " + std::to_string(c.hand.times.size()));
   }
+}
+
+struct PhantomBlocks {
+  constraints::PhantomDynamics* phantom = nullptr;
+  constraints::MetaballField* true_field = nullptr;
+};
+
+// The phantom and its true surface (same dynamics and actuator, finer points).
+PhantomBlocks AddPhantomAndTruth(DiagramBuilder* b, const LwrPhantomConfig& c) {
   const double two_pi = 2.0 * std::numbers::pi;
+  auto* actuator = b->AddNamedSystem<systems::Sine>("actuator", c.actuator.amplitude,
+                                                    two_pi * c.actuator.frequency_hz,
+                                                    c.actuator.phase, 1, c.actuator.bias);
+  auto* phantom = b->AddNamedSystem<constraints::PhantomDynamics>("phantom", c.phantom);
+  b->Connect(actuator->get_value_output_port(), phantom->get_actuator_input_port());
+  constraints::PhantomOptions truth_options = c.phantom;
+  truth_options.spacing = c.truth_spacing;
+  auto* true_surface =
+      b->AddNamedSystem<constraints::PhantomDynamics>("true_surface", truth_options);
+  b->Connect(actuator->get_value_output_port(), true_surface->get_actuator_input_port());
+  auto* true_field = b->AddNamedSystem<constraints::MetaballField>("true_field", c.field);
+  b->Connect(true_surface->get_cloud_output_port(), true_field->get_cloud_input_port());
+  return {phantom, true_field};
+}
+
+// The field of the sensed points, a metaball field of `cloud`.
+const systems::OutputPortOf<constraints::ImplicitField>* AddMetaballField(
+    DiagramBuilder* b, const LwrPhantomConfig& c,
+    const systems::OutputPortOf<constraints::PointCloud>& cloud) {
+  auto* field = b->AddNamedSystem<constraints::MetaballField>("field", c.field);
+  b->Connect(cloud, field->get_cloud_input_port());
+  return &field->get_field_output_port();
+}
+
+// What the controller sees: the phantom's cloud directly (predicted), or its markers through the
+// template and the sampled sensor, compensated for the sensor's latency when `compensated`.
+const systems::OutputPortOf<constraints::ImplicitField>* AddControllerField(
+    DiagramBuilder* b, const LwrPhantomConfig& c, const constraints::PhantomDynamics& phantom,
+    bool compensated) {
+  if (compensated && c.sensor.point_dropout > 0.0) {
+    throw std::invalid_argument(
+        "lwr_phantom: 'compensation.model' needs the sensor's points to correspond to the "
+        "template's ('sensor.point_dropout' = 0, got " +
+        std::to_string(c.sensor.point_dropout) + "); set 'compensation.model: off'");
+  }
+  if (c.predicted) return AddMetaballField(b, c, phantom.get_cloud_output_port());
+  const Eigen::Matrix3Xd& reference = phantom.marker_rest_positions();
+  constraints::MarkerTemplateOptions marker_options = c.markers;
+  marker_options.velocity_input = false;
+  const constraints::PointCloud rest(phantom.rest_positions());
+  auto* surface = b->AddNamedSystem<constraints::MarkerTemplateSource>("surface", rest, reference,
+                                                                       marker_options);
+  b->Connect(phantom.get_markers_output_port(), surface->get_markers_input_port());
+  auto* sensor = b->AddNamedSystem<constraints::SampledCloudSensor>("sensor", c.sensor);
+  b->Connect(surface->get_cloud_output_port(), sensor->get_cloud_input_port());
+  if (!compensated) return AddMetaballField(b, c, sensor->get_cloud_output_port());
+  // The sensor's points are the template's, moved: the template is its own reference.
+  const CompensatedField compensation = AddCompensatedField(
+      b, sensor->get_cloud_output_port(), rest, rest.positions(), c.field, c.compensation,
+      phantom.RestPoint(0.0, 0.0), c.phantom.normal.normalized(), c.controller.disengage_level);
+  return &compensation.field->get_field_output_port();
+}
+
+struct HandBlocks {
+  systems::TrajectorySource* path = nullptr;
+  control::OperatorHand* hand = nullptr;
+};
+
+// The operator's hand: its path's value and derivatives drive the spring that pushes the tool.
+HandBlocks AddOperatorHand(DiagramBuilder* b, const LwrPhantomConfig& c,
+                           multibody::RobotSystem* robot) {
+  auto* hand_path = b->AddNamedSystem<systems::TrajectorySource>(
+      "hand_path", c.hand.times, Eigen::MatrixXd(c.hand.positions),
+      c.hand.cubic ? systems::TrajectoryInterpolation::kCubicClamped
+                   : systems::TrajectoryInterpolation::kPiecewiseLinear);
+  auto* hand_target =
+      b->AddNamedSystem<systems::Multiplexer>("hand_target", std::vector<int>{3, 3, 3});
+  b->Connect(hand_path->get_value_output_port(), hand_target->get_input_port(0));
+  b->Connect(hand_path->get_first_derivative_output_port(), hand_target->get_input_port(1));
+  b->Connect(hand_path->get_second_derivative_output_port(), hand_target->get_input_port(2));
+  auto* hand = b->AddNamedSystem<control::OperatorHand>("hand", c.hand.spring, 9);
+  b->Connect(robot->get_dynamics_output_port(), hand->get_dynamics_input_port());
+  b->Connect(hand_target->get_output_port(), hand->get_hand_target_input_port());
+  b->Connect(hand->get_force_output_port(), robot->get_tool_force_input_port());
+  return {hand_path, hand};
+}
+
+}  // namespace
+
+ExperimentDiagram BuildLwrPhantom(const LwrPhantomConfig& c, const RobotChoice& robot_choice) {
+  multibody::RobotModel model = LoadArm(c.arm, "lwr_phantom");
+  const int n = model.num_joints();
+  CheckLwrPhantomSizes(c, n);
 
   CheckPlantConfig(c.plant, n, c.controller_period, "lwr_phantom");
 
@@ -92,56 +184,10 @@ ExperimentDiagram BuildLwrPhantom(const LwrPhantomConfig& c, const RobotChoice& 
   CheckPlantRobot(c.plant, robot_choice, "lwr_phantom");
   multibody::RobotSystem* robot = AddRobot(&b, robot_choice, plant_model, c.arm.initial_positions);
 
-  // The phantom and its true surface (same dynamics and actuator, finer points).
-  auto* actuator = b.AddNamedSystem<systems::Sine>("actuator", c.actuator.amplitude,
-                                                   two_pi * c.actuator.frequency_hz,
-                                                   c.actuator.phase, 1, c.actuator.bias);
-  auto* phantom = b.AddNamedSystem<constraints::PhantomDynamics>("phantom", c.phantom);
-  b.Connect(actuator->get_value_output_port(), phantom->get_actuator_input_port());
-  constraints::PhantomOptions truth_options = c.phantom;
-  truth_options.spacing = c.truth_spacing;
-  auto* true_surface =
-      b.AddNamedSystem<constraints::PhantomDynamics>("true_surface", truth_options);
-  b.Connect(actuator->get_value_output_port(), true_surface->get_actuator_input_port());
-  auto* true_field = b.AddNamedSystem<constraints::MetaballField>("true_field", c.field);
-  b.Connect(true_surface->get_cloud_output_port(), true_field->get_cloud_input_port());
-
-  // What the controller sees.
+  const PhantomBlocks phantom = AddPhantomAndTruth(&b, c);
   const bool compensated = !c.predicted && c.compensation.Enabled(c.sensor.latency);
-  if (compensated && c.sensor.point_dropout > 0.0) {
-    throw std::invalid_argument(
-        "lwr_phantom: 'compensation.model' needs the sensor's points to correspond to the "
-        "template's ('sensor.point_dropout' = 0, got " +
-        std::to_string(c.sensor.point_dropout) + "); set 'compensation.model: off'");
-  }
-  const systems::OutputPortOf<constraints::ImplicitField>* field_output = nullptr;
-  if (c.predicted) {
-    auto* field = b.AddNamedSystem<constraints::MetaballField>("field", c.field);
-    b.Connect(phantom->get_cloud_output_port(), field->get_cloud_input_port());
-    field_output = &field->get_field_output_port();
-  } else {
-    const Eigen::Matrix3Xd& reference = phantom->marker_rest_positions();
-    constraints::MarkerTemplateOptions marker_options = c.markers;
-    marker_options.velocity_input = false;
-    const constraints::PointCloud rest(phantom->rest_positions());
-    auto* surface = b.AddNamedSystem<constraints::MarkerTemplateSource>("surface", rest, reference,
-                                                                        marker_options);
-    b.Connect(phantom->get_markers_output_port(), surface->get_markers_input_port());
-    auto* sensor = b.AddNamedSystem<constraints::SampledCloudSensor>("sensor", c.sensor);
-    b.Connect(surface->get_cloud_output_port(), sensor->get_cloud_input_port());
-    if (compensated) {
-      // The sensor's points are the template's, moved: the template is its own reference.
-      const CompensatedField compensation =
-          AddCompensatedField(&b, sensor->get_cloud_output_port(), rest, rest.positions(), c.field,
-                              c.compensation, phantom->RestPoint(0.0, 0.0),
-                              c.phantom.normal.normalized(), c.controller.disengage_level);
-      field_output = &compensation.field->get_field_output_port();
-    } else {
-      auto* field = b.AddNamedSystem<constraints::MetaballField>("field", c.field);
-      b.Connect(sensor->get_cloud_output_port(), field->get_cloud_input_port());
-      field_output = &field->get_field_output_port();
-    }
-  }
+  const systems::OutputPortOf<constraints::ImplicitField>* field_output =
+      AddControllerField(&b, c, *phantom.phantom, compensated);
 
   // The hands-on controller (eq. 20 / 21), sampled at the controller period.
   control::HandsOnControllerOptions controller_options = c.controller;
@@ -157,29 +203,16 @@ ExperimentDiagram BuildLwrPhantom(const LwrPhantomConfig& c, const RobotChoice& 
   const systems::OutputPortOf<Eigen::VectorXd> delivered_torque = AddPlantTorquePath(
       &b, c.plant, controller->get_torque_output_port(), c.controller_period, robot);
 
-  // The operator's hand.
-  auto* hand_path = b.AddNamedSystem<systems::TrajectorySource>(
-      "hand_path", c.hand.times, Eigen::MatrixXd(c.hand.positions),
-      c.hand.cubic ? systems::TrajectoryInterpolation::kCubicClamped
-                   : systems::TrajectoryInterpolation::kPiecewiseLinear);
-  auto* hand_target =
-      b.AddNamedSystem<systems::Multiplexer>("hand_target", std::vector<int>{3, 3, 3});
-  b.Connect(hand_path->get_value_output_port(), hand_target->get_input_port(0));
-  b.Connect(hand_path->get_first_derivative_output_port(), hand_target->get_input_port(1));
-  b.Connect(hand_path->get_second_derivative_output_port(), hand_target->get_input_port(2));
-  auto* hand = b.AddNamedSystem<control::OperatorHand>("hand", c.hand.spring, 9);
-  b.Connect(robot->get_dynamics_output_port(), hand->get_dynamics_input_port());
-  b.Connect(hand_target->get_output_port(), hand->get_hand_target_input_port());
-  b.Connect(hand->get_force_output_port(), robot->get_tool_force_input_port());
+  const HandBlocks hand = AddOperatorHand(&b, c, robot);
 
   b.ExportOutput(robot->get_tool_position_output_port(), "tool_position");
-  b.ExportOutput(hand_path->get_value_output_port(), "target_position");
-  b.ExportOutput(hand->get_force_output_port(), "user_force");
+  b.ExportOutput(hand.path->get_value_output_port(), "target_position");
+  b.ExportOutput(hand.hand->get_force_output_port(), "user_force");
   b.ExportOutput(controller->get_mode_output_port(), "engaged");
   b.ExportOutput(controller->get_level_set_output_port(), "level_set");
   b.ExportOutput(controller->get_last_switch_output_port(), "last_switch");
   b.ExportOutput(delivered_torque, "torque");
-  b.ExportOutput(true_field->get_field_output_port(), "true_field");
+  b.ExportOutput(phantom.true_field->get_field_output_port(), "true_field");
   b.ExportOutput(*field_output, "field");
   b.ExportOutput(robot->get_robot_state_output_port(), "robot_state");
 
