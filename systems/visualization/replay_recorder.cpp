@@ -152,6 +152,186 @@ std::string EscapeLessThan(const std::string& text) {
   return out;
 }
 
+// The fields of a frame message, each checked and named when refused. (A template over the
+// recorder's private Frame, which Publish names; it is only ever ReplayRecorder::Frame.)
+template <class FrameT>
+FrameT ReadFrame(const json& m, double tq, bool have_frames, std::size_t links) {
+  FrameT f;
+  f.t = tq;
+  const json& poses = Member(m, "link_poses");
+  if (poses.is_null()) throw Bad("link_poses is null (the joint positions are not finite)");
+  if (!poses.is_array()) throw Bad("link_poses is not an array");
+  if (have_frames && poses.size() != links) {
+    throw Bad("link_poses has " + std::to_string(poses.size()) + " links, the frames before " +
+              std::to_string(links));
+  }
+  f.poses.resize(7 * poses.size());
+  for (std::size_t l = 0; l < poses.size(); ++l) {
+    const std::string name = "link_poses[" + std::to_string(l) + "]";
+    if (!poses[l].is_array() || poses[l].size() != 7) throw Bad(name + " is not 7 numbers");
+    for (std::size_t i = 0; i < 7; ++i) {
+      f.poses[7 * l + i] = Finite(poses[l][i], name + "[" + std::to_string(i) + "]");
+    }
+  }
+  Fixed(m, "tool", 3, f.tool);
+  Fixed(m, "force", 3, f.force);
+  const json& engaged = Member(m, "engaged");
+  if (!engaged.is_boolean()) throw Bad("engaged is not true or false");
+  f.engaged = engaged.get<bool>();
+  f.level_set = Finite(Member(m, "level_set"), "level_set");
+  const json& clearance = Member(m, "clearance");
+  f.has_clearance = !clearance.is_null();
+  if (f.has_clearance) f.clearance = Finite(clearance, "clearance");
+  const json& dropped = Member(m, "dropped");
+  if (!dropped.is_null()) {
+    if (!dropped.is_number_unsigned() || dropped.get<std::uint64_t>() > 0xffffffffu) {
+      throw Bad("dropped is not a count");
+    }
+    f.dropped = dropped.get<std::uint32_t>();
+  }
+  return f;
+}
+
+// Every number of a frame must also fit its step (the codec's check, named).
+template <class FrameT>
+void CheckFrameSteps(const FrameT& f) {
+  for (const auto& [field, values, scale] :
+       {std::tuple{"link_poses", std::span<const double>(f.poses), ReplaySteps::kPosition},
+        std::tuple{"tool", std::span<const double>(f.tool), ReplaySteps::kPosition},
+        std::tuple{"force", std::span<const double>(f.force), ReplaySteps::kForce},
+        std::tuple{"level_set", std::span<const double>(&f.level_set, 1), ReplaySteps::kLevelSet},
+        std::tuple{"clearance", std::span<const double>(&f.clearance, 1),
+                   ReplaySteps::kClearance}}) {
+    try {
+      QuantizeValues(field, values, scale);
+    } catch (const std::invalid_argument& e) {
+      throw Bad(e.what());
+    }
+  }
+}
+
+// A surface message's vertices (quantised) and triangles.
+template <class SurfaceBlockT>
+SurfaceBlockT ReadSurface(const json& m) {
+  SurfaceBlockT s;
+  const std::vector<double> vertices = Numbers(Member(m, "vertices"), "vertices", 3);
+  s.vertices = QuantizedPositions(vertices, "vertices");
+  s.indices = Indices(Member(m, "indices"), "indices", vertices.size() / 3);
+  return s;
+}
+
+// The header's description of the format: its name, version, steps and codec.
+json HeaderStart() {
+  json header;
+  header["format"] = "dac-replay";
+  header["version"] = kFormatVersion;
+  header["steps"] = {{"t_s", 1 / ReplaySteps::kTime},
+                     {"position_m", 1 / ReplaySteps::kPosition},
+                     {"quaternion", 1 / ReplaySteps::kQuaternion},
+                     {"force_N", 1 / ReplaySteps::kForce},
+                     {"level_set", 1 / ReplaySteps::kLevelSet},
+                     {"clearance_m", 1 / ReplaySteps::kClearance}};
+  header["codec"] =
+      "arrays: [scale, stride, count, origin, width, at]; q = round(x * scale) delta-coded over "
+      "stride (the first from origin), zigzagged, width-byte planes at byte `at` of the payload; "
+      "x = q / scale; payload: zlib, base64 (systems/visualization/replay_codec.h)";
+  return header;
+}
+
+// The scene, its meshes' arrays moved to the payload.
+json SceneWithMeshArrays(const std::string& scene_text, ReplayPayload& payload) {
+  json scene = scene_text.empty() ? json() : json::parse(scene_text);
+  if (!scene.is_object()) return scene;
+  for (json& link : scene["links"]) {
+    if (!link.contains("visuals")) continue;
+    for (json& v : link["visuals"]) {
+      if (Member(v, "shape") != "mesh") continue;
+      const std::vector<double> vertices = v["vertices"].get<std::vector<double>>();
+      const std::vector<std::uint32_t> indices = v["indices"].get<std::vector<std::uint32_t>>();
+      const std::vector<std::int64_t> qi(indices.begin(), indices.end());
+      v["vertices"] = {
+          {"array", payload.AddValues("scene mesh vertices", vertices, ReplaySteps::kPosition, 3)}};
+      v["indices"] = {{"array", payload.Add("scene mesh indices", qi, 1.0, 1)}};
+    }
+  }
+  return scene;
+}
+
+// The frames, as columns in the payload.
+template <class FrameT>
+json FrameColumns(const std::vector<FrameT>& frames, std::size_t links, ReplayPayload& payload) {
+  const std::size_t n = frames.size();
+  std::vector<double> t(n), positions(3 * links * n), quaternions(4 * links * n), tool(3 * n),
+      force(3 * n), level_set(n), clearance(n);
+  std::vector<std::int64_t> engaged(n), has_clearance(n), dropped(n);
+  double last_clearance = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const FrameT& f = frames[k];
+    t[k] = f.t;
+    for (std::size_t l = 0; l < links; ++l) {
+      for (int i = 0; i < 3; ++i) positions[3 * (links * k + l) + i] = f.poses[7 * l + i];
+      for (int i = 0; i < 4; ++i) quaternions[4 * (links * k + l) + i] = f.poses[7 * l + 3 + i];
+    }
+    for (int i = 0; i < 3; ++i) {
+      tool[3 * k + i] = f.tool[i];
+      force[3 * k + i] = f.force[i];
+    }
+    engaged[k] = f.engaged ? 1 : 0;
+    level_set[k] = f.level_set;
+    has_clearance[k] = f.has_clearance ? 1 : 0;
+    if (f.has_clearance) last_clearance = f.clearance;
+    clearance[k] = last_clearance;  // (none: the last one, which costs nothing to code)
+    dropped[k] = f.dropped;
+  }
+  return {{"count", n},
+          {"links", links},
+          {"t", payload.AddValues("frames t", t, ReplaySteps::kTime)},
+          {"link_positions",
+           payload.AddValues("frames link positions", positions, ReplaySteps::kPosition,
+                             std::max<std::size_t>(1, 3 * links))},
+          {"link_quaternions",
+           payload.AddValues("frames link quaternions", quaternions, ReplaySteps::kQuaternion,
+                             std::max<std::size_t>(1, 4 * links))},
+          {"tool", payload.AddValues("frames tool", tool, ReplaySteps::kPosition, 3)},
+          {"force", payload.AddValues("frames force", force, ReplaySteps::kForce, 3)},
+          {"engaged", payload.Add("frames engaged", engaged, 1.0)},
+          {"level_set", payload.AddValues("frames level_set", level_set, ReplaySteps::kLevelSet)},
+          {"has_clearance", payload.Add("frames has_clearance", has_clearance, 1.0)},
+          {"clearance", payload.AddValues("frames clearance", clearance, ReplaySteps::kClearance)},
+          {"dropped", payload.Add("frames dropped", dropped, 1.0)}};
+}
+
+// The distinct clouds in the payload, and each kept cloud's time and array.
+template <class EntryT>
+json CloudEntries(const std::vector<EntryT>& entries,
+                  const std::vector<std::vector<std::int64_t>>& blocks, ReplayPayload& payload) {
+  std::vector<std::size_t> arrays;
+  for (const auto& q : blocks) {
+    arrays.push_back(payload.Add("cloud points", q, ReplaySteps::kPosition, 3));
+  }
+  json clouds = json::array();
+  for (const EntryT& e : entries) clouds.push_back({{"t", e.t}, {"points", arrays[e.block]}});
+  return clouds;
+}
+
+// The distinct surfaces in the payload, and each kept surface's time and arrays.
+template <class EntryT, class SurfaceBlockT>
+json SurfaceEntries(const std::vector<EntryT>& entries, const std::vector<SurfaceBlockT>& blocks,
+                    ReplayPayload& payload) {
+  std::vector<std::size_t> vertex_arrays, index_arrays;
+  for (const auto& s : blocks) {
+    vertex_arrays.push_back(payload.Add("surface vertices", s.vertices, ReplaySteps::kPosition, 3));
+    const std::vector<std::int64_t> qi(s.indices.begin(), s.indices.end());
+    index_arrays.push_back(payload.Add("surface indices", qi, 1.0, 1));
+  }
+  json surfaces = json::array();
+  for (const EntryT& e : entries) {
+    surfaces.push_back(
+        {{"t", e.t}, {"vertices", vertex_arrays[e.block]}, {"indices", index_arrays[e.block]}});
+  }
+  return surfaces;
+}
+
 }  // namespace
 
 ReplayRecorder::ReplayRecorder(ReplayRecorderOptions options) : options_(options) {
@@ -177,108 +357,68 @@ void ReplayRecorder::Publish(std::string_view type, const std::string& text) {
   std::lock_guard lock(mutex_);
   const bool frame = type == "frame", cloud = type == "cloud", surface = type == "surface";
   if (type == "scene") {
-    try {
-      CheckScene(json::parse(text));
-    } catch (const std::exception& e) {
-      Refuse("scene", std::nan(""), e.what());
-    }
-    scene_ = text;
-    return;
+    KeepScene(text);
+  } else if (!frame && !cloud && !surface) {
+    KeepOther(type, text);
+  } else {
+    const double t = TimeOf(text);
+    if (frame || !Thinned(cloud, t)) KeepSample(type, text, t);
   }
-  if (!frame && !cloud && !surface) {
-    try {
-      other_.push_back(json::parse(text).dump());
-    } catch (const std::exception& e) {
-      Refuse(std::string(type) + " message", std::nan(""), e.what());
-    }
-    return;
+}
+
+void ReplayRecorder::KeepScene(const std::string& text) {
+  try {
+    CheckScene(json::parse(text));
+  } catch (const std::exception& e) {
+    Refuse("scene", std::nan(""), e.what());
   }
-  double t = TimeOf(text);
-  if (cloud || surface) {
-    bool& have = cloud ? have_cloud_ : have_surface_;
-    const double last = cloud ? last_cloud_t_ : last_surface_t_;
-    const double period = cloud ? options_.cloud_period : options_.surface_period;
-    // Kept: the first, then one at least `period` after the last kept (t < last: a rewound run).
-    // (1e-9 s of slack: sample times k·dt are not exact multiples of the period in binary.)
-    if (have && std::isfinite(t) && t >= last && t < last + period - 1e-9) return;
+  scene_ = text;
+}
+
+void ReplayRecorder::KeepOther(std::string_view type, const std::string& text) {
+  try {
+    other_.push_back(json::parse(text).dump());
+  } catch (const std::exception& e) {
+    Refuse(std::string(type) + " message", std::nan(""), e.what());
   }
+}
+
+bool ReplayRecorder::Thinned(bool cloud, double t) const {
+  const bool have = cloud ? have_cloud_ : have_surface_;
+  const double last = cloud ? last_cloud_t_ : last_surface_t_;
+  const double period = cloud ? options_.cloud_period : options_.surface_period;
+  // Kept: the first, then one at least `period` after the last kept (t < last: a rewound run).
+  // (1e-9 s of slack: sample times k·dt are not exact multiples of the period in binary.)
+  return have && std::isfinite(t) && t >= last && t < last + period - 1e-9;
+}
+
+void ReplayRecorder::KeepSample(std::string_view type, const std::string& text, double t) {
   try {
     const json m = json::parse(text);
     t = Finite(Member(m, "t"), "t");
     const double tq = QuantizedTime(t);
-    if (frame) {
-      Frame f;
-      f.t = tq;
-      const json& poses = Member(m, "link_poses");
-      if (poses.is_null()) throw Bad("link_poses is null (the joint positions are not finite)");
-      if (!poses.is_array()) throw Bad("link_poses is not an array");
-      if (!frames_.empty() && poses.size() != links_) {
-        throw Bad("link_poses has " + std::to_string(poses.size()) + " links, the frames before " +
-                  std::to_string(links_));
-      }
-      f.poses.resize(7 * poses.size());
-      for (std::size_t l = 0; l < poses.size(); ++l) {
-        const std::string name = "link_poses[" + std::to_string(l) + "]";
-        if (!poses[l].is_array() || poses[l].size() != 7) throw Bad(name + " is not 7 numbers");
-        for (std::size_t i = 0; i < 7; ++i) {
-          f.poses[7 * l + i] = Finite(poses[l][i], name + "[" + std::to_string(i) + "]");
-        }
-      }
-      Fixed(m, "tool", 3, f.tool);
-      Fixed(m, "force", 3, f.force);
-      const json& engaged = Member(m, "engaged");
-      if (!engaged.is_boolean()) throw Bad("engaged is not true or false");
-      f.engaged = engaged.get<bool>();
-      f.level_set = Finite(Member(m, "level_set"), "level_set");
-      const json& clearance = Member(m, "clearance");
-      f.has_clearance = !clearance.is_null();
-      if (f.has_clearance) f.clearance = Finite(clearance, "clearance");
-      const json& dropped = Member(m, "dropped");
-      if (!dropped.is_null()) {
-        if (!dropped.is_number_unsigned() || dropped.get<std::uint64_t>() > 0xffffffffu) {
-          throw Bad("dropped is not a count");
-        }
-        f.dropped = dropped.get<std::uint32_t>();
-      }
-      // Every number must also fit its step (the codec's check, named).
-      for (const auto& [field, values, scale] :
-           {std::tuple{"link_poses", std::span<const double>(f.poses), ReplaySteps::kPosition},
-            std::tuple{"tool", std::span<const double>(f.tool), ReplaySteps::kPosition},
-            std::tuple{"force", std::span<const double>(f.force), ReplaySteps::kForce},
-            std::tuple{"level_set", std::span<const double>(&f.level_set, 1),
-                       ReplaySteps::kLevelSet},
-            std::tuple{"clearance", std::span<const double>(&f.clearance, 1),
-                       ReplaySteps::kClearance}}) {
-        try {
-          QuantizeValues(field, values, scale);
-        } catch (const std::invalid_argument& e) {
-          throw Bad(e.what());
-        }
-      }
-      links_ = poses.size();
+    if (type == "frame") {
+      Frame f = ReadFrame<Frame>(m, tq, !frames_.empty(), links_);
+      CheckFrameSteps(f);
+      links_ = f.poses.size() / 7;
       frames_.push_back(std::move(f));
-      return;
-    }
-    if (cloud) {
+    } else if (type == "cloud") {
       std::vector<std::int64_t> q =
           QuantizedPositions(Numbers(Member(m, "points"), "points", 3), "points");
       if (cloud_blocks_.empty() || cloud_blocks_.back() != q) cloud_blocks_.push_back(std::move(q));
       clouds_.push_back({tq, cloud_blocks_.size() - 1});
       have_cloud_ = true;
       last_cloud_t_ = t;
-      return;
+    } else {
+      SurfaceBlock s = ReadSurface<SurfaceBlock>(m);
+      if (surface_blocks_.empty() || surface_blocks_.back().vertices != s.vertices ||
+          surface_blocks_.back().indices != s.indices) {
+        surface_blocks_.push_back(std::move(s));
+      }
+      surfaces_.push_back({tq, surface_blocks_.size() - 1});
+      have_surface_ = true;
+      last_surface_t_ = t;
     }
-    SurfaceBlock s;
-    const std::vector<double> vertices = Numbers(Member(m, "vertices"), "vertices", 3);
-    s.vertices = QuantizedPositions(vertices, "vertices");
-    s.indices = Indices(Member(m, "indices"), "indices", vertices.size() / 3);
-    if (surface_blocks_.empty() || surface_blocks_.back().vertices != s.vertices ||
-        surface_blocks_.back().indices != s.indices) {
-      surface_blocks_.push_back(std::move(s));
-    }
-    surfaces_.push_back({tq, surface_blocks_.size() - 1});
-    have_surface_ = true;
-    last_surface_t_ = t;
   } catch (const Bad& e) {
     Refuse(type, t, e.what());
   } catch (const json::exception& e) {
@@ -289,97 +429,11 @@ void ReplayRecorder::Publish(std::string_view type, const std::string& text) {
 ReplayRecorder::Data ReplayRecorder::Encode() const {
   std::lock_guard lock(mutex_);
   ReplayPayload payload;
-  json header;
-  header["format"] = "dac-replay";
-  header["version"] = kFormatVersion;
-  header["steps"] = {{"t_s", 1 / ReplaySteps::kTime},
-                     {"position_m", 1 / ReplaySteps::kPosition},
-                     {"quaternion", 1 / ReplaySteps::kQuaternion},
-                     {"force_N", 1 / ReplaySteps::kForce},
-                     {"level_set", 1 / ReplaySteps::kLevelSet},
-                     {"clearance_m", 1 / ReplaySteps::kClearance}};
-  header["codec"] =
-      "arrays: [scale, stride, count, origin, width, at]; q = round(x * scale) delta-coded over "
-      "stride (the first from origin), zigzagged, width-byte planes at byte `at` of the payload; "
-      "x = q / scale; payload: zlib, base64 (systems/visualization/replay_codec.h)";
-
-  // The scene, its meshes' arrays moved to the payload.
-  json scene = scene_.empty() ? json() : json::parse(scene_);
-  if (scene.is_object()) {
-    for (json& link : scene["links"]) {
-      if (!link.contains("visuals")) continue;
-      for (json& v : link["visuals"]) {
-        if (Member(v, "shape") != "mesh") continue;
-        const std::vector<double> vertices = v["vertices"].get<std::vector<double>>();
-        const std::vector<std::uint32_t> indices = v["indices"].get<std::vector<std::uint32_t>>();
-        const std::vector<std::int64_t> qi(indices.begin(), indices.end());
-        v["vertices"] = {{"array", payload.AddValues("scene mesh vertices", vertices,
-                                                     ReplaySteps::kPosition, 3)}};
-        v["indices"] = {{"array", payload.Add("scene mesh indices", qi, 1.0, 1)}};
-      }
-    }
-  }
-  header["scene"] = std::move(scene);
-
-  // The frames, as columns.
-  const std::size_t n = frames_.size(), links = links_;
-  std::vector<double> t(n), positions(3 * links * n), quaternions(4 * links * n), tool(3 * n),
-      force(3 * n), level_set(n), clearance(n);
-  std::vector<std::int64_t> engaged(n), has_clearance(n), dropped(n);
-  double last_clearance = 0;
-  for (std::size_t k = 0; k < n; ++k) {
-    const Frame& f = frames_[k];
-    t[k] = f.t;
-    for (std::size_t l = 0; l < links; ++l) {
-      for (int i = 0; i < 3; ++i) positions[3 * (links * k + l) + i] = f.poses[7 * l + i];
-      for (int i = 0; i < 4; ++i) quaternions[4 * (links * k + l) + i] = f.poses[7 * l + 3 + i];
-    }
-    for (int i = 0; i < 3; ++i) {
-      tool[3 * k + i] = f.tool[i];
-      force[3 * k + i] = f.force[i];
-    }
-    engaged[k] = f.engaged ? 1 : 0;
-    level_set[k] = f.level_set;
-    has_clearance[k] = f.has_clearance ? 1 : 0;
-    if (f.has_clearance) last_clearance = f.clearance;
-    clearance[k] = last_clearance;  // (none: the last one, which costs nothing to code)
-    dropped[k] = f.dropped;
-  }
-  header["frames"] = {
-      {"count", n},
-      {"links", links},
-      {"t", payload.AddValues("frames t", t, ReplaySteps::kTime)},
-      {"link_positions",
-       payload.AddValues("frames link positions", positions, ReplaySteps::kPosition,
-                         std::max<std::size_t>(1, 3 * links))},
-      {"link_quaternions",
-       payload.AddValues("frames link quaternions", quaternions, ReplaySteps::kQuaternion,
-                         std::max<std::size_t>(1, 4 * links))},
-      {"tool", payload.AddValues("frames tool", tool, ReplaySteps::kPosition, 3)},
-      {"force", payload.AddValues("frames force", force, ReplaySteps::kForce, 3)},
-      {"engaged", payload.Add("frames engaged", engaged, 1.0)},
-      {"level_set", payload.AddValues("frames level_set", level_set, ReplaySteps::kLevelSet)},
-      {"has_clearance", payload.Add("frames has_clearance", has_clearance, 1.0)},
-      {"clearance", payload.AddValues("frames clearance", clearance, ReplaySteps::kClearance)},
-      {"dropped", payload.Add("frames dropped", dropped, 1.0)}};
-
-  std::vector<std::size_t> cloud_arrays, vertex_arrays, index_arrays;
-  for (const auto& q : cloud_blocks_) {
-    cloud_arrays.push_back(payload.Add("cloud points", q, ReplaySteps::kPosition, 3));
-  }
-  for (const auto& s : surface_blocks_) {
-    vertex_arrays.push_back(payload.Add("surface vertices", s.vertices, ReplaySteps::kPosition, 3));
-    const std::vector<std::int64_t> qi(s.indices.begin(), s.indices.end());
-    index_arrays.push_back(payload.Add("surface indices", qi, 1.0, 1));
-  }
-  json clouds = json::array(), surfaces = json::array();
-  for (const Entry& e : clouds_) clouds.push_back({{"t", e.t}, {"points", cloud_arrays[e.block]}});
-  for (const Entry& e : surfaces_) {
-    surfaces.push_back(
-        {{"t", e.t}, {"vertices", vertex_arrays[e.block]}, {"indices", index_arrays[e.block]}});
-  }
-  header["clouds"] = std::move(clouds);
-  header["surfaces"] = std::move(surfaces);
+  json header = HeaderStart();
+  header["scene"] = SceneWithMeshArrays(scene_, payload);
+  header["frames"] = FrameColumns(frames_, links_, payload);
+  header["clouds"] = CloudEntries(clouds_, cloud_blocks_, payload);
+  header["surfaces"] = SurfaceEntries(surfaces_, surface_blocks_, payload);
   json other = json::array();
   for (const auto& o : other_) other.push_back(json::parse(o));
   header["other"] = std::move(other);

@@ -96,6 +96,12 @@ class ReplayRecorder final : public ViewerSink {
     std::vector<std::uint32_t> indices;
   };
   void Refuse(std::string_view what, double t, const std::string& reason);
+  // The steps of Publish (under mutex_): a scene, another message, whether a cloud or surface at
+  // t is dropped for the period, and a frame, cloud or surface parsed, checked and kept.
+  void KeepScene(const std::string& text);
+  void KeepOther(std::string_view type, const std::string& text);
+  bool Thinned(bool cloud, double t) const;
+  void KeepSample(std::string_view type, const std::string& text, double t);
 
   ReplayRecorderOptions options_;
   mutable std::mutex mutex_;
