@@ -249,13 +249,22 @@ struct ViewerServer::Impl {
     res.status = 204;
   }
 
+  // The constructor's steps: the server's sockets, threads and timeouts; the token check
+  // (beyond loopback); the routes; bind and listen.
+  void ConfigureServer();
+  void RequireToken();
+  void AddRoutes();
+  void BindAndListen();
+
   static void Serve(httplib::Response& res, std::string_view body, const char* type) {
     res.set_header("Cache-Control", "no-cache");
     res.set_content(body.data(), body.size(), type);
   }
 };
 
-ViewerServer::ViewerServer(ViewerServerOptions options) : impl_(std::make_unique<Impl>()) {
+namespace {
+
+void CheckOptions(const ViewerServerOptions& options) {
   if (options.port < 0 || options.port > 65535) {
     throw std::invalid_argument("ViewerServer: port " + std::to_string(options.port) +
                                 " is not in 0..65535");
@@ -270,14 +279,12 @@ ViewerServer::ViewerServer(ViewerServerOptions options) : impl_(std::make_unique
     throw std::invalid_argument("ViewerServer: thread_nice must be in 0..19, is " +
                                 std::to_string(options.thread_nice));
   }
-  Impl& s = *impl_;
-  s.options = options;
-  const std::string page = LivePage();
-  const std::string_view three = ThreeJs();  // the library's own bytes: captured by value
-  const std::string_view orbit = OrbitControlsJs();
-  const std::string viewer_js(ViewerJs());
+}
 
-  httplib::Server& http = s.server;
+}  // namespace
+
+void ViewerServer::Impl::ConfigureServer() {
+  httplib::Server& http = server;
   // SO_REUSEADDR only: httplib's default also sets SO_REUSEPORT, which lets a second server bind
   // a port that is in use.
   http.set_socket_options([](int sock) {
@@ -295,66 +302,85 @@ ViewerServer::ViewerServer(ViewerServerOptions options) : impl_(std::make_unique
   http.set_read_timeout(2, 0);
   http.set_write_timeout(2, 0);
   http.set_payload_max_length(1 << 20);
+}
 
+void ViewerServer::Impl::RequireToken() {
   // The token beyond loopback, checked before any route.
-  s.token = !options.token.empty()             ? options.token
-            : IsLoopback(options.bind_address) ? std::string()
-                                               : RandomToken();
-  if (!s.token.empty()) {
-    http.set_pre_routing_handler([&s](const httplib::Request& req, httplib::Response& res) {
-      if (req.has_param("token") && SameToken(req.get_param_value("token"), s.token)) {
-        res.set_header("Set-Cookie",
-                       std::string(kCookie) + s.token + "; Path=/; HttpOnly; SameSite=Strict");
-        return httplib::Server::HandlerResponse::Unhandled;
-      }
-      if (req.has_header("Cookie") &&
-          SameToken(CookieToken(req.get_header_value("Cookie")), s.token)) {
-        return httplib::Server::HandlerResponse::Unhandled;
-      }
-      s.refused.fetch_add(1, std::memory_order_relaxed);
-      res.status = 403;
-      res.set_content("forbidden: this viewer needs its token (the URL it printed)\n",
-                      "text/plain");
-      return httplib::Server::HandlerResponse::Handled;
-    });
-  }
+  token = !options.token.empty()             ? options.token
+          : IsLoopback(options.bind_address) ? std::string()
+                                             : RandomToken();
+  if (token.empty()) return;
+  server.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+    if (req.has_param("token") && SameToken(req.get_param_value("token"), token)) {
+      res.set_header("Set-Cookie",
+                     std::string(kCookie) + token + "; Path=/; HttpOnly; SameSite=Strict");
+      return httplib::Server::HandlerResponse::Unhandled;
+    }
+    if (req.has_header("Cookie") && SameToken(CookieToken(req.get_header_value("Cookie")), token)) {
+      return httplib::Server::HandlerResponse::Unhandled;
+    }
+    refused.fetch_add(1, std::memory_order_relaxed);
+    res.status = 403;
+    res.set_content("forbidden: this viewer needs its token (the URL it printed)\n", "text/plain");
+    return httplib::Server::HandlerResponse::Handled;
+  });
+}
 
+void ViewerServer::Impl::AddRoutes() {
+  const std::string page = LivePage();
+  const std::string_view three = ThreeJs();  // the library's own bytes: captured by value
+  const std::string_view orbit = OrbitControlsJs();
+  const std::string viewer_js(ViewerJs());
+  httplib::Server& http = server;
   http.Get("/", [page](const httplib::Request&, httplib::Response& res) {
-    Impl::Serve(res, page, "text/html; charset=utf-8");
+    Serve(res, page, "text/html; charset=utf-8");
   });
   http.Get("/index.html", [page](const httplib::Request&, httplib::Response& res) {
-    Impl::Serve(res, page, "text/html; charset=utf-8");
+    Serve(res, page, "text/html; charset=utf-8");
   });
   http.Get("/viewer.js", [viewer_js](const httplib::Request&, httplib::Response& res) {
-    Impl::Serve(res, viewer_js, "application/javascript");
+    Serve(res, viewer_js, "application/javascript");
   });
   http.Get("/three.min.js", [three](const httplib::Request&, httplib::Response& res) {
-    Impl::Serve(res, three, "application/javascript");
+    Serve(res, three, "application/javascript");
   });
   http.Get("/OrbitControls.js", [orbit](const httplib::Request&, httplib::Response& res) {
-    Impl::Serve(res, orbit, "application/javascript");
+    Serve(res, orbit, "application/javascript");
   });
   http.Get("/favicon.ico",
            [](const httplib::Request&, httplib::Response& res) { res.status = 204; });
   http.Get("/events",
-           [&s](const httplib::Request& req, httplib::Response& res) { s.HandleEvents(req, res); });
-  http.Post("/message", [&s](const httplib::Request& req, httplib::Response& res) {
-    s.HandleMessage(req, res);
+           [this](const httplib::Request& req, httplib::Response& res) { HandleEvents(req, res); });
+  http.Post("/message", [this](const httplib::Request& req, httplib::Response& res) {
+    HandleMessage(req, res);
   });
-  http.set_error_handler([&s](const httplib::Request&, httplib::Response& res) {
-    if (res.status >= 400 && res.status != 503) s.rejected.fetch_add(1);
+  http.set_error_handler([this](const httplib::Request&, httplib::Response& res) {
+    if (res.status >= 400 && res.status != 503) rejected.fetch_add(1);
   });
+}
 
-  const bool bound = options.port == 0 ? (s.port = http.bind_to_any_port(options.bind_address)) > 0
+void ViewerServer::Impl::BindAndListen() {
+  httplib::Server& http = server;
+  const bool bound = options.port == 0 ? (port = http.bind_to_any_port(options.bind_address)) > 0
                                        : http.bind_to_port(options.bind_address, options.port);
   if (!bound) {
     throw std::runtime_error("ViewerServer: cannot listen on " + options.bind_address + ":" +
                              std::to_string(options.port) +
                              " (the port is in use, or the address is not one of this host's)");
   }
-  if (options.port != 0) s.port = options.port;
-  s.thread = std::thread([&http] { http.listen_after_bind(); });
+  if (options.port != 0) port = options.port;
+  thread = std::thread([&http] { http.listen_after_bind(); });
   while (!http.is_running()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+}
+
+ViewerServer::ViewerServer(ViewerServerOptions options) : impl_(std::make_unique<Impl>()) {
+  CheckOptions(options);
+  Impl& s = *impl_;
+  s.options = options;
+  s.ConfigureServer();
+  s.RequireToken();
+  s.AddRoutes();
+  s.BindAndListen();
 }
 
 ViewerServer::~ViewerServer() { Stop(); }
