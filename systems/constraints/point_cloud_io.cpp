@@ -239,6 +239,74 @@ struct PlyHeader {
   std::size_t body_line = 0;    // number of header lines
 };
 
+// The format of a 'format' line (tokens tok), at `where`.
+PlyFormat ParsePlyFormat(const std::filesystem::path& file, const std::string& where,
+                         const std::vector<std::string_view>& tok) {
+  if (tok.size() != 3 || tok[2] != "1.0") {
+    throw PointCloudFileError(file, where,
+                              "bad header: expected 'format <ascii|binary_little_endian|"
+                              "binary_big_endian> 1.0'");
+  }
+  if (tok[1] == "ascii") return PlyFormat::kAscii;
+  if (tok[1] == "binary_little_endian") return PlyFormat::kBinaryLittle;
+  if (tok[1] == "binary_big_endian") return PlyFormat::kBinaryBig;
+  throw PointCloudFileError(file, where,
+                            "bad header: unknown format '" + std::string(tok[1]) + "'");
+}
+
+// The element of an 'element' line (tokens tok), header line `line`.
+PlyElement ParsePlyElement(const std::filesystem::path& file, std::size_t line,
+                           const std::vector<std::string_view>& tok) {
+  const std::string where = Line(line);
+  if (tok.size() != 3) {
+    throw PointCloudFileError(file, where, "bad header: expected 'element <name> <count>'");
+  }
+  const auto count = ParseInteger(tok[2]);
+  if (!count || *count < 0) {
+    throw PointCloudFileError(
+        file, where,
+        "bad header: element count '" + std::string(tok[2]) + "' is not a non-negative integer");
+  }
+  PlyElement e;
+  e.name = std::string(tok[1]);
+  e.count = static_cast<std::size_t>(*count);
+  e.header_line = line;
+  return e;
+}
+
+// The property of a 'property' line (tokens tok): a scalar or a list, at `where`.
+PlyProperty ParsePlyProperty(const std::filesystem::path& file, const std::string& where,
+                             const std::vector<std::string_view>& tok) {
+  PlyProperty p;
+  if (tok.size() == 5 && tok[1] == "list") {
+    const auto ct = ParsePlyType(tok[2]);
+    const auto it = ParsePlyType(tok[3]);
+    if (!ct || !it || !IsIntegral(*ct)) {
+      throw PointCloudFileError(
+          file, where,
+          "bad header: bad list types '" + std::string(tok[2]) + " " + std::string(tok[3]) + "'");
+    }
+    p.is_list = true;
+    p.count_type = *ct;
+    p.type = *it;
+    p.name = std::string(tok[4]);
+  } else if (tok.size() == 3) {
+    const auto t = ParsePlyType(tok[1]);
+    if (!t) {
+      throw PointCloudFileError(file, where,
+                                "bad header: unknown property type '" + std::string(tok[1]) + "'");
+    }
+    p.type = *t;
+    p.name = std::string(tok[2]);
+  } else {
+    throw PointCloudFileError(
+        file, where,
+        "bad header: expected 'property <type> <name>' or 'property list <count type> "
+        "<item type> <name>'");
+  }
+  return p;
+}
+
 PlyHeader ParsePlyHeader(const std::filesystem::path& file, std::string_view data) {
   PlyHeader h;
   LineReader lines(data);
@@ -260,69 +328,15 @@ PlyHeader ParsePlyHeader(const std::filesystem::path& file, std::string_view dat
       break;
     }
     if (key == "format") {
-      if (tok.size() != 3 || tok[2] != "1.0") {
-        throw PointCloudFileError(file, where,
-                                  "bad header: expected 'format <ascii|binary_little_endian|"
-                                  "binary_big_endian> 1.0'");
-      }
-      if (tok[1] == "ascii") {
-        h.format = PlyFormat::kAscii;
-      } else if (tok[1] == "binary_little_endian") {
-        h.format = PlyFormat::kBinaryLittle;
-      } else if (tok[1] == "binary_big_endian") {
-        h.format = PlyFormat::kBinaryBig;
-      } else {
-        throw PointCloudFileError(file, where,
-                                  "bad header: unknown format '" + std::string(tok[1]) + "'");
-      }
+      h.format = ParsePlyFormat(file, where, tok);
       have_format = true;
     } else if (key == "element") {
-      if (tok.size() != 3) {
-        throw PointCloudFileError(file, where, "bad header: expected 'element <name> <count>'");
-      }
-      const auto count = ParseInteger(tok[2]);
-      if (!count || *count < 0) {
-        throw PointCloudFileError(file, where,
-                                  "bad header: element count '" + std::string(tok[2]) +
-                                      "' is not a non-negative integer");
-      }
-      PlyElement e;
-      e.name = std::string(tok[1]);
-      e.count = static_cast<std::size_t>(*count);
-      e.header_line = lines.line();
-      h.elements.push_back(std::move(e));
+      h.elements.push_back(ParsePlyElement(file, lines.line(), tok));
     } else if (key == "property") {
       if (h.elements.empty()) {
         throw PointCloudFileError(file, where, "bad header: 'property' before any 'element'");
       }
-      PlyProperty p;
-      if (tok.size() == 5 && tok[1] == "list") {
-        const auto ct = ParsePlyType(tok[2]);
-        const auto it = ParsePlyType(tok[3]);
-        if (!ct || !it || !IsIntegral(*ct)) {
-          throw PointCloudFileError(file, where,
-                                    "bad header: bad list types '" + std::string(tok[2]) + " " +
-                                        std::string(tok[3]) + "'");
-        }
-        p.is_list = true;
-        p.count_type = *ct;
-        p.type = *it;
-        p.name = std::string(tok[4]);
-      } else if (tok.size() == 3) {
-        const auto t = ParsePlyType(tok[1]);
-        if (!t) {
-          throw PointCloudFileError(
-              file, where, "bad header: unknown property type '" + std::string(tok[1]) + "'");
-        }
-        p.type = *t;
-        p.name = std::string(tok[2]);
-      } else {
-        throw PointCloudFileError(
-            file, where,
-            "bad header: expected 'property <type> <name>' or 'property list <count type> "
-            "<item type> <name>'");
-      }
-      h.elements.back().properties.push_back(std::move(p));
+      h.elements.back().properties.push_back(ParsePlyProperty(file, where, tok));
     } else {
       throw PointCloudFileError(file, where,
                                 "bad header: unknown keyword '" + std::string(key) + "'");
