@@ -341,6 +341,69 @@ void KrcEmulator::Integrate() {
   ComputeTorque(q_, v_, tau_);  // msrJntTrq of the next measurement
 }
 
+// In command mode beyond a joint's position or velocity limit: the first violation kept, the
+// interface forced to monitor mode.
+void KrcEmulator::CheckJointLimits() {
+  for (int i = 0; i < fri::kNumJoints; ++i) {
+    if (q_[i] < lower_[i] || q_[i] > upper_[i] || std::abs(v_[i]) > vmax_[i]) {
+      if (stats_.limit_violations == 0) {
+        auto& first = stats_.first_limit_violation;
+        first.joint = i + 1;
+        first.velocity = std::abs(v_[i]) > vmax_[i];
+        first.value = first.velocity ? v_[i] : q_[i];
+        first.limit = first.velocity ? vmax_[i] : (q_[i] < lower_[i] ? lower_[i] : upper_[i]);
+        first.time = time_;
+      }
+      ++stats_.limit_violations;
+      link_.ForceMonitor(MonitorReason::kLimitExceeded);
+      break;
+    }
+  }
+}
+
+// The link's active command in command mode (its torque, stiffness and damping), else none.
+void KrcEmulator::TakeCommand() {
+  commanded_ = link_.state() == InterfaceState::kCommand && link_.has_active_command();
+  if (commanded_) {
+    command_ = link_.active_command();
+    ++stats_.commanded_cycles;
+    if (link_.cycles_since_command() > 0) ++stats_.extrapolated_cycles;
+    for (int i = 0; i < fri::kNumJoints; ++i) {
+      const auto u = static_cast<std::size_t>(i);
+      tau_add_[i] = command_.add_jnt_trq[u];
+      k_[i] = (command_.cmd_flags & fri::cmd_flags::kJntStiff) ? command_.jnt_stiffness[u] : 0.0;
+      d_[i] = (command_.cmd_flags & fri::cmd_flags::kJntDamp) ? command_.jnt_damping[u] : 0.0;
+      stats_.max_torque = std::max(stats_.max_torque, std::abs(tau_add_[i]));
+    }
+  } else {
+    tau_add_.setZero();
+  }
+}
+
+void KrcEmulator::RecordSample() {
+  KrcSample& s = trajectory_.emplace_back();
+  s.time = time_;
+  s.state = link_.state();
+  s.commanded = commanded_;
+  for (int i = 0; i < fri::kNumJoints; ++i) {
+    const auto u = static_cast<std::size_t>(i);
+    s.q[u] = q_[i];
+    s.v[u] = v_[i];
+    s.add_torque[u] = tau_add_[i];
+  }
+}
+
+// The link's final state and counters into the stats.
+void KrcEmulator::CollectLinkStats() {
+  stats_.state = link_.state();
+  stats_.quality = link_.quality();
+  stats_.krl_status = link_.krl_status();
+  stats_.monitor_reason = link_.monitor_reason();
+  stats_.interface_stats = link_.stats();
+  stats_.mirror_violations = link_.mirror_violations();
+  stats_.foreign = socket_.stats().dropped_foreign;
+}
+
 void KrcEmulator::Run() {
   if (ran_) throw std::logic_error("KrcEmulator::Run: already ran (make a new emulator)");
   ran_ = true;
@@ -389,63 +452,16 @@ void KrcEmulator::Run() {
       ++stats_.cmd_entries;
       q_krl_ = q_;
     }
-    if (cmd && cfg_.enforce_joint_limits) {
-      for (int i = 0; i < fri::kNumJoints; ++i) {
-        if (q_[i] < lower_[i] || q_[i] > upper_[i] || std::abs(v_[i]) > vmax_[i]) {
-          if (stats_.limit_violations == 0) {
-            auto& first = stats_.first_limit_violation;
-            first.joint = i + 1;
-            first.velocity = std::abs(v_[i]) > vmax_[i];
-            first.value = first.velocity ? v_[i] : q_[i];
-            first.limit = first.velocity ? vmax_[i] : (q_[i] < lower_[i] ? lower_[i] : upper_[i]);
-            first.time = time_;
-          }
-          ++stats_.limit_violations;
-          link_.ForceMonitor(MonitorReason::kLimitExceeded);
-          break;
-        }
-      }
-    }
-    commanded_ = link_.state() == InterfaceState::kCommand && link_.has_active_command();
-    if (commanded_) {
-      command_ = link_.active_command();
-      ++stats_.commanded_cycles;
-      if (link_.cycles_since_command() > 0) ++stats_.extrapolated_cycles;
-      for (int i = 0; i < fri::kNumJoints; ++i) {
-        const auto u = static_cast<std::size_t>(i);
-        tau_add_[i] = command_.add_jnt_trq[u];
-        k_[i] = (command_.cmd_flags & fri::cmd_flags::kJntStiff) ? command_.jnt_stiffness[u] : 0.0;
-        d_[i] = (command_.cmd_flags & fri::cmd_flags::kJntDamp) ? command_.jnt_damping[u] : 0.0;
-        stats_.max_torque = std::max(stats_.max_torque, std::abs(tau_add_[i]));
-      }
-    } else {
-      tau_add_.setZero();
-    }
+    if (cmd && cfg_.enforce_joint_limits) CheckJointLimits();
+    TakeCommand();
     ++stats_.cycles;
     if (link_.state() == InterfaceState::kCommand) ++stats_.cycles_in_cmd;
-    if (cfg_.record && trajectory_.size() < trajectory_.capacity()) {
-      KrcSample& s = trajectory_.emplace_back();
-      s.time = time_;
-      s.state = link_.state();
-      s.commanded = commanded_;
-      for (int i = 0; i < fri::kNumJoints; ++i) {
-        const auto u = static_cast<std::size_t>(i);
-        s.q[u] = q_[i];
-        s.v[u] = v_[i];
-        s.add_torque[u] = tau_add_[i];
-      }
-    }
+    if (cfg_.record && trajectory_.size() < trajectory_.capacity()) RecordSample();
     Integrate();
     ++step_;
     deadline += cycle_ns;
   }
-  stats_.state = link_.state();
-  stats_.quality = link_.quality();
-  stats_.krl_status = link_.krl_status();
-  stats_.monitor_reason = link_.monitor_reason();
-  stats_.interface_stats = link_.stats();
-  stats_.mirror_violations = link_.mirror_violations();
-  stats_.foreign = socket_.stats().dropped_foreign;
+  CollectLinkStats();
 }
 
 }  // namespace dac::hardware

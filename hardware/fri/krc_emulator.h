@@ -184,6 +184,11 @@ class KrcEmulator {
   void ComputeTorque(const Eigen::VectorXd& q, const Eigen::VectorXd& v, Eigen::VectorXd& tau);
   void Derivative(const Eigen::VectorXd& q, const Eigen::VectorXd& v, Eigen::VectorXd& qdd);
   void Integrate();
+  // The steps of a Run cycle after the exchange, and of its end.
+  void CheckJointLimits();
+  void TakeCommand();
+  void RecordSample();
+  void CollectLinkStats();
   bool Draw(double p);
   double WallSeconds(std::int64_t now_ns) const;
 
