@@ -312,6 +312,101 @@ void RealtimeExecutor::RunTick(std::int64_t k) {
   }
 }
 
+namespace {
+
+// The deadlines of a Run of `duration` s at `period` ns (+inf, or one too long: practically
+// forever).
+std::int64_t DeadlinesIn(double duration, std::int64_t period) {
+  constexpr std::int64_t kForever = std::numeric_limits<std::int64_t>::max() / 4;
+  const double wanted = std::round(duration * 1e9 / static_cast<double>(period));
+  return wanted >= static_cast<double>(kForever) ? kForever : static_cast<std::int64_t>(wanted);
+}
+
+// A Run's grid: deadline k is base + (k - first) * period; it ends before tick `end`.
+struct TickGrid {
+  std::int64_t first, end, base, period;
+  std::int64_t Deadline(std::int64_t k) const { return base + (k - first) * period; }
+};
+
+// When a tick woke, and how late (ns): against its deadline on the clock; as fast as possible,
+// against the period after the previous wake.
+struct Wake {
+  std::int64_t time = 0;
+  std::int64_t latency = 0;
+};
+
+Wake WakeOnClock(std::int64_t deadline) {
+  SleepUntil(deadline);
+  const std::int64_t wake = Now();
+  return {wake, wake - deadline};
+}
+
+Wake WakeFreeRunning(std::int64_t previous_wake, std::int64_t previous_finish,
+                     std::int64_t period) {
+  // Nothing happens between the end of the last tick and this one: reuse that clock reading.
+  const std::int64_t wake = previous_finish >= 0 ? previous_finish : Now();
+  return {wake, previous_wake >= 0 ? std::abs(wake - previous_wake - period) : 0};
+}
+
+// After tick k overran (finished past the next deadline): the first deadline still ahead, not
+// past the end of this Run; the overrun and the deadlines skipped counted.
+std::int64_t TickAfterOverrun(const TickGrid& grid, std::int64_t k, std::int64_t finished,
+                              RealtimeStatistics& stats) {
+  ++stats.overruns;
+  const std::int64_t next =
+      std::min(grid.first + (finished - grid.base) / grid.period + 1, grid.end);
+  stats.skipped_deadlines += next - (k + 1);
+  return next;
+}
+
+}  // namespace
+
+void RealtimeExecutor::CheckRealtimeSetup() {
+  if (!setup_.attempted || setup_.ok()) return;
+  if (config_.realtime == RealtimeConfig::kEnforce) {
+    throw RealtimeSetupError(
+        "RealtimeExecutor: real time required (RealtimeConfig::kEnforce) "
+        "for '" +
+        system_.get_name() + "' but " + setup_.failures);
+  }
+  if (!warned_) {
+    warned_ = true;
+    std::fprintf(stderr,
+                 "RealtimeExecutor: WARNING: not real time for '%s' (RealtimeConfig::kBestEffort,"
+                 " continuing without): %s. Run as root or grant CAP_SYS_NICE and CAP_IPC_LOCK "
+                 "(ulimit -r / -l).\n",
+                 system_.get_name().c_str(), setup_.failures.c_str());
+  }
+}
+
+bool RealtimeExecutor::RunMeasuredTick(std::int64_t k, std::int64_t wake, std::int64_t latency,
+                                       bool overrun_after, std::int64_t next_deadline,
+                                       std::int64_t& finished) {
+  RunTick(k);
+  const std::int64_t done = Now();
+  const std::int64_t compute = done - wake;
+  ++stats_.ticks;
+  stats_.wake_latency.Add(latency);
+  stats_.compute_time.Add(compute);
+  next_tick_ = k + 1;
+  finished = done;
+  if (!monitor_) return false;
+  TickInfo info;
+  info.tick = k;
+  info.time = context_->get_time();
+  info.wake_latency_ns = latency;
+  info.compute_ns = compute;
+  info.overrun = overrun_after && done > next_deadline;
+  bool stop = false;
+  try {
+    stop = monitor_(info, *context_) == TickAction::kStop;
+  } catch (...) {
+    ThrowTickError(k, true);
+  }
+  finished = Now();
+  return stop;
+}
+
 ExecutorStatus RealtimeExecutor::Run(double duration) {
   if (std::isnan(duration) || duration < 0) {
     throw std::invalid_argument("RealtimeExecutor::Run(" + FormatSeconds(duration) +
@@ -319,93 +414,37 @@ ExecutorStatus RealtimeExecutor::Run(double duration) {
   }
   if (!initialized_) Initialize();
   const std::int64_t period = config_.period.count();
-  constexpr std::int64_t kForever = std::numeric_limits<std::int64_t>::max() / 4;
-  const double wanted = std::round(duration * 1e9 / static_cast<double>(period));
-  const std::int64_t deadlines =
-      wanted >= static_cast<double>(kForever) ? kForever : static_cast<std::int64_t>(wanted);
+  const std::int64_t deadlines = DeadlinesIn(duration, period);
   const bool clock = config_.tick_source == TickSource::kClock;
 
   RealtimeGuard guard(config_, &setup_);
-  if (setup_.attempted && !setup_.ok()) {
-    if (config_.realtime == RealtimeConfig::kEnforce) {
-      throw RealtimeSetupError(
-          "RealtimeExecutor: real time required (RealtimeConfig::kEnforce) "
-          "for '" +
-          system_.get_name() + "' but " + setup_.failures);
-    }
-    if (!warned_) {
-      warned_ = true;
-      std::fprintf(stderr,
-                   "RealtimeExecutor: WARNING: not real time for '%s' (RealtimeConfig::kBestEffort,"
-                   " continuing without): %s. Run as root or grant CAP_SYS_NICE and CAP_IPC_LOCK "
-                   "(ulimit -r / -l).\n",
-                   system_.get_name().c_str(), setup_.failures.c_str());
-    }
-  }
+  CheckRealtimeSetup();
 
   const std::int64_t first = next_tick_;
-  const std::int64_t end = first + deadlines;
-  const std::int64_t base = Now() + period;  // deadline of tick `first`
+  const TickGrid grid{first, first + deadlines, Now() + period, period};  // base: tick `first`'s
   std::int64_t previous_wake = -1;
   std::int64_t previous_finish = -1;
   std::int64_t k = first;
   ExecutorStatus status = ExecutorStatus::kReachedDuration;
-  while (k < end) {
+  while (k < grid.end) {
     if (stop_requested_.load(std::memory_order_acquire)) {
       status = ExecutorStatus::kStopRequested;
       break;
     }
-    const std::int64_t deadline = base + (k - first) * period;
-    std::int64_t wake = 0;
-    std::int64_t latency = 0;
-    if (clock) {
-      SleepUntil(deadline);
-      wake = Now();
-      latency = wake - deadline;
-      if (stop_requested_.load(std::memory_order_acquire)) {
-        status = ExecutorStatus::kStopRequested;
-        break;
-      }
-    } else {
-      // Nothing happens between the end of the last tick and this one: reuse that clock reading.
-      wake = previous_finish >= 0 ? previous_finish : Now();
-      if (previous_wake >= 0) latency = std::abs(wake - previous_wake - period);
+    const std::int64_t deadline = grid.Deadline(k);
+    const Wake wake =
+        clock ? WakeOnClock(deadline) : WakeFreeRunning(previous_wake, previous_finish, period);
+    if (clock && stop_requested_.load(std::memory_order_acquire)) {
+      status = ExecutorStatus::kStopRequested;
+      break;
     }
-    if (previous_wake >= 0) stats_.period.Add(wake - previous_wake);
-    previous_wake = wake;
+    if (previous_wake >= 0) stats_.period.Add(wake.time - previous_wake);
+    previous_wake = wake.time;
 
-    RunTick(k);
-    const std::int64_t done = Now();
-    const std::int64_t compute = done - wake;
-    ++stats_.ticks;
-    stats_.wake_latency.Add(latency);
-    stats_.compute_time.Add(compute);
-    next_tick_ = k + 1;
-
-    bool monitor_stop = false;
-    std::int64_t finished = done;
-    if (monitor_) {
-      TickInfo info;
-      info.tick = k;
-      info.time = context_->get_time();
-      info.wake_latency_ns = latency;
-      info.compute_ns = compute;
-      info.overrun = clock && done > deadline + period;
-      try {
-        monitor_stop = monitor_(info, *context_) == TickAction::kStop;
-      } catch (...) {
-        ThrowTickError(k, true);
-      }
-      finished = Now();
-    }
-    std::int64_t next = k + 1;
-    if (clock && finished > deadline + period) {
-      ++stats_.overruns;
-      next = first + (finished - base) / period + 1;  // the first deadline still ahead
-      next = std::min(next, end);                     // not past the end of this Run
-      stats_.skipped_deadlines += next - (k + 1);
-    }
-    k = next;
+    std::int64_t finished = 0;
+    const bool monitor_stop =
+        RunMeasuredTick(k, wake.time, wake.latency, clock, deadline + period, finished);
+    k = clock && finished > deadline + period ? TickAfterOverrun(grid, k, finished, stats_) : k + 1;
     next_tick_ = k;
     previous_finish = finished;
     if (monitor_stop) {

@@ -231,6 +231,13 @@ class RealtimeExecutor {
  private:
   class RealtimeGuard;
   void RunTick(std::int64_t k);
+  // Throws (kEnforce) or warns once (kBestEffort) when the real-time setup failed.
+  void CheckRealtimeSetup();
+  // Runs tick k woken at `wake`, `latency` late, and measures it; then the monitor (an overrun
+  // when `overrun_after` and it finished past `next_deadline`). Sets when the tick finished;
+  // true when the monitor asked to stop.
+  bool RunMeasuredTick(std::int64_t k, std::int64_t wake, std::int64_t latency, bool overrun_after,
+                       std::int64_t next_deadline, std::int64_t& finished);
   [[noreturn]] void ThrowTickError(std::int64_t k, bool in_monitor);
 
   const systems::System& system_;
