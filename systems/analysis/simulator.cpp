@@ -39,6 +39,47 @@ std::string FormatTime(double t) {
   return os.str();
 }
 
+// Sleeps until the wall clock is `elapsed` simulated seconds at `rate` past `wall_start`.
+void SleepToRealtimeRate(Clock::time_point wall_start, double elapsed, double rate) {
+  const auto target = wall_start + std::chrono::duration_cast<Clock::duration>(
+                                       std::chrono::duration<double>(elapsed / rate));
+  std::this_thread::sleep_until(target);
+}
+
+// AdvanceTo's progress bar on stderr: after its first second, at most every 250 ms.
+class ProgressBar {
+ public:
+  ProgressBar(Clock::time_point wall_start, double sim_start, double boundary_time)
+      : wall_start_(wall_start),
+        last_(wall_start),
+        sim_start_(sim_start),
+        boundary_time_(boundary_time) {}
+
+  void Update(double t) {
+    const auto now = Clock::now();
+    if (now - wall_start_ > std::chrono::seconds(1) &&
+        now - last_ > std::chrono::milliseconds(250)) {
+      last_ = now;
+      const double fraction = (t - sim_start_) / std::max(1e-300, boundary_time_ - sim_start_);
+      const int filled = static_cast<int>(40 * fraction);
+      std::fprintf(stderr, "\r[%-40s] %5.1f%%  t = %.3f / %.3f s",
+                   std::string(static_cast<size_t>(std::clamp(filled, 0, 40)), '#').c_str(),
+                   100 * fraction, t, boundary_time_);
+      printed_ = true;
+    }
+  }
+
+  // Ends the bar's line, if it printed one.
+  void Finish() const {
+    if (printed_) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  Clock::time_point wall_start_, last_;
+  double sim_start_, boundary_time_;
+  bool printed_ = false;
+};
+
 }  // namespace
 
 /// The SUNDIALS side: one of CVODE or ARKODE ERKStep behind the same few calls.
@@ -306,6 +347,39 @@ struct Simulator::Impl {
     return 0;
   }
 
+  /// One integrator step from t toward stop (restarted first when needs_reinit), the context
+  /// loaded at the point reached and the witnesses' events run at a root; too many steps
+  /// without reaching a stop is TOO_MUCH_WORK, naming `simulated`.
+  void IntegrateStep(double t, double stop, const System& simulated, long max_steps,
+                     long& steps_to_stop) {
+    if (needs_reinit) {
+      solver->Reinitialize(t, root->get_continuous_state().data(), stop);
+      ++stats.reinitializations;
+      needs_reinit = false;
+    }
+    double reached = t;
+    const OdeSolver::StepResult result = solver->Step(stop, &reached);
+    if (result == OdeSolver::StepResult::kReachedStop) {
+      reached = stop;  // exactly, for events
+      steps_to_stop = 0;
+    } else if (++steps_to_stop > max_steps) {
+      throw SimulationError("Simulator: integrating '" + simulated.get_name() +
+                            "' took more than " + std::to_string(max_steps) +
+                            " steps from the last stop to t = " + FormatTime(reached) +
+                            " without reaching t = " + FormatTime(stop) +
+                            ": TOO_MUCH_WORK (loosen the tolerances or raise "
+                            "max_steps_between_events)");
+    }
+    LoadState(reached, solver->state());
+    ++stats.steps;
+    if (result == OdeSolver::StepResult::kRoot) {
+      const int* triggered = solver->RootInfo();
+      for (int k = 0; k < engine->num_witnesses(); ++k) stats.root_crossings += triggered[k] != 0;
+      RunEvents([&] { engine->RunWitnessEvents(triggered); });
+      needs_reinit = true;  // the integrator stopped at the root; restart past it
+    }
+  }
+
   /// Runs one of the engine's phases; an exception from a callback becomes a SimulationError
   /// naming the event (the original nested), with the context at the state from before it.
   template <class Phase>
@@ -418,8 +492,7 @@ SimulatorStatus Simulator::AdvanceTo(double boundary_time) {
   const auto wall_start = Clock::now();
   const double sim_start = context.get_time();
   const bool show_progress = config_.progress_bar && isatty(fileno(stderr)) != 0;
-  auto last_progress = wall_start;
-  bool printed_progress = false;
+  ProgressBar progress(wall_start, sim_start, boundary_time);
   SimulatorStatus status = SimulatorStatus::kReachedBoundaryTime;
   long steps_to_stop = 0;
 
@@ -437,34 +510,7 @@ SimulatorStatus Simulator::AdvanceTo(double boundary_time) {
                             : boundary_time;
 
     if (s.solver) {
-      if (s.needs_reinit) {
-        s.solver->Reinitialize(t, context.get_continuous_state().data(), stop);
-        ++s.stats.reinitializations;
-        s.needs_reinit = false;
-      }
-      double reached = t;
-      const OdeSolver::StepResult result = s.solver->Step(stop, &reached);
-      if (result == OdeSolver::StepResult::kReachedStop) {
-        reached = stop;  // exactly, for events
-        steps_to_stop = 0;
-      } else if (++steps_to_stop > config_.max_steps_between_events) {
-        throw SimulationError("Simulator: integrating '" + system_.get_name() +
-                              "' took more than " +
-                              std::to_string(config_.max_steps_between_events) +
-                              " steps from the last stop to t = " + FormatTime(reached) +
-                              " without reaching t = " + FormatTime(stop) +
-                              ": TOO_MUCH_WORK (loosen the tolerances or raise "
-                              "max_steps_between_events)");
-      }
-      s.LoadState(reached, s.solver->state());
-      ++s.stats.steps;
-      if (result == OdeSolver::StepResult::kRoot) {
-        const int* triggered = s.solver->RootInfo();
-        for (int k = 0; k < engine.num_witnesses(); ++k)
-          s.stats.root_crossings += triggered[k] != 0;
-        s.RunEvents([&] { engine.RunWitnessEvents(triggered); });
-        s.needs_reinit = true;  // the integrator stopped at the root; restart past it
-      }
+      s.IntegrateStep(t, stop, system_, config_.max_steps_between_events, steps_to_stop);
     } else {
       context.SetTime(stop);
       ++s.stats.steps;
@@ -476,27 +522,11 @@ SimulatorStatus Simulator::AdvanceTo(double boundary_time) {
       break;
     }
     if (config_.target_realtime_rate > 0) {
-      const auto target =
-          wall_start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
-                           (context.get_time() - sim_start) / config_.target_realtime_rate));
-      std::this_thread::sleep_until(target);
+      SleepToRealtimeRate(wall_start, context.get_time() - sim_start, config_.target_realtime_rate);
     }
-    if (show_progress) {
-      const auto now = Clock::now();
-      if (now - wall_start > std::chrono::seconds(1) &&
-          now - last_progress > std::chrono::milliseconds(250)) {
-        last_progress = now;
-        const double fraction =
-            (context.get_time() - sim_start) / std::max(1e-300, boundary_time - sim_start);
-        const int filled = static_cast<int>(40 * fraction);
-        std::fprintf(stderr, "\r[%-40s] %5.1f%%  t = %.3f / %.3f s",
-                     std::string(static_cast<size_t>(std::clamp(filled, 0, 40)), '#').c_str(),
-                     100 * fraction, context.get_time(), boundary_time);
-        printed_progress = true;
-      }
-    }
+    if (show_progress) progress.Update(context.get_time());
   }
-  if (printed_progress) std::fprintf(stderr, "\n");
+  progress.Finish();
   s.stats.wall_time_s += std::chrono::duration<double>(Clock::now() - wall_start).count();
   return status;
 }
