@@ -142,6 +142,95 @@ void SpatialHashGrid::Build(const Eigen::Ref<const Eigen::Matrix3Xd>& positions,
   if (c.num_cells > 0) c.start[0] = 0;
 }
 
+// One Nearest query: the best point so far, the cells probed, and the steps of the ring search.
+// Its steps are forced inline: Nearest is a hot path, and out of line the running best would
+// live in memory (measured: 3% slower on BM_Nearest/grid).
+struct SpatialHashGrid::NearestQuery {
+  const SpatialHashGrid& grid;
+  const CellTable& t;
+  const Eigen::Vector3d& x;
+  const std::size_t probe_limit;
+  NearestPoint best;
+  double best2 = std::numeric_limits<double>::infinity();
+  std::size_t probes = 0;
+
+  NearestQuery(const SpatialHashGrid& g, const Eigen::Vector3d& query)
+      : grid(g), t(g.cells_), x(query), probe_limit(2 * g.size() + 64) {}
+
+  [[gnu::always_inline]] void ScanCell(std::uint32_t cell) {
+    const double* p = grid.sorted_points_.data() + 3 * static_cast<std::size_t>(t.start[cell]);
+    for (std::uint32_t j = t.start[cell]; j < t.start[cell + 1]; ++j, p += 3) {
+      const double r2 = SquaredDistance(x[0] - p[0], x[1] - p[1], x[2] - p[2]);
+      if (r2 < best2) {
+        best2 = r2;
+        best.index = grid.sorted_index_[j];
+      }
+    }
+  }
+
+  [[gnu::always_inline]] NearestPoint ScanAll() {
+    best2 = std::numeric_limits<double>::infinity();
+    for (std::uint32_t cell = 0; cell < t.num_cells; ++cell) ScanCell(cell);
+    return Result();
+  }
+
+  NearestPoint Result() {
+    best.distance = std::sqrt(best2);
+    return best;
+  }
+
+  // Squared distance from x to the slab of cell i along one axis (0 inside): a lower bound,
+  // shrunk by a slack well above rounding so that pruning never drops a closer point.
+  [[gnu::always_inline]] double Gap2(int a, std::int64_t i) const {
+    const double h = grid.cell_size_;
+    const double lo = static_cast<double>(i) * h - x[a];
+    const double hi = x[a] - static_cast<double>(i + 1) * h;
+    const double slack = 1e-9 * h + 1e-15 * (std::abs(x[a]) + std::abs(lo));
+    const double g = std::max(0.0, std::max(lo, hi) - slack);
+    return g * g;
+  }
+
+  [[gnu::always_inline]] void Probe(std::int64_t ix, std::int64_t iy, std::int64_t iz,
+                                    double g_yz) {
+    if (g_yz + Gap2(0, ix) >= best2) return;  // this cell cannot hold a closer point
+    ++probes;
+    const std::uint32_t cell = t.Find(static_cast<std::int32_t>(ix), static_cast<std::int32_t>(iy),
+                                      static_cast<std::int32_t>(iz));
+    if (cell != kEmpty) ScanCell(cell);
+  }
+
+  // The cells of ring k around cell c (its shell of cells at Chebyshev distance k) that can hold
+  // a closer point; true when the probes passed the limit (then a plain scan is cheaper).
+  [[gnu::always_inline]] bool ScanRing(const std::int64_t (&c)[3], std::int64_t k) {
+    const std::int64_t z0 = std::max<std::int64_t>(c[2] - k, t.lo[2]);
+    const std::int64_t z1 = std::min<std::int64_t>(c[2] + k, t.hi[2]);
+    const std::int64_t y0 = std::max<std::int64_t>(c[1] - k, t.lo[1]);
+    const std::int64_t y1 = std::min<std::int64_t>(c[1] + k, t.hi[1]);
+    const std::int64_t x0 = std::max<std::int64_t>(c[0] - k, t.lo[0]);
+    const std::int64_t x1 = std::min<std::int64_t>(c[0] + k, t.hi[0]);
+    for (std::int64_t iz = z0; iz <= z1; ++iz) {
+      const double g_z = Gap2(2, iz);
+      if (g_z >= best2) continue;
+      for (std::int64_t iy = y0; iy <= y1; ++iy) {
+        ++probes;  // a row costs work even when it probes nothing
+        // Far from a sparse cloud the rings cost more than a plain scan: fall back to it.
+        if (probes > probe_limit) return true;
+        const double g_yz = g_z + Gap2(1, iy);
+        if (g_yz >= best2) continue;
+        if (std::abs(iz - c[2]) == k || std::abs(iy - c[1]) == k) {
+          for (std::int64_t ix = x0; ix <= x1 && probes <= probe_limit; ++ix) {
+            Probe(ix, iy, iz, g_yz);
+          }
+        } else {
+          if (c[0] - k >= t.lo[0]) Probe(c[0] - k, iy, iz, g_yz);
+          if (k > 0 && c[0] + k <= t.hi[0]) Probe(c[0] + k, iy, iz, g_yz);
+        }
+      }
+    }
+    return probes > probe_limit;
+  }
+};
+
 NearestPoint SpatialHashGrid::Nearest(const Eigen::Vector3d& x) const {
   NearestPoint best;
   if (size() == 0) return best;
@@ -150,87 +239,25 @@ NearestPoint SpatialHashGrid::Nearest(const Eigen::Vector3d& x) const {
     return best;
   }
   const CellTable& t = cells_;
-  double best2 = std::numeric_limits<double>::infinity();
-  auto scan_cell = [&](std::uint32_t cell) {
-    const double* p = sorted_points_.data() + 3 * static_cast<std::size_t>(t.start[cell]);
-    for (std::uint32_t j = t.start[cell]; j < t.start[cell + 1]; ++j, p += 3) {
-      const double r2 = SquaredDistance(x[0] - p[0], x[1] - p[1], x[2] - p[2]);
-      if (r2 < best2) {
-        best2 = r2;
-        best.index = sorted_index_[j];
-      }
-    }
-  };
-  auto scan_all = [&]() {
-    best2 = std::numeric_limits<double>::infinity();
-    for (std::uint32_t cell = 0; cell < t.num_cells; ++cell) scan_cell(cell);
-    best.distance = std::sqrt(best2);
-    return best;
-  };
-
+  NearestQuery query(*this, x);
   std::int64_t c[3];
   std::int64_t k0 = 0;    // first ring that can touch a non-empty cell
   std::int64_t kmax = 0;  // last ring that can touch a non-empty cell
   for (int a = 0; a < 3; ++a) {
     const double f = x[a] * inv_cell_;
-    if (!(std::abs(f) < kQueryLimit)) return scan_all();
+    if (!(std::abs(f) < kQueryLimit)) return query.ScanAll();
     c[a] = FloorToInt(f);
     k0 = std::max({k0, t.lo[a] - c[a], c[a] - t.hi[a]});
     kmax = std::max({kmax, c[a] - t.lo[a], t.hi[a] - c[a]});
   }
-  // Squared distance from x to the slab of cell i along one axis (0 inside): a lower bound,
-  // shrunk by a slack well above rounding so that pruning never drops a closer point.
-  auto gap2 = [&](int a, std::int64_t i) {
-    const double lo = static_cast<double>(i) * cell_size_ - x[a];
-    const double hi = x[a] - static_cast<double>(i + 1) * cell_size_;
-    const double slack = 1e-9 * cell_size_ + 1e-15 * (std::abs(x[a]) + std::abs(lo));
-    const double g = std::max(0.0, std::max(lo, hi) - slack);
-    return g * g;
-  };
-  std::size_t probes = 0;
-  const std::size_t probe_limit = 2 * size() + 64;
   for (std::int64_t k = k0; k <= kmax; ++k) {
     // Every cell of ring k is at least (k − 1) h from x (x lies inside its own cell).
     const double bound =
         static_cast<double>(std::max<std::int64_t>(0, k - 1)) * cell_size_ * (1.0 - 1e-9);
-    if (best2 <= bound * bound) break;
-    const std::int64_t z0 = std::max<std::int64_t>(c[2] - k, t.lo[2]);
-    const std::int64_t z1 = std::min<std::int64_t>(c[2] + k, t.hi[2]);
-    const std::int64_t y0 = std::max<std::int64_t>(c[1] - k, t.lo[1]);
-    const std::int64_t y1 = std::min<std::int64_t>(c[1] + k, t.hi[1]);
-    const std::int64_t x0 = std::max<std::int64_t>(c[0] - k, t.lo[0]);
-    const std::int64_t x1 = std::min<std::int64_t>(c[0] + k, t.hi[0]);
-    auto probe = [&](std::int64_t ix, std::int64_t iy, std::int64_t iz, double g_yz) {
-      if (g_yz + gap2(0, ix) >= best2) return;  // this cell cannot hold a closer point
-      ++probes;
-      const std::uint32_t cell =
-          t.Find(static_cast<std::int32_t>(ix), static_cast<std::int32_t>(iy),
-                 static_cast<std::int32_t>(iz));
-      if (cell != kEmpty) scan_cell(cell);
-    };
-    for (std::int64_t iz = z0; iz <= z1; ++iz) {
-      const double g_z = gap2(2, iz);
-      if (g_z >= best2) continue;
-      for (std::int64_t iy = y0; iy <= y1; ++iy) {
-        ++probes;  // a row costs work even when it probes nothing
-        // Far from a sparse cloud the rings cost more than a plain scan: fall back to it.
-        if (probes > probe_limit) return scan_all();
-        const double g_yz = g_z + gap2(1, iy);
-        if (g_yz >= best2) continue;
-        if (std::abs(iz - c[2]) == k || std::abs(iy - c[1]) == k) {
-          for (std::int64_t ix = x0; ix <= x1 && probes <= probe_limit; ++ix) {
-            probe(ix, iy, iz, g_yz);
-          }
-        } else {
-          if (c[0] - k >= t.lo[0]) probe(c[0] - k, iy, iz, g_yz);
-          if (k > 0 && c[0] + k <= t.hi[0]) probe(c[0] + k, iy, iz, g_yz);
-        }
-      }
-    }
-    if (probes > probe_limit) return scan_all();
+    if (query.best2 <= bound * bound) break;
+    if (query.ScanRing(c, k)) return query.ScanAll();
   }
-  best.distance = std::sqrt(best2);
-  return best;
+  return query.Result();
 }
 
 }  // namespace dac::constraints

@@ -122,6 +122,7 @@ class SpatialHashGrid {
   double radius2_ = 0.0;
   double cell_size_ = 0.0;
   double inv_cell_ = 0.0;
+  struct NearestQuery;  // the state and steps of one Nearest (spatial_hash_grid.cpp)
   CellTable cells_;
   CellTable spare_;                          // build scratch, swapped with cells_
   std::vector<double> sorted_points_;        // 3 per point, cell by cell
