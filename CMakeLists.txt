@@ -6,10 +6,10 @@ option(DAC_BUILD_BENCHMARKS "Build the benchmarks (tests/benchmarks)" ON)
 option(DAC_BUILD_EXAMPLES "Build the examples" ON)
 option(DAC_WITH_PYTHON "Build the Python module dac (diagrams/python; needs pybind11)" ON)
 option(DAC_WERROR "Treat warnings in dac's own code as errors" ON)
-# The browser viewer (systems/visualization: dac::visualization with assimp, dac::viewer_server
-# with cpp-httplib and libjs-three's three.js): an optional component. dac::diagrams never links
+# The browser viewer (systems/visualization: dac::visualization, dac::viewer_server with
+# cpp-httplib and libjs-three's three.js): an optional component. dac::diagrams never links
 # it; dac::experiments and the examples use it when it is built (the replay page, --viewer).
-option(DAC_WITH_VIEWER "Build the browser viewer (cpp-httplib, libjs-three, assimp)" ON)
+option(DAC_WITH_VIEWER "Build the browser viewer (cpp-httplib, libjs-three)" ON)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
