@@ -85,7 +85,28 @@ std::vector<std::uint32_t> Indices(const json& a, const std::string& field, std:
   return v;
 }
 
-std::vector<std::int64_t> QuantizedPositions(const std::vector<double>& v, const std::string& f) {
+// The typed paths' checks (ViewerSink::PublishCloud/PublishSurface), with the text path's names.
+void CheckFinite(std::span<const double> v, const std::string& field, std::size_t multiple) {
+  if (v.size() % multiple != 0) {
+    throw Bad(field + " is not an array of a multiple of " + std::to_string(multiple) + " numbers");
+  }
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (!std::isfinite(v[i])) throw Bad(field + "[" + std::to_string(i) + "] is not finite");
+  }
+}
+
+void CheckIndices(std::span<const std::uint32_t> v, const std::string& field,
+                  std::size_t vertices) {
+  if (v.size() % 3 != 0) throw Bad(field + " is not an array of a multiple of 3 indices");
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (v[i] >= vertices) {
+      throw Bad(field + "[" + std::to_string(i) + "] is not an index of the " +
+                std::to_string(vertices) + " vertices");
+    }
+  }
+}
+
+std::vector<std::int64_t> QuantizedPositions(std::span<const double> v, const std::string& f) {
   try {
     return QuantizeValues(f, v, ReplaySteps::kPosition);
   } catch (const std::invalid_argument& e) {
@@ -208,16 +229,6 @@ void CheckFrameSteps(const FrameT& f) {
       throw Bad(e.what());
     }
   }
-}
-
-// A surface message's vertices (quantised) and triangles.
-template <class SurfaceBlockT>
-SurfaceBlockT ReadSurface(const json& m) {
-  SurfaceBlockT s;
-  const std::vector<double> vertices = Numbers(Member(m, "vertices"), "vertices", 3);
-  s.vertices = QuantizedPositions(vertices, "vertices");
-  s.indices = Indices(Member(m, "indices"), "indices", vertices.size() / 3);
-  return s;
 }
 
 // The header's description of the format: its name, version, steps and codec.
@@ -396,34 +407,73 @@ void ReplayRecorder::KeepSample(std::string_view type, const std::string& text, 
   try {
     const json m = json::parse(text);
     t = Finite(Member(m, "t"), "t");
-    const double tq = QuantizedTime(t);
     if (type == "frame") {
-      Frame f = ReadFrame<Frame>(m, tq, !frames_.empty(), links_);
+      Frame f = ReadFrame<Frame>(m, QuantizedTime(t), !frames_.empty(), links_);
       CheckFrameSteps(f);
       links_ = f.poses.size() / 7;
       frames_.push_back(std::move(f));
     } else if (type == "cloud") {
-      std::vector<std::int64_t> q =
-          QuantizedPositions(Numbers(Member(m, "points"), "points", 3), "points");
-      if (cloud_blocks_.empty() || cloud_blocks_.back() != q) cloud_blocks_.push_back(std::move(q));
-      clouds_.push_back({tq, cloud_blocks_.size() - 1});
-      have_cloud_ = true;
-      last_cloud_t_ = t;
+      KeepCloud(t, Numbers(Member(m, "points"), "points", 3));
     } else {
-      SurfaceBlock s = ReadSurface<SurfaceBlock>(m);
-      if (surface_blocks_.empty() || surface_blocks_.back().vertices != s.vertices ||
-          surface_blocks_.back().indices != s.indices) {
-        surface_blocks_.push_back(std::move(s));
-      }
-      surfaces_.push_back({tq, surface_blocks_.size() - 1});
-      have_surface_ = true;
-      last_surface_t_ = t;
+      const std::vector<double> vertices = Numbers(Member(m, "vertices"), "vertices", 3);
+      KeepSurface(t, vertices, Indices(Member(m, "indices"), "indices", vertices.size() / 3));
     }
   } catch (const Bad& e) {
     Refuse(type, t, e.what());
   } catch (const json::exception& e) {
     Refuse(type, t, std::string("not JSON: ") + e.what());
   }
+}
+
+void ReplayRecorder::KeepCloud(double t, std::span<const double> points) {
+  const double tq = QuantizedTime(t);
+  std::vector<std::int64_t> q = QuantizedPositions(points, "points");
+  if (cloud_blocks_.empty() || cloud_blocks_.back() != q) cloud_blocks_.push_back(std::move(q));
+  clouds_.push_back({tq, cloud_blocks_.size() - 1});
+  have_cloud_ = true;
+  last_cloud_t_ = t;
+}
+
+void ReplayRecorder::KeepSurface(double t, std::span<const double> vertices,
+                                 std::span<const std::uint32_t> indices) {
+  const double tq = QuantizedTime(t);
+  SurfaceBlock s{.vertices = QuantizedPositions(vertices, "vertices"),
+                 .indices = std::vector<std::uint32_t>(indices.begin(), indices.end())};
+  if (surface_blocks_.empty() || surface_blocks_.back().vertices != s.vertices ||
+      surface_blocks_.back().indices != s.indices) {
+    surface_blocks_.push_back(std::move(s));
+  }
+  surfaces_.push_back({tq, surface_blocks_.size() - 1});
+  have_surface_ = true;
+  last_surface_t_ = t;
+}
+
+bool ReplayRecorder::PublishCloud(double t, std::span<const double> points) {
+  std::lock_guard lock(mutex_);
+  if (Thinned(true, t)) return true;
+  try {
+    if (!std::isfinite(t)) throw Bad("t is not finite");
+    CheckFinite(points, "points", 3);
+    KeepCloud(t, points);
+  } catch (const Bad& e) {
+    Refuse("cloud", t, e.what());
+  }
+  return true;
+}
+
+bool ReplayRecorder::PublishSurface(double t, std::span<const double> vertices,
+                                    std::span<const std::uint32_t> indices) {
+  std::lock_guard lock(mutex_);
+  if (Thinned(false, t)) return true;
+  try {
+    if (!std::isfinite(t)) throw Bad("t is not finite");
+    CheckFinite(vertices, "vertices", 3);
+    CheckIndices(indices, "indices", vertices.size() / 3);
+    KeepSurface(t, vertices, indices);
+  } catch (const Bad& e) {
+    Refuse("surface", t, e.what());
+  }
+  return true;
 }
 
 ReplayRecorder::Data ReplayRecorder::Encode() const {

@@ -28,6 +28,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <mutex>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -48,6 +49,10 @@ class ReplayRecorder final : public ViewerSink {
   /// Thread-safe. A message of another type is kept as received (as JSON in the header).
   /// Throws std::invalid_argument (naming the field) for a frame, cloud or surface it refuses.
   void Publish(std::string_view type, const std::string& json) override;
+  /// The same for a cloud or surface handed as arrays (no text to parse); always true.
+  bool PublishCloud(double t, std::span<const double> points) override;
+  bool PublishSurface(double t, std::span<const double> vertices,
+                      std::span<const std::uint32_t> indices) override;
 
   /// The replay's data: {"header": the header's JSON text, "payload": base64}.
   struct Data {
@@ -102,6 +107,9 @@ class ReplayRecorder final : public ViewerSink {
   void KeepOther(std::string_view type, const std::string& text);
   bool Thinned(bool cloud, double t) const;
   void KeepSample(std::string_view type, const std::string& text, double t);
+  void KeepCloud(double t, std::span<const double> points);  // checked: finite, whole points
+  void KeepSurface(double t, std::span<const double> vertices,
+                   std::span<const std::uint32_t> indices);
 
   ReplayRecorderOptions options_;
   mutable std::mutex mutex_;

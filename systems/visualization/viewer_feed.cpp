@@ -43,11 +43,11 @@ void AppendNumber(std::string* s, double x) {
   s->append(buffer, r.ptr);
 }
 
-void AppendRounded(std::string* s, const double* data, std::size_t n) {
+void AppendNumbers(std::string* s, const std::vector<double>& values) {
   s->push_back('[');
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = 0; i < values.size(); ++i) {
     if (i > 0) s->push_back(',');
-    AppendNumber(s, Round6(data[i]));
+    AppendNumber(s, values[i]);
   }
   s->push_back(']');
 }
@@ -136,6 +136,13 @@ struct ViewerFeed::Impl {
   void MakeSurface(double t);
   void Send(std::string_view type, const json& message);
   void SendText(std::string_view type, const std::string& text);
+  /// A cloud or surface (`rounded` holds its numbers, Round6): to each sink as arrays if it takes
+  /// them (typed(sink) returns true), else as the message's text, written by write_text into
+  /// big_text once, for the first sink that needs it.
+  template <class Typed, class WriteText>
+  void SendArrays(std::string_view type, Typed typed, WriteText write_text);
+  /// Reports a sink's exception (the first one; the others are counted).
+  void SinkFailed(std::string_view type);
 
   std::shared_ptr<VisualizerChannel> channel;
   multibody::RobotModel model;
@@ -171,11 +178,20 @@ struct ViewerFeed::Impl {
   double last_cloud_t = -std::numeric_limits<double>::infinity();
   double last_surface_t = -std::numeric_limits<double>::infinity();
   double last_t = 0.0;
-  std::string big_text;  ///< the cloud and surface messages' text, its capacity kept
+  std::string big_text;         ///< the cloud and surface messages' text, its capacity kept
+  std::vector<double> rounded;  ///< their numbers, rounded as the text writes them
 };
 
 void ViewerFeed::Impl::Send(std::string_view type, const json& message) {
   SendText(type, message.dump());
+}
+
+void ViewerFeed::Impl::SinkFailed(std::string_view type) {
+  if (sink_errors.fetch_add(1) == 0) {
+    std::cerr << "ViewerFeed: a sink threw on a '" << type
+              << "' message: " << systems::CurrentExceptionMessage()
+              << " (further errors are only counted)\n";
+  }
 }
 
 void ViewerFeed::Impl::SendText(std::string_view type, const std::string& text) {
@@ -183,11 +199,22 @@ void ViewerFeed::Impl::SendText(std::string_view type, const std::string& text) 
     try {
       sink->Publish(type, text);
     } catch (...) {
-      if (sink_errors.fetch_add(1) == 0) {
-        std::cerr << "ViewerFeed: a sink threw on a '" << type
-                  << "' message: " << systems::CurrentExceptionMessage()
-                  << " (further errors are only counted)\n";
-      }
+      SinkFailed(type);
+    }
+  }
+}
+
+template <class Typed, class WriteText>
+void ViewerFeed::Impl::SendArrays(std::string_view type, Typed typed, WriteText write_text) {
+  bool text_written = false;
+  for (const auto& sink : sinks) {
+    try {
+      if (typed(*sink)) continue;
+      if (!text_written) write_text();
+      text_written = true;
+      sink->Publish(type, big_text);
+    } catch (...) {
+      SinkFailed(type);
     }
   }
 }
@@ -243,24 +270,35 @@ void ViewerFeed::Impl::MakeSurface(double t) {
     std::cerr << "ViewerFeed: no surface at t = " << t << ": " << e.what() << "\n";
     return;
   }
-  StartMessage(&big_text, "surface", t);
-  big_text.append(",\"vertices\":");
-  AppendRounded(&big_text, mesh.vertices.data(), mesh.vertices.size());
-  big_text.append(",\"indices\":");
-  AppendIndices(&big_text, mesh.indices);
-  big_text.push_back('}');
-  SendText("surface", big_text);
+  rounded.resize(mesh.vertices.size());
+  for (std::size_t i = 0; i < rounded.size(); ++i) rounded[i] = Round6(mesh.vertices[i]);
+  SendArrays(
+      "surface", [&](ViewerSink& sink) { return sink.PublishSurface(t, rounded, mesh.indices); },
+      [&] {
+        StartMessage(&big_text, "surface", t);
+        big_text.append(",\"vertices\":");
+        AppendNumbers(&big_text, rounded);
+        big_text.append(",\"indices\":");
+        AppendIndices(&big_text, mesh.indices);
+        big_text.push_back('}');
+      });
   surfaces_made.fetch_add(1);
 }
 
 void ViewerFeed::Impl::PublishCloud(double t) {
   cloud_pending = false;
   last_cloud_t = t;
-  StartMessage(&big_text, "cloud", t);
-  big_text.append(",\"points\":");
-  AppendRounded(&big_text, cloud->points.data(), static_cast<std::size_t>(cloud->points.size()));
-  big_text.push_back('}');
-  SendText("cloud", big_text);
+  const double* points = cloud->points.data();
+  rounded.resize(static_cast<std::size_t>(cloud->points.size()));
+  for (std::size_t i = 0; i < rounded.size(); ++i) rounded[i] = Round6(points[i]);
+  SendArrays(
+      "cloud", [&](ViewerSink& sink) { return sink.PublishCloud(t, rounded); },
+      [&] {
+        StartMessage(&big_text, "cloud", t);
+        big_text.append(",\"points\":");
+        AppendNumbers(&big_text, rounded);
+        big_text.push_back('}');
+      });
   clouds_published.fetch_add(1);
   surface_pending = true;  // the surface shown is that of a cloud sent
 }

@@ -165,6 +165,82 @@ TEST(ReplayRecorder, RefusesAFrameWithANonFiniteNumberNamingTheField) {
   t::ExpectToTheStep(messages[2], t::FrameMessage(6, 2));
 }
 
+// The arrays of a cloud or surface message, as the feed hands them to a sink that takes arrays.
+void PublishArrays(ViewerSink& s, const json& m) {
+  const auto values = [&](const char* key) { return m[key].get<std::vector<double>>(); };
+  bool taken = false;
+  if (m["type"] == "cloud") {
+    taken = s.PublishCloud(m["t"].get<double>(), values("points"));
+  } else {
+    taken = s.PublishSurface(m["t"].get<double>(), values("vertices"),
+                             m["indices"].get<std::vector<std::uint32_t>>());
+  }
+  EXPECT_TRUE(taken) << "the recorder takes arrays";
+}
+
+TEST(ReplayRecorder, CloudsAndSurfacesAsArraysAreKeptAsTheirTextIs) {
+  // The same run, its clouds and surfaces once as text and once as arrays (the feed's two
+  // paths): the same data, byte for byte, thinned alike (a cloud every 0.1 s, a surface every
+  // 0.5 s, an unchanged one referred to again).
+  ReplayRecorder text({.cloud_period = 0.1, .surface_period = 0.5});
+  ReplayRecorder arrays({.cloud_period = 0.1, .surface_period = 0.5});
+  for (ReplayRecorder* r : {&text, &arrays}) Publish(*r, t::SceneMessage(2));
+  for (int k = 0; k < 60; ++k) {
+    const json cloud = t::CloudMessage(k < 40 ? k / 30.0 : 40 / 30.0, 3);
+    json moved = cloud;
+    moved["t"] = k / 30.0;
+    const json surface = t::SurfaceMessage(k / 30.0);
+    for (const json& m : {moved, surface}) {
+      Publish(text, m);
+      PublishArrays(arrays, m);
+    }
+    for (ReplayRecorder* r : {&text, &arrays}) Publish(*r, t::FrameMessage(k, 2));
+  }
+  EXPECT_EQ(arrays.num_clouds(), text.num_clouds());
+  EXPECT_EQ(arrays.num_cloud_blocks(), text.num_cloud_blocks());
+  EXPECT_EQ(arrays.num_surfaces(), 4u);
+  EXPECT_EQ(arrays.num_surface_blocks(), 1u);
+  const ReplayRecorder::Data a = arrays.Encode(), b = text.Encode();
+  EXPECT_EQ(a.header, b.header);
+  EXPECT_EQ(a.payload, b.payload);
+}
+
+TEST(ReplayRecorder, RefusesArraysWithANonFiniteNumberOrABadIndexNamingTheElement) {
+  ReplayRecorder r({.cloud_period = 0, .surface_period = 0});
+  Publish(r, t::SceneMessage(2));
+  const auto refused = [&](const json& m, const std::string& field) {
+    try {
+      PublishArrays(r, m);
+      ADD_FAILURE() << "kept: " << m.dump();
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  json cloud = t::CloudMessage(0.0, 2);
+  cloud["points"][4] = std::numeric_limits<double>::quiet_NaN();
+  refused(cloud, "points[4] is not finite");
+  cloud = t::CloudMessage(0.1, 2);
+  cloud["points"].erase(cloud["points"].size() - 1);  // 11 numbers: not whole points
+  refused(cloud, "points is not an array of a multiple of 3");
+  cloud = t::CloudMessage(0.2, 2);
+  cloud["t"] = std::numeric_limits<double>::infinity();
+  refused(cloud, "t is not finite");
+  json surface = t::SurfaceMessage(0.0);
+  surface["indices"][5] = 4;  // 4 vertices: 0..3
+  refused(surface, "indices[5] is not an index of the 4 vertices");
+  surface = t::SurfaceMessage(0.1);
+  surface["vertices"][7] = -std::numeric_limits<double>::infinity();
+  refused(surface, "vertices[7] is not finite");
+  surface = t::SurfaceMessage(0.2);
+  surface["vertices"][0] = 1e300;  // finite, too large for its step
+  refused(surface, "vertices");
+  EXPECT_EQ(r.num_clouds(), 0u);
+  EXPECT_EQ(r.num_surfaces(), 0u);
+  EXPECT_EQ(r.num_refused(), 6u);
+  PublishArrays(r, t::CloudMessage(0.3, 2));  // a good one after them is kept
+  EXPECT_EQ(r.num_clouds(), 1u);
+}
+
 // ---- the codec --------------------------------------------------------------------------------
 
 // Doubles in ±span with every kind of spacing (small steps, jumps of any size).

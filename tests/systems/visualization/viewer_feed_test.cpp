@@ -11,6 +11,7 @@
 #include <cmath>
 #include <limits>
 #include <mutex>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -48,6 +49,44 @@ class CollectingSink final : public ViewerSink {
 class ThrowingSink final : public ViewerSink {
  public:
   void Publish(std::string_view, const std::string&) override { throw std::runtime_error("down"); }
+};
+
+// Takes clouds and surfaces as arrays (as ReplayRecorder), every other message as text.
+class ArraySink final : public ViewerSink {
+ public:
+  void Publish(std::string_view type, const std::string& text) override {
+    std::lock_guard lock(mutex_);
+    texts_.emplace_back(type, json::parse(text));
+  }
+  bool PublishCloud(double t, std::span<const double> points) override {
+    std::lock_guard lock(mutex_);
+    arrays_.push_back({{"type", "cloud"},
+                       {"t", t},
+                       {"points", std::vector<double>(points.begin(), points.end())}});
+    return true;
+  }
+  bool PublishSurface(double t, std::span<const double> vertices,
+                      std::span<const std::uint32_t> indices) override {
+    std::lock_guard lock(mutex_);
+    arrays_.push_back({{"type", "surface"},
+                       {"t", t},
+                       {"vertices", std::vector<double>(vertices.begin(), vertices.end())},
+                       {"indices", std::vector<std::uint32_t>(indices.begin(), indices.end())}});
+    return true;
+  }
+  std::vector<json> arrays() const {
+    std::lock_guard lock(mutex_);
+    return arrays_;
+  }
+  std::vector<std::pair<std::string, json>> texts() const {
+    std::lock_guard lock(mutex_);
+    return texts_;
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::vector<json> arrays_;
+  std::vector<std::pair<std::string, json>> texts_;
 };
 
 struct Robot {
@@ -160,6 +199,37 @@ TEST(ViewerFeed, SimulatedRunGivesTheProtocolsMessagesInOrder) {
     if (all[i].first == "surface") last_surface = i;
   }
   EXPECT_GT(last_surface, last_cloud);
+}
+
+TEST(ViewerFeed, ASinkThatTakesArraysGetsTheNumbersTheTextSinkGets) {
+  const Robot lwr = Load("lwr4plus.urdf");
+  auto d = test::MakeVisualizerDiagram(7, {}, test::BlobField(), 0.1, 1e-3);
+  auto text = std::make_shared<CollectingSink>();
+  auto arrays = std::make_shared<ArraySink>();
+  ViewerFeed feed(d.visualizer->channel(), lwr.model, lwr.visuals);
+  feed.AddSink(arrays);  // first: the text is still written for the sink after it
+  feed.AddSink(text);
+  feed.Start();
+  systems::Simulator simulator(*d.diagram);
+  for (int k = 0; k < 15; ++k) {
+    simulator.AdvanceTo(k / 30.0 + 0.01);
+    feed.Flush();
+  }
+  feed.Stop();
+  // The clouds and surfaces of the text, in order, are the arrays' (the same doubles: the text
+  // holds each one's shortest exact form); the array sink got no cloud or surface as text.
+  std::vector<json> expected;
+  for (const auto& [type, m] : text->messages()) {
+    if (type == "cloud" || type == "surface") expected.push_back(m);
+  }
+  ASSERT_GE(expected.size(), 6u);
+  EXPECT_EQ(arrays->arrays(), expected);
+  std::size_t other = 0;
+  for (const auto& [type, m] : arrays->texts()) {
+    EXPECT_TRUE(type == "scene" || type == "frame") << type;
+    ++other;
+  }
+  EXPECT_EQ(other, text->messages().size() - expected.size());
 }
 
 TEST(ViewerFeed, StopDrainsEverythingWrittenSoFar) {
