@@ -71,26 +71,12 @@ json GridValues(const std::vector<double>& f, double scale) {
           {"data", visualization::Base64Encode(visualization::Deflate(bytes))}};
 }
 
-json TakeSnapshot(const ExperimentRun& run, const systems::System& experiment,
-                  const systems::Context& context) {
-  const auto& state = experiment.GetOutputPort("robot_state").Eval<multibody::RobotState>(context);
-  const auto& field = experiment.GetOutputPort("field").Eval<constraints::ImplicitField>(context);
-  const auto& truth =
-      experiment.GetOutputPort("true_field").Eval<constraints::ImplicitField>(context);
-  const multibody::RobotModel& model = run.experiment.model;
-  multibody::RobotWorkspace ws = model.MakeWorkspace();
-  json links = json::array();
-  for (std::size_t i = 0; i < model.link_names().size(); ++i) {
-    links.push_back(Point(model.LinkPose(ws, state.q, static_cast<int>(i)).translation()));
-  }
-  const Eigen::Vector3d tool = model.StationPosition(ws, state.q, model.tool());
-  links.push_back(Point(tool));
-
-  json grid = json::object();
-  const Eigen::Vector3d lo = run.run.grid_lower, hi = run.run.grid_upper;
-  const int nx = static_cast<int>(run.run.grid_counts.x());
-  const int ny = static_cast<int>(run.run.grid_counts.y());
-  const int nz = static_cast<int>(run.run.grid_counts.z());
+// The grid's values of `field` (GridValues), x fastest, then y, then z.
+json GridOfValues(const constraints::ImplicitField& field, const Eigen::Vector3d& lo,
+                  const Eigen::Vector3d& hi, const Eigen::Vector3d& counts) {
+  const int nx = static_cast<int>(counts.x());
+  const int ny = static_cast<int>(counts.y());
+  const int nz = static_cast<int>(counts.z());
   auto coord = [](double a, double b, int count, int i) {
     return count == 1 ? a : a + (b - a) * static_cast<double>(i) / (count - 1);
   };
@@ -106,10 +92,33 @@ json TakeSnapshot(const ExperimentRun& run, const systems::System& experiment,
       }
     }
   }
+  json grid = json::object();
   grid["lower"] = Point(lo);
   grid["upper"] = Point(hi);
   grid["counts"] = json::array({nx, ny, nz});
   grid["f_zlib"] = GridValues(values, 1e5);
+  return grid;
+}
+
+// The snapshot of the run at the context's time (the robot's links and tool, the sensed and true
+// clouds, the sensed field on the run's grid), for plot_experiment.py. What depends on the
+// context is read now; the grid (the costly part: the flagship's 49 × 49 × 71 points are ~0.1 s)
+// is evaluated on a copy of the field by the returned future, on a thread of its own while the
+// run goes on. Its get() rethrows what went wrong.
+std::future<json> StartSnapshot(const ExperimentRun& run, const systems::System& experiment,
+                                const systems::Context& context) {
+  const auto& state = experiment.GetOutputPort("robot_state").Eval<multibody::RobotState>(context);
+  const auto& field = experiment.GetOutputPort("field").Eval<constraints::ImplicitField>(context);
+  const auto& truth =
+      experiment.GetOutputPort("true_field").Eval<constraints::ImplicitField>(context);
+  const multibody::RobotModel& model = run.experiment.model;
+  multibody::RobotWorkspace ws = model.MakeWorkspace();
+  json links = json::array();
+  for (std::size_t i = 0; i < model.link_names().size(); ++i) {
+    links.push_back(Point(model.LinkPose(ws, state.q, static_cast<int>(i)).translation()));
+  }
+  const Eigen::Vector3d tool = model.StationPosition(ws, state.q, model.tool());
+  links.push_back(Point(tool));
 
   json s = json::object();
   s["t"] = context.get_time();
@@ -117,8 +126,12 @@ json TakeSnapshot(const ExperimentRun& run, const systems::System& experiment,
   s["tool"] = Point(tool);
   s["points"] = Points(field.WorldPositions(), 4000);
   s["true_points"] = Points(truth.WorldPositions(), 2000);
-  s["grid"] = grid;
-  return s;
+  return std::async(std::launch::async,
+                    [s = std::move(s), field = field, lo = run.run.grid_lower,
+                     hi = run.run.grid_upper, counts = run.run.grid_counts]() mutable {
+                      s["grid"] = GridOfValues(field, lo, hi, counts);
+                      return std::move(s);
+                    });
 }
 
 // The wall time of a run's phases, each from the end of the one before.
@@ -195,16 +208,18 @@ SimulationResult SimulateExperiment(ExperimentRun run, const SimulateOptions& op
     }
   }
   std::sort(snapshot_times.begin(), snapshot_times.end());
-  result.snapshots = json::array();
+  std::vector<std::future<json>> snapshots;
   for (double t : snapshot_times) {
     if (t > root.get_time()) simulator.AdvanceTo(t);
     if (options.snapshots) {
-      result.snapshots.push_back(
-          TakeSnapshot(run, experiment, diagram.GetSubsystemContext(experiment, root)));
+      snapshots.push_back(
+          StartSnapshot(run, experiment, diagram.GetSubsystemContext(experiment, root)));
     }
   }
   if (run.run.duration > root.get_time()) simulator.AdvanceTo(run.run.duration);
   const double wall = simulator.get_statistics().wall_time_s;
+  result.snapshots = json::array();
+  for (auto& snapshot : snapshots) result.snapshots.push_back(snapshot.get());
 
   result.log = recorder->GetLog(root);
   result.switches = recorder->GetSwitches(root);

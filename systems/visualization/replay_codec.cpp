@@ -143,7 +143,7 @@ std::string Deflate(std::string_view bytes) {
   std::string out(size, '\0');
   const int r = compress2(reinterpret_cast<Bytef*>(out.data()), &size,
                           reinterpret_cast<const Bytef*>(bytes.data()),
-                          static_cast<uLong>(bytes.size()), Z_BEST_COMPRESSION);
+                          static_cast<uLong>(bytes.size()), Z_DEFAULT_COMPRESSION);
   if (r != Z_OK)
     throw std::runtime_error("replay codec: zlib compress2 failed (" + std::to_string(r) + ")");
   out.resize(size);

@@ -77,7 +77,8 @@ std::vector<std::int64_t> DecodeIntegers(const EncodedArray& a, std::string_view
 /// The decoded values q / scale.
 std::vector<double> DecodeValues(const EncodedArray& a, std::string_view payload);
 
-/// zlib (RFC 1950) at the best compression, and back (throws std::invalid_argument on bad data).
+/// zlib (RFC 1950) at zlib's default level (6: on the flagship's 4.6 MB payload 1 % larger than
+/// level 9, in a third of the time), and back (throws std::invalid_argument on bad data).
 std::string Deflate(std::string_view bytes);
 std::string Inflate(std::string_view data);
 
