@@ -203,6 +203,7 @@ bool ImplicitField::StillWithinSkin(const Eigen::Matrix3Xd& positions) {
     max2 = std::max(max2, d2);
   }
   anchored_exactly_ = max2 == 0.0;
+  anchor_drift_ = std::sqrt(max2);
   return true;
 }
 
@@ -211,6 +212,7 @@ void ImplicitField::BuildIndex(const Eigen::Matrix3Xd& positions) {
   std::visit([&](auto& index) { index.Build(positions, radius); }, index_);
   if (options_.skin > 0.0) anchors_ = positions;
   anchored_exactly_ = true;
+  anchor_drift_ = 0.0;
   ++index_builds_;
 }
 
@@ -343,10 +345,36 @@ void ImplicitField::EvaluateBatch(const Eigen::Ref<const Eigen::Matrix3Xd>& xs,
 
 NearestPoint ImplicitField::NearestDistance(const Eigen::Vector3d& x) const {
   const Eigen::Vector3d y = ToBody(x);
-  if (!anchored_exactly_) {  // the index knows where the points were: scan where they are
-    return ScanNearest(cloud_.positions(), y);
+  if (anchored_exactly_) {
+    return std::visit([&](const auto& index) { return index.Nearest(y); }, index_);
   }
-  return std::visit([&](const auto& index) { return index.Nearest(y); }, index_);
+  // The index knows where the points were (within δ of where they are, see the header comment).
+  const Eigen::Matrix3Xd& points = cloud_.positions();
+  const auto squared_distance = [&](std::uint32_t i) {
+    const auto c = static_cast<Eigen::Index>(i);
+    return SquaredDistance(y[0] - points(0, c), y[1] - points(1, c), y[2] - points(2, c));
+  };
+  return std::visit(
+      [&](const auto& index) {
+        const NearestPoint anchor = index.Nearest(y);
+        if (anchor.index == NearestPoint::kNone) return anchor;
+        NearestPoint best{.distance = 0.0, .index = anchor.index};
+        double best2 = squared_distance(anchor.index);
+        // (1 + 1e-9): room for the rounding of the three distances in the bound.
+        const double reach = (std::sqrt(best2) + anchor_drift_) * (1.0 + 1e-9);
+        if (!(reach < index.radius())) return ScanNearest(points, y);
+        index.ForEachWithin(y, [&](std::uint32_t i, const Eigen::Vector3d&, double) {
+          const double r2 = squared_distance(i);
+          // The lowest index among equals, as a scan in column order keeps.
+          if (r2 < best2 || (r2 == best2 && i < best.index)) {
+            best2 = r2;
+            best.index = i;
+          }
+        });
+        best.distance = std::sqrt(best2);
+        return best;
+      },
+      index_);
 }
 
 }  // namespace dac::constraints

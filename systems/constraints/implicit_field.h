@@ -43,7 +43,11 @@
 ///
 /// Cost: Evaluate is O(points within ~R) with the hash grid (O(N) with kBruteForce); building is
 /// O(N) (grid) or O(N log N) (k-d tree). NearestDistance is O(neighbours) near the cloud and at
-/// most O(N) far from it (see SpatialHashGrid::Nearest).
+/// most O(N) far from it (see SpatialHashGrid::Nearest). Within the skin (the points moved since
+/// the index was built, by at most δ) it asks the index for the nearest anchor a, then tests the
+/// current points of every anchor within ‖x − xₐ‖ + δ of x, which holds the nearest current point
+/// (its anchor is at most δ farther): the same point and distance as a scan of all N, at the cost
+/// of a query; beyond the index's radius R (1 + s) it scans.
 
 #include <array>
 #include <cstddef>
@@ -224,6 +228,7 @@ class ImplicitField {
   // points are still exactly those (else queries test the current points).
   Eigen::Matrix3Xd anchors_;
   bool anchored_exactly_ = true;
+  double anchor_drift_ = 0.0;  ///< δ: the largest distance of a current point from its anchor
   std::int64_t index_builds_ = 0;
 };
 

@@ -142,11 +142,21 @@ void PhantomDynamics::CalcCloud(const Context& context, PointCloud* cloud) const
   const double zddot = Acceleration(actuator_.Eval(context)[0], z, zdot);
   cloud->Refill(rest_.cols(), true, true,
                 [&](Eigen::Matrix3Xd& p, Eigen::Matrix3Xd& v, Eigen::Matrix3Xd& a) {
+                  // Column-major 3×N on raw pointers (the compiler vectorises it; Eigen's
+                  // fixed-size column expressions at every i did not).
+                  const double* __restrict rest = rest_.data();
+                  const double* __restrict weight = weights_.data();
+                  double* __restrict xp = p.data();
+                  double* __restrict xv = v.data();
+                  double* __restrict xa = a.data();
+                  const double n[3] = {normal_.x(), normal_.y(), normal_.z()};
                   for (Eigen::Index i = 0; i < rest_.cols(); ++i) {
-                    const double w = weights_[i];
-                    p.col(i) = rest_.col(i) + (z * w) * normal_;  // xᵢ = pᵢ + z wᵢ n
-                    v.col(i) = (zdot * w) * normal_;              // ẋᵢ = ż wᵢ n
-                    a.col(i) = (zddot * w) * normal_;             // ẍᵢ = z̈ wᵢ n
+                    const double w = weight[i];
+                    for (int k = 0; k < 3; ++k) {
+                      xp[3 * i + k] = rest[3 * i + k] + (z * w) * n[k];  // xᵢ = pᵢ + z wᵢ n
+                      xv[3 * i + k] = (zdot * w) * n[k];                 // ẋᵢ = ż wᵢ n
+                      xa[3 * i + k] = (zddot * w) * n[k];                // ẍᵢ = z̈ wᵢ n
+                    }
                   }
                 });
   cloud->set_timestamp(context.get_time());

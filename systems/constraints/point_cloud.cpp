@@ -87,6 +87,15 @@ void PointCloud::ClearMotion() {
   has_accelerations_ = false;
 }
 
+namespace {
+
+// Every number finite: x · 0 is 0 for a finite x and NaN for ±inf or NaN, so the sum is 0 exactly
+// when all are. Eigen vectorises the sum (its allFinite, column by column, does not: a 2916-point
+// cloud with its motion, checked at every re-evaluation, cost more than filling it).
+bool AllFinite(const Eigen::Matrix3Xd& m) { return (m.array() * 0.0).sum() == 0.0; }
+
+}  // namespace
+
 void PointCloud::Validate(NonFinitePolicy policy) {
   const Eigen::Index n = positions_.cols();
   // Motion is "present" when given as 3×N; a 3×0 matrix for a 3×0 cloud is ambiguous and counts
@@ -95,6 +104,11 @@ void PointCloud::Validate(NonFinitePolicy policy) {
   has_accelerations_ = accelerations_.cols() == n && n > 0;
   const bool has_v = has_velocities_;
   const bool has_a = has_accelerations_;
+  // The common case in one pass per matrix; the loop below finds, names or drops the bad points.
+  if (AllFinite(positions_) && (!has_v || AllFinite(velocities_)) &&
+      (!has_a || AllFinite(accelerations_))) {
+    return;
+  }
   Eigen::Index kept = 0;
   for (Eigen::Index i = 0; i < n; ++i) {
     const char* what = nullptr;

@@ -16,6 +16,7 @@
 
 #include <Eigen/Geometry>
 
+#include "dac/systems/constraints/brute_force_index.h"
 #include "test_clouds.h"
 
 // The replaced operator new/delete below pair malloc with free on purpose; GCC cannot see that
@@ -555,6 +556,33 @@ RC_GTEST_PROP(ImplicitField, SkinKeepsTheIndexWhileThePointsStayWithinIt, ()) {
       RC_ASSERT(std::abs(f - b.f) <= tol);
       RC_ASSERT(field.NearestDistance(x).distance == exact.NearestDistance(x).distance);
     }
+  }
+}
+
+// Within the skin NearestDistance asks the stale index for candidates (the anchors within the
+// nearest anchor's current distance plus the drift): the same point and distance as a scan of
+// the current points, near the cloud (candidates) and far from it (the scan it falls back to).
+RC_GTEST_PROP(ImplicitField, NearestWithinTheSkinIsTheScansPoint, ()) {
+  const Scene s = GenScene();
+  const IndexKind kind =
+      *rc::gen::element(IndexKind::kHashGrid, IndexKind::kKdTree, IndexKind::kBruteForce);
+  ImplicitFieldOptions options = Options(s.R, s.r_min, kind);
+  options.skin = *rc::gen::element(0.1, 0.5, 1.0);
+  ImplicitField field(PointCloud(s.p), options);
+  Eigen::Matrix3Xd p = s.p;
+  for (Eigen::Index i = 0; i < p.cols(); ++i) {
+    p.col(i) += GenX(0.5 * options.skin * s.R, 1.0);  // each point within the skin
+  }
+  field.Rebuild(PointCloud(p));
+  RC_ASSERT(field.num_index_builds() == 1);
+  for (int k = 0; k < 8; ++k) {
+    const double range = *rc::gen::element(0.1, 0.5, 1.0, 4.0) * s.R;
+    const Eigen::Vector3d x =
+        p.col(*rc::gen::inRange<Eigen::Index>(0, p.cols())) + GenX(range, 1.0);
+    const NearestPoint got = field.NearestDistance(x);
+    const NearestPoint scan = ScanNearest(p, x);
+    RC_ASSERT(got.index == scan.index);
+    RC_ASSERT(got.distance == scan.distance);
   }
 }
 
