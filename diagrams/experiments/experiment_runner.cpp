@@ -14,6 +14,7 @@
 #include "dac/diagrams/experiments/run_recorder.h"
 #include "dac/systems/analysis/simulator.h"
 #include "dac/systems/analysis/simulator_config.h"
+#include "dac/systems/constraints/field_grid.h"
 #include "dac/systems/constraints/implicit_field.h"
 #include "dac/systems/framework/diagram_builder.h"
 #include "dac/systems/multibody/robot_state.h"
@@ -74,29 +75,22 @@ json GridValues(const std::vector<double>& f, double scale) {
 // The grid's values of `field` (GridValues), x fastest, then y, then z.
 json GridOfValues(const constraints::ImplicitField& field, const Eigen::Vector3d& lo,
                   const Eigen::Vector3d& hi, const Eigen::Vector3d& counts) {
-  const int nx = static_cast<int>(counts.x());
-  const int ny = static_cast<int>(counts.y());
-  const int nz = static_cast<int>(counts.z());
-  auto coord = [](double a, double b, int count, int i) {
-    return count == 1 ? a : a + (b - a) * static_cast<double>(i) / (count - 1);
-  };
-  std::vector<double> values;
-  values.reserve(static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny) *
-                 static_cast<std::size_t>(nz));
-  for (int k = 0; k < nz; ++k) {
-    for (int j = 0; j < ny; ++j) {
-      for (int i = 0; i < nx; ++i) {
-        const Eigen::Vector3d x(coord(lo.x(), hi.x(), nx, i), coord(lo.y(), hi.y(), ny, j),
-                                coord(lo.z(), hi.z(), nz, k));
-        values.push_back(field.Value(x));
-      }
+  const auto axis = [&](int a) {
+    const int count = static_cast<int>(counts[a]);
+    std::vector<double> c(static_cast<std::size_t>(count));
+    for (int i = 0; i < count; ++i) {
+      c[static_cast<std::size_t>(i)] =
+          count == 1 ? lo[a] : lo[a] + (hi[a] - lo[a]) * static_cast<double>(i) / (count - 1);
     }
-  }
+    return c;
+  };
   json grid = json::object();
   grid["lower"] = Point(lo);
   grid["upper"] = Point(hi);
-  grid["counts"] = json::array({nx, ny, nz});
-  grid["f_zlib"] = GridValues(values, 1e5);
+  grid["counts"] = json::array(
+      {static_cast<int>(counts.x()), static_cast<int>(counts.y()), static_cast<int>(counts.z())});
+  grid["f_zlib"] =
+      GridValues(constraints::SampleFieldOnGrid(field, axis(0), axis(1), axis(2)), 1e5);
   return grid;
 }
 

@@ -13,6 +13,7 @@ dac_add_library(constraints
     brute_force_index.cpp
     kd_tree_index.cpp
     implicit_field.cpp
+    field_grid.cpp
     blended_motion_predictor.cpp
     motion_predictor.cpp
     rigid_point_fit.cpp

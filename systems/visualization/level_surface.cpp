@@ -8,6 +8,8 @@
 #include <string>
 #include <unordered_map>
 
+#include "dac/systems/constraints/field_grid.h"
+
 namespace dac::visualization {
 namespace {
 
@@ -100,46 +102,14 @@ SurfaceMesh ExtractLevelSurface(const constraints::ImplicitField& field,
   const Grid grid(region.min(), cell_size, cells);
   const Eigen::Array3i& n = grid.corners();
 
-  // s = f − level at every corner, f = T − Σᵢ ψ(‖x − xᵢ‖) over the points within R (eq. 2):
-  // the terms field.Value sums, accumulated point by point into the corners within R of each
-  // (a point reaches (2R / cell + 1)³ corners; one query per corner would search the index for
-  // each of the many corners instead).
-  std::vector<double> s(static_cast<std::size_t>(n.prod()), 0.0);
-  {
-    const Eigen::Matrix3Xd points = field.WorldPositions();
-    const constraints::WendlandKernel& kernel = field.kernel();
-    const double radius = kernel.radius(), radius2 = radius * radius;
-    const Eigen::Vector3d& lower = region.min();
-    const auto first = [&](double x, int a) {
-      return std::clamp(static_cast<int>(std::ceil((x - radius - lower[a]) / cell_size)), 0,
-                        n[a] - 1);
-    };
-    const auto last = [&](double x, int a) {
-      return std::clamp(static_cast<int>(std::floor((x + radius - lower[a]) / cell_size)), 0,
-                        n[a] - 1);
-    };
-    for (Eigen::Index c = 0; c < points.cols(); ++c) {
-      const Eigen::Vector3d p = points.col(c);
-      if (!p.allFinite()) continue;
-      const int i0 = first(p.x(), 0), i1 = last(p.x(), 0);
-      const int j0 = first(p.y(), 1), j1 = last(p.y(), 1);
-      const int k0 = first(p.z(), 2), k1 = last(p.z(), 2);
-      for (int k = k0; k <= k1; ++k) {
-        for (int j = j0; j <= j1; ++j) {
-          for (int i = i0; i <= i1; ++i) {
-            // x − p as field.Value forms it, at the corner grid.Point(i, j, k).
-            const Eigen::Vector3d d = grid.Point(i, j, k) - p;
-            const double r2 = d.squaredNorm();
-            if (r2 < radius2) {
-              s[static_cast<std::size_t>(grid.Index(i, j, k))] += kernel.Value(std::sqrt(r2));
-            }
-          }
-        }
-      }
-    }
-    const double threshold = field.threshold();
-    for (double& v : s) v = threshold - v - level;
-  }
+  // s = f − level at every corner, f = T − Σᵢ ψ(‖x − xᵢ‖) over the points within R (eq. 2),
+  // accumulated point by point into the corners within R of each (SampleFieldOnGrid).
+  const Eigen::Vector3d& lower = region.min();
+  std::vector<double> s = constraints::SampleFieldOnGrid(
+      field, constraints::UniformCoordinates(lower.x(), cell_size, n.x()),
+      constraints::UniformCoordinates(lower.y(), cell_size, n.y()),
+      constraints::UniformCoordinates(lower.z(), cell_size, n.z()));
+  for (double& v : s) v -= level;
 
   Builder builder(&mesh);
   std::array<std::int64_t, 8> index{};

@@ -8,15 +8,15 @@
 /// Σᵢ ψ = T (kConstraintSurfaceLevel). f > 0 outside, f < 0 in the forbidden region.
 ///
 /// Method: f is sampled at the grid's corners (cell edge `cell_size`, the region rounded out to
-/// whole cells) — the terms of ImplicitField::Value (f only), accumulated point by point into
-/// the (2R / cell_size + 1)³ corners around each point rather than one index query per corner:
-/// O(N (R / cell_size)³) for N points. Each cube is cut into the six Kuhn tetrahedra around its
-/// main diagonal (the same diagonal direction in every cube, so neighbouring faces are cut the
-/// same way and the surface has no cracks); in each tetrahedron the linear interpolant's zero
-/// set is one triangle or a quad (two triangles). Vertices lie on grid edges, linearly
-/// interpolated, and are shared between the triangles that meet there (one vertex per grid
-/// edge), so a surface inside the region is closed. A corner with f exactly at `level` counts
-/// as outside (f ≥ level).
+/// whole cells) by constraints::SampleFieldOnGrid — the terms of ImplicitField::Value (f only),
+/// accumulated point by point into the (2R / cell_size + 1)³ corners around each point rather
+/// than one index query per corner: O(N (R / cell_size)³) for N points. Each cube is cut into the
+/// six Kuhn tetrahedra around its main diagonal (the same diagonal direction in every cube, so
+/// neighbouring faces are cut the same way and the surface has no cracks); in each tetrahedron the
+/// linear interpolant's zero set is one triangle or a quad (two triangles). Vertices lie on grid
+/// edges, linearly interpolated, and are shared between the triangles that meet there (one vertex
+/// per grid edge), so a surface inside the region is closed. A corner with f exactly at `level`
+/// counts as outside (f ≥ level).
 ///
 /// Winding: counter-clockwise seen from the side of increasing f, i.e. the right-hand normal
 /// (v1 − v0) × (v2 − v0) points towards increasing f — out of the forbidden region, away from
