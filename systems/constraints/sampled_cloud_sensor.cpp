@@ -62,6 +62,14 @@ std::pair<double, double> Normals(std::array<std::uint64_t, 4>& s) {
   return {r * std::cos(phi), r * std::sin(phi)};
 }
 
+// The first of Normals' two, without its sine (the same number: glibc's cos and sincos agree bit
+// for bit; a fifth cheaper per point of the 40 Hz cloud).
+double Normal(std::array<std::uint64_t, 4>& s) {
+  const double u1 = 1.0 - Uniform(s);
+  const double u2 = Uniform(s);
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+}
+
 }  // namespace
 
 SampledCloudSensor::SampledCloudSensor(const SampledCloudSensorOptions& options)
@@ -106,7 +114,7 @@ void SampledCloudSensor::Sample(const Context& context, State* next) const {
       measured.col(kept) = truth.positions().col(i);
       if (sigma > 0.0) {
         const auto [e0, e1] = Normals(s.rng);
-        const double e2 = Normals(s.rng).first;
+        const double e2 = Normal(s.rng);
         measured.col(kept) += sigma * Eigen::Vector3d(e0, e1, e2);  // x̃ᵢ = xᵢ + σ εᵢ
       }
       ++kept;
