@@ -21,7 +21,7 @@ void MassMatrixFactorization::Factor(const Eigen::Ref<const Eigen::MatrixXd>& a,
                                 internal::Dims(n_, n_) + ", got " +
                                 internal::Dims(a.rows(), a.cols()));
   }
-  if (!a.allFinite()) {  // the per-entry loop only to name the entry
+  if (!internal::AllFinite(a)) {  // the per-entry loop only to name the entry
     for (int j = 0; j < n_; ++j) {
       for (int i = 0; i < n_; ++i) {
         if (!std::isfinite(a(i, j))) {

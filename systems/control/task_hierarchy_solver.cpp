@@ -14,7 +14,7 @@ namespace {
 
 constexpr const char* kSolve = "TaskHierarchySolver::Solve";
 
-bool AllFinite(const Eigen::Ref<const Eigen::MatrixXd>& x) { return x.allFinite(); }
+using internal::AllFinite;
 
 std::string LevelName(int level, const TaskSpec& task) {
   return "level " + std::to_string(level) + " (task '" + task.name + "')";
@@ -298,10 +298,10 @@ void TaskHierarchySolver::CheckDynamics(const multibody::RobotDynamics& d) const
                                 std::to_string(d.coriolis.size()) + " and " +
                                 std::to_string(d.gravity.size()));
   }
-  if (options_.compensate_coriolis && !d.coriolis.allFinite()) {
+  if (options_.compensate_coriolis && !AllFinite(d.coriolis)) {
     throw std::invalid_argument(std::string(kSolve) + ": dynamics.coriolis is not finite");
   }
-  if (options_.compensate_gravity && !d.gravity.allFinite()) {
+  if (options_.compensate_gravity && !AllFinite(d.gravity)) {
     throw std::invalid_argument(std::string(kSolve) + ": dynamics.gravity is not finite");
   }
 }
@@ -318,10 +318,10 @@ void TaskHierarchySolver::CheckTask(int level, const TaskSpec& task) const {
         std::to_string(task.reference_acceleration.size()));
   }
   if (!task.active) return;
-  const char* bad = !AllFinite(task.jacobian)                  ? "jacobian"
-                    : !task.bias_acceleration.allFinite()      ? "bias_acceleration"
-                    : !task.reference_acceleration.allFinite() ? "reference_acceleration"
-                                                               : nullptr;
+  const char* bad = !AllFinite(task.jacobian)                 ? "jacobian"
+                    : !AllFinite(task.bias_acceleration)      ? "bias_acceleration"
+                    : !AllFinite(task.reference_acceleration) ? "reference_acceleration"
+                                                              : nullptr;
   if (bad != nullptr) {
     throw std::invalid_argument(std::string(kSolve) + ": " + LevelName(level, task) + ": " + bad +
                                 " is not finite");

@@ -12,6 +12,14 @@
 
 namespace dac::control::internal {
 
+/// Every entry finite: x · 0 is 0 for a finite x and NaN for ±inf or NaN, so the sum is 0 exactly
+/// when all are. Eigen vectorises the sum; its allFinite, entry by entry, cost a control tick ~1k
+/// instructions on the hierarchy's checks alone.
+template <class Derived>
+bool AllFinite(const Eigen::DenseBase<Derived>& x) {
+  return (x.derived().array() * 0.0).sum() == 0.0;
+}
+
 inline std::string Dims(Eigen::Index rows, Eigen::Index cols) {
   return std::to_string(rows) + "x" + std::to_string(cols);
 }
