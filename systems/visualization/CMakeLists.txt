@@ -5,7 +5,7 @@
 # dac::replay_codec — the replay's binary arrays (quantised, delta-coded, deflated, base64):
 # zlib only, built with or without the viewer (the runs' snapshots.json uses it too).
 find_package(ZLIB REQUIRED)
-dac_add_library(replay_codec SOURCES replay_codec.cpp PRIVATE_DEPS ZLIB::ZLIB)
+dac_add_library(replay_codec SOURCES replay_codec.cpp PRIVATE_DEPS ZLIB::ZLIB Threads::Threads)
 
 # The rest is the viewer, an optional component (DAC_WITH_VIEWER).
 if(NOT DAC_WITH_VIEWER)

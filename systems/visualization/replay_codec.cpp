@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cmath>
+#include <future>
 #include <stdexcept>
 
 namespace dac::visualization {
@@ -138,15 +139,65 @@ std::vector<double> DecodeValues(const EncodedArray& a, std::string_view payload
   return DequantizeValues(DecodeIntegers(a, payload), a.scale);
 }
 
+namespace {
+
+// Raw deflate (no zlib header or trailer) of `bytes` at zlib's default level, primed with
+// `dictionary` (the 32 KiB before it, or empty); ends with a sync flush (byte-aligned, not the last
+// block) or, when `last`, with the final block.
+std::string RawDeflate(std::string_view bytes, std::string_view dictionary, bool last) {
+  z_stream s{};
+  if (deflateInit2(&s, Z_DEFAULT_COMPRESSION, Z_DEFLATED, -15, 8, Z_DEFAULT_STRATEGY) != Z_OK) {
+    throw std::runtime_error("replay codec: deflateInit2 failed");
+  }
+  if (!dictionary.empty()) {
+    deflateSetDictionary(&s, reinterpret_cast<const Bytef*>(dictionary.data()),
+                         static_cast<uInt>(dictionary.size()));
+  }
+  std::string out(deflateBound(&s, static_cast<uLong>(bytes.size())) + 16, '\0');
+  s.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(bytes.data()));
+  s.avail_in = static_cast<uInt>(bytes.size());
+  s.next_out = reinterpret_cast<Bytef*>(out.data());
+  s.avail_out = static_cast<uInt>(out.size());
+  const int r = deflate(&s, last ? Z_FINISH : Z_SYNC_FLUSH);
+  const bool done = last ? r == Z_STREAM_END : (r == Z_OK && s.avail_in == 0);
+  out.resize(out.size() - s.avail_out);
+  deflateEnd(&s);
+  if (!done) {
+    throw std::runtime_error("replay codec: zlib deflate failed (" + std::to_string(r) + ")");
+  }
+  return out;
+}
+
+}  // namespace
+
 std::string Deflate(std::string_view bytes) {
-  uLongf size = compressBound(static_cast<uLong>(bytes.size()));
-  std::string out(size, '\0');
-  const int r = compress2(reinterpret_cast<Bytef*>(out.data()), &size,
-                          reinterpret_cast<const Bytef*>(bytes.data()),
-                          static_cast<uLong>(bytes.size()), Z_DEFAULT_COMPRESSION);
-  if (r != Z_OK)
-    throw std::runtime_error("replay codec: zlib compress2 failed (" + std::to_string(r) + ")");
-  out.resize(size);
+  // One zlib stream, its two halves deflated at once (pigz's way: the second primed with the
+  // 32 KiB before it, the first ended by a sync flush): a large payload in about half the time
+  // on two cores, the same bytes back from any inflate, a few bytes larger.
+  constexpr std::size_t kWindow = 32768, kParallelFrom = std::size_t{1} << 20;
+  if (bytes.size() > 0xffffffffu) {
+    throw std::invalid_argument("replay codec: " + std::to_string(bytes.size()) +
+                                " bytes to deflate (more than 4 GiB)");
+  }
+  std::string body;
+  if (bytes.size() < kParallelFrom) {
+    body = RawDeflate(bytes, {}, true);
+  } else {
+    const std::size_t half = bytes.size() / 2;
+    auto second = std::async(std::launch::async, [&] {
+      return RawDeflate(bytes.substr(half), bytes.substr(half - kWindow, kWindow), true);
+    });
+    body = RawDeflate(bytes.substr(0, half), {}, false);
+    body += second.get();
+  }
+  const uLong adler = adler32(adler32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(bytes.data()),
+                              static_cast<uInt>(bytes.size()));
+  std::string out;
+  out.reserve(body.size() + 6);
+  out += static_cast<char>(0x78);  // deflate, 32 KiB window
+  out += static_cast<char>(0x9c);  // default level, no dictionary; (0x78 · 256 + 0x9c) % 31 == 0
+  out += body;
+  for (int shift = 24; shift >= 0; shift -= 8) out += static_cast<char>((adler >> shift) & 0xffu);
   return out;
 }
 
@@ -165,10 +216,15 @@ std::string Inflate(std::string_view data) {
     out.append(buffer, sizeof buffer - s.avail_out);
     if (r == Z_BUF_ERROR && s.avail_in == 0) break;
   }
+  const uInt left = s.avail_in;
   inflateEnd(&s);
   if (r != Z_STREAM_END) {
     throw std::invalid_argument("replay codec: the payload is not a whole zlib stream (" +
                                 std::to_string(r) + ")");
+  }
+  if (left != 0) {
+    throw std::invalid_argument("replay codec: " + std::to_string(left) +
+                                " bytes after the end of the zlib stream");
   }
   return out;
 }

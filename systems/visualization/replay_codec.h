@@ -78,7 +78,8 @@ std::vector<std::int64_t> DecodeIntegers(const EncodedArray& a, std::string_view
 std::vector<double> DecodeValues(const EncodedArray& a, std::string_view payload);
 
 /// zlib (RFC 1950) at zlib's default level (6: on the flagship's 4.6 MB payload 1 % larger than
-/// level 9, in a third of the time), and back (throws std::invalid_argument on bad data).
+/// level 9, in a third of the time), from 1 MiB on as one stream whose two halves are deflated on
+/// two threads; and back (throws std::invalid_argument on bad data, or past 4 GiB).
 std::string Deflate(std::string_view bytes);
 std::string Inflate(std::string_view data);
 

@@ -75,7 +75,9 @@ TEST(ReplayRecorderBrowser, TheReplayPageFromDiskShowsFrameKWithTheLatestCloudBe
 
 // A run of awkward numbers: a scene with a mesh, frames whose numbers need 1, 2 and 4 bytes
 // (still, slow, and jumps of metres and of hours), negative and fractional values at every step,
-// frames without clearance, a cloud unchanged (written once), an empty surface, a refused frame.
+// frames without clearance, a cloud unchanged (written once), an empty surface, a refused frame;
+// seed 2 adds a cloud of 200 000 scattered points, so that the payload passes the 1 MiB from
+// which it is deflated in two halves at once (replay_codec.h).
 std::filesystem::path RecordAwkwardRun(const std::filesystem::path& dir, unsigned seed) {
   std::mt19937 random(seed);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
@@ -106,6 +108,11 @@ std::filesystem::path RecordAwkwardRun(const std::filesystem::path& dir, unsigne
     } catch (const std::invalid_argument&) {
       EXPECT_EQ(k, 11);
     }
+    if (seed == 2 && k == 35) {
+      std::vector<double> points(3 * 200'000);
+      for (double& x : points) x = 0.05 * unit(random);
+      Publish(r, json{{"type", "cloud"}, {"t", t}, {"points", points}});
+    }
     if (k % 10 == 0) {
       json cloud = t::CloudMessage(k < 20 ? 0.0 : t, 5);
       cloud["t"] = t;
@@ -116,7 +123,7 @@ std::filesystem::path RecordAwkwardRun(const std::filesystem::path& dir, unsigne
     }
   }
   EXPECT_EQ(r.num_refused(), 1u);
-  EXPECT_EQ(r.num_cloud_blocks(), 3u);  // t = 0 and 10 the same, then moving
+  EXPECT_EQ(r.num_cloud_blocks(), seed == 2 ? 4u : 3u);  // t = 0 and 10 the same, then moving
   const auto path = dir / ("awkward_" + std::to_string(seed) + ".html");
   r.WriteHtml(path, "awkward numbers");
   return path;

@@ -310,6 +310,28 @@ RC_GTEST_PROP(ReplayCodec, Base64ComesBackExactly, (std::string bytes)) {
   RC_ASSERT(Base64Decode(text) == bytes);
 }
 
+TEST(ReplayCodec, ALargePayloadDeflatedInTwoHalvesInflatesToItself) {
+  // 3 MB of the kind a replay holds (small deltas, repeats across the halves' seam), and a
+  // 1 MiB one at the threshold: one zlib stream either way, byte for byte back.
+  for (std::size_t size :
+       {std::size_t{3} << 20, std::size_t{1} << 20, (std::size_t{1} << 20) - 1}) {
+    std::string bytes(size, '\0');
+    std::uint32_t x = 12345;
+    for (std::size_t i = 0; i < size; ++i) {
+      x = x * 1664525u + 1013904223u;
+      bytes[i] = static_cast<char>((i % 7 == 0) ? (x >> 24) : (i / 4096) & 0x3f);
+    }
+    const std::string deflated = Deflate(bytes);
+    EXPECT_EQ(static_cast<unsigned char>(deflated[0]), 0x78u);
+    EXPECT_LT(deflated.size(), size / 2) << "it still compresses";
+    EXPECT_EQ(Inflate(deflated), bytes) << size;
+    std::string corrupted = deflated;
+    corrupted[corrupted.size() - 1] ^= 1;  // the Adler-32 of the whole
+    EXPECT_THROW(Inflate(corrupted), std::invalid_argument) << size;
+    EXPECT_THROW(Inflate(deflated + "x"), std::invalid_argument) << "a byte past its end";
+  }
+}
+
 TEST(ReplayCodec, RefusesWhatItCannotHold) {
   const std::vector<double> far = {0.0, 1e6};  // 1000 km in one jump at 0.1 mm: 2^33 steps
   ReplayPayload p;
