@@ -213,6 +213,44 @@ FrameT ReadFrame(const json& m, double tq, bool have_frames, std::size_t links) 
   return f;
 }
 
+// The same fields from a frame's numbers (ViewerSink::PublishFrame), with the same names.
+template <class FrameT>
+FrameT FrameFromNumbers(const ViewerFrame& m, double tq, bool have_frames, std::size_t links) {
+  FrameT f;
+  f.t = tq;
+  if (!m.have_link_poses) throw Bad("link_poses is null (the joint positions are not finite)");
+  if (m.link_poses.size() % 7 != 0) throw Bad("link_poses is not 7 numbers per link");
+  const std::size_t count = m.link_poses.size() / 7;
+  if (have_frames && count != links) {
+    throw Bad("link_poses has " + std::to_string(count) + " links, the frames before " +
+              std::to_string(links));
+  }
+  f.poses.assign(m.link_poses.begin(), m.link_poses.end());
+  for (std::size_t i = 0; i < f.poses.size(); ++i) {
+    if (!std::isfinite(f.poses[i])) {
+      throw Bad("link_poses[" + std::to_string(i / 7) + "][" + std::to_string(i % 7) +
+                "] is not finite");
+    }
+  }
+  for (int i = 0; i < 3; ++i) {
+    f.tool[i] = m.tool[static_cast<std::size_t>(i)];
+    f.force[i] = m.force[static_cast<std::size_t>(i)];
+    if (!std::isfinite(f.tool[i])) throw Bad("tool[" + std::to_string(i) + "] is not finite");
+    if (!std::isfinite(f.force[i])) throw Bad("force[" + std::to_string(i) + "] is not finite");
+  }
+  f.engaged = m.engaged;
+  f.level_set = m.level_set;
+  if (!std::isfinite(f.level_set)) throw Bad("level_set is not finite");
+  f.has_clearance = m.clearance.has_value();
+  if (f.has_clearance) {
+    f.clearance = *m.clearance;
+    if (!std::isfinite(f.clearance)) throw Bad("clearance is not finite");
+  }
+  if (m.dropped > 0xffffffffu) throw Bad("dropped is not a count");
+  f.dropped = static_cast<std::uint32_t>(m.dropped);
+  return f;
+}
+
 // Every number of a frame must also fit its step (the codec's check, named).
 template <class FrameT>
 void CheckFrameSteps(const FrameT& f) {
@@ -408,10 +446,7 @@ void ReplayRecorder::KeepSample(std::string_view type, const std::string& text, 
     const json m = json::parse(text);
     t = Finite(Member(m, "t"), "t");
     if (type == "frame") {
-      Frame f = ReadFrame<Frame>(m, QuantizedTime(t), !frames_.empty(), links_);
-      CheckFrameSteps(f);
-      links_ = f.poses.size() / 7;
-      frames_.push_back(std::move(f));
+      KeepFrame(ReadFrame<Frame>(m, QuantizedTime(t), !frames_.empty(), links_));
     } else if (type == "cloud") {
       KeepCloud(t, Numbers(Member(m, "points"), "points", 3));
     } else {
@@ -423,6 +458,23 @@ void ReplayRecorder::KeepSample(std::string_view type, const std::string& text, 
   } catch (const json::exception& e) {
     Refuse(type, t, std::string("not JSON: ") + e.what());
   }
+}
+
+void ReplayRecorder::KeepFrame(Frame f) {
+  CheckFrameSteps(f);
+  links_ = f.poses.size() / 7;
+  frames_.push_back(std::move(f));
+}
+
+bool ReplayRecorder::PublishFrame(const ViewerFrame& frame) {
+  std::lock_guard lock(mutex_);
+  try {
+    if (!std::isfinite(frame.t)) throw Bad("t is not finite");
+    KeepFrame(FrameFromNumbers<Frame>(frame, QuantizedTime(frame.t), !frames_.empty(), links_));
+  } catch (const Bad& e) {
+    Refuse("frame", frame.t, e.what());
+  }
+  return true;
 }
 
 void ReplayRecorder::KeepCloud(double t, std::span<const double> points) {

@@ -49,7 +49,9 @@ class ReplayRecorder final : public ViewerSink {
   /// Thread-safe. A message of another type is kept as received (as JSON in the header).
   /// Throws std::invalid_argument (naming the field) for a frame, cloud or surface it refuses.
   void Publish(std::string_view type, const std::string& json) override;
-  /// The same for a cloud or surface handed as arrays (no text to parse); always true.
+  /// The same for a frame, a cloud or a surface handed as numbers (no text to parse); always
+  /// true.
+  bool PublishFrame(const ViewerFrame& frame) override;
   bool PublishCloud(double t, std::span<const double> points) override;
   bool PublishSurface(double t, std::span<const double> vertices,
                       std::span<const std::uint32_t> indices) override;
@@ -107,6 +109,7 @@ class ReplayRecorder final : public ViewerSink {
   void KeepOther(std::string_view type, const std::string& text);
   bool Thinned(bool cloud, double t) const;
   void KeepSample(std::string_view type, const std::string& text, double t);
+  void KeepFrame(Frame f);                                   // checked against the steps
   void KeepCloud(double t, std::span<const double> points);  // checked: finite, whole points
   void KeepSurface(double t, std::span<const double> vertices,
                    std::span<const std::uint32_t> indices);

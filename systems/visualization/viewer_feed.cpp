@@ -116,6 +116,28 @@ json VisualJson(const Visual& v) {
   return j;
 }
 
+// The "frame" message of `f` (json turns a non-finite double into null).
+std::string FrameText(const ViewerFrame& f) {
+  json poses = nullptr;
+  if (f.have_link_poses) {
+    poses = json::array();
+    for (std::size_t l = 0; l < f.link_poses.size() / 7; ++l) {
+      poses.push_back(json(
+          std::vector<double>(f.link_poses.begin() + 7 * l, f.link_poses.begin() + 7 * (l + 1))));
+    }
+  }
+  const json message = {{"type", "frame"},
+                        {"t", f.t},
+                        {"link_poses", std::move(poses)},
+                        {"tool", f.tool},
+                        {"force", f.force},
+                        {"engaged", f.engaged},
+                        {"level_set", f.level_set},
+                        {"clearance", f.clearance ? json(*f.clearance) : json(nullptr)},
+                        {"dropped", f.dropped}};
+  return message.dump();
+}
+
 }  // namespace
 
 struct ViewerFeed::Impl {
@@ -180,6 +202,7 @@ struct ViewerFeed::Impl {
   double last_t = 0.0;
   std::string big_text;         ///< the cloud and surface messages' text, its capacity kept
   std::vector<double> rounded;  ///< their numbers, rounded as the text writes them
+  std::vector<double> poses;    ///< a frame's link poses, 7 per link
 };
 
 void ViewerFeed::Impl::Send(std::string_view type, const json& message) {
@@ -331,28 +354,36 @@ void ViewerFeed::Impl::Process(const VisualizerFrame& f) {
   bool faulty = !q_finite || !f.tool.allFinite() || !f.force.allFinite() ||
                 !std::isfinite(f.level_set) || !std::isfinite(f.t) ||
                 (f.has_clearance && !std::isfinite(f.clearance));
-  json poses = nullptr;
+  poses.clear();
   if (q_finite) {
-    poses = json::array();
     const int links = static_cast<int>(visuals.links.size());
     for (int l = 0; l < links; ++l) {
       const Eigen::Isometry3d pose = model.LinkPose(workspace, f.q, l);
       const Eigen::Quaterniond r(pose.rotation());
       const Eigen::Vector3d& p = pose.translation();
-      poses.push_back({p.x(), p.y(), p.z(), r.w(), r.x(), r.y(), r.z()});
+      poses.insert(poses.end(), {p.x(), p.y(), p.z(), r.w(), r.x(), r.y(), r.z()});
     }
   }
-  // json turns a non-finite double into null.
-  json message = {{"type", "frame"},
-                  {"t", f.t},
-                  {"link_poses", std::move(poses)},
-                  {"tool", Array(f.tool)},
-                  {"force", Array(f.force)},
-                  {"engaged", f.engaged},
-                  {"level_set", f.level_set},
-                  {"clearance", f.has_clearance ? json(f.clearance) : json(nullptr)},
-                  {"dropped", channel->dropped_frames()}};
-  Send("frame", message);
+  ViewerFrame numbers{.t = f.t,
+                      .link_poses = poses,
+                      .have_link_poses = q_finite,
+                      .tool = {f.tool.x(), f.tool.y(), f.tool.z()},
+                      .force = {f.force.x(), f.force.y(), f.force.z()},
+                      .engaged = f.engaged,
+                      .level_set = f.level_set,
+                      .clearance = std::nullopt,
+                      .dropped = channel->dropped_frames()};
+  if (f.has_clearance) numbers.clearance = f.clearance;
+  std::string text;  // written for the first sink that takes text
+  for (const auto& sink : sinks) {
+    try {
+      if (sink->PublishFrame(numbers)) continue;
+      if (text.empty()) text = FrameText(numbers);
+      sink->Publish("frame", text);
+    } catch (...) {
+      SinkFailed("frame");
+    }
+  }
   frames_published.fetch_add(1);
   if (faulty) faulty_frames.fetch_add(1);
 }

@@ -5,6 +5,7 @@
 // x to the step (rapidcheck), non-finite input refused naming the element.
 #include "dac/systems/visualization/replay_recorder.h"
 
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -165,11 +166,35 @@ TEST(ReplayRecorder, RefusesAFrameWithANonFiniteNumberNamingTheField) {
   t::ExpectToTheStep(messages[2], t::FrameMessage(6, 2));
 }
 
-// The arrays of a cloud or surface message, as the feed hands them to a sink that takes arrays.
+// The numbers of a frame, cloud or surface message, as the feed hands them to a sink that takes
+// numbers.
 void PublishArrays(ViewerSink& s, const json& m) {
   const auto values = [&](const char* key) { return m[key].get<std::vector<double>>(); };
   bool taken = false;
-  if (m["type"] == "cloud") {
+  if (m["type"] == "frame") {
+    std::vector<double> poses;
+    for (const json& p : m["link_poses"]) {
+      for (const json& x : p) poses.push_back(x.is_null() ? std::nan("") : x.get<double>());
+    }
+    const auto three = [&](const char* key) {
+      std::array<double, 3> a{};
+      for (int i = 0; i < 3; ++i)
+        a[i] = m[key][i].is_null() ? std::nan("") : m[key][i].get<double>();
+      return a;
+    };
+    ViewerFrame f{
+        .t = m["t"].get<double>(),
+        .link_poses = poses,
+        .have_link_poses = !m["link_poses"].is_null(),
+        .tool = three("tool"),
+        .force = three("force"),
+        .engaged = m["engaged"].get<bool>(),
+        .level_set = m["level_set"].is_null() ? std::nan("") : m["level_set"].get<double>(),
+        .clearance = std::nullopt,
+        .dropped = m["dropped"].get<std::uint64_t>()};
+    if (!m["clearance"].is_null()) f.clearance = m["clearance"].get<double>();
+    taken = s.PublishFrame(f);
+  } else if (m["type"] == "cloud") {
     taken = s.PublishCloud(m["t"].get<double>(), values("points"));
   } else {
     taken = s.PublishSurface(m["t"].get<double>(), values("vertices"),
@@ -178,9 +203,9 @@ void PublishArrays(ViewerSink& s, const json& m) {
   EXPECT_TRUE(taken) << "the recorder takes arrays";
 }
 
-TEST(ReplayRecorder, CloudsAndSurfacesAsArraysAreKeptAsTheirTextIs) {
-  // The same run, its clouds and surfaces once as text and once as arrays (the feed's two
-  // paths): the same data, byte for byte, thinned alike (a cloud every 0.1 s, a surface every
+TEST(ReplayRecorder, FramesCloudsAndSurfacesAsNumbersAreKeptAsTheirTextIs) {
+  // The same run, its frames, clouds and surfaces once as text and once as numbers (the feed's
+  // two paths): the same data, byte for byte, thinned alike (a cloud every 0.1 s, a surface every
   // 0.5 s, an unchanged one referred to again).
   ReplayRecorder text({.cloud_period = 0.1, .surface_period = 0.5});
   ReplayRecorder arrays({.cloud_period = 0.1, .surface_period = 0.5});
@@ -194,8 +219,10 @@ TEST(ReplayRecorder, CloudsAndSurfacesAsArraysAreKeptAsTheirTextIs) {
       Publish(text, m);
       PublishArrays(arrays, m);
     }
-    for (ReplayRecorder* r : {&text, &arrays}) Publish(*r, t::FrameMessage(k, 2));
+    Publish(text, t::FrameMessage(k, 2));
+    PublishArrays(arrays, t::FrameMessage(k, 2));
   }
+  EXPECT_EQ(arrays.num_frames(), 60u);
   EXPECT_EQ(arrays.num_clouds(), text.num_clouds());
   EXPECT_EQ(arrays.num_cloud_blocks(), text.num_cloud_blocks());
   EXPECT_EQ(arrays.num_surfaces(), 4u);
@@ -205,7 +232,7 @@ TEST(ReplayRecorder, CloudsAndSurfacesAsArraysAreKeptAsTheirTextIs) {
   EXPECT_EQ(a.payload, b.payload);
 }
 
-TEST(ReplayRecorder, RefusesArraysWithANonFiniteNumberOrABadIndexNamingTheElement) {
+TEST(ReplayRecorder, RefusesNumbersThatAreNotFiniteOrABadIndexNamingTheElement) {
   ReplayRecorder r({.cloud_period = 0, .surface_period = 0});
   Publish(r, t::SceneMessage(2));
   const auto refused = [&](const json& m, const std::string& field) {
@@ -234,9 +261,27 @@ TEST(ReplayRecorder, RefusesArraysWithANonFiniteNumberOrABadIndexNamingTheElemen
   surface = t::SurfaceMessage(0.2);
   surface["vertices"][0] = 1e300;  // finite, too large for its step
   refused(surface, "vertices");
+  PublishArrays(r, t::FrameMessage(0, 2));
+  json frame = t::FrameMessage(1, 2);
+  frame["tool"][1] = nullptr;  // NaN
+  refused(frame, "tool[1] is not finite");
+  frame = t::FrameMessage(2, 2);
+  frame["link_poses"] = nullptr;
+  refused(frame, "link_poses is null");
+  refused(t::FrameMessage(3, 3), "link_poses has 3 links, the frames before 2");
+  frame = t::FrameMessage(4, 2);
+  frame["link_poses"][1][5] = nullptr;
+  refused(frame, "link_poses[1][5] is not finite");
+  frame = t::FrameMessage(5, 2);
+  frame["dropped"] = std::uint64_t{1} << 40;
+  refused(frame, "dropped is not a count");
+  frame = t::FrameMessage(6, 2);
+  frame["force"][2] = 1e300;  // finite, too large for its step
+  refused(frame, "force");
+  EXPECT_EQ(r.num_frames(), 1u);
   EXPECT_EQ(r.num_clouds(), 0u);
   EXPECT_EQ(r.num_surfaces(), 0u);
-  EXPECT_EQ(r.num_refused(), 6u);
+  EXPECT_EQ(r.num_refused(), 12u);
   PublishArrays(r, t::CloudMessage(0.3, 2));  // a good one after them is kept
   EXPECT_EQ(r.num_clouds(), 1u);
 }

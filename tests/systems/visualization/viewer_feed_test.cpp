@@ -51,9 +51,30 @@ class ThrowingSink final : public ViewerSink {
   void Publish(std::string_view, const std::string&) override { throw std::runtime_error("down"); }
 };
 
-// Takes clouds and surfaces as arrays (as ReplayRecorder), every other message as text.
+// Takes frames, clouds and surfaces as numbers (as ReplayRecorder), the scene as text.
 class ArraySink final : public ViewerSink {
  public:
+  bool PublishFrame(const ViewerFrame& f) override {
+    std::lock_guard lock(mutex_);
+    json poses = nullptr;
+    if (f.have_link_poses) {
+      poses = json::array();
+      for (std::size_t l = 0; l < f.link_poses.size() / 7; ++l) {
+        poses.push_back(
+            std::vector<double>(f.link_poses.begin() + 7 * l, f.link_poses.begin() + 7 * (l + 1)));
+      }
+    }
+    arrays_.push_back({{"type", "frame"},
+                       {"t", f.t},
+                       {"link_poses", poses},
+                       {"tool", f.tool},
+                       {"force", f.force},
+                       {"engaged", f.engaged},
+                       {"level_set", f.level_set},
+                       {"clearance", f.clearance ? json(*f.clearance) : json(nullptr)},
+                       {"dropped", f.dropped}});
+    return true;
+  }
   void Publish(std::string_view type, const std::string& text) override {
     std::lock_guard lock(mutex_);
     texts_.emplace_back(type, json::parse(text));
@@ -201,7 +222,7 @@ TEST(ViewerFeed, SimulatedRunGivesTheProtocolsMessagesInOrder) {
   EXPECT_GT(last_surface, last_cloud);
 }
 
-TEST(ViewerFeed, ASinkThatTakesArraysGetsTheNumbersTheTextSinkGets) {
+TEST(ViewerFeed, ASinkThatTakesNumbersGetsTheNumbersTheTextSinkGets) {
   const Robot lwr = Load("lwr4plus.urdf");
   auto d = test::MakeVisualizerDiagram(7, {}, test::BlobField(), 0.1, 1e-3);
   auto text = std::make_shared<CollectingSink>();
@@ -216,20 +237,16 @@ TEST(ViewerFeed, ASinkThatTakesArraysGetsTheNumbersTheTextSinkGets) {
     feed.Flush();
   }
   feed.Stop();
-  // The clouds and surfaces of the text, in order, are the arrays' (the same doubles: the text
-  // holds each one's shortest exact form); the array sink got no cloud or surface as text.
+  // The frames, clouds and surfaces of the text, in order, are the numbers' (the same doubles:
+  // the text holds each one's shortest exact form); the number sink got only the scene as text.
   std::vector<json> expected;
   for (const auto& [type, m] : text->messages()) {
-    if (type == "cloud" || type == "surface") expected.push_back(m);
+    if (type != "scene") expected.push_back(m);
   }
-  ASSERT_GE(expected.size(), 6u);
+  ASSERT_GE(expected.size(), 15u + 6u);
   EXPECT_EQ(arrays->arrays(), expected);
-  std::size_t other = 0;
-  for (const auto& [type, m] : arrays->texts()) {
-    EXPECT_TRUE(type == "scene" || type == "frame") << type;
-    ++other;
-  }
-  EXPECT_EQ(other, text->messages().size() - expected.size());
+  ASSERT_EQ(arrays->texts().size(), 1u);
+  EXPECT_EQ(arrays->texts()[0].first, "scene");
 }
 
 TEST(ViewerFeed, StopDrainsEverythingWrittenSoFar) {
