@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <stdexcept>
 #include <string_view>
 
@@ -42,15 +43,35 @@ std::string_view PlotScript(const std::string& script) {
 }
 
 namespace {
-DiagramFiles WriteDot(const systems::System& diagram, const std::filesystem::path& dir,
-                      const std::string& name) {
-  DiagramFiles files{dir / (name + ".dot"), dir / (name + "_diagram.png")};
-  std::ofstream out(files.dot);
-  out << diagram.GetGraphvizString();
-  if (!out) throw std::runtime_error("cannot write '" + files.dot.string() + "'");
-  return files;
+// The .dot file and whether its picture must be drawn: not when the folder already holds this
+// very text and a picture no older than it (a run again into the same folder), so `dot` (0.2 s,
+// the most of a short run) runs only for a diagram that changed. A picture deleted or older than
+// its text is drawn again.
+struct DotFile {
+  DiagramFiles files;
+  bool draw = true;
+};
+DotFile WriteDot(const systems::System& diagram, const std::filesystem::path& dir,
+                 const std::string& name) {
+  namespace fs = std::filesystem;
+  DotFile out{{dir / (name + ".dot"), dir / (name + "_diagram.png")}};
+  const std::string text = diagram.GetGraphvizString();
+  std::error_code ec;
+  if (fs::is_regular_file(out.files.dot, ec) && fs::is_regular_file(out.files.png, ec) &&
+      fs::last_write_time(out.files.png, ec) >= fs::last_write_time(out.files.dot, ec) && !ec) {
+    std::ifstream in(out.files.dot, std::ios::binary);
+    const std::string old((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (in.good() || in.eof()) out.draw = old != text;
+    if (!out.draw) return out;
+  }
+  std::ofstream file(out.files.dot);
+  file << text;
+  if (!file) throw std::runtime_error("cannot write '" + out.files.dot.string() + "'");
+  return out;
 }
-void RenderPng(const DiagramFiles& files) {
+void RenderPng(const DotFile& dot) {
+  if (!dot.draw) return;
+  const DiagramFiles& files = dot.files;
   Run("dot -Tpng -o " + Quote(files.png.string()) + " " + Quote(files.dot.string()),
       "graphviz (dot)");
 }
@@ -58,18 +79,23 @@ void RenderPng(const DiagramFiles& files) {
 
 DiagramFiles WriteDiagram(const systems::System& diagram, const std::filesystem::path& dir,
                           const std::string& name) {
-  const DiagramFiles files = WriteDot(diagram, dir, name);
-  RenderPng(files);
-  return files;
+  const DotFile dot = WriteDot(diagram, dir, name);
+  RenderPng(dot);
+  return dot.files;
 }
 
 std::future<DiagramFiles> WriteDiagramInBackground(const systems::System& diagram,
                                                    const std::filesystem::path& dir,
                                                    const std::string& name) {
-  const DiagramFiles files = WriteDot(diagram, dir, name);
-  return std::async(std::launch::async, [files] {
-    RenderPng(files);
-    return files;
+  const DotFile dot = WriteDot(diagram, dir, name);
+  if (!dot.draw) {
+    std::promise<DiagramFiles> drawn;
+    drawn.set_value(dot.files);
+    return drawn.get_future();
+  }
+  return std::async(std::launch::async, [dot] {
+    RenderPng(dot);
+    return dot.files;
   });
 }
 

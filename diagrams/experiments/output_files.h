@@ -22,7 +22,9 @@ struct DiagramFiles {
 };
 
 /// Writes DIR/<name>.dot and renders DIR/<name>_diagram.png with `dot`; throws naming the
-/// command if graphviz fails.
+/// command if graphviz fails. When DIR already holds this very .dot text and a picture no older
+/// than it (the same diagram run again into the same folder), neither is written again and `dot`
+/// does not run.
 DiagramFiles WriteDiagram(const systems::System& diagram, const std::filesystem::path& dir,
                           const std::string& name);
 
