@@ -7,9 +7,10 @@
 # MPI_Init and MPI_Finalize, the spec, the journal and the outputs), which gives the ratio of the
 # runs alone.
 #
-#   tests/benchmarks/campaign_mpi.sh [--rounds N] [--spec FILE] [--bin PATH]
+#   tests/benchmarks/campaign_mpi.sh [--rounds N] [--points P] [--spec FILE] [--bin PATH]
 #
-# Default spec: 64 LWR phantom runs of 6 s (the approach, the engage and the push), written to a
+# Default spec: 2P LWR phantom runs of 6 s (P = 32: 64; the approach, the engage and the push),
+# P Latin-hypercube points × 2 seeds, written to a
 # temporary folder. Needs OpenMPI's mpirun (Debian: openmpi-bin) and a dac_campaign built with MPI.
 set -euo pipefail
 
@@ -17,12 +18,14 @@ rounds=3
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 bin="${here}/../../build/release/bin/dac_campaign"
 spec=""
+points=32
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --rounds) rounds="$2"; shift 2 ;;
     --spec) spec="$2"; shift 2 ;;
+    --points) points="$2"; shift 2 ;;
     --bin) bin="$2"; shift 2 ;;
-    *) echo "usage: $0 [--rounds N] [--spec FILE] [--bin PATH]" >&2; exit 2 ;;
+    *) echo "usage: $0 [--rounds N] [--points P] [--spec FILE] [--bin PATH]" >&2; exit 2 ;;
   esac
 done
 [[ -x "$bin" ]] || { echo "$0: $bin not found: build the target dac_campaign" >&2; exit 2; }
@@ -31,7 +34,7 @@ tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 if [[ -z "$spec" ]]; then
   spec="$tmp/bench.yaml"
-  cat > "$spec" <<'EOF'
+  cat > "$spec" <<EOF
 name: bench
 scenario: lwr_phantom
 base: {run: {duration: 6.0}}
@@ -39,7 +42,7 @@ parameters:
   sensor.latency: {range: [0.0, 0.05]}
   sensor.noise_sigma: {range: [0.0, 0.001]}
   hand.max_force: {range: [10, 30]}
-design: {type: latin_hypercube, points: 32}
+design: {type: latin_hypercube, points: ${points}}
 seeds: 2
 seed: 5
 metrics: [min_clearance_m, first_engage_s, max_abs_torque_nm]
