@@ -1,18 +1,24 @@
 /// The constraint blocks and their math from Python: point clouds from files or numpy arrays,
 /// the metaball field (paper §III.A, eqs. (1)–(3)) and its value, gradient and Hessian at numpy
-/// points, PointCloudSource, MetaballField, ClearanceSensor. Points are rows in Python (an N×3
-/// array), columns in C++ (3×N).
+/// points, PointCloudSource, MetaballField, ClearanceSensor, and the flagship's moving surface:
+/// PhantomDynamics, MarkerTemplateSource, SampledCloudSensor (their options a dict of the keys
+/// their VisitFields declare, as a --config file's section: internal/options.h). Points are rows in
+/// Python (an N×3 array), columns in C++ (3×N).
 
 #include <filesystem>
 #include <string>
 
 #include "dac/systems/constraints/clearance_sensor.h"
 #include "dac/systems/constraints/implicit_field.h"
+#include "dac/systems/constraints/marker_template_source.h"
 #include "dac/systems/constraints/metaball_field.h"
+#include "dac/systems/constraints/phantom_dynamics.h"
 #include "dac/systems/constraints/point_cloud.h"
 #include "dac/systems/constraints/point_cloud_io.h"
 #include "dac/systems/constraints/point_cloud_source.h"
+#include "dac/systems/constraints/sampled_cloud_sensor.h"
 #include "internal/bindings.h"
+#include "internal/options.h"
 
 namespace dac::python {
 
@@ -44,6 +50,97 @@ Eigen::Matrix3Xd Columns(const py::array_t<double, py::array::c_style | py::arra
 }
 
 RowPoints Rows(const Eigen::Matrix3Xd& m) { return m.transpose(); }
+
+/// The flagship's moving surface (diagrams/lwr_phantom.h): the phantom, the marker template and
+/// the sampled tracker.
+void BindMovingSurface(py::module_& m) {
+  const auto ref = py::return_value_policy::reference_internal;
+  py::class_<PhantomDynamics, LeafSystem>(
+      m, "PhantomDynamics",
+      "actuator → the gel patch's points with their motion (cloud) and its markers. options: the "
+      "phantom section's keys (natural_frequency, damping_ratio, shape, half_width, ...).")
+      .def(py::init([](py::handle options) {
+             return std::make_unique<PhantomDynamics>(
+                 OptionsFromDict<PhantomOptions>(options, "PhantomDynamics options"));
+           }),
+           py::arg("options") = py::none())
+      .def("num_points", &PhantomDynamics::num_points)
+      .def("num_markers", &PhantomDynamics::num_markers)
+      .def(
+          "rest_positions", [](const PhantomDynamics& p) { return Rows(p.rest_positions()); },
+          "The rest surface, N×3 (a copy).")
+      .def(
+          "marker_rest_positions",
+          [](const PhantomDynamics& p) { return Rows(p.marker_rest_positions()); },
+          "The markers' rest points, M×3 (a copy).")
+      .def("normal", &PhantomDynamics::normal)
+      .def("RestPoint", &PhantomDynamics::RestPoint, py::arg("u"), py::arg("v"))
+      .def(
+          "get_actuator_input_port",
+          [](const PhantomDynamics& p) -> const systems::InputPort& {
+            return p.get_actuator_input_port().port();
+          },
+          ref)
+      .def(
+          "get_cloud_output_port",
+          [](const PhantomDynamics& p) -> const OutputPort& {
+            return p.get_cloud_output_port().port();
+          },
+          ref)
+      .def(
+          "get_markers_output_port",
+          [](const PhantomDynamics& p) -> const OutputPort& {
+            return p.get_markers_output_port().port();
+          },
+          ref);
+  py::class_<MarkerTemplateSource, LeafSystem>(
+      m, "MarkerTemplateSource",
+      "markers → the template cloud moved rigidly with them. options: the markers section's keys "
+      "(hold_period, ...).")
+      .def(py::init([](PointCloud template_cloud,
+                       const py::array_t<double, py::array::c_style | py::array::forcecast>&
+                           reference_markers,
+                       py::handle options) {
+             return std::make_unique<MarkerTemplateSource>(
+                 std::move(template_cloud),
+                 Columns(reference_markers, "MarkerTemplateSource: reference_markers"),
+                 OptionsFromDict<MarkerTemplateOptions>(options, "MarkerTemplateSource options"));
+           }),
+           py::arg("template_cloud"), py::arg("reference_markers"), py::arg("options") = py::none())
+      .def(
+          "get_markers_input_port",
+          [](const MarkerTemplateSource& s) -> const systems::InputPort& {
+            return s.get_markers_input_port().port();
+          },
+          ref)
+      .def(
+          "get_cloud_output_port",
+          [](const MarkerTemplateSource& s) -> const OutputPort& {
+            return s.get_cloud_output_port().port();
+          },
+          ref);
+  py::class_<SampledCloudSensor, LeafSystem>(
+      m, "SampledCloudSensor",
+      "cloud → the cloud as a tracker sees it (sampled at `rate`, late by `latency`, noisy). "
+      "options: the sensor section's keys.")
+      .def(py::init([](py::handle options) {
+             return std::make_unique<SampledCloudSensor>(
+                 OptionsFromDict<SampledCloudSensorOptions>(options, "SampledCloudSensor options"));
+           }),
+           py::arg("options") = py::none())
+      .def(
+          "get_cloud_input_port",
+          [](const SampledCloudSensor& s) -> const systems::InputPort& {
+            return s.get_cloud_input_port().port();
+          },
+          ref)
+      .def(
+          "get_cloud_output_port",
+          [](const SampledCloudSensor& s) -> const OutputPort& {
+            return s.get_cloud_output_port().port();
+          },
+          ref);
+}
 
 }  // namespace
 
@@ -167,6 +264,13 @@ void BindConstraints(py::module_& m) {
   py::class_<MetaballField, LeafSystem>(m, "MetaballField")
       .def(py::init<const ImplicitFieldOptions&, bool>(),
            py::arg("options") = ImplicitFieldOptions{}, py::arg("with_frame_motion_input") = false)
+      .def(py::init([](const py::dict& options, bool with_frame_motion_input) {
+             return std::make_unique<MetaballField>(
+                 OptionsFromDict<ImplicitFieldOptions>(options, "MetaballField options"),
+                 with_frame_motion_input);
+           }),
+           py::arg("options"), py::arg("with_frame_motion_input") = false,
+           "options: a dict of the field section's keys (radius, r_min, max_points, index, skin).")
       .def(
           "get_cloud_input_port",
           [](const MetaballField& f) -> const systems::InputPort& {
@@ -198,6 +302,7 @@ void BindConstraints(py::module_& m) {
             return s.get_clearance_output_port();
           },
           ref);
+  BindMovingSurface(m);
 }
 
 }  // namespace dac::python

@@ -206,12 +206,23 @@ void BindControl(py::module_& m) {
       m, "HandsOnController", "Free and constrained modes on the metaball field (paper §III).")
       .def(py::init<int, const HandsOnControllerOptions&>(), py::arg("num_joints"),
            py::arg("options") = HandsOnControllerOptions{})
+      .def(py::init([](int n, const py::dict& options, bool use_feed_forward) {
+             auto o =
+                 OptionsFromDict<HandsOnControllerOptions>(options, "HandsOnController options");
+             o.implicit_function.use_feed_forward = use_feed_forward;
+             return std::make_unique<HandsOnController>(n, o);
+           }),
+           py::arg("num_joints"), py::arg("options"), py::arg("use_feed_forward"),
+           "options: a dict of the controller section's keys (f_engage, f_disengage, "
+           "implicit_function, cartesian, tangent, posture, hierarchy, use_witnesses, "
+           "mode_update_period); use_feed_forward: eq. (15) (true) or eq. (17) (false).")
       .DAC_PORT(get_dynamics_input_port, InputPort)
       .DAC_PORT(get_robot_state_input_port, InputPort)
       .DAC_PORT(get_field_input_port, InputPort)
       .DAC_PORT(get_torque_output_port, OutputPort)
       .DAC_PORT(get_mode_output_port, OutputPort)
-      .DAC_PORT(get_level_set_output_port, OutputPort);
+      .DAC_PORT(get_level_set_output_port, OutputPort)
+      .DAC_PORT(get_last_switch_output_port, OutputPort);
 #undef DAC_PORT
   BindControlBlocks(m);
 }

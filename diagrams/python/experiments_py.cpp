@@ -3,7 +3,10 @@
 /// keys and bad values raise ValueError with the same messages), returning the summary and the
 /// run's log as a numpy array (the run's own buffer, no copy); write_experiment (the program's
 /// files, the live browser view); default_config(scenario); run_campaign(spec) with the spec a dict
-/// or a file, returning its table.
+/// or a file, returning its table. And the run's instrument for a diagram built in Python:
+/// RunRecorder (the log SimulateExperiment writes) and run_simulator_config (the Simulator's
+/// settings of a run section), so that a scenario assembled block by block is run and logged as
+/// the example program runs its own (examples/python/flagship_blocks.py).
 
 #include <filesystem>
 #include <map>
@@ -16,6 +19,7 @@
 #include "dac/diagrams/experiments/experiment_configs.h"
 #include "dac/diagrams/experiments/experiment_runner.h"
 #include "dac/diagrams/experiments/experiment_runs.h"
+#include "dac/diagrams/experiments/run_recorder.h"
 #include "dac/systems/analysis/campaign/engine.h"
 #include "internal/bindings.h"
 
@@ -175,9 +179,74 @@ py::dict RunCampaignPy(py::handle spec, const std::string& out, int workers, py:
   return result;
 }
 
+systems::SimulatorConfig RunSimulatorConfig(py::handle run) {
+  xp::ConfigTree tree = TreeOf(py::dict(py::arg("run") = run), "run section");
+  xp::RunConfig config;
+  xp::ConfigReader::Read(tree, config,
+                         [](xp::ConfigReader& r, xp::RunConfig& c) { VisitRun(r, c); });
+  return xp::SimulatorConfigFor(config.integrator, config.relative_tolerance);
+}
+
+void BindRunRecorder(py::module_& m) {
+  using xp::RunRecorder;
+  const auto ref = py::return_value_policy::reference_internal;
+  py::class_<RunRecorder, systems::LeafSystem> recorder(
+      m, "RunRecorder",
+      "The experiments' instrument (diagrams/experiments/run_recorder.h): the exported outputs "
+      "of an experiment diagram → one log row every log_period, and the mode switches.");
+  recorder
+      .def(py::init<int, double, bool, const Eigen::Vector3d&>(), py::arg("num_joints"),
+           py::arg("log_period"), py::arg("with_switch_record"),
+           py::arg("surface_normal") = Eigen::Vector3d::Zero())
+      .def(
+          "GetLog",
+          [](const RunRecorder& r, const systems::Context& root) {
+            const xp::RunLog& log = r.GetLog(root);
+            py::array_t<double> out({static_cast<py::ssize_t>(log.num_rows()),
+                                     static_cast<py::ssize_t>(log.num_columns())});
+            if (!log.values().empty()) {
+              std::copy(log.values().begin(), log.values().end(), out.mutable_data());
+            }
+            return out;
+          },
+          py::arg("root_context"),
+          "The log so far, rows × columns (a copy: the log grows as the simulator advances).")
+      .def(
+          "GetLogColumns",
+          [](const RunRecorder& r, const systems::Context& root) { return r.GetLog(root).names(); },
+          py::arg("root_context"))
+      .def(
+          "GetSwitches",
+          [](const RunRecorder& r, const systems::Context& root) {
+            py::list switches;
+            for (const auto& s : r.GetSwitches(root)) {
+              switches.append(py::make_tuple(s.time, s.engaged, s.level_set));
+            }
+            return switches;
+          },
+          py::arg("root_context"), "(time, engaged, level_set) of each mode switch.");
+  const auto port = [](const char* name) {
+    return
+        [name](const RunRecorder& r) -> const systems::InputPort& { return r.GetInputPort(name); };
+  };
+  recorder.def("get_tool_position_input_port", port("tool_position"), ref)
+      .def("get_target_position_input_port", port("target_position"), ref)
+      .def("get_user_force_input_port", port("user_force"), ref)
+      .def("get_engaged_input_port", port("engaged"), ref)
+      .def("get_level_set_input_port", port("level_set"), ref)
+      .def("get_torque_input_port", port("torque"), ref)
+      .def("get_true_field_input_port", port("true_field"), ref)
+      .def("get_robot_state_input_port", port("robot_state"), ref)
+      .def("get_last_switch_input_port", port("last_switch"), ref);
+}
+
 }  // namespace
 
 void BindExperiments(py::module_& m) {
+  BindRunRecorder(m);
+  m.def("run_simulator_config", &RunSimulatorConfig, py::arg("run") = py::dict(),
+        "The Simulator's settings of a run section (integrator, relative_tolerance; the other "
+        "keys are checked and ignored): what run_experiment simulates with.");
   m.def("run_experiment", &RunExperimentPy, py::arg("scenario"), py::arg("config") = py::none(),
         "Simulates one of the paper's scenarios (lwr_phantom, planar_known, planar_unknown) with "
         "`config`, a dict of the keys of its --config file (None: the defaults). Returns a dict: "

@@ -37,6 +37,14 @@ void BindPlantEffects(py::module_& m) {
       "The robot block plant['dynamics'] asks for (nominal: MultibodyPlant; simbody: "
       "SimbodyPlant), at rest at initial_positions.");
   m.def(
+      "load_arm",
+      [](py::handle arm) {
+        return diagrams::LoadArm(OptionsFromDict<diagrams::ArmConfig>(arm, "arm"), "arm");
+      },
+      py::arg("arm"),
+      "The robot model of an arm section (urdf, gravity, joint_damping, armature; "
+      "initial_positions is the robot block's): the scenarios' nominal model.");
+  m.def(
       "load_plant_model",
       [](py::handle arm, py::handle plant, const RobotModel& nominal) {
         const auto a = OptionsFromDict<diagrams::ArmConfig>(arm, "arm");

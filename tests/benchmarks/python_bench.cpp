@@ -11,6 +11,13 @@
 // BM_FlagshipRatio: the flagship (the LWR phantom scenario, 5 s of it) run from Python
 // (dac.run_experiment with a dict config) against the same run called from C++
 // (SimulateExperiment), in turn; the counter python_over_cpp is the ratio of their wall times.
+//
+// BM_FlagshipBlocksRatio: the flagship assembled block by block in Python
+// (examples/python/flagship_blocks.py: the blocks added, connected and wrapped with the run's
+// recorder from Python, then simulated with dac.Simulator), 5 s of it, against the C++ builder's
+// build and run (BuildLwrPhantom through MakeExperimentRun, SimulateExperiment), in turn; both
+// times include building the diagram and freeing it (in Python, the collector's pass that frees
+// the diagram's Python objects). python_over_cpp is the ratio of their wall times.
 #include <benchmark/benchmark.h>
 #include <pybind11/embed.h>
 
@@ -30,6 +37,7 @@ constexpr int kTicksPerIteration = 1000;
 const char* kSetup = R"(
 import sys
 sys.path.insert(0, PACKAGE_DIR)
+sys.path.insert(0, EXAMPLES_DIR)
 import numpy as np
 import dac
 
@@ -137,12 +145,48 @@ void BM_FlagshipRatio(benchmark::State& state) {
 }
 BENCHMARK(BM_FlagshipRatio)->Unit(benchmark::kMillisecond)->Iterations(10);
 
+void BM_FlagshipBlocksRatio(benchmark::State& state) {
+  namespace xp = dac::experiments;
+  constexpr double kDuration = 5.0;
+  py::module_ blocks = py::module_::import("flagship_blocks");
+  py::object collect = py::module_::import("gc").attr("collect");
+  py::dict run;
+  run["duration"] = kDuration;
+  py::dict overrides;
+  overrides["run"] = run;
+  double cpp_s = 0;
+  double python_s = 0;
+  for (auto _ : state) {
+    auto start = std::chrono::steady_clock::now();
+    {
+      xp::LwrPhantomExampleConfig cpp_config = xp::LwrPhantomExampleConfig::Default();
+      cpp_config.run.duration = kDuration;
+      xp::SimulateOptions options;
+      options.snapshots = false;
+      auto result = xp::SimulateExperiment(xp::MakeExperimentRun(cpp_config), options);
+      benchmark::DoNotOptimize(result.summary);
+    }  // the diagram freed
+    cpp_s += Seconds(start);
+    start = std::chrono::steady_clock::now();
+    {
+      py::object py_result = blocks.attr("run_flagship")(blocks.attr("scenario_config")(overrides));
+    }
+    collect();  // the diagram freed (its Python objects' cycles need the collector)
+    python_s += Seconds(start);
+  }
+  state.counters["cpp_s"] = cpp_s / static_cast<double>(state.iterations());
+  state.counters["python_s"] = python_s / static_cast<double>(state.iterations());
+  state.counters["python_over_cpp"] = python_s / cpp_s;
+}
+BENCHMARK(BM_FlagshipBlocksRatio)->Unit(benchmark::kMillisecond)->Iterations(20);
+
 }  // namespace
 
 int main(int argc, char** argv) {
   py::scoped_interpreter interpreter;
   py::module_ main = py::module_::import("__main__");
   main.attr("PACKAGE_DIR") = DAC_PYTHON_PACKAGE_DIR;
+  main.attr("EXAMPLES_DIR") = DAC_PYTHON_EXAMPLES_DIR;
   py::exec(kSetup);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;

@@ -99,3 +99,37 @@ def test_blocks_in_a_diagram():
     assert field_value.Evaluate(tool[None, :])[0][0] == field_value.Value(tool)
     cloud = source.get_cloud_output_port().Eval(diagram.GetSubsystemContext(source, context))
     np.testing.assert_array_equal(cloud.positions(), points)
+
+
+def test_the_moving_surface_blocks_read_their_config_sections():
+    phantom = dac.PhantomDynamics({"spacing": 0.01, "half_width": 0.02, "half_length": 0.02,
+                                   "rim_fraction": 1.0})  # the whole patch moves as one
+    rest = phantom.rest_positions()
+    assert rest.shape == (phantom.num_points(), 3) and phantom.num_points() == 25
+    assert phantom.marker_rest_positions().shape == (2, 3)
+    b = dac.DiagramBuilder()
+    source = b.AddNamedSystem("actuator", dac.ConstantVectorSource(np.array([0.003])))
+    phantom = b.AddNamedSystem("phantom", phantom)
+    surface = b.AddNamedSystem("surface", dac.MarkerTemplateSource(
+        dac.PointCloud(rest), phantom.marker_rest_positions(), {"hold_period": 0.0}))
+    sensor = b.AddNamedSystem("sensor", dac.SampledCloudSensor({"rate": 40.0}))
+    b.Connect(source.get_output_port(), phantom.get_actuator_input_port())
+    b.Connect(phantom.get_markers_output_port(), surface.get_markers_input_port())
+    b.Connect(surface.get_cloud_output_port(), sensor.get_cloud_input_port())
+    b.ExportOutput(sensor.get_cloud_output_port(), "sensed")
+    simulator = dac.Simulator(b.Build("moving_surface"))
+    simulator.AdvanceTo(0.5)  # the patch settles 3 mm up (ωn = 10π rad/s, ζ = 0.7)
+    sensed = simulator.get_system().get_output_port(0).Eval(simulator.get_context())
+    np.testing.assert_allclose(sensed.positions() - rest, [[0.0, 0.0, 0.003]] * 25, atol=2e-5)
+    with pytest.raises(ValueError, match="PhantomDynamics options: 'spacing': must be > 0"):
+        dac.PhantomDynamics({"spacing": -1})
+    with pytest.raises(ValueError, match="'colour': unknown key"):
+        dac.PhantomDynamics({"colour": 1})
+    with pytest.raises(ValueError, match="SampledCloudSensor options: 'rate'"):
+        dac.SampledCloudSensor({"rate": 0})
+    with pytest.raises(ValueError, match="reference_markers: expected an N×3 array"):
+        dac.MarkerTemplateSource(dac.PointCloud(rest), np.zeros((2, 2)))
+    with pytest.raises(ValueError, match="MarkerTemplateSource options: 'hold_period'"):
+        dac.MarkerTemplateSource(dac.PointCloud(rest), np.zeros((2, 3)), {"hold_period": -1})
+    with pytest.raises(ValueError, match="MetaballField options: 'r_min'"):
+        dac.MetaballField({"radius": 0.01, "r_min": 0.02})

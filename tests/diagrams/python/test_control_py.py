@@ -122,3 +122,14 @@ def test_block_parameters_are_read_as_a_config_section():
     assert options["factorization"] == "eigen" and options["compensate_gravity"] is True
     with pytest.raises(TypeError, match="expected a dict"):
         dac.OperatorHand([1.0, 2.0])
+
+
+def test_the_hands_on_controller_reads_its_config_section():
+    controller = dac.HandsOnController(
+        7, dac.default_config("lwr_phantom")["controller"], use_feed_forward=False)
+    assert controller.get_last_switch_output_port().size() == 3
+    with pytest.raises(ValueError, match="HandsOnController options: 'f_disengage': must be "
+                                         "greater than f_engage"):
+        dac.HandsOnController(7, {"f_engage": 0.2, "f_disengage": 0.1}, use_feed_forward=False)
+    with pytest.raises(ValueError, match="'implicit_function.kq': unknown key"):
+        dac.HandsOnController(7, {"implicit_function": {"kq": 1}}, use_feed_forward=False)

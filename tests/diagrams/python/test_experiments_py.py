@@ -89,3 +89,14 @@ def test_write_experiment_files_and_live_view(tmp_path, capfd):
         "planar_unknown", CONFIG)["summary"]["min_clearance_m"]
     printed = capfd.readouterr()
     assert "http://127.0.0.1:" in printed.out + printed.err  # the live viewer's address
+
+
+def test_the_run_section_gives_the_simulators_settings_and_the_recorder_its_errors():
+    assert dac.run_simulator_config({"integrator": "rk3"}).explicit_rk_order == 3
+    assert dac.run_simulator_config({}).relative_tolerance == 1e-3
+    with pytest.raises(ValueError, match="'run.integrator': must be one of 'adams'"):
+        dac.run_simulator_config({"integrator": "euler"})
+    with pytest.raises(ValueError, match="RunRecorder: log_period must be > 0"):
+        dac.RunRecorder(7, -1.0, True)
+    with pytest.raises(ValueError, match="'arm.urdf' = 'nope.urdf' cannot be loaded"):
+        dac.load_arm({"urdf": "nope.urdf"})
