@@ -60,20 +60,68 @@ Eigen::VectorXd CheckedVector(const Eigen::Ref<const Eigen::VectorXd>& value, in
   return value;
 }
 
+PyValue::PyValue(py::object value, py::object type)
+    : value_(value.release().ptr()), type_(type.release().ptr()) {}
+
+PyValue::PyValue(const PyValue& other) {
+  py::gil_scoped_acquire gil;
+  value_ = py::module_::import("copy").attr("deepcopy")(other.value()).release().ptr();
+  type_ = py::handle(other.type_).inc_ref().ptr();
+}
+
+PyValue& PyValue::operator=(const PyValue& other) {
+  if (this == &other) return *this;
+  py::gil_scoped_acquire gil;
+  py::object copy = py::module_::import("copy").attr("deepcopy")(other.value());
+  py::handle(value_).dec_ref();
+  py::handle(type_).dec_ref();
+  value_ = copy.release().ptr();
+  type_ = py::handle(other.type_).inc_ref().ptr();
+  return *this;
+}
+
+PyValue::~PyValue() {
+  if (!Py_IsInitialized()) return;  // the interpreter is gone: nothing to release
+  py::gil_scoped_acquire gil;
+  py::handle(value_).dec_ref();
+  py::handle(type_).dec_ref();
+}
+
+std::string PyValue::type_name() const { return py::str(py::handle(type_).attr("__name__")); }
+
+void PyValue::set(py::object value) {
+  py::handle(value_).dec_ref();
+  value_ = value.release().ptr();
+}
+
+void CheckPyValueType(const PyValue& expected, py::handle value, const std::string& what) {
+  if (!py::isinstance(value, expected.type())) {
+    throw py::type_error(what + ": expected a " + expected.type_name() + ", got a " +
+                         std::string(py::str(py::type::of(value).attr("__name__"))));
+  }
+}
+
 namespace {
 
-std::map<std::type_index, AbstractConverter>& Converters() {
-  static std::map<std::type_index, AbstractConverter> converters;
+struct Conversion {
+  AbstractConverter to_python;
+  AbstractMaker from_python;
+};
+
+std::map<std::type_index, Conversion>& Converters() {
+  static std::map<std::type_index, Conversion> converters;
   return converters;
 }
 
 }  // namespace
 
-void RegisterAbstractConverter(const std::type_info& type, AbstractConverter converter) {
-  Converters()[std::type_index(type)] = converter;
+void RegisterAbstractConverter(const std::type_info& type, AbstractConverter converter,
+                               AbstractMaker maker) {
+  Converters()[std::type_index(type)] = {converter, maker};
 }
 
 py::object AbstractToPython(const AbstractValue& value, const std::string& what) {
+  if (value.is_a<PyValue>()) return value.get_value<PyValue>().value();
   if (value.is_a<Eigen::VectorXd>()) return ToNumpy(value.get_value<Eigen::VectorXd>());
   if (value.is_a<Eigen::MatrixXd>()) return py::cast(value.get_value<Eigen::MatrixXd>());
   if (value.is_a<double>()) return py::float_(value.get_value<double>());
@@ -81,8 +129,30 @@ py::object AbstractToPython(const AbstractValue& value, const std::string& what)
   if (value.is_a<bool>()) return py::bool_(value.get_value<bool>());
   if (value.is_a<std::string>()) return py::str(value.get_value<std::string>());
   auto it = Converters().find(std::type_index(value.type_info()));
-  if (it != Converters().end()) return it->second(value);
+  if (it != Converters().end()) return it->second.to_python(value);
   throw py::type_error(what + " holds a " + value.type_name() + ", which has no Python conversion");
+}
+
+std::unique_ptr<AbstractValue> AbstractFromPython(py::handle object, const AbstractValue& model,
+                                                  const std::string& what) {
+  if (model.is_a<PyValue>()) {
+    const PyValue& expected = model.get_value<PyValue>();
+    CheckPyValueType(expected, object, what);
+    return systems::MakeValue<PyValue>(
+        PyValue(py::reinterpret_borrow<py::object>(object),
+                py::reinterpret_borrow<py::object>(expected.type())));
+  }
+  if (model.is_a<Eigen::VectorXd>()) {
+    return systems::MakeValue<Eigen::VectorXd>(
+        CheckedVector(object.cast<Eigen::VectorXd>(),
+                      static_cast<int>(model.get_value<Eigen::VectorXd>().size()), what));
+  }
+  auto it = Converters().find(std::type_index(model.type_info()));
+  if (it != Converters().end()) {
+    if (auto value = it->second.from_python(object)) return value;
+  }
+  throw py::type_error(what + ": expected a " + model.type_name() + ", got a " +
+                       std::string(py::str(py::type::of(object).attr("__name__"))));
 }
 
 namespace {
@@ -123,15 +193,18 @@ void BindFramework(py::module_& m) {
       .def("HasValue", &InputPort::HasValue, py::arg("context"))
       .def(
           "FixValue",
-          [](const InputPort& port, Context* context, const Eigen::VectorXd& value) {
-            if (port.get_data_type() != PortDataType::kVector) {
-              throw py::type_error("FixValue: " + port.description() + " carries " +
-                                   port.type_description() + ", not a vector");
+          [](const InputPort& port, Context* context, py::handle value) {
+            const std::string what = "FixValue: " + port.description();
+            if (port.get_data_type() == PortDataType::kVector) {
+              port.FixValue(context,
+                            CheckedVector(value.cast<Eigen::VectorXd>(), port.size(), what));
+            } else {
+              port.FixValue(context, *AbstractFromPython(value, port.model_value(), what));
             }
-            port.FixValue(context,
-                          CheckedVector(value, port.size(), "FixValue: " + port.description()));
           },
-          py::arg("context"), py::arg("value"));
+          py::arg("context"), py::arg("value"),
+          "A vector (numpy) for a vector port; for an abstract port an object of its type (a "
+          "block written in Python: its declared Python type; a copy is kept).");
 
   py::class_<OutputPort> output(m, "OutputPort",
                                 "A typed output of a system (owned by it; keeps it alive).");
@@ -270,6 +343,22 @@ void BindFramework(py::module_& m) {
                 "abstract state " + std::to_string(index) + " of '" + c.system().get_name() + "'");
           },
           py::arg("index"))
+      .def(
+          "SetAbstractState",
+          [](Context& c, int index, py::handle value) {
+            if (index < 0 || index >= c.num_abstract_states()) {
+              throw py::index_error("Context::SetAbstractState: '" + c.system().get_name() +
+                                    "' has no abstract state " + std::to_string(index) + " (" +
+                                    std::to_string(c.num_abstract_states()) + ")");
+            }
+            const AbstractValue& model = c.abstract_state_value(index);
+            auto v = AbstractFromPython(value, model,
+                                        "Context::SetAbstractState: abstract state " +
+                                            std::to_string(index) + " of '" +
+                                            c.system().get_name() + "'");
+            c.mutable_abstract_state_value(index).SetFrom(*v);
+          },
+          py::arg("index"), py::arg("value"), "Sets abstract state `index` to a copy of value.")
       .def("num_numeric_parameters", &Context::num_numeric_parameters)
       .def(
           "get_numeric_parameter",
@@ -326,6 +415,16 @@ void BindFramework(py::module_& m) {
       .def(
           "Connect",
           [](DiagramBuilder& b, const OutputPort& source, const InputPort& destination) {
+            // Python objects on both ends: the output's Python type must be the input's.
+            if (source.model_value().is_a<PyValue>() && destination.model_value().is_a<PyValue>()) {
+              const auto& from = source.model_value().get_value<PyValue>();
+              const auto& to = destination.model_value().get_value<PyValue>();
+              if (!PyObject_IsSubclass(from.type().ptr(), to.type().ptr())) {
+                throw py::type_error("DiagramBuilder::Connect: " + source.description() +
+                                     " carries a " + from.type_name() + ", " +
+                                     destination.description() + " a " + to.type_name());
+              }
+            }
             b.Connect(source, destination);
           },
           py::arg("source"), py::arg("destination"))

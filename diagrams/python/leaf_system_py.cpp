@@ -1,6 +1,10 @@
 /// LeafSystem from Python: the C++ blocks' base, and blocks written in Python (a subclass of
 /// dac.LeafSystem, as pydrake's): vector input and output ports, continuous state (override
-/// DoCalcTimeDerivatives), discrete state, periodic and per-step events.
+/// DoCalcTimeDerivatives), discrete state, periodic and per-step events; abstract state, input
+/// and output ports carrying Python objects (PyValue, internal/bindings.h: each of the Python
+/// type of its declaration's model value, checked wherever a value comes in), and unrestricted
+/// updates, which may change any state (dac.State); witness functions (a guard, its direction and
+/// a publish or unrestricted update), whose crossings the Simulator locates as a C++ block's.
 ///
 /// A Python block runs inside any diagram and under the Simulator, which releases the GIL:
 /// every call into Python takes it back (py::gil_scoped_acquire). The arrays a callback gets to
@@ -38,6 +42,11 @@ class Callback {
     py::handle function(function_);
     function(std::forward<Args>(args)...);
   }
+  template <class... Args>
+  py::object Call(Args&&... args) const {
+    py::handle function(function_);
+    return function(std::forward<Args>(args)...);
+  }
 
  private:
   PyObject* function_;  // borrowed: kept alive by the block's _dac_callbacks
@@ -64,17 +73,26 @@ class PyLeafSystem : public LeafSystem {
              ViewNumpy(derivatives, py::none()));
   }
 
+  using LeafSystem::DeclareAbstractInputPort;
+  using LeafSystem::DeclareAbstractOutputPort;
+  using LeafSystem::DeclareAbstractState;
   using LeafSystem::DeclareContinuousState;
   using LeafSystem::DeclareDiscreteState;
   using LeafSystem::DeclareInitializationDiscreteUpdateEvent;
   using LeafSystem::DeclareInitializationPublishEvent;
+  using LeafSystem::DeclareInitializationUnrestrictedUpdateEvent;
   using LeafSystem::DeclareNumericParameter;
   using LeafSystem::DeclarePeriodicDiscreteUpdateEvent;
   using LeafSystem::DeclarePeriodicPublishEvent;
+  using LeafSystem::DeclarePeriodicUnrestrictedUpdateEvent;
   using LeafSystem::DeclarePerStepDiscreteUpdateEvent;
   using LeafSystem::DeclarePerStepPublishEvent;
+  using LeafSystem::DeclarePerStepUnrestrictedUpdateEvent;
   using LeafSystem::DeclareVectorInputPort;
+  using LeafSystem::DeclareWitnessFunction;
   using LeafSystem::EvalVectorInput;
+  using LeafSystem::Publish;
+  using LeafSystem::UnrestrictedUpdate;
 
   template <class Calc>
   const systems::OutputPort& DeclareVectorOutput(std::string name, int size, Calc calc,
@@ -111,6 +129,9 @@ systems::Prerequisites PrerequisitesFrom(const std::string& depends_on, const Le
       case 'd':
         p.discrete_state = true;
         break;
+      case 'a':
+        p.abstract_state = true;
+        break;
       case 'p':
         p.parameters = true;
         break;
@@ -118,19 +139,108 @@ systems::Prerequisites PrerequisitesFrom(const std::string& depends_on, const Le
         p.all_inputs = true;
         break;
       default:
-        throw std::invalid_argument("DeclareVectorOutputPort: output '" + port + "' of '" +
-                                    system.get_name() + "': depends_on '" + depends_on + "' has '" +
-                                    std::string(1, c) +
-                                    "' (use \"all\" or letters of \"txdpu\": time, continuous "
-                                    "state, discrete state, parameters, inputs)");
+        throw std::invalid_argument("LeafSystem: output '" + port + "' of '" + system.get_name() +
+                                    "': depends_on '" + depends_on + "' has '" + std::string(1, c) +
+                                    "' (use \"all\" or letters of \"txdapu\": time, continuous "
+                                    "state, discrete state, abstract state, parameters, inputs)");
     }
   }
   return p;
 }
 
+/// The next state an unrestricted update writes (valid during the callback only), with its
+/// block for the messages.
+struct StateView {
+  systems::State* state;
+  const LeafSystem* system;
+
+  void CheckAbstract(int index, const char* function) const {
+    if (index < 0 || index >= state->num_abstract_states()) {
+      throw py::index_error(std::string("State.") + function + ": '" + system->get_name() +
+                            "' has no abstract state " + std::to_string(index) + " (" +
+                            std::to_string(state->num_abstract_states()) + ")");
+    }
+  }
+  std::string AbstractName(int index) const {
+    return "abstract state " + std::to_string(index) + " of '" + system->get_name() + "'";
+  }
+};
+
+/// The model value of a Python declaration: the object and its Python type.
+PyValue Model(py::handle value) {
+  return PyValue(py::reinterpret_borrow<py::object>(value),
+                 py::reinterpret_borrow<py::object>(py::type::of(value)));
+}
+
+/// An unrestricted update callback calling `callback(context, state)` with the GIL.
+systems::UnrestrictedUpdateCallback Unrestricted(Callback callback, const LeafSystem* system) {
+  return [callback, system](const Context& context, systems::State* next) {
+    py::gil_scoped_acquire gil;
+    callback(py::cast(context, py::return_value_policy::reference),
+             py::cast(StateView{next, system}));
+  };
+}
+
+void BindState(py::module_& m) {
+  py::class_<StateView>(m, "State",
+                        "The next state an unrestricted update writes (valid during the call "
+                        "only): continuous, discrete and abstract.")
+      .def(
+          "get_mutable_continuous_state",
+          [](py::object self) {
+            return ViewNumpy(self.cast<StateView&>().state->get_mutable_continuous_state(), self);
+          },
+          "A writable numpy view of the next continuous state.")
+      .def("num_discrete_state_groups",
+           [](const StateView& v) { return v.state->get_discrete_state().num_groups(); })
+      .def(
+          "get_mutable_discrete_state",
+          [](py::object self, int group) {
+            auto& v = self.cast<StateView&>();
+            const int groups = v.state->get_discrete_state().num_groups();
+            if (group < 0 || group >= groups) {
+              throw py::index_error("State.get_mutable_discrete_state: '" + v.system->get_name() +
+                                    "' has no discrete group " + std::to_string(group) + " (" +
+                                    std::to_string(groups) + " groups)");
+            }
+            return ViewNumpy(v.state->get_mutable_discrete_state(group), self);
+          },
+          py::arg("group") = 0, "A writable numpy view of the next discrete group's vector.")
+      .def("num_abstract_states", [](const StateView& v) { return v.state->num_abstract_states(); })
+      .def(
+          "get_mutable_abstract_state",
+          [](const StateView& v, int index) {
+            v.CheckAbstract(index, "get_mutable_abstract_state");
+            return AbstractToPython(*v.state->abstract_values()[static_cast<size_t>(index)],
+                                    v.AbstractName(index));
+          },
+          py::arg("index"),
+          "The next value of abstract state `index`: a copy of the current one, to change in "
+          "place or replace with SetAbstractState.")
+      .def(
+          "SetAbstractState",
+          [](const StateView& v, int index, py::handle value) {
+            v.CheckAbstract(index, "SetAbstractState");
+            systems::AbstractValue& next = *v.state->abstract_values()[static_cast<size_t>(index)];
+            const std::string what = "State.SetAbstractState: " + v.AbstractName(index);
+            if (next.is_a<PyValue>()) {  // the object itself: the update made it
+              CheckPyValueType(next.get_value<PyValue>(), value, what);
+              next.get_mutable_value<PyValue>().set(py::reinterpret_borrow<py::object>(value));
+            } else {
+              next.SetFrom(*AbstractFromPython(value, next, what));
+            }
+          },
+          py::arg("index"), py::arg("value"), "The next value of abstract state `index`.");
+}
+
 }  // namespace
 
 void BindLeafSystem(py::module_& m) {
+  py::enum_<systems::WitnessDirection>(m, "WitnessDirection")
+      .value("kPositiveThenNonPositive", systems::WitnessDirection::kPositiveThenNonPositive)
+      .value("kNegativeThenNonNegative", systems::WitnessDirection::kNegativeThenNonNegative)
+      .value("kCrossesZero", systems::WitnessDirection::kCrossesZero);
+  BindState(m);
   py::class_<DiscreteValues>(m, "DiscreteValues",
                              "A discrete update's result (valid during the callback only).")
       .def("num_groups", &DiscreteValues::num_groups)
@@ -181,8 +291,9 @@ void BindLeafSystem(py::module_& m) {
           py::arg("name"), py::arg("size"), py::arg("calc"), py::arg("depends_on") = "all",
           py::return_value_policy::reference_internal,
           "calc(context, out) writes out[:] (a numpy view of size `size`). depends_on: \"all\" "
-          "(default), or letters of \"txdpu\" (time, continuous state, discrete state, "
-          "parameters, inputs): what the output may depend on (an output that does not name 'u' "
+          "(default), or letters of \"txdapu\" (time, continuous state, discrete state, "
+          "abstract state, parameters, inputs): what the output may depend on (an output that does "
+          "not name 'u' "
           "has no direct feedthrough).")
       .def(
           "DeclareContinuousState",
@@ -286,6 +397,146 @@ void BindLeafSystem(py::module_& m) {
             });
           },
           py::arg("publish"))
+      .def(
+          "DeclareAbstractState",
+          [](LeafSystem& self, py::handle model_value) {
+            return Writable(self, "DeclareAbstractState")
+                .DeclareAbstractState(systems::MakeValue<PyValue>(Model(model_value)));
+          },
+          py::arg("model_value"),
+          "Abstract state holding a Python object of model_value's type, initially a copy of "
+          "it. Returns its index.")
+      .def(
+          "DeclareAbstractInputPort",
+          [](LeafSystem& self, std::string name,
+             py::handle model_value) -> const systems::InputPort& {
+            return Writable(self, "DeclareAbstractInputPort")
+                .DeclareAbstractInputPort<PyValue>(std::move(name), Model(model_value))
+                .port();
+          },
+          py::arg("name"), py::arg("model_value"), py::return_value_policy::reference_internal,
+          "An input carrying Python objects of model_value's type (connect a Python block's "
+          "abstract output of that type, or FixValue an object).")
+      .def(
+          "DeclareAbstractOutputPort",
+          [](py::object self, std::string name, py::handle model_value, py::function calc,
+             const std::string& depends_on) -> const systems::OutputPort& {
+            PyLeafSystem& system = Writable(self.cast<LeafSystem&>(), "DeclareAbstractOutputPort");
+            Callback callback(self, std::move(calc));
+            auto prerequisites = PrerequisitesFrom(depends_on, system, name);
+            const LeafSystem* owner = &system;
+            const std::string port = name;
+            return system
+                .DeclareAbstractOutputPort<PyValue>(
+                    std::move(name), Model(model_value),
+                    [callback, owner, port](const Context& context, PyValue* out) {
+                      py::gil_scoped_acquire gil;
+                      py::object value =
+                          callback.Call(py::cast(context, py::return_value_policy::reference));
+                      CheckPyValueType(
+                          *out, value,
+                          "output '" + port + "' of '" + owner->get_name() + "': calc returned");
+                      out->set(std::move(value));
+                    },
+                    std::move(prerequisites))
+                .port();
+          },
+          py::arg("name"), py::arg("model_value"), py::arg("calc"), py::arg("depends_on") = "all",
+          py::return_value_policy::reference_internal,
+          "calc(context) returns the output's value, an object of model_value's type (a new "
+          "object each call: the port keeps it). depends_on as DeclareVectorOutputPort's.")
+      .def(
+          "DeclarePeriodicUnrestrictedUpdateEvent",
+          [](py::object self, double period, double offset, py::function update) {
+            PyLeafSystem& system =
+                Writable(self.cast<LeafSystem&>(), "DeclarePeriodicUnrestrictedUpdateEvent");
+            system.DeclarePeriodicUnrestrictedUpdateEvent(
+                period, offset, Unrestricted(Callback(self, std::move(update)), &system));
+          },
+          py::arg("period"), py::arg("offset"), py::arg("update"),
+          "update(context, state) writes any of the next state (a dac.State): continuous, "
+          "discrete, abstract.")
+      .def(
+          "DeclarePerStepUnrestrictedUpdateEvent",
+          [](py::object self, py::function update) {
+            PyLeafSystem& system =
+                Writable(self.cast<LeafSystem&>(), "DeclarePerStepUnrestrictedUpdateEvent");
+            system.DeclarePerStepUnrestrictedUpdateEvent(
+                Unrestricted(Callback(self, std::move(update)), &system));
+          },
+          py::arg("update"))
+      .def(
+          "DeclareInitializationUnrestrictedUpdateEvent",
+          [](py::object self, py::function update) {
+            PyLeafSystem& system =
+                Writable(self.cast<LeafSystem&>(), "DeclareInitializationUnrestrictedUpdateEvent");
+            system.DeclareInitializationUnrestrictedUpdateEvent(
+                Unrestricted(Callback(self, std::move(update)), &system));
+          },
+          py::arg("update"))
+      .def(
+          "DeclareWitnessFunction",
+          [](py::object self, std::string name, systems::WitnessDirection direction,
+             py::function guard, py::object publish, py::object unrestricted_update) {
+            PyLeafSystem& system = Writable(self.cast<LeafSystem&>(), "DeclareWitnessFunction");
+            if (publish.is_none() == unrestricted_update.is_none()) {
+              throw std::invalid_argument(
+                  "DeclareWitnessFunction: witness '" + name + "' of '" + system.get_name() +
+                  "' needs exactly one of publish= and unrestricted_update=");
+            }
+            Callback witness(self, std::move(guard));
+            const LeafSystem* owner = &system;
+            systems::EventDeclaration event;
+            if (!publish.is_none()) {
+              Callback callback(self, publish.cast<py::function>());
+              event = PyLeafSystem::Publish([callback](const Context& context) {
+                py::gil_scoped_acquire gil;
+                callback(py::cast(context, py::return_value_policy::reference));
+              });
+            } else {
+              event = PyLeafSystem::UnrestrictedUpdate(
+                  Unrestricted(Callback(self, unrestricted_update.cast<py::function>()), owner));
+            }
+            const std::string witness_name = name;
+            system.DeclareWitnessFunction(
+                std::move(name), direction,
+                [witness, owner, witness_name](const Context& context) {
+                  py::gil_scoped_acquire gil;
+                  py::object w =
+                      witness.Call(py::cast(context, py::return_value_policy::reference));
+                  if (!py::isinstance<py::float_>(w) && !py::isinstance<py::int_>(w)) {
+                    throw py::type_error("witness '" + witness_name + "' of '" + owner->get_name() +
+                                         "' returned a " +
+                                         std::string(py::str(py::type::of(w).attr("__name__"))) +
+                                         ", not a float");
+                  }
+                  return w.cast<double>();
+                },
+                std::move(event));
+          },
+          py::arg("name"), py::arg("direction"), py::arg("guard"), py::arg("publish") = py::none(),
+          py::arg("unrestricted_update") = py::none(),
+          "guard(context) -> float; at a crossing in `direction` (dac.WitnessDirection) the "
+          "Simulator locates (its root finding, as for a C++ block's witness) it runs "
+          "publish(context) or unrestricted_update(context, state).")
+      .def(
+          "EvalAbstractInput",
+          [](const LeafSystem& self, const Context& context, int index) {
+            if (index < 0 || index >= self.num_input_ports()) {
+              throw py::index_error("EvalAbstractInput: '" + self.get_name() + "' has no input " +
+                                    std::to_string(index) + " (" +
+                                    std::to_string(self.num_input_ports()) + " inputs)");
+            }
+            const systems::InputPort& port = self.get_input_port(index);
+            if (port.get_data_type() == systems::PortDataType::kVector) {
+              throw py::type_error("EvalAbstractInput: " + port.description() +
+                                   " is a vector port (use EvalVectorInput)");
+            }
+            return AbstractToPython(port.EvalAbstract(context), port.description());
+          },
+          py::arg("context"), py::arg("index"),
+          "The object at abstract input `index` (the value itself, not a copy: do not change "
+          "it in place).")
       .def(
           "EvalVectorInput",
           [](const LeafSystem& self, const Context& context, int index) {

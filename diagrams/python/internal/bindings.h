@@ -94,18 +94,60 @@ std::unique_ptr<T> TakeFromPython(py::handle object, py::handle owner, const std
   return std::unique_ptr<T>(raw);
 }
 
+/// A Python object as the value of an abstract port or state of a block written in Python, with
+/// the Python type its declaration's model value had. A copy (a context cloned, the state copied
+/// for an unrestricted update) is a copy.deepcopy of the object, so two contexts never share a
+/// mutable object; copies and destruction take the GIL (the Simulator runs without it). It holds
+/// a strong reference: an object that refers back to its own block or diagram makes a cycle the
+/// garbage collector cannot see (keep such references out of state and port values).
+class PyValue {
+ public:
+  PyValue(py::object value, py::object type);
+  PyValue(const PyValue& other);
+  PyValue& operator=(const PyValue& other);
+  ~PyValue();
+
+  py::object value() const { return py::reinterpret_borrow<py::object>(value_); }
+  py::handle type() const { return type_; }
+  /// The type's name, for messages.
+  std::string type_name() const;
+  /// Takes `value` (no copy); the caller checked its type.
+  void set(py::object value);
+
+ private:
+  PyObject* value_ = nullptr;
+  PyObject* type_ = nullptr;
+};
+
+/// Throws a TypeError "`what`: expected a <type>, got a <type of value>" unless `value` is an
+/// instance of `expected`'s declared type.
+void CheckPyValueType(const PyValue& expected, py::handle value, const std::string& what);
+
 /// The value of an abstract port or state as a Python object: a numpy array for Eigen vectors
-/// and matrices, a float, int, bool or str, or a bound C++ type registered with
-/// RegisterAbstractType; otherwise a TypeError naming `what` and the C++ type.
+/// and matrices, a float, int, bool or str, the object itself for a PyValue (not a copy: do not
+/// change it in place), or a bound C++ type registered with RegisterAbstractType; otherwise a
+/// TypeError naming `what` and the C++ type.
 py::object AbstractToPython(const systems::AbstractValue& value, const std::string& what);
+/// `object` as a value of `model`'s type (a vector, a PyValue of the model's Python type, or a
+/// registered C++ type); otherwise a TypeError naming `what`, the expected and the given type.
+std::unique_ptr<systems::AbstractValue> AbstractFromPython(py::handle object,
+                                                           const systems::AbstractValue& model,
+                                                           const std::string& what);
 using AbstractConverter = py::object (*)(const systems::AbstractValue&);
-void RegisterAbstractConverter(const std::type_info& type, AbstractConverter converter);
-/// A bound C++ type T (py::class_<T> exists) as an abstract value: returned as a copy.
+/// nullptr when `object` is not a T.
+using AbstractMaker = std::unique_ptr<systems::AbstractValue> (*)(py::handle object);
+void RegisterAbstractConverter(const std::type_info& type, AbstractConverter converter,
+                               AbstractMaker maker);
+/// A bound C++ type T (py::class_<T> exists) as an abstract value: returned as a copy, and made
+/// from a T (a copy) to fix an input of that type.
 template <class T>
 void RegisterAbstractType() {
-  RegisterAbstractConverter(typeid(T), [](const systems::AbstractValue& value) {
-    return py::cast(value.get_value<T>());
-  });
+  RegisterAbstractConverter(
+      typeid(T), [](const systems::AbstractValue& value) { return py::cast(value.get_value<T>()); },
+      [](py::handle object) -> std::unique_ptr<systems::AbstractValue> {
+        if (!py::isinstance<T>(object)) return nullptr;
+        return systems::MakeValue<T>(object.cast<T>());
+      });
 }
 
 /// A numpy array copy of `v` (one allocation and memcpy; no Python object per element).

@@ -5,6 +5,7 @@
 ///
 ///   dac_python_twin primitives <bdf|adams|rk> <duration> <prefix>   writes <prefix>_x.csv, _h.csv
 ///   dac_python_twin oscillator <bdf|adams|rk> <duration> <prefix>   writes <prefix>_y.csv, _s.csv
+///   dac_python_twin ball <bdf|adams|rk> <duration> <prefix>         writes <prefix>_x.csv, _b.csv
 
 #include <cstdlib>
 #include <exception>
@@ -141,11 +142,63 @@ void OscillatorLoop(const SimulatorConfig& config, double duration, const std::s
   Run(*diagram, config, duration, *logger_y, *logger_s, prefix + "_y.csv", prefix + "_s.csv");
 }
 
+/// The C++ twin of test_leaf_system_py.py's Ball: x = [h, v], ḣ = v, v̇ = −9.81, dropped from
+/// 1 m; a witness h (falling through zero) whose unrestricted update bounces it (v → −0.8 v) and
+/// records [bounces, time of the last] in its discrete state. Outputs x and that record. The
+/// arithmetic is written in the same order as the Python block's.
+class Ball final : public LeafSystem {
+ public:
+  Ball() {
+    DeclareContinuousState(Eigen::Vector2d(1.0, 0.0));
+    DeclareDiscreteState(Eigen::VectorXd::Zero(2));
+    Prerequisites xc;
+    xc.continuous_state = true;
+    DeclareVectorOutputPort(
+        "x", 2,
+        [](const Context& context, Eigen::VectorXd* x) { *x = context.get_continuous_state(); },
+        xc);
+    Prerequisites xd;
+    xd.discrete_state = true;
+    DeclareVectorOutputPort(
+        "bounces", 2,
+        [](const Context& context, Eigen::VectorXd* b) { *b = context.get_discrete_state(0); }, xd);
+    DeclareWitnessFunction(
+        "ground", WitnessDirection::kPositiveThenNonPositive,
+        [](const Context& context) { return context.get_continuous_state()[0]; },
+        UnrestrictedUpdate([](const Context& context, State* next) {
+          const double v = context.get_continuous_state()[1];
+          next->get_mutable_continuous_state()[1] = -0.8 * v;
+          Eigen::VectorXd& record = next->get_mutable_discrete_state(0);
+          record[0] = context.get_discrete_state(0)[0] + 1.0;
+          record[1] = context.get_time();
+        }));
+  }
+
+ private:
+  void DoCalcTimeDerivatives(const Context& context,
+                             Eigen::Ref<Eigen::VectorXd> derivatives) const override {
+    const auto x = context.get_continuous_state();
+    derivatives[0] = x[1];
+    derivatives[1] = -9.81;
+  }
+};
+
+void BouncingBall(const SimulatorConfig& config, double duration, const std::string& prefix) {
+  DiagramBuilder b;
+  auto* ball = b.AddNamedSystem<Ball>("ball");
+  auto* logger_x = b.AddNamedSystem<VectorLogger>("logger_x", 2);
+  auto* logger_b = b.AddNamedSystem<VectorLogger>("logger_b", 2);
+  b.Connect(ball->get_output_port(0), logger_x->get_input_port());
+  b.Connect(ball->get_output_port(1), logger_b->get_input_port());
+  auto diagram = b.Build("bouncing_ball");
+  Run(*diagram, config, duration, *logger_x, *logger_b, prefix + "_x.csv", prefix + "_b.csv");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc != 5) {
-    std::cerr << "usage: dac_python_twin <primitives|oscillator> <bdf|adams|rk> <duration> "
+    std::cerr << "usage: dac_python_twin <primitives|oscillator|ball> <bdf|adams|rk> <duration> "
                  "<prefix>\n";
     return 2;
   }
@@ -157,8 +210,10 @@ int main(int argc, char** argv) {
       Primitives(config, duration, argv[4]);
     } else if (which == "oscillator") {
       OscillatorLoop(config, duration, argv[4]);
+    } else if (which == "ball") {
+      BouncingBall(config, duration, argv[4]);
     } else {
-      throw std::invalid_argument("unknown diagram '" + which + "' (primitives, oscillator)");
+      throw std::invalid_argument("unknown diagram '" + which + "' (primitives, oscillator, ball)");
     }
   } catch (const std::exception& e) {
     std::cerr << "dac_python_twin: " << e.what() << "\n";
