@@ -1,6 +1,8 @@
 /// The drivers from Python: the Simulator and its config (CVODE BDF/Adams, ARKODE RK), and the
 /// RealtimeExecutor. AdvanceTo and Run release the GIL: other Python threads run meanwhile, and a
-/// block written in Python takes the GIL back for its own calls (leaf_system_py.cpp).
+/// block written in Python takes the GIL back for its own calls (leaf_system_py.cpp), as a monitor
+/// does (set_monitor: a callable after every step or tick that may stop the run). The driver's
+/// Python object keeps its monitor in `_dac_monitor` (C++ holds it borrowed: internal/bindings.h).
 
 #include <chrono>
 #include <cmath>
@@ -35,6 +37,31 @@ std::unique_ptr<Context> DriverContext(py::handle context, py::handle driver, co
   return TakeFromPython<Context>(context, driver, function, "the context");
 }
 
+/// Keeps `monitor` in `driver`'s __dict__ (None: removes it); returns the borrowed handle.
+PyObject* KeepMonitor(py::handle driver, py::object monitor) {
+  if (monitor.is_none()) {
+    if (py::hasattr(driver, "_dac_monitor")) py::delattr(driver, "_dac_monitor");
+    return nullptr;
+  }
+  if (!PyCallable_Check(monitor.ptr())) {
+    throw py::type_error("set_monitor: expected a callable or None, got a " +
+                         std::string(py::str(py::type::of(monitor).attr("__name__"))));
+  }
+  driver.attr("_dac_monitor") = monitor;
+  return monitor.ptr();
+}
+
+/// Whether the monitor's result `r` asks to stop (`stop`); else kContinue, or a TypeError.
+template <class Enum>
+bool MonitorStops(py::handle r, Enum stop, Enum go, const char* names) {
+  if (r.is_none()) return false;
+  if (py::isinstance<Enum>(r)) return r.cast<Enum>() == stop;
+  (void)go;
+  throw py::type_error(std::string("monitor: returned a ") +
+                       std::string(py::str(py::type::of(r).attr("__name__"))) + "; return " +
+                       names + " or None (continue)");
+}
+
 }  // namespace
 
 void BindAnalysis(py::module_& m) {
@@ -50,6 +77,9 @@ void BindAnalysis(py::module_& m) {
   py::enum_<systems::NonlinearSolverType>(m, "NonlinearSolverType")
       .value("kNewton", systems::NonlinearSolverType::kNewton)
       .value("kFixedPoint", systems::NonlinearSolverType::kFixedPoint);
+  py::enum_<systems::MonitorResult>(m, "MonitorResult")
+      .value("kContinue", systems::MonitorResult::kContinue)
+      .value("kTerminate", systems::MonitorResult::kTerminate);
   py::enum_<systems::SimulatorStatus>(m, "SimulatorStatus")
       .value("kReachedBoundaryTime", systems::SimulatorStatus::kReachedBoundaryTime)
       .value("kReachedTermination", systems::SimulatorStatus::kReachedTermination);
@@ -82,7 +112,7 @@ void BindAnalysis(py::module_& m) {
       .def("ToString", &systems::SimulatorStatistics::ToString)
       .def("__repr__", &systems::SimulatorStatistics::ToString);
 
-  py::class_<Simulator>(m, "Simulator",
+  py::class_<Simulator>(m, "Simulator", py::dynamic_attr(),
                         "Simulates a system (analysis/simulator.h); keeps it alive. A context "
                         "given to it becomes the simulator's (its Python object keeps the "
                         "simulator alive).")
@@ -105,6 +135,28 @@ void BindAnalysis(py::module_& m) {
             return simulator.AdvanceTo(t);
           },
           py::arg("boundary_time"), "Advances to boundary_time; releases the GIL meanwhile.")
+      .def(
+          "set_monitor",
+          [](py::object self, py::object monitor) {
+            PyObject* held = KeepMonitor(self, std::move(monitor));
+            if (held == nullptr) {
+              self.cast<Simulator&>().set_monitor(nullptr);
+              return;
+            }
+            self.cast<Simulator&>().set_monitor([held](const Context& context) {
+              py::gil_scoped_acquire gil;
+              py::object r =
+                  py::handle(held)(py::cast(context, py::return_value_policy::reference));
+              return MonitorStops(r, systems::MonitorResult::kTerminate,
+                                  systems::MonitorResult::kContinue, "a dac.MonitorResult")
+                         ? systems::MonitorResult::kTerminate
+                         : systems::MonitorResult::kContinue;
+            });
+          },
+          py::arg("monitor"),
+          "monitor(root_context) after every step: MonitorResult.kTerminate stops AdvanceTo (it "
+          "returns SimulatorStatus.kReachedTermination); None or kContinue go on; an exception "
+          "propagates out of AdvanceTo. None removes the monitor.")
       .def("get_context", &Simulator::get_mutable_context,
            py::return_value_policy::reference_internal)
       .def("get_mutable_context", &Simulator::get_mutable_context,
@@ -157,7 +209,16 @@ void BindAnalysis(py::module_& m) {
       .def_property_readonly("compute_time_mean_ns", [](const hardware::RealtimeStatistics& s) {
         return s.compute_time.mean_ns();
       });
-  py::class_<RealtimeExecutor>(m, "RealtimeExecutor",
+  py::enum_<hardware::TickAction>(m, "TickAction")
+      .value("kContinue", hardware::TickAction::kContinue)
+      .value("kStop", hardware::TickAction::kStop);
+  py::class_<hardware::TickInfo>(m, "TickInfo", "What the executor's monitor gets after a tick.")
+      .def_readonly("tick", &hardware::TickInfo::tick)
+      .def_readonly("time", &hardware::TickInfo::time)
+      .def_readonly("wake_latency_ns", &hardware::TickInfo::wake_latency_ns)
+      .def_readonly("compute_ns", &hardware::TickInfo::compute_ns)
+      .def_readonly("overrun", &hardware::TickInfo::overrun);
+  py::class_<RealtimeExecutor>(m, "RealtimeExecutor", py::dynamic_attr(),
                                "Runs a diagram tick by tick (hardware/realtime); keeps it alive.")
       .def(py::init([](const System& system, py::object context,
                        std::optional<RealtimeExecutorConfig> config) {
@@ -171,6 +232,29 @@ void BindAnalysis(py::module_& m) {
       .def("Run", &RealtimeExecutor::Run, py::arg("duration"),
            py::call_guard<py::gil_scoped_release>(),
            "Runs ticks for `duration` seconds of deadlines; releases the GIL meanwhile.")
+      .def(
+          "set_monitor",
+          [](py::object self, py::object monitor) {
+            PyObject* held = KeepMonitor(self, std::move(monitor));
+            if (held == nullptr) {
+              self.cast<RealtimeExecutor&>().set_monitor(nullptr);
+              return;
+            }
+            self.cast<RealtimeExecutor&>().set_monitor(
+                [held](const hardware::TickInfo& info, const Context& context) {
+                  py::gil_scoped_acquire gil;
+                  py::object r =
+                      py::handle(held)(info, py::cast(context, py::return_value_policy::reference));
+                  return MonitorStops(r, hardware::TickAction::kStop,
+                                      hardware::TickAction::kContinue, "a dac.TickAction")
+                             ? hardware::TickAction::kStop
+                             : hardware::TickAction::kContinue;
+                });
+          },
+          py::arg("monitor"),
+          "monitor(tick_info, root_context) after every tick: TickAction.kStop ends Run (it "
+          "returns ExecutorStatus.kMonitorStopped); None or kContinue go on; an exception is "
+          "a RealtimeExecutorError naming the tick, the Python one nested. None removes it.")
       .def("Stop", &RealtimeExecutor::Stop)
       .def("statistics", &RealtimeExecutor::statistics, py::return_value_policy::reference_internal)
       .def("get_context", &RealtimeExecutor::get_mutable_context,

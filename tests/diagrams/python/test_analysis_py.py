@@ -104,3 +104,101 @@ def test_realtime_executor_free_running():
     b2.FixInput(integ.get_input_port(), np.zeros(1))
     with pytest.raises(ValueError, match="integ"):
         dac.RealtimeExecutor(b2.Build("plant"), None, config)
+
+
+def ramp():
+    b = dac.DiagramBuilder()
+    integ = b.AddNamedSystem("integ", dac.Integrator(1))
+    b.FixInput(integ.get_input_port(), np.ones(1))
+    return b.Build("ramp"), integ
+
+
+def test_a_simulator_monitor_runs_after_every_step_and_stops_the_run():
+    diagram, integ = ramp()
+    config = dac.SimulatorConfig()
+    config.max_step = 0.01
+    simulator = dac.Simulator(diagram, None, config)
+    times = []
+
+    def monitor(context):
+        times.append(context.get_time())
+        if integ.GetMyContextFromRoot(context).get_continuous_state()[0] >= 0.5:
+            return dac.MonitorResult.kTerminate
+        return None
+
+    simulator.set_monitor(monitor)
+    assert simulator.AdvanceTo(2.0) == dac.SimulatorStatus.kReachedTermination
+    t = simulator.get_context().get_time()
+    assert 0.5 <= t < 0.52 and times[-1] == t
+    assert len(times) == simulator.get_statistics().steps
+    simulator.set_monitor(lambda context: dac.MonitorResult.kContinue)
+    assert simulator.AdvanceTo(1.0) == dac.SimulatorStatus.kReachedBoundaryTime
+    calls = len(times)
+    simulator.set_monitor(None)
+    assert simulator.AdvanceTo(1.5) == dac.SimulatorStatus.kReachedBoundaryTime
+    assert len(times) == calls  # removed: not called any more
+    simulator.set_monitor(lambda context: "stop")
+    with pytest.raises(TypeError, match="monitor: returned a str; return a dac.MonitorResult "
+                                        "or None"):
+        simulator.AdvanceTo(1.6)
+
+    def failing(context):
+        raise ValueError("the monitor's own error")
+
+    simulator.set_monitor(failing)
+    with pytest.raises(ValueError, match="the monitor's own error"):
+        simulator.AdvanceTo(1.7)
+    with pytest.raises(TypeError, match="set_monitor: expected a callable or None, got a int"):
+        simulator.set_monitor(3)
+
+
+def test_a_monitor_that_holds_its_simulator_is_collected():
+    import gc
+    import weakref
+
+    class Watch:
+        def __init__(self, simulator):
+            self.simulator = simulator  # a cycle: the simulator holds its monitor
+
+        def __call__(self, context):
+            return None
+
+    diagram, _ = ramp()
+    simulator = dac.Simulator(diagram)
+    simulator.set_monitor(Watch(simulator))
+    simulator.AdvanceTo(0.1)
+    seen = weakref.ref(simulator)
+    del simulator, diagram
+    gc.collect()
+    assert seen() is None
+
+
+def test_an_executor_monitor_gets_each_tick_and_stops_the_run():
+    b = dac.DiagramBuilder()
+    sine = b.AddNamedSystem("sine", dac.Sine(1.0, 5.0, 0.0, 1))
+    hold = b.AddNamedSystem("hold", dac.ZeroOrderHold(1e-3, 1))
+    b.Connect(sine.get_value_output_port(), hold.get_input_port())
+    diagram = b.Build("ticks")
+    config = dac.RealtimeExecutorConfig()
+    config.tick_source = dac.TickSource.kExternal
+    config.realtime = dac.RealtimeConfig.kIgnore
+    config.period_s = 1e-3
+    executor = dac.RealtimeExecutor(diagram, None, config)
+    ticks = []
+
+    def monitor(info, context):
+        ticks.append((info.tick, info.time, context.get_time()))
+        return dac.TickAction.kStop if info.tick == 4 else dac.TickAction.kContinue
+
+    executor.set_monitor(monitor)
+    assert executor.Run(1.0) == dac.ExecutorStatus.kMonitorStopped
+    assert [k for k, _, _ in ticks] == [0, 1, 2, 3, 4]
+    assert all(t == pytest.approx(1e-3 * k) and t == c for k, t, c in ticks)
+    assert executor.statistics().ticks == 5
+
+    def failing(info, context):
+        raise KeyError("tick " + str(info.tick))
+
+    executor.set_monitor(failing)
+    with pytest.raises(dac.RealtimeExecutorError, match="tick 5.*monitor"):
+        executor.Run(1.0)
