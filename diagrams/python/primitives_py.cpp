@@ -1,4 +1,6 @@
-/// The primitives (systems/primitives) from Python, and VectorLogger's log as numpy arrays.
+/// The primitives (systems/primitives) from Python, and VectorLogger's log as numpy arrays: a copy
+/// of the live log (GetLog(...).data(): a view would dangle when the simulator's next sample
+/// grows the buffer), or the samples moved out without a copy (TakeLog).
 /// Their ports are the System's: get_input_port(i) / get_output_port(i), or with no index the
 /// only one; Sine and TrajectorySource also name their three outputs.
 
@@ -124,6 +126,26 @@ void BindPrimitives(py::module_& m) {
       .def("publish_period", &VectorLogger::publish_period)
       .def("GetLog", &VectorLogger::GetLog, py::arg("context"), py::return_value_policy::reference,
            py::keep_alive<0, 2>())
+      .def(
+          "TakeLog",
+          [](const VectorLogger& logger, const Context& context) {
+            // The Log moves into a capsule both arrays keep alive: they own the samples (nothing
+            // else holds them, so no later AdvanceTo can move or change them) and no byte is
+            // copied.
+            auto* owned = new VectorLogger::Log(logger.TakeLog(context));
+            py::capsule base(owned, [](void* p) { delete static_cast<VectorLogger::Log*>(p); });
+            const auto n = static_cast<py::ssize_t>(owned->num_samples());
+            const auto size = static_cast<py::ssize_t>(owned->size());
+            constexpr auto kDouble = static_cast<py::ssize_t>(sizeof(double));
+            py::array_t<double> times({n}, {kDouble}, owned->sample_times().data(), base);
+            py::array_t<double> data({size, n}, {kDouble, kDouble * size}, owned->data().data(),
+                                     base);
+            return py::make_tuple(times, data);
+          },
+          py::arg("context"),
+          "(sample_times, data) without a copy: the samples move out of the context's log into "
+          "the two numpy arrays (data size × num_samples, Fortran order), which own them; the "
+          "log is empty afterwards and logging goes on.")
       .def("ClearLog", &VectorLogger::ClearLog, py::arg("context"))
       .def("ReserveLog", &VectorLogger::ReserveLog, py::arg("context"), py::arg("num_samples"))
       .def("WriteCsv",

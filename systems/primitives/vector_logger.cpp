@@ -76,6 +76,13 @@ const VectorLogger::Log& VectorLogger::GetLog(const Context& context) const {
 
 void VectorLogger::ClearLog(const Context& context) const { MutableLog(context).Clear(); }
 
+VectorLogger::Log VectorLogger::TakeLog(const Context& context) const {
+  Log& log = MutableLog(context);
+  Log taken = std::move(log);
+  log = Log(size_);
+  return taken;
+}
+
 void VectorLogger::ReserveLog(const Context& context, int num_samples) const {
   MutableLog(context).Reserve(num_samples);
 }

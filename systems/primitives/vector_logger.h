@@ -67,6 +67,9 @@ class VectorLogger final : public LeafSystem {
   /// The log held in `context` (this logger's context, or a root context containing it).
   const Log& GetLog(const Context& context) const;
   void ClearLog(const Context& context) const;
+  /// Moves the samples out of the log held in `context` (no copy: the returned Log owns the
+  /// buffers); that log is empty afterwards and logging goes on into it.
+  Log TakeLog(const Context& context) const;
   void ReserveLog(const Context& context, int num_samples) const;
 
   /// Writes "time,<column_names...>" and then one row per sample (shortest round-trip decimal).

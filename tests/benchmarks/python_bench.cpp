@@ -12,6 +12,11 @@
 // (dac.run_experiment with a dict config) against the same run called from C++
 // (SimulateExperiment), in turn; the counter python_over_cpp is the ratio of their wall times.
 //
+// BM_LogToNumpy: a VectorLogger's 10^5 samples of 7 entries (5.6 MB) to numpy: a copy
+// (GetLog(context).data(), /0) against the samples moved out (TakeLog, /1); the log is refilled
+// (untimed) before each. Only the conversion is timed; the refill after a take logs into a fresh
+// buffer (its CPU time shows the allocations the taken capacity costs the next run).
+//
 // BM_FlagshipBlocksRatio: the flagship assembled block by block in Python
 // (examples/python/flagship_blocks.py: the blocks added, connected and wrapped with the run's
 // recorder from Python, then simulated with dac.Simulator), 5 s of it, against the C++ builder's
@@ -67,6 +72,16 @@ def make(python_block):
     simulator = dac.Simulator(b.Build(), None, config)
     simulator.Initialize()
     return simulator
+
+def make_log_source():
+    b = dac.DiagramBuilder()
+    src = b.AddSystem(dac.ConstantVectorSource(np.arange(7.0)))
+    logger = b.AddSystem(dac.VectorLogger(7, 1e-3))
+    b.Connect(src.get_output_port(), logger.get_input_port())
+    config = dac.SimulatorConfig()
+    config.progress_bar = False
+    simulator = dac.Simulator(b.Build(), None, config)
+    return simulator, logger, logger.GetMyContextFromRoot(simulator.get_context())
 )";
 
 py::object MakeSimulator(bool python_block) {
@@ -179,6 +194,32 @@ void BM_FlagshipBlocksRatio(benchmark::State& state) {
   state.counters["python_over_cpp"] = python_s / cpp_s;
 }
 BENCHMARK(BM_FlagshipBlocksRatio)->Unit(benchmark::kMillisecond)->Iterations(20);
+
+void BM_LogToNumpy(benchmark::State& state) {
+  constexpr double kSeconds = 100.0;  // 10^5 samples at 1 kHz
+  py::tuple made = py::module_::import("__main__").attr("make_log_source")();
+  py::object simulator = made[0];
+  py::object logger = made[1];
+  py::object context = made[2];
+  const bool take = state.range(0) == 1;
+  double t = 0;
+  for (auto _ : state) {
+    logger.attr("ClearLog")(context);
+    t += kSeconds;
+    simulator.attr("AdvanceTo")(t);
+    const auto start = std::chrono::steady_clock::now();
+    py::object arrays =
+        take ? logger.attr("TakeLog")(context) : logger.attr("GetLog")(context).attr("data")();
+    state.SetIterationTime(Seconds(start));
+  }
+  state.SetLabel(take ? "take" : "copy");
+}
+BENCHMARK(BM_LogToNumpy)
+    ->Arg(0)
+    ->Arg(1)
+    ->UseManualTime()
+    ->Iterations(300)
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -90,3 +90,27 @@ def test_sine_and_trajectory_ports():
     traj = dac.TrajectorySource([0.0, 1.0], np.array([[0.0, 2.0]]),
                                 dac.TrajectoryInterpolation.kPiecewiseLinear)
     assert traj.value(0.25)[0] == pytest.approx(0.5)
+
+
+def test_take_log_hands_the_samples_over_without_a_copy():
+    import gc
+
+    b = dac.DiagramBuilder()
+    sine = b.AddNamedSystem("sine", dac.Sine(1.0, 6.0, 0.0, 1))
+    logger = b.AddNamedSystem("logger", dac.VectorLogger(1, 0.01))
+    b.Connect(sine.get_value_output_port(), logger.get_input_port())
+    simulator = dac.Simulator(b.Build("take"))
+    simulator.AdvanceTo(1.0)
+    context = logger.GetMyContextFromRoot(simulator.get_context())
+    copied = logger.GetLog(context).data()
+    times, data = logger.TakeLog(context)
+    assert data.shape == (1, 101) and times.shape == (101,) and data.flags.f_contiguous
+    assert not data.flags.owndata and not times.flags.owndata  # the moved C++ buffers
+    np.testing.assert_array_equal(data, copied)
+    np.testing.assert_allclose(data[0], np.sin(6.0 * times), rtol=0, atol=1e-15)
+    assert logger.GetLog(context).num_samples() == 0
+    simulator.AdvanceTo(1.05)  # logging goes on into the emptied log; the arrays keep theirs
+    assert logger.GetLog(context).num_samples() == 5 and data.shape == (1, 101)
+    del simulator, context, logger, sine, b
+    gc.collect()
+    np.testing.assert_array_equal(data, copied)  # they own their samples

@@ -64,6 +64,28 @@ TEST(VectorLogger, PeriodicLoggerAt1kHzRecordsEverySampleWithItsExactTime) {
   EXPECT_EQ(logger->GetLog(simulator.get_context()).num_samples(), 1003);
 }
 
+TEST(VectorLogger, TakeLogMovesTheBuffersOutAndLoggingGoesOn) {
+  DiagramBuilder builder;
+  auto* sine = builder.AddSystem<Sine>(1.0, 6.0, 0.0, 1);
+  auto* logger = builder.AddSystem<VectorLogger>(1, 0.01);
+  builder.Connect(sine->get_value_output_port(), logger->get_input_port());
+  auto diagram = builder.Build();
+  Simulator simulator(*diagram);
+  simulator.AdvanceTo(1.0);
+  const double* buffer = logger->GetLog(simulator.get_context()).data().data();
+  const VectorLogger::Log taken = logger->TakeLog(simulator.get_context());
+  ASSERT_EQ(taken.num_samples(), 101);
+  EXPECT_EQ(taken.data().data(), buffer);  // the same buffer: moved, not copied
+  EXPECT_EQ(taken.data()(0, 100), std::sin(6.0));
+  EXPECT_EQ(taken.size(), 1);
+  EXPECT_EQ(logger->GetLog(simulator.get_context()).num_samples(), 0);
+  simulator.AdvanceTo(1.05);
+  const VectorLogger::Log& next = logger->GetLog(simulator.get_context());
+  ASSERT_EQ(next.num_samples(), 5);  // 1.01 ... 1.05
+  EXPECT_EQ(next.size(), 1);
+  EXPECT_EQ(next.sample_times()[0], 101 * 0.01);
+}
+
 TEST(VectorLogger, PerStepLoggerRecordsTheInitialStateAndEveryStep) {
   DiagramBuilder builder;
   auto* source = builder.AddSystem<ConstantVectorSource>(Eigen::VectorXd::Constant(1, 2.0));
