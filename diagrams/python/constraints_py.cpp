@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <string>
 
+#include "dac/diagrams/surface_compensation.h"
 #include "dac/systems/constraints/clearance_sensor.h"
 #include "dac/systems/constraints/implicit_field.h"
 #include "dac/systems/constraints/marker_template_source.h"
@@ -140,6 +141,38 @@ void BindMovingSurface(py::module_& m) {
             return s.get_cloud_output_port().port();
           },
           ref);
+
+  m.def(
+      "compensation_enabled",
+      [](py::handle compensation, double latency) {
+        return OptionsFromDict<diagrams::CompensationConfig>(compensation, "compensation")
+            .Enabled(latency);
+      },
+      py::arg("compensation"), py::arg("latency"),
+      "Whether a compensation section compensates a sensor of that latency (model on, or auto "
+      "with latency > 0).");
+  m.def(
+      "add_compensated_field",
+      [](systems::DiagramBuilder& builder, const OutputPort& measured, const PointCloud& body,
+         const py::array_t<double, py::array::c_style | py::array::forcecast>& reference,
+         py::handle field, py::handle compensation, const Eigen::Vector3d& inside,
+         const Eigen::Vector3d& outward, double min_threshold,
+         const std::string& prefix) -> const OutputPort& {
+        const diagrams::CompensatedField added = diagrams::AddCompensatedField(
+            &builder, systems::OutputPortOf<PointCloud>(measured), body,
+            Columns(reference, "add_compensated_field: reference"),
+            OptionsFromDict<ImplicitFieldOptions>(field, "field"),
+            OptionsFromDict<diagrams::CompensationConfig>(compensation, "compensation"), inside,
+            outward, min_threshold, prefix);
+        return added.field->get_field_output_port().port();
+      },
+      py::arg("builder"), py::arg("measured"), py::arg("body"), py::arg("reference"),
+      py::arg("field"), py::arg("compensation"), py::arg("inside"), py::arg("outward"),
+      py::arg("min_threshold"), py::arg("prefix") = "", py::return_value_policy::reference,
+      py::keep_alive<0, 1>(),
+      "measured (a tracked rigid body's reference points) → predictor → field (the body's "
+      "points, predicted to now), with the margin on its threshold: adds 'predictor', 'margin' "
+      "and 'field' and returns the field's output. field, compensation: those sections.");
 }
 
 }  // namespace

@@ -196,8 +196,15 @@ void BindFramework(py::module_& m) {
           [](const InputPort& port, Context* context, py::handle value) {
             const std::string what = "FixValue: " + port.description();
             if (port.get_data_type() == PortDataType::kVector) {
-              port.FixValue(context,
-                            CheckedVector(value.cast<Eigen::VectorXd>(), port.size(), what));
+              Eigen::VectorXd vector;
+              try {
+                vector = value.cast<Eigen::VectorXd>();
+              } catch (const py::cast_error&) {
+                throw py::type_error(what + ": expected a vector of size " +
+                                     std::to_string(port.size()) + ", got a " +
+                                     std::string(py::str(py::type::of(value).attr("__name__"))));
+              }
+              port.FixValue(context, CheckedVector(vector, port.size(), what));
             } else {
               port.FixValue(context, *AbstractFromPython(value, port.model_value(), what));
             }

@@ -8,9 +8,7 @@ bit (tests/diagrams/python/test_flagship_blocks_py.py).
     PYTHONPATH=build/release/python /usr/bin/python3 examples/python/flagship_blocks.py \\
         --duration 2 --out out/python
 
-Edit a block here (a gain, another field, a block of your own) and run it again; the sensor's
-latency compensation (compensation.model on, or auto with sensor.latency > 0) is not assembled
-here: use dac.run_experiment for it.
+Edit a block here (a gain, another field, a block of your own) and run it again.
 """
 
 import argparse
@@ -37,11 +35,12 @@ def build_flagship(config):
     """The LWR phantom diagram from `config` (a full lwr_phantom config dict); returns the diagram
     and the facts the run needs: the robot's joint count and the true surface's normal."""
     arm, plant = config["arm"], config["plant"]
-    if config["predicted"] is False and (
-            config["compensation"]["model"] == "on" or
-            (config["compensation"]["model"] == "auto" and config["sensor"]["latency"] > 0)):
-        raise ValueError("flagship_blocks: 'compensation' (the sensor's latency compensated) is "
-                         "not assembled here; set 'compensation.model: off' or sensor.latency 0")
+    compensated = not config["predicted"] and dac.compensation_enabled(
+        config["compensation"], config["sensor"]["latency"])
+    if compensated and config["sensor"]["point_dropout"] > 0:
+        raise ValueError("flagship_blocks: 'compensation.model' needs the sensor's points to "
+                         "correspond to the template's ('sensor.point_dropout' = 0); set "
+                         "'compensation.model: off'")
     model = dac.load_arm(arm)  # the controller's model
     n = model.num_joints()
     b = dac.DiagramBuilder()
@@ -64,28 +63,36 @@ def build_flagship(config):
     b.Connect(true_surface.get_cloud_output_port(), true_field.get_cloud_input_port())
 
     # What the controller sees: the phantom's points (predicted, eq. 15), or its markers through
-    # the template and the 40 Hz tracker (unpredicted, eq. 17).
+    # the template and the 40 Hz tracker (unpredicted, eq. 17), the tracker's latency
+    # compensated when on (the surface predicted to now, with a margin on the threshold).
     if config["predicted"]:
         cloud = phantom.get_cloud_output_port()
     else:
+        rest = dac.PointCloud(phantom.rest_positions())
         surface = b.AddNamedSystem("surface", dac.MarkerTemplateSource(
-            dac.PointCloud(phantom.rest_positions()), phantom.marker_rest_positions(),
-            config["markers"]))
+            rest, phantom.marker_rest_positions(), config["markers"]))
         b.Connect(phantom.get_markers_output_port(), surface.get_markers_input_port())
         sensor = b.AddNamedSystem("sensor", dac.SampledCloudSensor(config["sensor"]))
         b.Connect(surface.get_cloud_output_port(), sensor.get_cloud_input_port())
         cloud = sensor.get_cloud_output_port()
-    field = b.AddNamedSystem("field", dac.MetaballField(config["field"]))
-    b.Connect(cloud, field.get_cloud_input_port())
+    if compensated:  # the sensor's points are the template's, moved: its own reference
+        field_output = dac.add_compensated_field(
+            b, cloud, rest, rest.positions(), config["field"], config["compensation"],
+            phantom.RestPoint(0.0, 0.0), phantom.normal(), config["controller"]["f_disengage"])
+    else:
+        field = b.AddNamedSystem("field", dac.MetaballField(config["field"]))
+        b.Connect(cloud, field.get_cloud_input_port())
+        field_output = field.get_field_output_port()
 
     # The hands-on controller (eq. 20 / 21), its torque held for the controller period.
+    feed_forward = config["predicted"] or (compensated and config["compensation"]["feed_forward"])
     controller = b.AddNamedSystem(
         "controller", dac.HandsOnController(n, config["controller"],
-                                            use_feed_forward=config["predicted"]))
+                                            use_feed_forward=feed_forward))
     b.Connect(dac.add_controller_dynamics(b, plant, model, robot),
               controller.get_dynamics_input_port())
     b.Connect(robot.get_robot_state_output_port(), controller.get_robot_state_input_port())
-    b.Connect(field.get_field_output_port(), controller.get_field_input_port())
+    b.Connect(field_output, controller.get_field_input_port())
     torque = dac.add_plant_torque_path(b, plant, controller.get_torque_output_port(),
                                        config["controller_period"], robot)
 
@@ -115,7 +122,7 @@ def build_flagship(config):
     b.ExportOutput(controller.get_last_switch_output_port(), "last_switch")
     b.ExportOutput(torque, "torque")
     b.ExportOutput(true_field.get_field_output_port(), "true_field")
-    b.ExportOutput(field.get_field_output_port(), "field")
+    b.ExportOutput(field_output, "field")
     b.ExportOutput(robot.get_robot_state_output_port(), "robot_state")
     diagram = b.Build("lwr_phantom_predicted" if config["predicted"] else "lwr_phantom")
     return diagram, n, phantom.normal()
@@ -151,10 +158,13 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=2.0, help="simulated seconds")
     parser.add_argument("--kp", type=float, default=None, help="Kp of the IF task (eq. 15/17)")
+    parser.add_argument("--latency", type=float, default=0.0,
+                        help="tracker latency (s); > 0: compensated")
     parser.add_argument("--out", default="out/python", help="output folder")
     args = parser.parse_args()
 
-    config = scenario_config({"run": {"duration": args.duration}})
+    config = scenario_config({"run": {"duration": args.duration},
+                              "sensor": {"latency": args.latency}})
     if args.kp is not None:
         config["controller"]["implicit_function"]["kp"] = args.kp
     columns, log, switches = run_flagship(config)

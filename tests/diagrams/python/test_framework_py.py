@@ -184,3 +184,17 @@ def test_no_leak_over_ten_thousand_builds():
     grown = rss_kib() - before
     assert sum(1 for r in alive if r() is not None) == 0
     assert grown < 4096, f"RSS grew by {grown} KiB over 10^4 builds"
+
+
+def test_fix_value_names_the_port_for_a_wrong_vector():
+    integ = dac.Integrator(2)
+    integ.set_name("integ")
+    context = integ.CreateDefaultContext()
+    with pytest.raises(TypeError, match="FixValue: input 'u' of 'integ': expected a vector of "
+                                        "size 2, got a str"):
+        integ.get_input_port().FixValue(context, "fast")
+    with pytest.raises(ValueError, match="FixValue: input 'u' of 'integ': expected a vector of "
+                                         "size 2, got size 3"):
+        integ.get_input_port().FixValue(context, np.zeros(3))
+    integ.get_input_port().FixValue(context, [1.0, 2.0])
+    np.testing.assert_array_equal(integ.get_input_port().Eval(context), [1.0, 2.0])

@@ -44,6 +44,7 @@ def flagship_blocks():
 @pytest.mark.parametrize("overrides", [
     {"run": {"duration": 5.0}},  # engages near 4 s
     {"run": {"duration": 5.0}, "predicted": True},
+    {"run": {"duration": 5.0}, "sensor": {"latency": 0.02}},  # compensated (eq. 15 on it)
     {"run": {"duration": 0.5}, "plant": {"mass_percent": 5, "coulomb_friction": [0.1] * 7,
                                          "torque_noise_sigma": [0.05] * 7, "seed": 2}},
 ])
@@ -59,7 +60,7 @@ def test_flagship_blocks_logs_the_cpp_builders_run_bit_for_bit(overrides):
         assert [s[1] for s in switches] == [True]  # the hand brought the tool onto the surface
 
 
-def test_flagship_blocks_outlives_its_builder_and_refuses_compensation():
+def test_flagship_blocks_outlives_its_builder_and_names_its_errors():
     fb = flagship_blocks()
     diagram, n, normal = fb.build_flagship(fb.scenario_config())
     import gc
@@ -70,8 +71,11 @@ def test_flagship_blocks_outlives_its_builder_and_refuses_compensation():
             "torque_hold", "hand"} <= names
     context = diagram.CreateDefaultContext()
     assert diagram.GetOutputPort("engaged").Eval(context)[0] == 0.0
-    with pytest.raises(ValueError, match="'compensation'"):
-        fb.build_flagship(fb.scenario_config({"sensor": {"latency": 0.02}}))
+    with pytest.raises(ValueError, match="'sensor.point_dropout' = 0"):
+        fb.build_flagship(fb.scenario_config({"sensor": {"latency": 0.02, "point_dropout": 0.1}}))
+    with pytest.raises(ValueError, match="compensation: 'margin_gain': must be >= 0"):
+        fb.build_flagship(fb.scenario_config({"sensor": {"latency": 0.02},
+                                              "compensation": {"margin_gain": -1}}))
 
 
 def test_flagship_blocks_script(tmp_path):
