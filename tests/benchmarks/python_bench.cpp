@@ -21,8 +21,10 @@
 // (examples/python/flagship_blocks.py: the blocks added, connected and wrapped with the run's
 // recorder from Python, then simulated with dac.Simulator), 5 s of it, against the C++ builder's
 // build and run (BuildLwrPhantom through MakeExperimentRun, SimulateExperiment), in turn; both
-// times include building the diagram and freeing it (in Python, the collector's pass that frees
-// the diagram's Python objects). python_over_cpp is the ratio of their wall times.
+// times include building the diagram and freeing it: in Python, the young generations'
+// collection (gc.collect(1)) that frees the run's Python objects each iteration, and one full
+// collection after the last (a full one each time would also traverse every other object of the
+// interpreter, ≈ 2 ms unrelated to the run). python_over_cpp is the ratio of their wall times.
 #include <benchmark/benchmark.h>
 #include <pybind11/embed.h>
 
@@ -186,9 +188,13 @@ void BM_FlagshipBlocksRatio(benchmark::State& state) {
     {
       py::object py_result = blocks.attr("run_flagship")(blocks.attr("scenario_config")(overrides));
     }
-    collect();  // the diagram freed (its Python objects' cycles need the collector)
+    collect(1);  // the diagram freed (its Python objects' cycles need the collector)
     python_s += Seconds(start);
   }
+  // Whatever a young collection left (objects promoted meanwhile) freed too, once.
+  const auto start = std::chrono::steady_clock::now();
+  collect();
+  python_s += Seconds(start);
   state.counters["cpp_s"] = cpp_s / static_cast<double>(state.iterations());
   state.counters["python_s"] = python_s / static_cast<double>(state.iterations());
   state.counters["python_over_cpp"] = python_s / cpp_s;
