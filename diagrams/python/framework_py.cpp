@@ -133,6 +133,13 @@ py::object AbstractToPython(const AbstractValue& value, const std::string& what)
   throw py::type_error(what + " holds a " + value.type_name() + ", which has no Python conversion");
 }
 
+std::unique_ptr<AbstractValue> RegisteredAbstractFromPython(py::handle object) {
+  for (const auto& [type, conversion] : Converters()) {
+    if (auto value = conversion.from_python(object)) return value;
+  }
+  return nullptr;
+}
+
 std::unique_ptr<AbstractValue> AbstractFromPython(py::handle object, const AbstractValue& model,
                                                   const std::string& what) {
   if (model.is_a<PyValue>()) {

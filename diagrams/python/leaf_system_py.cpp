@@ -93,6 +93,7 @@ class PyLeafSystem : public LeafSystem {
   using LeafSystem::EvalVectorInput;
   using LeafSystem::Publish;
   using LeafSystem::UnrestrictedUpdate;
+  using System::AddInputPort;
 
   template <class Calc>
   const systems::OutputPort& DeclareVectorOutput(std::string name, int size, Calc calc,
@@ -410,13 +411,19 @@ void BindLeafSystem(py::module_& m) {
           "DeclareAbstractInputPort",
           [](LeafSystem& self, std::string name,
              py::handle model_value) -> const systems::InputPort& {
-            return Writable(self, "DeclareAbstractInputPort")
-                .DeclareAbstractInputPort<PyValue>(std::move(name), Model(model_value))
+            PyLeafSystem& system = Writable(self, "DeclareAbstractInputPort");
+            if (auto typed = RegisteredAbstractFromPython(model_value)) {  // a C++ block's type
+              return system.AddInputPort(std::move(name), systems::PortDataType::kAbstract, -1,
+                                         std::move(typed));
+            }
+            return system.DeclareAbstractInputPort<PyValue>(std::move(name), Model(model_value))
                 .port();
           },
           py::arg("name"), py::arg("model_value"), py::return_value_policy::reference_internal,
-          "An input carrying Python objects of model_value's type (connect a Python block's "
-          "abstract output of that type, or FixValue an object).")
+          "An input carrying objects of model_value's type: a bound C++ type (dac.ImplicitField, "
+          "dac.PointCloud: connect a C++ block's output of it; EvalAbstractInput returns a copy) "
+          "or any Python type (connect a Python block's abstract output of that type); or "
+          "FixValue an object.")
       .def(
           "DeclareAbstractOutputPort",
           [](py::object self, std::string name, py::handle model_value, py::function calc,

@@ -138,6 +138,8 @@ using AbstractConverter = py::object (*)(const systems::AbstractValue&);
 using AbstractMaker = std::unique_ptr<systems::AbstractValue> (*)(py::handle object);
 void RegisterAbstractConverter(const std::type_info& type, AbstractConverter converter,
                                AbstractMaker maker);
+/// `object` as a value of the registered C++ type it is an instance of (a copy), or nullptr.
+std::unique_ptr<systems::AbstractValue> RegisteredAbstractFromPython(py::handle object);
 /// A bound C++ type T (py::class_<T> exists) as an abstract value: returned as a copy, and made
 /// from a T (a copy) to fix an input of that type.
 template <class T>

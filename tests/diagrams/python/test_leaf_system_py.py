@@ -402,3 +402,42 @@ def test_a_witness_publishes_and_bad_witnesses_are_named():
     with pytest.raises(dac.SimulationError, match="witness 'w' of 'bad_witness' returned a str, "
                                                   "not a float"):
         dac.Simulator(block).AdvanceTo(0.1)
+
+
+class FieldProbe(dac.LeafSystem):
+    """A C++ block's abstract output in a Python block: f at a point of the field it reads."""
+
+    def __init__(self, point):
+        super().__init__()
+        self.point = np.asarray(point, dtype=float)
+        self.DeclareAbstractInputPort("field", dac.ImplicitField(
+            dac.PointCloud(np.zeros((1, 3))), dac.ImplicitFieldOptions(0.02, 0.01)))
+        self.DeclareVectorOutputPort("f", 1, self.calc)
+
+    def calc(self, context, out):
+        out[0] = self.EvalAbstractInput(context, 0).Value(self.point)
+
+
+def test_a_python_block_reads_a_cpp_blocks_abstract_output():
+    points = np.array([[0.0, 0.0, 0.0], [0.01, 0.0, 0.0], [0.0, 0.012, 0.003]])
+    options = dac.ImplicitFieldOptions(0.02, 0.01)
+    b = dac.DiagramBuilder()
+    source = b.AddNamedSystem("surface", dac.PointCloudSource(dac.PointCloud(points)))
+    field = b.AddNamedSystem("field", dac.MetaballField(options))
+    probe = b.AddNamedSystem("probe", FieldProbe([0.002, 0.001, 0.004]))
+    b.Connect(source.get_cloud_output_port(), field.get_cloud_input_port())
+    b.Connect(field.get_field_output_port(), probe.get_input_port())
+    diagram = b.Build("probe")
+    f = probe.get_output_port().Eval(probe.GetMyContextFromRoot(diagram.CreateDefaultContext()))
+    expected = dac.ImplicitField(dac.PointCloud(points), options).Value(
+        np.array([0.002, 0.001, 0.004]))
+    assert f[0] == expected and np.isfinite(f[0])
+    b = dac.DiagramBuilder()
+    source = b.AddNamedSystem("surface", dac.PointCloudSource(dac.PointCloud(points)))
+    probe = b.AddNamedSystem("probe", FieldProbe([0.0, 0.0, 0.0]))
+    with pytest.raises(RuntimeError, match="output 'cloud' of 'surface'.*input 'field' of 'probe'"
+                                           "|input 'field' of 'probe'.*output 'cloud' of 'surface'"):
+        b.Connect(source.get_cloud_output_port(), probe.get_input_port())
+    with pytest.raises(TypeError, match="FixValue: input 'field' of 'probe': expected a "
+                                        ".*ImplicitField, got a PointCloud"):
+        probe.get_input_port().FixValue(probe.CreateDefaultContext(), dac.PointCloud(points))
