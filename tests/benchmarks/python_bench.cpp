@@ -11,6 +11,20 @@
 // BM_FlagshipRatio: the flagship (the LWR phantom scenario, 5 s of it) run from Python
 // (dac.run_experiment with a dict config) against the same run called from C++
 // (SimulateExperiment), in turn; the counter python_over_cpp is the ratio of their wall times.
+//
+// BM_LogToNumpy: a VectorLogger's 10^5 samples of 7 entries (5.6 MB) to numpy: a copy
+// (GetLog(context).data(), /0) against the samples moved out (TakeLog, /1); the log is refilled
+// (untimed) before each. Only the conversion is timed; the refill after a take logs into a fresh
+// buffer (its CPU time shows the allocations the taken capacity costs the next run).
+//
+// BM_FlagshipBlocksRatio: the flagship assembled block by block in Python
+// (examples/python/flagship_blocks.py: the blocks added, connected and wrapped with the run's
+// recorder from Python, then simulated with dac.Simulator), 5 s of it, against the C++ builder's
+// build and run (BuildLwrPhantom through MakeExperimentRun, SimulateExperiment), in turn; both
+// times include building the diagram and freeing it: in Python, the young generations'
+// collection (gc.collect(1)) that frees the run's Python objects each iteration, and one full
+// collection after the last (a full one each time would also traverse every other object of the
+// interpreter, ≈ 2 ms unrelated to the run). python_over_cpp is the ratio of their wall times.
 #include <benchmark/benchmark.h>
 #include <pybind11/embed.h>
 
@@ -30,6 +44,7 @@ constexpr int kTicksPerIteration = 1000;
 const char* kSetup = R"(
 import sys
 sys.path.insert(0, PACKAGE_DIR)
+sys.path.insert(0, EXAMPLES_DIR)
 import numpy as np
 import dac
 
@@ -59,6 +74,16 @@ def make(python_block):
     simulator = dac.Simulator(b.Build(), None, config)
     simulator.Initialize()
     return simulator
+
+def make_log_source():
+    b = dac.DiagramBuilder()
+    src = b.AddSystem(dac.ConstantVectorSource(np.arange(7.0)))
+    logger = b.AddSystem(dac.VectorLogger(7, 1e-3))
+    b.Connect(src.get_output_port(), logger.get_input_port())
+    config = dac.SimulatorConfig()
+    config.progress_bar = False
+    simulator = dac.Simulator(b.Build(), None, config)
+    return simulator, logger, logger.GetMyContextFromRoot(simulator.get_context())
 )";
 
 py::object MakeSimulator(bool python_block) {
@@ -137,12 +162,78 @@ void BM_FlagshipRatio(benchmark::State& state) {
 }
 BENCHMARK(BM_FlagshipRatio)->Unit(benchmark::kMillisecond)->Iterations(10);
 
+void BM_FlagshipBlocksRatio(benchmark::State& state) {
+  namespace xp = dac::experiments;
+  constexpr double kDuration = 5.0;
+  py::module_ blocks = py::module_::import("flagship_blocks");
+  py::object collect = py::module_::import("gc").attr("collect");
+  py::dict run;
+  run["duration"] = kDuration;
+  py::dict overrides;
+  overrides["run"] = run;
+  double cpp_s = 0;
+  double python_s = 0;
+  for (auto _ : state) {
+    auto start = std::chrono::steady_clock::now();
+    {
+      xp::LwrPhantomExampleConfig cpp_config = xp::LwrPhantomExampleConfig::Default();
+      cpp_config.run.duration = kDuration;
+      xp::SimulateOptions options;
+      options.snapshots = false;
+      auto result = xp::SimulateExperiment(xp::MakeExperimentRun(cpp_config), options);
+      benchmark::DoNotOptimize(result.summary);
+    }  // the diagram freed
+    cpp_s += Seconds(start);
+    start = std::chrono::steady_clock::now();
+    {
+      py::object py_result = blocks.attr("run_flagship")(blocks.attr("scenario_config")(overrides));
+    }
+    collect(1);  // the diagram freed (its Python objects' cycles need the collector)
+    python_s += Seconds(start);
+  }
+  // Whatever a young collection left (objects promoted meanwhile) freed too, once.
+  const auto start = std::chrono::steady_clock::now();
+  collect();
+  python_s += Seconds(start);
+  state.counters["cpp_s"] = cpp_s / static_cast<double>(state.iterations());
+  state.counters["python_s"] = python_s / static_cast<double>(state.iterations());
+  state.counters["python_over_cpp"] = python_s / cpp_s;
+}
+BENCHMARK(BM_FlagshipBlocksRatio)->Unit(benchmark::kMillisecond)->Iterations(20);
+
+void BM_LogToNumpy(benchmark::State& state) {
+  constexpr double kSeconds = 100.0;  // 10^5 samples at 1 kHz
+  py::tuple made = py::module_::import("__main__").attr("make_log_source")();
+  py::object simulator = made[0];
+  py::object logger = made[1];
+  py::object context = made[2];
+  const bool take = state.range(0) == 1;
+  double t = 0;
+  for (auto _ : state) {
+    logger.attr("ClearLog")(context);
+    t += kSeconds;
+    simulator.attr("AdvanceTo")(t);
+    const auto start = std::chrono::steady_clock::now();
+    py::object arrays =
+        take ? logger.attr("TakeLog")(context) : logger.attr("GetLog")(context).attr("data")();
+    state.SetIterationTime(Seconds(start));
+  }
+  state.SetLabel(take ? "take" : "copy");
+}
+BENCHMARK(BM_LogToNumpy)
+    ->Arg(0)
+    ->Arg(1)
+    ->UseManualTime()
+    ->Iterations(300)
+    ->Unit(benchmark::kMicrosecond);
+
 }  // namespace
 
 int main(int argc, char** argv) {
   py::scoped_interpreter interpreter;
   py::module_ main = py::module_::import("__main__");
   main.attr("PACKAGE_DIR") = DAC_PYTHON_PACKAGE_DIR;
+  main.attr("EXAMPLES_DIR") = DAC_PYTHON_EXAMPLES_DIR;
   py::exec(kSetup);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
