@@ -5,11 +5,14 @@
 /// their VisitFields declare, as a --config file's section: internal/options.h). Points are rows in
 /// Python (an N×3 array), columns in C++ (3×N).
 
+#include <algorithm>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "dac/diagrams/surface_compensation.h"
 #include "dac/systems/constraints/clearance_sensor.h"
+#include "dac/systems/constraints/field_grid.h"
 #include "dac/systems/constraints/implicit_field.h"
 #include "dac/systems/constraints/marker_template_source.h"
 #include "dac/systems/constraints/metaball_field.h"
@@ -279,7 +282,20 @@ void BindConstraints(py::module_& m) {
       .def(
           "Value",
           [](const ImplicitField& field, const Eigen::Vector3d& x) { return field.Value(x); },
-          py::arg("x"));
+          py::arg("x"))
+      .def(
+          "ValuesOnGrid",
+          [](const ImplicitField& field, const std::vector<double>& xs,
+             const std::vector<double>& ys, const std::vector<double>& zs) {
+            std::vector<double> f = SampleFieldOnGrid(field, xs, ys, zs);
+            py::array_t<double> out({zs.size(), ys.size(), xs.size()});
+            std::copy(f.begin(), f.end(), out.mutable_data());
+            return out;
+          },
+          py::arg("xs"), py::arg("ys"), py::arg("zs"),
+          "f at every node (xs[i], ys[j], zs[k]) of a rectilinear grid, as an array indexed "
+          "[k, j, i] (for matplotlib's contour of a slice): SampleFieldOnGrid, the point-by-point "
+          "sum, equal to Value at each node to rounding; eq. (2).");
   RegisterAbstractType<ImplicitField>();
 
   const auto ref = py::return_value_policy::reference_internal;

@@ -54,6 +54,24 @@ def test_threshold_out_of_reach_forbidden_at_the_points(seed):
     assert np.all(f <= 0)  # within r_min of a point: the forbidden region
 
 
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_values_on_a_grid_are_the_fields_values_at_its_nodes(seed):
+    points = random_cloud(seed)
+    field = dac.ImplicitField(dac.PointCloud(points), OPTIONS)
+    rng = np.random.default_rng(seed)
+    lo, hi = points.min(axis=0) - 0.01, points.max(axis=0) + 0.01
+    xs, ys, zs = (np.sort(rng.uniform(lo[a], hi[a], size=int(rng.integers(1, 7)))) for a in range(3))
+    f = field.ValuesOnGrid(xs, ys, zs)
+    assert f.shape == (len(zs), len(ys), len(xs))
+    for k, z in enumerate(zs):
+        for j, y in enumerate(ys):
+            for i, x in enumerate(xs):
+                assert abs(f[k, j, i] - field.Value(np.array([x, y, z]))) <= 1e-12 * field.threshold()
+    with pytest.raises(ValueError, match=r"ys decreases at \[1\]"):
+        field.ValuesOnGrid(xs, [1.0, 0.0], zs)
+
+
 @settings(max_examples=40, deadline=None)
 @given(points=st.lists(st.tuples(finite, finite, finite), min_size=1, max_size=50))
 def test_xyz_file_round_trip(points, tmp_path_factory):
