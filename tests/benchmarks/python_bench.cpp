@@ -133,8 +133,23 @@ double Seconds(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-void BM_FlagshipRatio(benchmark::State& state) {
+/// The baseline of both flagship ratios: `duration` s of the flagship built and simulated in
+/// C++ (no snapshots), its diagram freed; the wall time in s.
+double CppFlagshipSeconds(double duration) {
   namespace xp = dac::experiments;
+  const auto start = std::chrono::steady_clock::now();
+  {
+    xp::LwrPhantomExampleConfig config = xp::LwrPhantomExampleConfig::Default();
+    config.run.duration = duration;
+    xp::SimulateOptions options;
+    options.snapshots = false;
+    auto result = xp::SimulateExperiment(xp::MakeExperimentRun(config), options);
+    benchmark::DoNotOptimize(result.summary);
+  }
+  return Seconds(start);
+}
+
+void BM_FlagshipRatio(benchmark::State& state) {
   constexpr double kDuration = 5.0;
   py::module_ dac_module = py::module_::import("dac");
   py::dict config;
@@ -144,15 +159,8 @@ void BM_FlagshipRatio(benchmark::State& state) {
   double cpp_s = 0;
   double python_s = 0;
   for (auto _ : state) {
-    auto start = std::chrono::steady_clock::now();
-    xp::LwrPhantomExampleConfig cpp_config = xp::LwrPhantomExampleConfig::Default();
-    cpp_config.run.duration = kDuration;
-    xp::SimulateOptions options;
-    options.snapshots = false;
-    auto result = xp::SimulateExperiment(xp::MakeExperimentRun(cpp_config), options);
-    benchmark::DoNotOptimize(result.summary);
-    cpp_s += Seconds(start);
-    start = std::chrono::steady_clock::now();
+    cpp_s += CppFlagshipSeconds(kDuration);
+    const auto start = std::chrono::steady_clock::now();
     py::object py_result = dac_module.attr("run_experiment")("lwr_phantom", config);
     python_s += Seconds(start);
   }
@@ -163,7 +171,6 @@ void BM_FlagshipRatio(benchmark::State& state) {
 BENCHMARK(BM_FlagshipRatio)->Unit(benchmark::kMillisecond)->Iterations(10);
 
 void BM_FlagshipBlocksRatio(benchmark::State& state) {
-  namespace xp = dac::experiments;
   constexpr double kDuration = 5.0;
   py::module_ blocks = py::module_::import("flagship_blocks");
   py::object collect = py::module_::import("gc").attr("collect");
@@ -174,17 +181,8 @@ void BM_FlagshipBlocksRatio(benchmark::State& state) {
   double cpp_s = 0;
   double python_s = 0;
   for (auto _ : state) {
-    auto start = std::chrono::steady_clock::now();
-    {
-      xp::LwrPhantomExampleConfig cpp_config = xp::LwrPhantomExampleConfig::Default();
-      cpp_config.run.duration = kDuration;
-      xp::SimulateOptions options;
-      options.snapshots = false;
-      auto result = xp::SimulateExperiment(xp::MakeExperimentRun(cpp_config), options);
-      benchmark::DoNotOptimize(result.summary);
-    }  // the diagram freed
-    cpp_s += Seconds(start);
-    start = std::chrono::steady_clock::now();
+    cpp_s += CppFlagshipSeconds(kDuration);
+    const auto start = std::chrono::steady_clock::now();
     {
       py::object py_result = blocks.attr("run_flagship")(blocks.attr("scenario_config")(overrides));
     }
