@@ -1,6 +1,8 @@
 #pragma once
 /// ViewerFeed — the thread, outside the real-time loop, that turns what a Visualizer block
-/// publishes into the viewer's JSON messages and hands them to its sinks.
+/// publishes into the viewer's messages and hands them to its sinks: as JSON text, or as numbers
+/// to a sink that takes them (ViewerSink::PublishFrame/Cloud/Surface; the text is then written
+/// only for the sinks that want it).
 ///
 /// It drains the VisualizerChannel (every poll_period, or at once on Flush/Stop), computes the
 /// link poses from q with the RobotModel (its own workspace), sends the cloud when it changed —
