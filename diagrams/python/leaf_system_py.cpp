@@ -182,6 +182,23 @@ systems::UnrestrictedUpdateCallback Unrestricted(Callback callback, const LeafSy
   };
 }
 
+/// A discrete update callback calling `callback(context, discrete_values)` with the GIL.
+systems::DiscreteUpdateCallback DiscreteUpdate(Callback callback) {
+  return [callback](const Context& context, DiscreteValues* values) {
+    py::gil_scoped_acquire gil;
+    callback(py::cast(context, py::return_value_policy::reference),
+             py::cast(values, py::return_value_policy::reference));
+  };
+}
+
+/// A publish callback calling `callback(context)` with the GIL.
+systems::PublishCallback Publish(Callback callback) {
+  return [callback](const Context& context) {
+    py::gil_scoped_acquire gil;
+    callback(py::cast(context, py::return_value_policy::reference));
+  };
+}
+
 void BindState(py::module_& m) {
   py::class_<StateView>(m, "State",
                         "The next state an unrestricted update writes (valid during the call "
@@ -326,12 +343,7 @@ void BindLeafSystem(py::module_& m) {
             PyLeafSystem& system =
                 Writable(self.cast<LeafSystem&>(), "DeclarePeriodicDiscreteUpdateEvent");
             Callback callback(self, std::move(update));
-            system.DeclarePeriodicDiscreteUpdateEvent(
-                period, offset, [callback](const Context& context, DiscreteValues* values) {
-                  py::gil_scoped_acquire gil;
-                  callback(py::cast(context, py::return_value_policy::reference),
-                           py::cast(values, py::return_value_policy::reference));
-                });
+            system.DeclarePeriodicDiscreteUpdateEvent(period, offset, DiscreteUpdate(callback));
           },
           py::arg("period"), py::arg("offset"), py::arg("update"),
           "update(context, discrete_values) writes discrete_values.get_mutable_vector(g)[:].")
@@ -341,12 +353,7 @@ void BindLeafSystem(py::module_& m) {
             PyLeafSystem& system =
                 Writable(self.cast<LeafSystem&>(), "DeclarePerStepDiscreteUpdateEvent");
             Callback callback(self, std::move(update));
-            system.DeclarePerStepDiscreteUpdateEvent(
-                [callback](const Context& context, DiscreteValues* values) {
-                  py::gil_scoped_acquire gil;
-                  callback(py::cast(context, py::return_value_policy::reference),
-                           py::cast(values, py::return_value_policy::reference));
-                });
+            system.DeclarePerStepDiscreteUpdateEvent(DiscreteUpdate(callback));
           },
           py::arg("update"))
       .def(
@@ -355,12 +362,7 @@ void BindLeafSystem(py::module_& m) {
             PyLeafSystem& system =
                 Writable(self.cast<LeafSystem&>(), "DeclareInitializationDiscreteUpdateEvent");
             Callback callback(self, std::move(update));
-            system.DeclareInitializationDiscreteUpdateEvent(
-                [callback](const Context& context, DiscreteValues* values) {
-                  py::gil_scoped_acquire gil;
-                  callback(py::cast(context, py::return_value_policy::reference),
-                           py::cast(values, py::return_value_policy::reference));
-                });
+            system.DeclareInitializationDiscreteUpdateEvent(DiscreteUpdate(callback));
           },
           py::arg("update"))
       .def(
@@ -369,10 +371,7 @@ void BindLeafSystem(py::module_& m) {
             PyLeafSystem& system =
                 Writable(self.cast<LeafSystem&>(), "DeclarePeriodicPublishEvent");
             Callback callback(self, std::move(publish));
-            system.DeclarePeriodicPublishEvent(period, offset, [callback](const Context& context) {
-              py::gil_scoped_acquire gil;
-              callback(py::cast(context, py::return_value_policy::reference));
-            });
+            system.DeclarePeriodicPublishEvent(period, offset, Publish(callback));
           },
           py::arg("period"), py::arg("offset"), py::arg("publish"))
       .def(
@@ -380,10 +379,7 @@ void BindLeafSystem(py::module_& m) {
           [](py::object self, py::function publish) {
             PyLeafSystem& system = Writable(self.cast<LeafSystem&>(), "DeclarePerStepPublishEvent");
             Callback callback(self, std::move(publish));
-            system.DeclarePerStepPublishEvent([callback](const Context& context) {
-              py::gil_scoped_acquire gil;
-              callback(py::cast(context, py::return_value_policy::reference));
-            });
+            system.DeclarePerStepPublishEvent(Publish(callback));
           },
           py::arg("publish"))
       .def(
@@ -392,10 +388,7 @@ void BindLeafSystem(py::module_& m) {
             PyLeafSystem& system =
                 Writable(self.cast<LeafSystem&>(), "DeclareInitializationPublishEvent");
             Callback callback(self, std::move(publish));
-            system.DeclareInitializationPublishEvent([callback](const Context& context) {
-              py::gil_scoped_acquire gil;
-              callback(py::cast(context, py::return_value_policy::reference));
-            });
+            system.DeclareInitializationPublishEvent(Publish(callback));
           },
           py::arg("publish"))
       .def(
@@ -496,10 +489,7 @@ void BindLeafSystem(py::module_& m) {
             systems::EventDeclaration event;
             if (!publish.is_none()) {
               Callback callback(self, publish.cast<py::function>());
-              event = PyLeafSystem::Publish([callback](const Context& context) {
-                py::gil_scoped_acquire gil;
-                callback(py::cast(context, py::return_value_policy::reference));
-              });
+              event = PyLeafSystem::Publish(Publish(callback));
             } else {
               event = PyLeafSystem::UnrestrictedUpdate(
                   Unrestricted(Callback(self, unrestricted_update.cast<py::function>()), owner));
