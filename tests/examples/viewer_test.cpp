@@ -141,7 +141,8 @@ void CheckReplay(const std::filesystem::path& page, const json& messages,
   std::filesystem::create_directories(dir);
   const std::string dom = vt::DumpDom("file://" + page.string() + PageQuery(), dir);
   const std::string text = vt::TestReportFromDom(dom);
-  ASSERT_FALSE(text.empty()) << dom.substr(0, 2000);
+  ASSERT_FALSE(text.empty()) << "no report in the DOM:\n"
+                             << vt::WithoutBusNoise(dom).substr(0, 3000);
   const json r = json::parse(text);
   EXPECT_EQ(vt::ElementText(dom, "dac-clearance"), vt::ClearanceText(FrameK(messages, kFrame)))
       << where;

@@ -177,33 +177,55 @@ class Chromium {
   std::filesystem::path log_;
 };
 
+/// The browser's log without its D-Bus complaints (a container has no bus; they come at every
+/// start and would bury what matters).
+inline std::string WithoutBusNoise(const std::string& log) {
+  std::istringstream in(log);
+  std::string line, kept;
+  while (std::getline(in, line)) {
+    if (line.find("dbus/") == std::string::npos) kept += line + "\n";
+  }
+  return kept;
+}
+
 /// Chromium's --dump-dom of `url` after `virtual_time_ms` of virtual time (bounded by
-/// `timeout_s` of wall time); empty if it did not finish.
+/// `timeout_s` of wall time); empty if it did not finish. A browser that exits without having
+/// written a document (it died at start-up: its GPU process, its zygote) is started afresh, up to
+/// `attempts` times in all; a document, whatever it holds, is returned as it is. The result is the
+/// browser's output (its log lines, then the document).
 inline std::string DumpDom(const std::string& url, const std::filesystem::path& work_dir,
-                           int virtual_time_ms = 5000, double timeout_s = 60) {
-  const auto out = work_dir / "dom.html";
-  {
+                           int virtual_time_ms = 5000, double timeout_s = 60, int attempts = 3) {
+  std::string log;
+  for (int attempt = 0; attempt < attempts; ++attempt) {
     Chromium c({"--dump-dom", "--virtual-time-budget=" + std::to_string(virtual_time_ms)}, url,
                work_dir);
     if (!c.Wait(timeout_s)) return "";
+    // --dump-dom writes the DOM to stdout, which is the log.
+    log = c.Log();
+    if (log.find("</html>") != std::string::npos) break;
+    std::fprintf(stderr, "chromium wrote no document (attempt %d of %d):\n%s\n", attempt + 1,
+                 attempts, WithoutBusNoise(log).c_str());
   }
-  // --dump-dom writes the DOM to stdout, which is the log.
-  std::ifstream in(work_dir / "chromium.log");
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
+  return log;
 }
 
-/// A screenshot of `url` (width × height) into `png`; true if the file was written.
+/// A screenshot of `url` (width × height) into `png`; true if the file was written. A browser
+/// that exits without writing it is started afresh, up to `attempts` times in all.
 inline bool Screenshot(const std::string& url, const std::filesystem::path& png,
                        const std::filesystem::path& work_dir, int width = 1280, int height = 800,
-                       int virtual_time_ms = 4000, double timeout_s = 60) {
-  std::filesystem::remove(png);
-  Chromium c({"--screenshot=" + png.string(),
-              "--window-size=" + std::to_string(width) + "," + std::to_string(height),
-              "--virtual-time-budget=" + std::to_string(virtual_time_ms)},
-             url, work_dir);
-  return c.Wait(timeout_s) && std::filesystem::exists(png) && std::filesystem::file_size(png) > 0;
+                       int virtual_time_ms = 4000, double timeout_s = 60, int attempts = 3) {
+  for (int attempt = 0; attempt < attempts; ++attempt) {
+    std::filesystem::remove(png);
+    Chromium c({"--screenshot=" + png.string(),
+                "--window-size=" + std::to_string(width) + "," + std::to_string(height),
+                "--virtual-time-budget=" + std::to_string(virtual_time_ms)},
+               url, work_dir);
+    if (!c.Wait(timeout_s)) return false;
+    if (std::filesystem::exists(png) && std::filesystem::file_size(png) > 0) return true;
+    std::fprintf(stderr, "chromium wrote no screenshot (attempt %d of %d):\n%s\n", attempt + 1,
+                 attempts, WithoutBusNoise(c.Log()).c_str());
+  }
+  return false;
 }
 
 /// The text of <pre id="dac-test-report">…</pre> in a dumped DOM (HTML entities of JSON text

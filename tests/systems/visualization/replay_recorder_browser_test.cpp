@@ -51,7 +51,8 @@ json ReportOfFrame(const std::filesystem::path& page, int k, const std::filesyst
                  dir);
   if (dom_out != nullptr) *dom_out = dom;
   const std::string text = t::TestReportFromDom(dom);
-  EXPECT_FALSE(text.empty()) << "no report in the DOM:\n" << dom.substr(0, 2000);
+  EXPECT_FALSE(text.empty()) << "no report in the DOM:\n"
+                             << t::WithoutBusNoise(dom).substr(0, 3000);
   return text.empty() ? json() : json::parse(text);
 }
 
@@ -136,7 +137,8 @@ TEST(ReplayRecorderBrowser, ThePagesDecoderDecodesTheFileAsTheCppDecoderDoes) {
     const json cpp = json::parse(DecodeReplayPage(test_support::ReadFile(page)));
     const std::string dom = t::DumpDom("file://" + page.string() + "?test=decode", dir);
     const std::string text = t::TestReportFromDom(dom);
-    ASSERT_FALSE(text.empty()) << "no decode in the DOM:\n" << dom.substr(0, 3000);
+    ASSERT_FALSE(text.empty()) << "no decode in the DOM:\n"
+                               << t::WithoutBusNoise(dom).substr(0, 3000);
     const json js = json::parse(text);
     ASSERT_EQ(js.size(), cpp.size());
     for (std::size_t i = 0; i < cpp.size(); ++i) {
