@@ -13,6 +13,8 @@ namespace dac::control {
 namespace {
 
 constexpr const char* kSolve = "TaskHierarchySolver::Solve";
+// The joint count the solver's kernels are compiled for (besides any n at run time).
+constexpr int kLwrJoints = 7;
 
 using internal::AllFinite;
 
@@ -25,6 +27,21 @@ std::string LevelName(int level, const TaskSpec& task) {
 // solves, GEMV and coefficient-based products of dynamic blocks cost more in set-up and index
 // arithmetic than in arithmetic (callgrind, LWR eq. 20 solve). Each takes Eigen matrices or
 // vectors already sized (the fixed-capacity Basis buffers, the LLT's factor).
+
+// The joint count n is a template parameter N of the kernels and of BasisLevels: N = 7 (the LWR
+// 4+'s joints, SolveImpl picks it when n = 7) gives loops of known length, which the compiler
+// unrolls and vectorises; N = Eigen::Dynamic takes n at run time. The operations and their order
+// are the same either way (no reassociation: the same bits).
+
+/// n: N when it is fixed at compile time, else the run-time `n`.
+template <int N>
+constexpr Eigen::Index Fixed(Eigen::Index n) {
+  if constexpr (N > 0) {
+    return N;
+  } else {
+    return n;
+  }
+}
 
 /// A column-major view: data, leading dimension, rows, columns.
 struct View {
@@ -47,70 +64,81 @@ ConstView OfConst(const M& m) {
 }
 
 /// X ← L⁻¹ X (forward substitution), L the lower triangle (n×n), X n×c.
+template <int N>
 void ForwardSubstitute(ConstView l, View x) {
+  const Eigen::Index n = Fixed<N>(l.rows);
   for (Eigen::Index j = 0; j < x.cols; ++j) {
     double* __restrict xj = x.data + j * x.ld;
-    for (Eigen::Index k = 0; k < l.rows; ++k) {
+    for (Eigen::Index k = 0; k < n; ++k) {
       const double* __restrict lk = l.data + k * l.ld;
       if (xj[k] == 0.0) continue;  // e.g. the leading zeros of a column of J = I
       const double xk = xj[k] /= lk[k];
-      for (Eigen::Index i = k + 1; i < l.rows; ++i) xj[i] -= lk[i] * xk;
+      for (Eigen::Index i = k + 1; i < n; ++i) xj[i] -= lk[i] * xk;
     }
   }
 }
 
 /// X ← L⁻ᵀ X (back substitution with Lᵀ), X n×c.
+template <int N>
 void BackSubstituteTransposed(ConstView l, View x) {
+  const Eigen::Index n = Fixed<N>(l.rows);
   for (Eigen::Index j = 0; j < x.cols; ++j) {
     double* __restrict xj = x.data + j * x.ld;
-    for (Eigen::Index i = l.rows - 1; i >= 0; --i) {
+    for (Eigen::Index i = n - 1; i >= 0; --i) {
       const double* __restrict li = l.data + i * l.ld;
       double s = xj[i];
-      for (Eigen::Index k = i + 1; k < l.rows; ++k) s -= li[k] * xj[k];
+      for (Eigen::Index k = i + 1; k < n; ++k) s -= li[k] * xj[k];
       xj[i] = s / li[i];
     }
   }
 }
 
 /// Y = L X, X n×c, Y n×c (not X's storage).
+template <int N>
 void MultiplyLower(ConstView l, ConstView x, View y) {
+  const Eigen::Index n = Fixed<N>(l.rows);
   for (Eigen::Index j = 0; j < x.cols; ++j) {
     const double* __restrict xj = x.data + j * x.ld;
     double* __restrict yj = y.data + j * y.ld;
-    for (Eigen::Index i = 0; i < l.rows; ++i) yj[i] = 0.0;
-    for (Eigen::Index k = 0; k < l.rows; ++k) {
+    for (Eigen::Index i = 0; i < n; ++i) yj[i] = 0.0;
+    for (Eigen::Index k = 0; k < n; ++k) {
       const double* __restrict lk = l.data + k * l.ld;
       const double xk = xj[k];
       if (xk == 0.0) continue;
-      for (Eigen::Index i = k; i < l.rows; ++i) yj[i] += lk[i] * xk;
+      for (Eigen::Index i = k; i < n; ++i) yj[i] += lk[i] * xk;
     }
   }
 }
 
-/// C = Aᵀ B (A r×p, B r×q, C p×q).
+/// C = Aᵀ B (A r×p, B r×q, C p×q); R: r when fixed.
+template <int R = Eigen::Dynamic>
 void MultiplyTN(ConstView a, ConstView b, View c) {
+  const Eigen::Index r = Fixed<R>(a.rows);
   for (Eigen::Index j = 0; j < b.cols; ++j) {
     const double* __restrict bj = b.data + j * b.ld;
     for (Eigen::Index i = 0; i < a.cols; ++i) {
       const double* __restrict ai = a.data + i * a.ld;
       double s = 0.0;
-      for (Eigen::Index k = 0; k < a.rows; ++k) s += ai[k] * bj[k];
+      for (Eigen::Index k = 0; k < r; ++k) s += ai[k] * bj[k];
       c(i, j) = s;
     }
   }
 }
 
-/// C = sign · A B + (accumulate ? C : 0) (A p×r, B r×q, C p×q, not A's or B's storage).
+/// C = sign · A B + (accumulate ? C : 0) (A p×r, B r×q, C p×q, not A's or B's storage); P, R:
+/// p and r when fixed.
+template <int P = Eigen::Dynamic, int R = Eigen::Dynamic>
 void MultiplyNN(ConstView a, ConstView b, View c, double sign = 1.0, bool accumulate = false) {
+  const Eigen::Index p = Fixed<P>(a.rows), r = Fixed<R>(a.cols);
   for (Eigen::Index j = 0; j < b.cols; ++j) {
     double* __restrict cj = c.data + j * c.ld;
     if (!accumulate) {
-      for (Eigen::Index i = 0; i < a.rows; ++i) cj[i] = 0.0;
+      for (Eigen::Index i = 0; i < p; ++i) cj[i] = 0.0;
     }
-    for (Eigen::Index k = 0; k < a.cols; ++k) {
+    for (Eigen::Index k = 0; k < r; ++k) {
       const double* __restrict ak = a.data + k * a.ld;
       const double bkj = sign * b(k, j);
-      for (Eigen::Index i = 0; i < a.rows; ++i) cj[i] += ak[i] * bkj;
+      for (Eigen::Index i = 0; i < p; ++i) cj[i] += ak[i] * bkj;
     }
   }
 }
@@ -129,12 +157,14 @@ void MultiplyTT(ConstView a, ConstView b, View c) {
 
 /// Householder QR in place (LAPACK's geqr2, Eigen's convention): a (p×q, p >= q) becomes R in its
 /// upper triangle and the reflectors H_k = I − τ_k v_k v_kᵀ below it, v_k = (0…0, 1, a(k+1:p, k)),
-/// so that a = H_0 ⋯ H_{q−1} [R; 0].
+/// so that a = H_0 ⋯ H_{q−1} [R; 0]. P: p when fixed.
+template <int P = Eigen::Dynamic>
 void HouseholderQrInPlace(View a, double* tau) {
+  const Eigen::Index p = Fixed<P>(a.rows);
   for (Eigen::Index k = 0; k < a.cols; ++k) {
     double* __restrict ak = a.data + k * a.ld;
     double tail = 0.0;
-    for (Eigen::Index i = k + 1; i < a.rows; ++i) tail += ak[i] * ak[i];
+    for (Eigen::Index i = k + 1; i < p; ++i) tail += ak[i] * ak[i];
     const double alpha = ak[k];
     if (tail == 0.0) {  // already upper triangular in this column
       tau[k] = 0.0;
@@ -144,15 +174,15 @@ void HouseholderQrInPlace(View a, double* tau) {
     const double beta = alpha >= 0.0 ? -norm : norm;
     tau[k] = (beta - alpha) / beta;
     const double scale = 1.0 / (alpha - beta);
-    for (Eigen::Index i = k + 1; i < a.rows; ++i) ak[i] *= scale;
+    for (Eigen::Index i = k + 1; i < p; ++i) ak[i] *= scale;
     ak[k] = beta;
     for (Eigen::Index j = k + 1; j < a.cols; ++j) {  // a(k:p, j) ← H_k a(k:p, j)
       double* __restrict aj = a.data + j * a.ld;
       double w = aj[k];
-      for (Eigen::Index i = k + 1; i < a.rows; ++i) w += ak[i] * aj[i];
+      for (Eigen::Index i = k + 1; i < p; ++i) w += ak[i] * aj[i];
       w *= tau[k];
       aj[k] -= w;
-      for (Eigen::Index i = k + 1; i < a.rows; ++i) aj[i] -= ak[i] * w;
+      for (Eigen::Index i = k + 1; i < p; ++i) aj[i] -= ak[i] * w;
     }
   }
 }
@@ -176,9 +206,11 @@ bool InvertUpper(ConstView a, Eigen::Index r, View r_inverse) {
 }
 
 /// z = Q[:, q:p] = H_0 ⋯ H_{q−1} [0; I] (p×(p−q)), the reflectors of HouseholderQrInPlace (qr
-/// p×q): what ApplyReflectorsOnTheRight gives from Z = I, without the products with I.
+/// p×q): what ApplyReflectorsOnTheRight gives from Z = I, without the products with I. P: p
+/// when fixed.
+template <int P>
 void TrailingQ(ConstView qr, const double* tau, View z) {
-  const Eigen::Index p = qr.rows, q = qr.cols;
+  const Eigen::Index p = Fixed<P>(qr.rows), q = qr.cols;
   for (Eigen::Index j = 0; j < p - q; ++j) {
     double* __restrict zj = z.data + j * z.ld;
     for (Eigen::Index i = 0; i < p; ++i) zj[i] = i == q + j ? 1.0 : 0.0;
@@ -197,33 +229,38 @@ void TrailingQ(ConstView qr, const double* tau, View z) {
   }
 }
 
-/// true if x is exactly the identity (the posture task's Jacobian).
+/// true if x (n×n) is exactly the identity (the posture task's Jacobian).
+template <int N>
 bool IsIdentity(const Eigen::MatrixXd& x) {
-  for (Eigen::Index j = 0; j < x.cols(); ++j) {
-    for (Eigen::Index i = 0; i < x.rows(); ++i) {
-      if (x(i, j) != (i == j ? 1.0 : 0.0)) return false;
+  const Eigen::Index n = Fixed<N>(x.rows());
+  const double* __restrict data = x.data();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (data[i + j * n] != (i == j ? 1.0 : 0.0)) return false;
     }
   }
   return true;
 }
 
 /// Z ← Z H_0 ⋯ H_{q−1}, the reflectors of HouseholderQrInPlace (qr d×q, Z n×d); w: n scratch.
+template <int N>
 void ApplyReflectorsOnTheRight(ConstView qr, const double* tau, View z, double* __restrict w) {
+  const Eigen::Index n = Fixed<N>(z.rows);
   for (Eigen::Index k = 0; k < qr.cols; ++k) {
     if (tau[k] == 0.0) continue;
     const double* __restrict vk = qr.data + k * qr.ld;
     const double* __restrict zk = z.data + k * z.ld;
-    for (Eigen::Index i = 0; i < z.rows; ++i) w[i] = zk[i];  // w = Z v_k
+    for (Eigen::Index i = 0; i < n; ++i) w[i] = zk[i];  // w = Z v_k
     for (Eigen::Index j = k + 1; j < qr.rows; ++j) {
       const double* __restrict zj = z.data + j * z.ld;
-      for (Eigen::Index i = 0; i < z.rows; ++i) w[i] += vk[j] * zj[i];
+      for (Eigen::Index i = 0; i < n; ++i) w[i] += vk[j] * zj[i];
     }
-    for (Eigen::Index i = 0; i < z.rows; ++i) w[i] *= tau[k];
+    for (Eigen::Index i = 0; i < n; ++i) w[i] *= tau[k];
     double* __restrict zk_out = z.data + k * z.ld;  // Z ← Z − τ (Z v) vᵀ
-    for (Eigen::Index i = 0; i < z.rows; ++i) zk_out[i] -= w[i];
+    for (Eigen::Index i = 0; i < n; ++i) zk_out[i] -= w[i];
     for (Eigen::Index j = k + 1; j < qr.rows; ++j) {
       double* __restrict zj = z.data + j * z.ld;
-      for (Eigen::Index i = 0; i < z.rows; ++i) zj[i] -= vk[j] * w[i];
+      for (Eigen::Index i = 0; i < n; ++i) zj[i] -= vk[j] * w[i];
     }
   }
 }
@@ -358,7 +395,9 @@ void TaskHierarchySolver::SolveImpl(const multibody::RobotDynamics& dynamics, in
   bool null_space_is_identity = true;
   int first = 0;
   if (uses_basis_) {
-    first = BasisLevels(num_tasks, task_at, ws, &null_space_is_identity);
+    first = n_ == kLwrJoints
+                ? BasisLevels<kLwrJoints>(num_tasks, task_at, ws, &null_space_is_identity)
+                : BasisLevels<Eigen::Dynamic>(num_tasks, task_at, ws, &null_space_is_identity);
   } else {
     ws->null_space.setIdentity();
   }
@@ -374,12 +413,17 @@ void TaskHierarchySolver::SolveImpl(const multibody::RobotDynamics& dynamics, in
       continue;
     }
     diag.achieved_acceleration = task.bias_acceleration;
-    MultiplyNN(OfConst(task.jacobian), OfConst(u), Of(diag.achieved_acceleration), 1.0, true);
+    if (n_ == kLwrJoints) {
+      MultiplyNN<Eigen::Dynamic, kLwrJoints>(OfConst(task.jacobian), OfConst(u),
+                                             Of(diag.achieved_acceleration), 1.0, true);
+    } else {
+      MultiplyNN(OfConst(task.jacobian), OfConst(u), Of(diag.achieved_acceleration), 1.0, true);
+    }
     diag.acceleration_error = (diag.achieved_acceleration - task.reference_acceleration).norm();
   }
 }
 
-template <typename TaskAt>
+template <int N, typename TaskAt>
 int TaskHierarchySolver::BasisLevels(int num_tasks, TaskAt task_at, TaskHierarchyWorkspace* ws,
                                      bool* null_space_is_identity) const {
   TaskHierarchyWorkspace::Basis& b = ws->basis;
@@ -387,7 +431,7 @@ int TaskHierarchySolver::BasisLevels(int num_tasks, TaskAt task_at, TaskHierarch
   Eigen::VectorXd& torque = ws->torque;
   Eigen::VectorXd& u = ws->joint_acceleration;
   const double tolerance = options_.singular_value_tolerance;
-  const int n = n_;
+  const int n = static_cast<int>(Fixed<N>(n_));
   bool identity = true;  // Z = I: no active level yet
   int d = n;             // the DOF the levels above left, Z is n×d
   int k = 0;
@@ -403,20 +447,20 @@ int TaskHierarchySolver::BasisLevels(int num_tasks, TaskAt task_at, TaskHierarch
     // J̃_kᵀ = L⁻¹ J_kᵀ; the cut-off's scale is the reference's, trace(J_k A⁻¹ J_kᵀ) = ‖J̃_k‖²_F.
     const int m = dims_[static_cast<std::size_t>(k)];
     b.weighted_t = task.jacobian.transpose();
-    ForwardSubstitute(l, Of(b.weighted_t));
+    ForwardSubstitute<N>(l, Of(b.weighted_t));
     const double threshold = tolerance * b.weighted_t.squaredNorm();
 
     // Bᵀ = Zᵀ J̃_kᵀ (d×m): the task in the DOF left; B Bᵀ = J_{k|prec} A⁻¹ J_{k|prec}ᵀ (eq. 19).
     // For J_k = I (the posture task, eq. 20/21) B = L⁻ᵀ Z by back substitution.
     if (identity) {
       b.reduced_t = b.weighted_t;
-    } else if (m == n && IsIdentity(task.jacobian)) {
+    } else if (m == n && IsIdentity<N>(task.jacobian)) {
       b.upper_basis = b.basis;
-      BackSubstituteTransposed(l, Of(b.upper_basis));
+      BackSubstituteTransposed<N>(l, Of(b.upper_basis));
       b.reduced_t = b.upper_basis.transpose();
     } else {
       b.reduced_t.resize(d, m);
-      MultiplyTN(OfConst(b.basis), OfConst(b.weighted_t), Of(b.reduced_t));
+      MultiplyTN<N>(OfConst(b.basis), OfConst(b.weighted_t), Of(b.reduced_t));
     }
     // m <= d: Bᵀ = Q [R; 0], B Bᵀ = Rᵀ R;  m > d: B = Q [R; 0], the nonzero eigenvalues of B Bᵀ
     // are those of Bᵀ B = Rᵀ R.
@@ -427,7 +471,11 @@ int TaskHierarchySolver::BasisLevels(int num_tasks, TaskAt task_at, TaskHierarch
       b.qr = b.reduced_t.transpose();
     }
     b.tau.resize(r);
-    HouseholderQrInPlace(Of(b.qr), b.tau.data());
+    if (b.qr.rows() == n) {
+      HouseholderQrInPlace<N>(Of(b.qr), b.tau.data());
+    } else {
+      HouseholderQrInPlace(Of(b.qr), b.tau.data());
+    }
     // Rank check: λ_min(Rᵀ R) >= 1 / ‖R⁻¹‖²_F; at or below the cut-off the eigendecomposition
     // decides which directions the level keeps (the reference path, from this level on).
     b.r_inverse.resize(r, r);
@@ -437,13 +485,14 @@ int TaskHierarchySolver::BasisLevels(int num_tasks, TaskAt task_at, TaskHierarch
 
     // e = ẍ_ref − J̇q̇ − J_k A⁻¹(Γ_prec − b̂ − ĝ)
     lv.acceleration_error = task.reference_acceleration - task.bias_acceleration;
-    MultiplyNN(OfConst(task.jacobian), OfConst(u), Of(lv.acceleration_error), -1.0, true);
+    MultiplyNN<Eigen::Dynamic, N>(OfConst(task.jacobian), OfConst(u), Of(lv.acceleration_error),
+                                  -1.0, true);
     // J_{k|prec} = J_k N_prec(k) = B (L Z)ᵀ  (eq. 19), a diagnostic here (not on the tick).
     if (options_.projected_jacobians && identity) {
       lv.projected_jacobian = task.jacobian;
     } else if (options_.projected_jacobians) {
       b.lower_basis.resize(n, d);
-      MultiplyLower(l, OfConst(b.basis), Of(b.lower_basis));
+      MultiplyLower<N>(l, OfConst(b.basis), Of(b.lower_basis));
       MultiplyTT(OfConst(b.reduced_t), OfConst(b.lower_basis), Of(lv.projected_jacobian));
     }
     // F_{k|prec} = Λ_{k|prec} e (eq. 13 with Λ = (B Bᵀ)⁺) and Bᵀ F.
@@ -468,22 +517,22 @@ int TaskHierarchySolver::BasisLevels(int num_tasks, TaskAt task_at, TaskHierarch
     if (identity) {
       b.step = b.reduced_force;
     } else {
-      MultiplyNN(OfConst(b.basis), OfConst(b.reduced_force), Of(b.step));
+      MultiplyNN<N>(OfConst(b.basis), OfConst(b.reduced_force), Of(b.step));
     }
     b.lower_step.resize(n);
-    MultiplyLower(l, OfConst(b.step), Of(b.lower_step));
+    MultiplyLower<N>(l, OfConst(b.step), Of(b.lower_step));
     torque += b.lower_step;
-    BackSubstituteTransposed(l, Of(b.step));
+    BackSubstituteTransposed<N>(l, Of(b.step));
     u += b.step;
 
     // N_prec(k+1) (eq. 19): the directions of B leave the basis, Z ← Z Q[:, m:d] (Q₂ spans the
     // null space of B); a level with m >= d takes all that was left.
     if (m < d && identity) {
       b.basis.resize(n, d - m);
-      TrailingQ(OfConst(b.qr), b.tau.data(), Of(b.basis));
+      TrailingQ<N>(OfConst(b.qr), b.tau.data(), Of(b.basis));
     } else if (m < d) {
       b.w.resize(n);
-      ApplyReflectorsOnTheRight(OfConst(b.qr), b.tau.data(), Of(b.basis), b.w.data());
+      ApplyReflectorsOnTheRight<N>(OfConst(b.qr), b.tau.data(), Of(b.basis), b.w.data());
       b.next_basis = b.basis.rightCols(d - m);
       b.basis = b.next_basis;
     } else {
@@ -501,9 +550,9 @@ int TaskHierarchySolver::BasisLevels(int num_tasks, TaskAt task_at, TaskHierarch
     ws->null_space.setZero();
   } else {
     b.upper_basis = b.basis;
-    BackSubstituteTransposed(l, Of(b.upper_basis));
+    BackSubstituteTransposed<N>(l, Of(b.upper_basis));
     b.lower_basis.resize(n, d);
-    MultiplyLower(l, OfConst(b.basis), Of(b.lower_basis));
+    MultiplyLower<N>(l, OfConst(b.basis), Of(b.lower_basis));
     ws->null_space.noalias() = b.upper_basis.lazyProduct(b.lower_basis.transpose());
   }
   return k;

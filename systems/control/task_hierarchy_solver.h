@@ -142,8 +142,9 @@ class TaskHierarchySolver {
   void SolveImpl(const multibody::RobotDynamics& dynamics, int num_tasks, TaskAt task_at,
                  TaskHierarchyWorkspace* workspace) const;
   /// The levels by the null-space basis, from level 0 on; returns the first level it did not
-  /// solve (num_tasks when all) with workspace->null_space = N_prec of that level.
-  template <typename TaskAt>
+  /// solve (num_tasks when all) with workspace->null_space = N_prec of that level. N: the joint
+  /// count when fixed at compile time (= n), else Eigen::Dynamic.
+  template <int N, typename TaskAt>
   int BasisLevels(int num_tasks, TaskAt task_at, TaskHierarchyWorkspace* workspace,
                   bool* null_space_is_identity) const;
   /// The levels by the eigendecomposition (the reference), from level `first` on.
