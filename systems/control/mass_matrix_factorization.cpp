@@ -9,6 +9,61 @@
 
 namespace dac::control {
 
+namespace {
+
+// The joint count the loops are compiled for besides any n at run time (the LWR 4+'s 7: loops
+// of known length, unrolled; the same operations in the same order, so the same bits).
+constexpr int kLwrJoints = 7;
+
+/// Checks that A is symmetric (relative asymmetry <= 1e-9, else throws naming `who`) and
+/// factors A = L Lᵀ into `lower` from A's lower triangle, row by row (Cholesky–Banachiewicz);
+/// false at a pivot <= 0 or NaN (not SPD). N: n when fixed, else Eigen::Dynamic.
+template <int N>
+bool CheckAndFactor(const Eigen::Ref<const Eigen::MatrixXd>& a, const char* who,
+                    Eigen::MatrixXd& lower) {
+  const Eigen::Index n = N > 0 ? N : a.rows(), lda = a.outerStride();
+  const double* __restrict in = a.data();
+  double* __restrict l = lower.data();  // n×n, leading dimension n
+  // max |A| and max |A − Aᵀ| (each pair once: the strict lower triangle against the upper).
+  double scale = 0.0, asymmetry = 0.0;
+#pragma GCC unroll 8
+  for (Eigen::Index j = 0; j < n; ++j) {
+#pragma GCC unroll 8
+    for (Eigen::Index i = 0; i < n; ++i) scale = std::max(scale, std::abs(in[i + j * lda]));
+  }
+#pragma GCC unroll 8
+  for (Eigen::Index j = 0; j < n; ++j) {
+#pragma GCC unroll 8
+    for (Eigen::Index i = j + 1; i < n; ++i) {
+      asymmetry = std::max(asymmetry, std::abs(in[i + j * lda] - in[j + i * lda]));
+    }
+  }
+  if (asymmetry > 1e-9 * scale) {
+    throw std::invalid_argument(
+        std::string(who) + ": mass_matrix is not symmetric (max |A - Aᵀ| = " +
+        std::to_string(asymmetry) + ", max |A| = " + std::to_string(scale) + ")");
+  }
+#pragma GCC unroll 8
+  for (Eigen::Index i = 0; i < n; ++i) {
+#pragma GCC unroll 8
+    for (Eigen::Index j = 0; j <= i; ++j) {
+      double s = in[i + j * lda];
+#pragma GCC unroll 8
+      for (Eigen::Index k = 0; k < j; ++k) s -= l[i + k * n] * l[j + k * n];
+      if (j < i) {
+        l[i + j * n] = s / l[j + j * n];
+      } else if (s > 0.0) {
+        l[i + i * n] = std::sqrt(s);
+      } else {
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
 MassMatrixFactorization::MassMatrixFactorization(int num_joints) : n_(num_joints) {
   internal::CheckJoints("MassMatrixFactorization", num_joints);
   lower_.setIdentity(num_joints, num_joints);
@@ -31,31 +86,11 @@ void MassMatrixFactorization::Factor(const Eigen::Ref<const Eigen::MatrixXd>& a,
       }
     }
   }
-  // max |A| and max |A − Aᵀ| (each pair once: the strict lower triangle against the upper).
-  const double scale = a.cwiseAbs().maxCoeff();
-  double asymmetry = 0.0;
-  for (int j = 0; j < n_; ++j) {
-    for (int i = j + 1; i < n_; ++i) asymmetry = std::max(asymmetry, std::abs(a(i, j) - a(j, i)));
-  }
-  if (asymmetry > 1e-9 * scale) {
-    throw std::invalid_argument(
-        std::string(who) + ": mass_matrix is not symmetric (max |A - Aᵀ| = " +
-        std::to_string(asymmetry) + ", max |A| = " + std::to_string(scale) + ")");
-  }
-  // A = L Lᵀ from A's lower triangle, row by row; a pivot <= 0 (or NaN) is not SPD.
-  for (int i = 0; i < n_; ++i) {
-    for (int j = 0; j <= i; ++j) {
-      double s = a(i, j);
-      for (int k = 0; k < j; ++k) s -= lower_(i, k) * lower_(j, k);
-      if (j < i) {
-        lower_(i, j) = s / lower_(j, j);
-      } else if (s > 0.0) {
-        lower_(i, i) = std::sqrt(s);
-      } else {
-        throw std::invalid_argument(std::string(who) + ": mass_matrix (" + internal::Dims(n_, n_) +
-                                    ") is not positive definite (Cholesky failed)");
-      }
-    }
+  const bool spd = n_ == kLwrJoints ? CheckAndFactor<kLwrJoints>(a, who, lower_)
+                                    : CheckAndFactor<Eigen::Dynamic>(a, who, lower_);
+  if (!spd) {
+    throw std::invalid_argument(std::string(who) + ": mass_matrix (" + internal::Dims(n_, n_) +
+                                ") is not positive definite (Cholesky failed)");
   }
   factored_ = true;
 }

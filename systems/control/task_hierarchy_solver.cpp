@@ -43,6 +43,9 @@ constexpr Eigen::Index Fixed(Eigen::Index n) {
   }
 }
 
+// Loops over n: unrolled (fully when n is fixed; the unroll does not reorder the operations).
+#define DAC_UNROLL_N _Pragma("GCC unroll 8")
+
 /// A column-major view: data, leading dimension, rows, columns.
 struct View {
   double* data;
@@ -69,10 +72,12 @@ void ForwardSubstitute(ConstView l, View x) {
   const Eigen::Index n = Fixed<N>(l.rows);
   for (Eigen::Index j = 0; j < x.cols; ++j) {
     double* __restrict xj = x.data + j * x.ld;
+    DAC_UNROLL_N
     for (Eigen::Index k = 0; k < n; ++k) {
       const double* __restrict lk = l.data + k * l.ld;
       if (xj[k] == 0.0) continue;  // e.g. the leading zeros of a column of J = I
       const double xk = xj[k] /= lk[k];
+      DAC_UNROLL_N
       for (Eigen::Index i = k + 1; i < n; ++i) xj[i] -= lk[i] * xk;
     }
   }
@@ -84,9 +89,11 @@ void BackSubstituteTransposed(ConstView l, View x) {
   const Eigen::Index n = Fixed<N>(l.rows);
   for (Eigen::Index j = 0; j < x.cols; ++j) {
     double* __restrict xj = x.data + j * x.ld;
+    DAC_UNROLL_N
     for (Eigen::Index i = n - 1; i >= 0; --i) {
       const double* __restrict li = l.data + i * l.ld;
       double s = xj[i];
+      DAC_UNROLL_N
       for (Eigen::Index k = i + 1; k < n; ++k) s -= li[k] * xj[k];
       xj[i] = s / li[i];
     }
@@ -100,11 +107,14 @@ void MultiplyLower(ConstView l, ConstView x, View y) {
   for (Eigen::Index j = 0; j < x.cols; ++j) {
     const double* __restrict xj = x.data + j * x.ld;
     double* __restrict yj = y.data + j * y.ld;
+    DAC_UNROLL_N
     for (Eigen::Index i = 0; i < n; ++i) yj[i] = 0.0;
+    DAC_UNROLL_N
     for (Eigen::Index k = 0; k < n; ++k) {
       const double* __restrict lk = l.data + k * l.ld;
       const double xk = xj[k];
       if (xk == 0.0) continue;
+      DAC_UNROLL_N
       for (Eigen::Index i = k; i < n; ++i) yj[i] += lk[i] * xk;
     }
   }
@@ -119,6 +129,7 @@ void MultiplyTN(ConstView a, ConstView b, View c) {
     for (Eigen::Index i = 0; i < a.cols; ++i) {
       const double* __restrict ai = a.data + i * a.ld;
       double s = 0.0;
+      DAC_UNROLL_N
       for (Eigen::Index k = 0; k < r; ++k) s += ai[k] * bj[k];
       c(i, j) = s;
     }
@@ -133,11 +144,14 @@ void MultiplyNN(ConstView a, ConstView b, View c, double sign = 1.0, bool accumu
   for (Eigen::Index j = 0; j < b.cols; ++j) {
     double* __restrict cj = c.data + j * c.ld;
     if (!accumulate) {
+      DAC_UNROLL_N
       for (Eigen::Index i = 0; i < p; ++i) cj[i] = 0.0;
     }
+    DAC_UNROLL_N
     for (Eigen::Index k = 0; k < r; ++k) {
       const double* __restrict ak = a.data + k * a.ld;
       const double bkj = sign * b(k, j);
+      DAC_UNROLL_N
       for (Eigen::Index i = 0; i < p; ++i) cj[i] += ak[i] * bkj;
     }
   }
@@ -164,6 +178,7 @@ void HouseholderQrInPlace(View a, double* tau) {
   for (Eigen::Index k = 0; k < a.cols; ++k) {
     double* __restrict ak = a.data + k * a.ld;
     double tail = 0.0;
+    DAC_UNROLL_N
     for (Eigen::Index i = k + 1; i < p; ++i) tail += ak[i] * ak[i];
     const double alpha = ak[k];
     if (tail == 0.0) {  // already upper triangular in this column
@@ -174,28 +189,37 @@ void HouseholderQrInPlace(View a, double* tau) {
     const double beta = alpha >= 0.0 ? -norm : norm;
     tau[k] = (beta - alpha) / beta;
     const double scale = 1.0 / (alpha - beta);
+    DAC_UNROLL_N
     for (Eigen::Index i = k + 1; i < p; ++i) ak[i] *= scale;
     ak[k] = beta;
     for (Eigen::Index j = k + 1; j < a.cols; ++j) {  // a(k:p, j) ← H_k a(k:p, j)
       double* __restrict aj = a.data + j * a.ld;
       double w = aj[k];
+      DAC_UNROLL_N
       for (Eigen::Index i = k + 1; i < p; ++i) w += ak[i] * aj[i];
       w *= tau[k];
       aj[k] -= w;
+      DAC_UNROLL_N
       for (Eigen::Index i = k + 1; i < p; ++i) aj[i] -= ak[i] * w;
     }
   }
 }
 
 /// R⁻¹ into r_inverse (r×r) for R the upper triangle of a's leading r×r block; false if a
-/// diagonal entry of R is zero or not finite.
-bool InvertUpper(ConstView a, Eigen::Index r, View r_inverse) {
+/// diagonal entry of R is zero or not finite. R: r when fixed.
+template <int R = Eigen::Dynamic>
+bool InvertUpper(ConstView a, Eigen::Index r_runtime, View r_inverse) {
+  const Eigen::Index r = Fixed<R>(r_runtime);
+  DAC_UNROLL_N
   for (Eigen::Index i = 0; i < r; ++i) {
     if (!(std::abs(a(i, i)) > 0.0) || !std::isfinite(a(i, i))) return false;
   }
+  DAC_UNROLL_N
   for (Eigen::Index j = 0; j < r; ++j) {  // column j: R x = e_j
+    DAC_UNROLL_N
     for (Eigen::Index i = j + 1; i < r; ++i) r_inverse(i, j) = 0.0;
     r_inverse(j, j) = 1.0 / a(j, j);
+    DAC_UNROLL_N
     for (Eigen::Index i = j - 1; i >= 0; --i) {
       double s = 0.0;
       for (Eigen::Index k = i + 1; k <= j; ++k) s += a(i, k) * r_inverse(k, j);
@@ -213,17 +237,21 @@ void TrailingQ(ConstView qr, const double* tau, View z) {
   const Eigen::Index p = Fixed<P>(qr.rows), q = qr.cols;
   for (Eigen::Index j = 0; j < p - q; ++j) {
     double* __restrict zj = z.data + j * z.ld;
+    DAC_UNROLL_N
     for (Eigen::Index i = 0; i < p; ++i) zj[i] = i == q + j ? 1.0 : 0.0;
   }
+  DAC_UNROLL_N
   for (Eigen::Index k = q - 1; k >= 0; --k) {  // z ← H_k z
     if (tau[k] == 0.0) continue;
     const double* __restrict vk = qr.data + k * qr.ld;
     for (Eigen::Index j = 0; j < p - q; ++j) {
       double* __restrict zj = z.data + j * z.ld;
       double w = zj[k];
+      DAC_UNROLL_N
       for (Eigen::Index i = k + 1; i < p; ++i) w += vk[i] * zj[i];
       w *= tau[k];
       zj[k] -= w;
+      DAC_UNROLL_N
       for (Eigen::Index i = k + 1; i < p; ++i) zj[i] -= vk[i] * w;
     }
   }
@@ -234,12 +262,42 @@ template <int N>
 bool IsIdentity(const Eigen::MatrixXd& x) {
   const Eigen::Index n = Fixed<N>(x.rows());
   const double* __restrict data = x.data();
+  DAC_UNROLL_N
   for (Eigen::Index j = 0; j < n; ++j) {
+    DAC_UNROLL_N
     for (Eigen::Index i = 0; i < n; ++i) {
       if (data[i + j * n] != (i == j ? 1.0 : 0.0)) return false;
     }
   }
   return true;
+}
+
+/// f.template operator()<K>(): K = k for 1 <= k <= N when N is fixed (the sizes a level's
+/// rank takes: loops of known length), else K = Eigen::Dynamic.
+template <int N, typename F>
+decltype(auto) WithSize(Eigen::Index k, F&& f) {
+  if constexpr (N > 0) {
+    static_assert(N == 7, "WithSize lists the sizes up to 7");
+    switch (k) {
+      case 1:
+        return f.template operator()<1>();
+      case 2:
+        return f.template operator()<2>();
+      case 3:
+        return f.template operator()<3>();
+      case 4:
+        return f.template operator()<4>();
+      case 5:
+        return f.template operator()<5>();
+      case 6:
+        return f.template operator()<6>();
+      case 7:
+        return f.template operator()<7>();
+      default:
+        break;
+    }
+  }
+  return f.template operator()<Eigen::Dynamic>();
 }
 
 /// Z ← Z H_0 ⋯ H_{q−1}, the reflectors of HouseholderQrInPlace (qr d×q, Z n×d); w: n scratch.
@@ -250,16 +308,21 @@ void ApplyReflectorsOnTheRight(ConstView qr, const double* tau, View z, double* 
     if (tau[k] == 0.0) continue;
     const double* __restrict vk = qr.data + k * qr.ld;
     const double* __restrict zk = z.data + k * z.ld;
+    DAC_UNROLL_N
     for (Eigen::Index i = 0; i < n; ++i) w[i] = zk[i];  // w = Z v_k
     for (Eigen::Index j = k + 1; j < qr.rows; ++j) {
       const double* __restrict zj = z.data + j * z.ld;
+      DAC_UNROLL_N
       for (Eigen::Index i = 0; i < n; ++i) w[i] += vk[j] * zj[i];
     }
+    DAC_UNROLL_N
     for (Eigen::Index i = 0; i < n; ++i) w[i] *= tau[k];
     double* __restrict zk_out = z.data + k * z.ld;  // Z ← Z − τ (Z v) vᵀ
+    DAC_UNROLL_N
     for (Eigen::Index i = 0; i < n; ++i) zk_out[i] -= w[i];
     for (Eigen::Index j = k + 1; j < qr.rows; ++j) {
       double* __restrict zj = z.data + j * z.ld;
+      DAC_UNROLL_N
       for (Eigen::Index i = 0; i < n; ++i) zj[i] -= vk[j] * w[i];
     }
   }
@@ -471,16 +534,16 @@ int TaskHierarchySolver::BasisLevels(int num_tasks, TaskAt task_at, TaskHierarch
       b.qr = b.reduced_t.transpose();
     }
     b.tau.resize(r);
-    if (b.qr.rows() == n) {
-      HouseholderQrInPlace<N>(Of(b.qr), b.tau.data());
-    } else {
-      HouseholderQrInPlace(Of(b.qr), b.tau.data());
-    }
-    // Rank check: λ_min(Rᵀ R) >= 1 / ‖R⁻¹‖²_F; at or below the cut-off the eigendecomposition
-    // decides which directions the level keeps (the reference path, from this level on).
     b.r_inverse.resize(r, r);
-    if (!InvertUpper(OfConst(b.qr), r, Of(b.r_inverse))) break;
-    if (!(1.0 / b.r_inverse.squaredNorm() > threshold)) break;
+    // R (r×r) and R⁻¹, with loops of known length. Rank check: λ_min(Rᵀ R) >= 1 / ‖R⁻¹‖²_F; at or
+    // below the cut-off the eigendecomposition decides which directions the level keeps (the
+    // reference path, from this level on).
+    WithSize<N>(b.qr.rows(), [&]<int P>() { HouseholderQrInPlace<P>(Of(b.qr), b.tau.data()); });
+    const bool full_rank = WithSize<N>(r, [&]<int R>() {
+      return InvertUpper<R>(OfConst(b.qr), r, Of(b.r_inverse)) &&
+             1.0 / b.r_inverse.squaredNorm() > threshold;
+    });
+    if (!full_rank) break;
     diag.rank = r;
 
     // e = ẍ_ref − J̇q̇ − J_k A⁻¹(Γ_prec − b̂ − ĝ)
@@ -499,19 +562,22 @@ int TaskHierarchySolver::BasisLevels(int num_tasks, TaskAt task_at, TaskHierarch
     const ConstView r_inv = OfConst(b.r_inverse);
     b.y.resize(r);
     b.reduced_force.resize(d);
-    if (m <= d) {
-      MultiplyTN(r_inv, OfConst(lv.acceleration_error), Of(b.y));                // R⁻ᵀ e
-      MultiplyNN(r_inv, OfConst(b.y), Of(lv.force));                             // (Rᵀ R)⁻¹ e
-      MultiplyNN(OfConst(b.reduced_t), OfConst(lv.force), Of(b.reduced_force));  // = Q₁ R⁻ᵀ e
-    } else {
-      b.t.resize(r);
-      MultiplyNN(OfConst(b.reduced_t), OfConst(lv.acceleration_error), Of(b.t));  // Bᵀ e
-      MultiplyTN(r_inv, OfConst(b.t), Of(b.y));                                   // R⁻ᵀ Bᵀ e
-      MultiplyNN(r_inv, OfConst(b.y), Of(b.reduced_force));  // Bᵀ F = (Rᵀ R)⁻¹ Bᵀ e
-      MultiplyTN(r_inv, OfConst(b.reduced_force), Of(b.y));
-      MultiplyNN(r_inv, OfConst(b.y), Of(b.t));                      // (Rᵀ R)⁻¹ Bᵀ F
-      MultiplyTN(OfConst(b.reduced_t), OfConst(b.t), Of(lv.force));  // F = B (Rᵀ R)⁻² Bᵀ e
-    }
+    if (m > d) b.t.resize(r);
+    WithSize<N>(r, [&]<int R>() {
+      if (m <= d) {
+        MultiplyTN<R>(r_inv, OfConst(lv.acceleration_error), Of(b.y));  // R⁻ᵀ e
+        MultiplyNN<R, R>(r_inv, OfConst(b.y), Of(lv.force));            // (Rᵀ R)⁻¹ e
+        MultiplyNN<Eigen::Dynamic, R>(OfConst(b.reduced_t), OfConst(lv.force),
+                                      Of(b.reduced_force));  // = Q₁ R⁻ᵀ e
+      } else {
+        MultiplyNN<R>(OfConst(b.reduced_t), OfConst(lv.acceleration_error), Of(b.t));  // Bᵀ e
+        MultiplyTN<R>(r_inv, OfConst(b.t), Of(b.y));                 // R⁻ᵀ Bᵀ e
+        MultiplyNN<R, R>(r_inv, OfConst(b.y), Of(b.reduced_force));  // Bᵀ F = (Rᵀ R)⁻¹ Bᵀ e
+        MultiplyTN<R>(r_inv, OfConst(b.reduced_force), Of(b.y));
+        MultiplyNN<R, R>(r_inv, OfConst(b.y), Of(b.t));                   // (Rᵀ R)⁻¹ Bᵀ F
+        MultiplyTN<R>(OfConst(b.reduced_t), OfConst(b.t), Of(lv.force));  // F = B (Rᵀ R)⁻² Bᵀ e
+      }
+    });
     // Γ += J_{k|prec}ᵀ F = L Z Bᵀ F (eq. 19);  u += A⁻¹ J_{k|prec}ᵀ F = L⁻ᵀ Z Bᵀ F.
     b.step.resize(n);
     if (identity) {

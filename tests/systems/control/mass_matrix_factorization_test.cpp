@@ -29,27 +29,40 @@ RC_GTEST_PROP(MassMatrixFactorization, SolvesInvertTheMassMatrix, ()) {
   RC_ASSERT((a * y - y0).norm() <= 1e-10 * (1.0 + a.norm() * y.norm()));
 }
 
+// For n = 2 and for n = 7 (the joint count the factor's loops are also compiled for).
 TEST(MassMatrixFactorization, RejectsBadMassMatrixNamingTheCaller) {
-  MassMatrixFactorization f(2);
-  auto message = [&](const Eigen::MatrixXd& a) {
-    try {
-      f.Factor(a, "Caller");
-    } catch (const std::invalid_argument& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  };
-  EXPECT_NE(message(Eigen::MatrixXd::Identity(3, 3)).find("Caller: mass_matrix must be 2x2"),
-            std::string::npos);
-  EXPECT_NE(message(-Eigen::MatrixXd::Identity(2, 2)).find("not positive definite"),
-            std::string::npos);
-  Eigen::MatrixXd asym = Eigen::MatrixXd::Identity(2, 2);
-  asym(0, 1) = 0.3;
-  EXPECT_NE(message(asym).find("not symmetric"), std::string::npos);
-  Eigen::MatrixXd nan = Eigen::MatrixXd::Identity(2, 2);
-  nan(1, 0) = std::nan("");
-  EXPECT_NE(message(nan).find("mass_matrix(1,0) is not finite"), std::string::npos);
-  EXPECT_FALSE(f.factored());
+  for (const int n : {2, 7}) {
+    SCOPED_TRACE("n = " + std::to_string(n));
+    MassMatrixFactorization f(n);
+    auto message = [&](const Eigen::MatrixXd& a) {
+      try {
+        f.Factor(a, "Caller");
+      } catch (const std::invalid_argument& e) {
+        return std::string(e.what());
+      }
+      return std::string();
+    };
+    const std::string dims = std::to_string(n) + "x" + std::to_string(n);
+    EXPECT_NE(message(Eigen::MatrixXd::Identity(n + 1, n + 1))
+                  .find("Caller: mass_matrix must be " + dims),
+              std::string::npos);
+    EXPECT_NE(message(-Eigen::MatrixXd::Identity(n, n)).find("not positive definite"),
+              std::string::npos);
+    Eigen::MatrixXd indefinite = Eigen::MatrixXd::Identity(n, n);
+    indefinite(n - 1, n - 1) = -1e-3;  // the last pivot fails
+    EXPECT_NE(message(indefinite).find("not positive definite"), std::string::npos);
+    Eigen::MatrixXd asym = Eigen::MatrixXd::Identity(n, n);
+    asym(0, n - 1) = 0.3;
+    EXPECT_NE(message(asym).find("not symmetric"), std::string::npos);
+    Eigen::MatrixXd nan = Eigen::MatrixXd::Identity(n, n);
+    nan(n - 1, 0) = std::nan("");
+    EXPECT_NE(message(nan).find("mass_matrix(" + std::to_string(n - 1) + ",0) is not finite"),
+              std::string::npos);
+    EXPECT_FALSE(f.factored());
+    f.Factor(Eigen::MatrixXd::Identity(n, n), "Caller");
+    EXPECT_TRUE(f.factored());
+    EXPECT_EQ(f.lower(), Eigen::MatrixXd::Identity(n, n));
+  }
   EXPECT_THROW(MassMatrixFactorization(0), std::invalid_argument);
 }
 
