@@ -477,8 +477,10 @@ void TaskHierarchySolver::SolveImpl(const multibody::RobotDynamics& dynamics, in
     }
     diag.achieved_acceleration = task.bias_acceleration;
     if (n_ == kLwrJoints) {
-      MultiplyNN<Eigen::Dynamic, kLwrJoints>(OfConst(task.jacobian), OfConst(u),
-                                             Of(diag.achieved_acceleration), 1.0, true);
+      WithSize<kLwrJoints>(task.jacobian.rows(), [&]<int M>() {
+        MultiplyNN<M, kLwrJoints>(OfConst(task.jacobian), OfConst(u),
+                                  Of(diag.achieved_acceleration), 1.0, true);
+      });
     } else {
       MultiplyNN(OfConst(task.jacobian), OfConst(u), Of(diag.achieved_acceleration), 1.0, true);
     }
@@ -515,9 +517,11 @@ int TaskHierarchySolver::BasisLevels(int num_tasks, TaskAt task_at, TaskHierarch
 
     // Bᵀ = Zᵀ J̃_kᵀ (d×m): the task in the DOF left; B Bᵀ = J_{k|prec} A⁻¹ J_{k|prec}ᵀ (eq. 19).
     // For J_k = I (the posture task, eq. 20/21) B = L⁻ᵀ Z by back substitution.
+    // unit: J_k = I below an active level (then m = n > d).
+    const bool unit = !identity && m == n && IsIdentity<N>(task.jacobian);
     if (identity) {
       b.reduced_t = b.weighted_t;
-    } else if (m == n && IsIdentity<N>(task.jacobian)) {
+    } else if (unit) {
       b.upper_basis = b.basis;
       BackSubstituteTransposed<N>(l, Of(b.upper_basis));
       b.reduced_t = b.upper_basis.transpose();
@@ -530,6 +534,8 @@ int TaskHierarchySolver::BasisLevels(int num_tasks, TaskAt task_at, TaskHierarch
     const int r = std::min(m, d);
     if (m <= d) {
       b.qr = b.reduced_t;
+    } else if (unit) {
+      b.qr = b.upper_basis;  // = (Bᵀ)ᵀ, without the two transposes
     } else {
       b.qr = b.reduced_t.transpose();
     }
@@ -548,8 +554,13 @@ int TaskHierarchySolver::BasisLevels(int num_tasks, TaskAt task_at, TaskHierarch
 
     // e = ẍ_ref − J̇q̇ − J_k A⁻¹(Γ_prec − b̂ − ĝ)
     lv.acceleration_error = task.reference_acceleration - task.bias_acceleration;
-    MultiplyNN<Eigen::Dynamic, N>(OfConst(task.jacobian), OfConst(u), Of(lv.acceleration_error),
-                                  -1.0, true);
+    if (unit) {
+      lv.acceleration_error -= u;  // the product with I: the same values
+    } else {
+      WithSize<N>(m, [&]<int M>() {
+        MultiplyNN<M, N>(OfConst(task.jacobian), OfConst(u), Of(lv.acceleration_error), -1.0, true);
+      });
+    }
     // J_{k|prec} = J_k N_prec(k) = B (L Z)ᵀ  (eq. 19), a diagnostic here (not on the tick).
     if (options_.projected_jacobians && identity) {
       lv.projected_jacobian = task.jacobian;
