@@ -272,6 +272,32 @@ bool IsIdentity(const Eigen::MatrixXd& x) {
   return true;
 }
 
+/// dst ← src (p×q; dst resized, its leading dimension p), by columns; P: p when fixed.
+template <int P = Eigen::Dynamic, typename Src, typename Dst>
+void Assign(const Src& src, Dst& dst) {
+  dst.resize(src.rows(), src.cols());
+  const Eigen::Index p = Fixed<P>(src.rows()), ld = src.outerStride();
+  const double* __restrict in = src.data();
+  double* __restrict out = dst.data();
+  for (Eigen::Index j = 0; j < src.cols(); ++j) {
+    DAC_UNROLL_N
+    for (Eigen::Index i = 0; i < p; ++i) out[i + j * p] = in[i + j * ld];
+  }
+}
+
+/// dst ← srcᵀ (src q×p, dst p×q resized, its leading dimension p); P: p when fixed.
+template <int P = Eigen::Dynamic, typename Src, typename Dst>
+void AssignTransposed(const Src& src, Dst& dst) {
+  dst.resize(src.cols(), src.rows());
+  const Eigen::Index p = Fixed<P>(src.cols()), ld = src.outerStride();
+  const double* __restrict in = src.data();
+  double* __restrict out = dst.data();
+  for (Eigen::Index j = 0; j < src.rows(); ++j) {
+    DAC_UNROLL_N
+    for (Eigen::Index i = 0; i < p; ++i) out[i + j * p] = in[j + i * ld];
+  }
+}
+
 /// f.template operator()<K>(): K = k for 1 <= k <= N when N is fixed (the sizes a level's
 /// rank takes: loops of known length), else K = Eigen::Dynamic.
 template <int N, typename F>
@@ -511,7 +537,7 @@ int TaskHierarchySolver::BasisLevels(int num_tasks, TaskAt task_at, TaskHierarch
 
     // J̃_kᵀ = L⁻¹ J_kᵀ; the cut-off's scale is the reference's, trace(J_k A⁻¹ J_kᵀ) = ‖J̃_k‖²_F.
     const int m = dims_[static_cast<std::size_t>(k)];
-    b.weighted_t = task.jacobian.transpose();
+    AssignTransposed<N>(task.jacobian, b.weighted_t);
     ForwardSubstitute<N>(l, Of(b.weighted_t));
     const double threshold = tolerance * b.weighted_t.squaredNorm();
 
@@ -520,11 +546,11 @@ int TaskHierarchySolver::BasisLevels(int num_tasks, TaskAt task_at, TaskHierarch
     // unit: J_k = I below an active level (then m = n > d).
     const bool unit = !identity && m == n && IsIdentity<N>(task.jacobian);
     if (identity) {
-      b.reduced_t = b.weighted_t;
+      Assign<N>(b.weighted_t, b.reduced_t);
     } else if (unit) {
-      b.upper_basis = b.basis;
+      Assign<N>(b.basis, b.upper_basis);
       BackSubstituteTransposed<N>(l, Of(b.upper_basis));
-      b.reduced_t = b.upper_basis.transpose();
+      AssignTransposed(b.upper_basis, b.reduced_t);
     } else {
       b.reduced_t.resize(d, m);
       MultiplyTN<N>(OfConst(b.basis), OfConst(b.weighted_t), Of(b.reduced_t));
@@ -533,11 +559,11 @@ int TaskHierarchySolver::BasisLevels(int num_tasks, TaskAt task_at, TaskHierarch
     // are those of Bᵀ B = Rᵀ R.
     const int r = std::min(m, d);
     if (m <= d) {
-      b.qr = b.reduced_t;
+      Assign(b.reduced_t, b.qr);
     } else if (unit) {
-      b.qr = b.upper_basis;  // = (Bᵀ)ᵀ, without the two transposes
+      Assign<N>(b.upper_basis, b.qr);  // = (Bᵀ)ᵀ, without the two transposes
     } else {
-      b.qr = b.reduced_t.transpose();
+      AssignTransposed(b.reduced_t, b.qr);
     }
     b.tau.resize(r);
     b.r_inverse.resize(r, r);
@@ -610,8 +636,11 @@ int TaskHierarchySolver::BasisLevels(int num_tasks, TaskAt task_at, TaskHierarch
     } else if (m < d) {
       b.w.resize(n);
       ApplyReflectorsOnTheRight<N>(OfConst(b.qr), b.tau.data(), Of(b.basis), b.w.data());
-      b.next_basis = b.basis.rightCols(d - m);
-      b.basis = b.next_basis;
+      // Z ← its last d − m columns, moved to the front (column-major: the first columns stay
+      // in place when the column count shrinks).
+      double* z = b.basis.data();
+      std::copy(z + static_cast<std::ptrdiff_t>(m) * n, z + static_cast<std::ptrdiff_t>(d) * n, z);
+      b.basis.conservativeResize(n, d - m);
     } else {
       b.basis.resize(n, 0);
     }

@@ -51,7 +51,6 @@ struct TaskHierarchyWorkspace {
   /// mass-weighted coordinates of A = L Lᵀ; d is the number of DOF the levels above left.
   struct Basis {
     BasisMatrix basis;          ///< Z, n×d, orthonormal: N_prec = L⁻ᵀ Z Zᵀ Lᵀ
-    BasisMatrix next_basis;     ///< Z Q[:, m:d] before it becomes Z
     BasisMatrix lower_basis;    ///< L Z, n×d
     BasisMatrix upper_basis;    ///< L⁻ᵀ Z, n×d (for N_prec)
     BasisMatrix weighted_t;     ///< J̃_kᵀ = L⁻¹ J_kᵀ, n×m
