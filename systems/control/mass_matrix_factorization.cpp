@@ -17,13 +17,15 @@ constexpr int kLwrJoints = 7;
 
 /// Checks that A is symmetric (relative asymmetry <= 1e-9, else throws naming `who`) and
 /// factors A = L Lᵀ into `lower` from A's lower triangle, row by row (Cholesky–Banachiewicz);
-/// false at a pivot <= 0 or NaN (not SPD). N: n when fixed, else Eigen::Dynamic.
+/// false at a pivot <= 0 or NaN (not SPD); `inverse_diagonal` gets 1 / L_kk. N: n when fixed,
+/// else Eigen::Dynamic.
 template <int N>
 bool CheckAndFactor(const Eigen::Ref<const Eigen::MatrixXd>& a, const char* who,
-                    Eigen::MatrixXd& lower) {
+                    Eigen::MatrixXd& lower, Eigen::VectorXd& inverse_diagonal) {
   const Eigen::Index n = N > 0 ? N : a.rows(), lda = a.outerStride();
   const double* __restrict in = a.data();
   double* __restrict l = lower.data();  // n×n, leading dimension n
+  double* __restrict inv = inverse_diagonal.data();
   // max |A| and max |A − Aᵀ| (each pair once: the strict lower triangle against the upper).
   double scale = 0.0, asymmetry = 0.0;
 #pragma GCC unroll 8
@@ -51,9 +53,10 @@ bool CheckAndFactor(const Eigen::Ref<const Eigen::MatrixXd>& a, const char* who,
 #pragma GCC unroll 8
       for (Eigen::Index k = 0; k < j; ++k) s -= l[i + k * n] * l[j + k * n];
       if (j < i) {
-        l[i + j * n] = s / l[j + j * n];
+        l[i + j * n] = s * inv[j];
       } else if (s > 0.0) {
         l[i + i * n] = std::sqrt(s);
+        inv[i] = 1.0 / l[i + i * n];
       } else {
         return false;
       }
@@ -67,6 +70,7 @@ bool CheckAndFactor(const Eigen::Ref<const Eigen::MatrixXd>& a, const char* who,
 MassMatrixFactorization::MassMatrixFactorization(int num_joints) : n_(num_joints) {
   internal::CheckJoints("MassMatrixFactorization", num_joints);
   lower_.setIdentity(num_joints, num_joints);
+  inverse_diagonal_.setOnes(num_joints);
 }
 
 void MassMatrixFactorization::Factor(const Eigen::Ref<const Eigen::MatrixXd>& a, const char* who) {
@@ -86,8 +90,9 @@ void MassMatrixFactorization::Factor(const Eigen::Ref<const Eigen::MatrixXd>& a,
       }
     }
   }
-  const bool spd = n_ == kLwrJoints ? CheckAndFactor<kLwrJoints>(a, who, lower_)
-                                    : CheckAndFactor<Eigen::Dynamic>(a, who, lower_);
+  const bool spd = n_ == kLwrJoints
+                       ? CheckAndFactor<kLwrJoints>(a, who, lower_, inverse_diagonal_)
+                       : CheckAndFactor<Eigen::Dynamic>(a, who, lower_, inverse_diagonal_);
   if (!spd) {
     throw std::invalid_argument(std::string(who) + ": mass_matrix (" + internal::Dims(n_, n_) +
                                 ") is not positive definite (Cholesky failed)");

@@ -3,7 +3,8 @@
 /// the solves the operational-space terms need (A⁻¹ X, L⁻¹ X). Sized once for n joints; Factor
 /// and the solves allocate nothing. The factor is a coefficient loop (Cholesky–Banachiewicz) into
 /// an n×n matrix: at n ≈ 7 Eigen's LLT spends more on its set-up (the copy, the L1 norm it keeps
-/// for rcond) than on the factorisation.
+/// for rcond) than on the factorisation. Its loops are also compiled for n = 7 (the LWR 4+), and
+/// it keeps 1 / L_kk, which substitutions multiply by instead of dividing.
 
 #include <Eigen/Core>
 
@@ -29,11 +30,14 @@ class MassMatrixFactorization {
   bool factored() const { return factored_; }
   /// L (n×n): the factor in the lower triangle, zeros above.
   const Eigen::MatrixXd& lower() const { return lower_; }
+  /// 1 / L_kk (n): what substitutions multiply by.
+  const Eigen::VectorXd& inverse_diagonal() const { return inverse_diagonal_; }
 
  private:
   int n_;
   bool factored_ = false;
   Eigen::MatrixXd lower_;
+  Eigen::VectorXd inverse_diagonal_;
 };
 
 }  // namespace dac::control

@@ -66,9 +66,12 @@ ConstView OfConst(const M& m) {
   return {m.data(), m.outerStride(), m.rows(), m.cols()};
 }
 
-/// X ← L⁻¹ X (forward substitution), L the lower triangle (n×n), X n×c.
+// The substitutions multiply by 1 / L_kk (the factor's inverse_diagonal) rather than divide:
+// the reciprocals are off the chain of dependent operations a column's solve is.
+
+/// X ← L⁻¹ X (forward substitution), L the lower triangle (n×n), `inv` its 1 / L_kk, X n×c.
 template <int N>
-void ForwardSubstitute(ConstView l, View x) {
+void ForwardSubstitute(ConstView l, const double* __restrict inv, View x) {
   const Eigen::Index n = Fixed<N>(l.rows);
   for (Eigen::Index j = 0; j < x.cols; ++j) {
     double* __restrict xj = x.data + j * x.ld;
@@ -76,16 +79,16 @@ void ForwardSubstitute(ConstView l, View x) {
     for (Eigen::Index k = 0; k < n; ++k) {
       const double* __restrict lk = l.data + k * l.ld;
       if (xj[k] == 0.0) continue;  // e.g. the leading zeros of a column of J = I
-      const double xk = xj[k] /= lk[k];
+      const double xk = xj[k] *= inv[k];
       DAC_UNROLL_N
       for (Eigen::Index i = k + 1; i < n; ++i) xj[i] -= lk[i] * xk;
     }
   }
 }
 
-/// X ← L⁻ᵀ X (back substitution with Lᵀ), X n×c.
+/// X ← L⁻ᵀ X (back substitution with Lᵀ), `inv` L's 1 / L_kk, X n×c.
 template <int N>
-void BackSubstituteTransposed(ConstView l, View x) {
+void BackSubstituteTransposed(ConstView l, const double* __restrict inv, View x) {
   const Eigen::Index n = Fixed<N>(l.rows);
   for (Eigen::Index j = 0; j < x.cols; ++j) {
     double* __restrict xj = x.data + j * x.ld;
@@ -95,7 +98,7 @@ void BackSubstituteTransposed(ConstView l, View x) {
       double s = xj[i];
       DAC_UNROLL_N
       for (Eigen::Index k = i + 1; k < n; ++k) s -= li[k] * xj[k];
-      xj[i] = s / li[i];
+      xj[i] = s * inv[i];
     }
   }
 }
@@ -519,6 +522,7 @@ int TaskHierarchySolver::BasisLevels(int num_tasks, TaskAt task_at, TaskHierarch
                                      bool* null_space_is_identity) const {
   TaskHierarchyWorkspace::Basis& b = ws->basis;
   const ConstView l = OfConst(ws->factor.lower());  // L, zeros above
+  const double* inv = ws->factor.inverse_diagonal().data();
   Eigen::VectorXd& torque = ws->torque;
   Eigen::VectorXd& u = ws->joint_acceleration;
   const double tolerance = options_.singular_value_tolerance;
@@ -538,7 +542,7 @@ int TaskHierarchySolver::BasisLevels(int num_tasks, TaskAt task_at, TaskHierarch
     // J̃_kᵀ = L⁻¹ J_kᵀ; the cut-off's scale is the reference's, trace(J_k A⁻¹ J_kᵀ) = ‖J̃_k‖²_F.
     const int m = dims_[static_cast<std::size_t>(k)];
     AssignTransposed<N>(task.jacobian, b.weighted_t);
-    ForwardSubstitute<N>(l, Of(b.weighted_t));
+    ForwardSubstitute<N>(l, inv, Of(b.weighted_t));
     const double threshold = tolerance * b.weighted_t.squaredNorm();
 
     // Bᵀ = Zᵀ J̃_kᵀ (d×m): the task in the DOF left; B Bᵀ = J_{k|prec} A⁻¹ J_{k|prec}ᵀ (eq. 19).
@@ -549,7 +553,7 @@ int TaskHierarchySolver::BasisLevels(int num_tasks, TaskAt task_at, TaskHierarch
       Assign<N>(b.weighted_t, b.reduced_t);
     } else if (unit) {
       Assign<N>(b.basis, b.upper_basis);
-      BackSubstituteTransposed<N>(l, Of(b.upper_basis));
+      BackSubstituteTransposed<N>(l, inv, Of(b.upper_basis));
       AssignTransposed(b.upper_basis, b.reduced_t);
     } else {
       b.reduced_t.resize(d, m);
@@ -625,7 +629,7 @@ int TaskHierarchySolver::BasisLevels(int num_tasks, TaskAt task_at, TaskHierarch
     b.lower_step.resize(n);
     MultiplyLower<N>(l, OfConst(b.step), Of(b.lower_step));
     torque += b.lower_step;
-    BackSubstituteTransposed<N>(l, Of(b.step));
+    BackSubstituteTransposed<N>(l, inv, Of(b.step));
     u += b.step;
 
     // N_prec(k+1) (eq. 19): the directions of B leave the basis, Z ← Z Q[:, m:d] (Q₂ spans the
@@ -656,7 +660,7 @@ int TaskHierarchySolver::BasisLevels(int num_tasks, TaskAt task_at, TaskHierarch
     ws->null_space.setZero();
   } else {
     b.upper_basis = b.basis;
-    BackSubstituteTransposed<N>(l, Of(b.upper_basis));
+    BackSubstituteTransposed<N>(l, inv, Of(b.upper_basis));
     b.lower_basis.resize(n, d);
     MultiplyLower<N>(l, OfConst(b.basis), Of(b.lower_basis));
     ws->null_space.noalias() = b.upper_basis.lazyProduct(b.lower_basis.transpose());

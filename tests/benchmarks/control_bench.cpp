@@ -16,9 +16,10 @@
 // options and order (checked at setup to give the same torque, tick for tick), which separates
 // the framework's cost (BM_ControlTickRatio/lwr/N runs the two in turn and reports the median
 // ratio); and BM_RobotDynamics/lwr, RobotModel::ComputeDynamics alone at a new q
-// each iteration. BM_MetaballRebuild/N is what a new cloud costs (40 Hz, not per tick). The
-// cloud is a 2.5 mm grid (R = 5 mm) under the tool, so a query sees the same few neighbours
-// whatever N.
+// each iteration (BM_ControlTickRatio also runs it in turn with the two ticks and reports
+// diagram/dynamics, the tick over the dynamics it needs, as the median of each round's ratio).
+// BM_MetaballRebuild/N is what a new cloud costs (40 Hz, not per tick). The cloud is a 2.5 mm grid
+// (R = 5 mm) under the tool, so a query sees the same few neighbours whatever N.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -386,12 +387,29 @@ BENCHMARK(BM_ControlTickLaws)->Name("BM_ControlTickLaws/lwr")->Arg(1000)->Arg(10
 // The two ticks in turn, a batch each, many times over: the counters are the medians of the
 // per-turn times (ns per tick) and of their ratio. Sharing every slow or fast phase of a noisy
 // machine, the ratio holds where that of the two separate runs above can drift.
+/// BM_RobotDynamics's work in the form of a tick: the configuration of tick k, the model's
+/// dynamics.
+class DynamicsTick {
+ public:
+  const Eigen::MatrixXd& Tick(int k) {
+    ConfigurationAt(k, &s_);
+    Lwr().ComputeDynamics(ws_, s_.q, s_.v, d_);
+    return d_.mass_matrix;
+  }
+
+ private:
+  dac::multibody::RobotWorkspace ws_ = Lwr().MakeWorkspace();
+  RobotDynamics d_{7};
+  RobotState s_{NominalQ(), Eigen::VectorXd::Zero(7)};
+};
+
 void BM_ControlTickRatio(benchmark::State& state) {
   const auto cloud = CloudUnderTool(static_cast<int>(state.range(0)));
   DiagramTick diagram(cloud, TickOptions());
   LawsTick laws(cloud, TickOptions());
+  DynamicsTick dynamics;
   constexpr int kBatch = 32;
-  int kd = 0, kl = 0;
+  int kd = 0, kl = 0, ky = 0;
   diagram.Tick(kd++);
   laws.Tick(kl++);
   auto time_batch = [](auto& tick, int* k) {
@@ -401,12 +419,16 @@ void BM_ControlTickRatio(benchmark::State& state) {
                .count() /
            kBatch;
   };
-  std::vector<double> d, l, ratio;
+  dynamics.Tick(ky++);
+  std::vector<double> d, l, y, ratio, over_dynamics;
   for (auto _ : state) {
-    const double td = time_batch(diagram, &kd), tl = time_batch(laws, &kl);
+    const double td = time_batch(diagram, &kd), tl = time_batch(laws, &kl),
+                 ty = time_batch(dynamics, &ky);
     d.push_back(td);
     l.push_back(tl);
+    y.push_back(ty);
     ratio.push_back(td / tl);
+    over_dynamics.push_back(td / ty);
   }
   if (const std::string problem = diagram.Problem(); !problem.empty()) {
     state.SkipWithError(problem.c_str());
@@ -418,7 +440,9 @@ void BM_ControlTickRatio(benchmark::State& state) {
   };
   state.counters["diagram_ns"] = median(d);
   state.counters["laws_ns"] = median(l);
+  state.counters["dynamics_ns"] = median(y);
   state.counters["diagram/laws"] = median(ratio);
+  state.counters["diagram/dynamics"] = median(over_dynamics);
 }
 BENCHMARK(BM_ControlTickRatio)->Name("BM_ControlTickRatio/lwr")->Arg(1000)->Arg(100000);
 

@@ -22,6 +22,9 @@ RC_GTEST_PROP(MassMatrixFactorization, SolvesInvertTheMassMatrix, ()) {
   const Eigen::VectorXd rhs = x;
   f.SolveInPlace(x);
   RC_ASSERT((a * x - rhs).norm() <= 1e-10 * (1.0 + a.norm() * x.norm()));
+  // L reproduces A, and inverse_diagonal holds 1 / L_kk.
+  RC_ASSERT((f.lower() * f.lower().transpose() - a).norm() <= 1e-12 * (1.0 + a.norm()));
+  for (int k = 0; k < n; ++k) RC_ASSERT(f.inverse_diagonal()(k) == 1.0 / f.lower()(k, k));
   Eigen::MatrixXd y = test::RandomMatrix(n, 2);
   const Eigen::MatrixXd y0 = y;
   f.SolveLowerInPlace(y);
