@@ -55,8 +55,10 @@
 ///
 /// Cost and memory: Solve allocates nothing once MakeWorkspace has sized the workspace;
 /// O(Σ_k (n² m_k + m_k³)) per tick either way; on the LWR's eq. (20) hierarchy (n = 7; 1, 2, 7)
-/// the null-space path is ~3.5x fewer instructions than the eigen path (~21k against ~75k,
-/// callgrind; BM_HierarchySolve/lwr against BM_HierarchySolveEigen/lwr).
+/// the null-space path is ~6x fewer instructions than the eigen path (~12k against ~75k,
+/// callgrind) and 4.6x faster (BM_HierarchySolve/lwr against BM_HierarchySolveEigen/lwr). Its
+/// kernels are compiled for n = 7 and for the sizes 1–7 a level's rank takes, besides any size at
+/// run time: loops of known length, unrolled; the substitutions multiply by L's 1 / L_kk.
 
 #include <array>
 #include <span>
