@@ -200,15 +200,18 @@ void SurfaceMotionPredictor::CalcPrediction(const Context& context, Prediction* 
     vdot_r += p.variance_rate;
     vddot_r += p.variance_acceleration;
   }
-  // Cayley: R = (I − A)⁻¹ (I + A), Ṙ = (I − A)⁻¹ Ȧ (I + R), R̈ = (I − A)⁻¹ (Ä (I + R) + 2 Ȧ Ṙ).
+  // Cayley: R = (I − A)⁻¹ (I + A), Ṙ = (I − A)⁻¹ Ȧ (I + R), R̈ = (I − A)⁻¹ (Ä (I + R) + 2 Ȧ Ṙ),
+  // with (I − [a]×)⁻¹ = (I + [a]× + a aᵀ) / (1 + aᵀa) in closed form ((I − [a]×) times it is I,
+  // since [a]× a = 0 and [a]×² = a aᵀ − aᵀa I; I − [a]× is never singular).
   const Eigen::Matrix3d skew_a = CrossMatrix(a);
   const Eigen::Matrix3d skew_adot = CrossMatrix(adot);
-  const Eigen::PartialPivLU<Eigen::Matrix3d> minus(Eigen::Matrix3d::Identity() - skew_a);
-  motion.rotation = minus.solve(Eigen::Matrix3d::Identity() + skew_a);
+  const Eigen::Matrix3d minus_inverse =
+      (Eigen::Matrix3d::Identity() + skew_a + a * a.transpose()) / (1.0 + a.squaredNorm());
+  motion.rotation = minus_inverse * (Eigen::Matrix3d::Identity() + skew_a);
   const Eigen::Matrix3d plus_r = Eigen::Matrix3d::Identity() + motion.rotation;
-  motion.rotation_rate = minus.solve(skew_adot * plus_r);
+  motion.rotation_rate = minus_inverse * (skew_adot * plus_r);
   motion.rotation_acceleration =
-      minus.solve(CrossMatrix(addot) * plus_r + 2.0 * skew_adot * motion.rotation_rate);
+      minus_inverse * (CrossMatrix(addot) * plus_r + 2.0 * skew_adot * motion.rotation_rate);
   out->uncertainty = StandardDeviationWithRates(v_c, vdot_c, vddot_c) +
                      StandardDeviationWithRates(v_r, vdot_r, vddot_r);
 }
