@@ -38,10 +38,14 @@ const SurfaceMotionPredictorOptions& ValidatedPredictorTiming(
   return systems::CheckOptionFields(owner, o);
 }
 
+bool PredictorFrameLog::IsNew(const PointCloud& measured) const {
+  if (has_stamp && measured.timestamp() == last_stamp) return false;  // the same frame as before
+  return !(measured.empty() && !has_stamp);                           // nothing delivered yet
+}
+
 bool PredictorFrameLog::Admit(const PointCloud& measured, double now, double max_future) {
+  if (!IsNew(measured)) return false;
   const double stamp = measured.timestamp();
-  if (has_stamp && stamp == last_stamp) return false;  // the same frame as before
-  if (measured.empty() && !has_stamp) return false;    // nothing delivered yet
   has_stamp = true;
   last_stamp = stamp;
   if (stamp > now + max_future) {
@@ -122,9 +126,14 @@ int SurfaceMotionPredictor::DeclarePredictionCache() {
       .filter = BlendedMotionPredictor(kChannels, options_.filter, options_.blend_time,
                                        "SurfaceMotionPredictor: options."),
       .frames = {}});
+  // The frame check runs only when the input holds a frame it has not seen (what Admit's first
+  // two tests refuse changes nothing): between the tracker's frames no state is copied.
   DeclarePeriodicUnrestrictedUpdateEvent(
       options_.update_period, 0.0,
-      [this](const Context& context, State* next) { Update(context, next); });
+      [this](const Context& context, State* next) { Update(context, next); },
+      [this](const Context& context) {
+        return GetState(context).frames.IsNew(measured_.Eval(context));
+      });
   return DeclareCacheEntry<Prediction>(
       "prediction", Prediction{},
       [this](const Context& context, Prediction* out) { CalcPrediction(context, out); },

@@ -101,6 +101,9 @@ struct PredictorFrameLog {
   std::int64_t future = 0;
   std::int64_t restarts = 0;
 
+  /// Whether `measured` is a frame not seen yet (false for the frame seen last, or nothing yet):
+  /// what Admit looks at, without counting it. The frame check runs only then.
+  bool IsNew(const PointCloud& measured) const;
   /// Whether `measured` is a new frame to give the filter: false for the frame seen last,
   /// nothing yet, or a capture time more than max_future after `now` (counted in future).
   bool Admit(const PointCloud& measured, double now, double max_future);

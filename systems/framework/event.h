@@ -30,6 +30,9 @@ using UnrestrictedUpdateCallback = std::function<void(const Context&, State*)>;
 /// An event's one callable; which alternative it holds is the event's action.
 using EventCallback =
     std::variant<PublishCallback, DiscreteUpdateCallback, UnrestrictedUpdateCallback>;
+/// Whether an event has anything to do at its time: false makes it do nothing (the engine
+/// copies and commits no state, so nothing that depends on it is invalidated).
+using EventGuard = std::function<bool(const Context&)>;
 
 /// One declared event.
 struct EventDeclaration {
@@ -37,6 +40,8 @@ struct EventDeclaration {
   double period = 0.0;  ///< periodic only: event times are offset + k·period for integer k
   double offset = 0.0;
   EventCallback callback;
+  /// Empty: the event always runs. Else asked first, at the event's time; false: nothing runs.
+  EventGuard guard;
   EventAction action() const { return static_cast<EventAction>(callback.index()); }
 };
 

@@ -122,6 +122,10 @@ void EventEngine::Run(const EventCollection::Event& event) {
   const EventCollection::Leaf& leaf = collection_.leaves[static_cast<size_t>(index)];
   LeafBuffers& b = buffers_[static_cast<size_t>(index)];
   const EventDeclaration& e = *event.declaration;
+  if (e.guard && !e.guard(*leaf.context)) {  // nothing to do at this time: nothing runs
+    ++stats_.guarded_skips;
+    return;
+  }
   active_leaf_ = leaf.system;
   active_action_ = e.action();
   active_trigger_ = e.trigger;

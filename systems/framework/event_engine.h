@@ -58,6 +58,7 @@ struct EventStatistics {
   std::int64_t discrete_updates = 0;
   std::int64_t publishes = 0;
   std::int64_t skipped_event_times = 0;  ///< due times jumped over (see the header)
+  std::int64_t guarded_skips = 0;        ///< events whose guard had nothing to do (event.h)
 };
 
 class EventEngine {

@@ -138,7 +138,7 @@ void LeafSystem::AddEvent(EventDeclaration event) {
 
 void LeafSystem::AddEvent(EventTrigger trigger, double period, double offset,
                           EventCallback callback) {
-  AddEvent(EventDeclaration{trigger, period, offset, std::move(callback)});
+  AddEvent(EventDeclaration{trigger, period, offset, std::move(callback), EventGuard()});
 }
 
 void LeafSystem::DeclarePeriodicDiscreteUpdateEvent(double period, double offset,
@@ -149,6 +149,17 @@ void LeafSystem::DeclarePeriodicDiscreteUpdateEvent(double period, double offset
 void LeafSystem::DeclarePeriodicUnrestrictedUpdateEvent(double period, double offset,
                                                         UnrestrictedUpdateCallback update) {
   AddEvent(EventTrigger::kPeriodic, period, offset, std::move(update));
+}
+
+void LeafSystem::DeclarePeriodicUnrestrictedUpdateEvent(double period, double offset,
+                                                        UnrestrictedUpdateCallback update,
+                                                        EventGuard guard) {
+  if (!guard) {
+    throw std::invalid_argument("LeafSystem '" + get_name() +
+                                "': a guarded periodic update needs a guard, got an empty one");
+  }
+  AddEvent(EventDeclaration{EventTrigger::kPeriodic, period, offset, std::move(update),
+                            std::move(guard)});
 }
 
 void LeafSystem::DeclarePeriodicPublishEvent(double period, double offset,
@@ -197,11 +208,11 @@ void LeafSystem::DeclareWitnessFunction(std::string name, WitnessDirection direc
 }
 
 EventDeclaration LeafSystem::UnrestrictedUpdate(UnrestrictedUpdateCallback update) {
-  return EventDeclaration{EventTrigger::kWitness, 0, 0, std::move(update)};
+  return EventDeclaration{EventTrigger::kWitness, 0, 0, std::move(update), EventGuard()};
 }
 
 EventDeclaration LeafSystem::Publish(PublishCallback publish) {
-  return EventDeclaration{EventTrigger::kWitness, 0, 0, std::move(publish)};
+  return EventDeclaration{EventTrigger::kWitness, 0, 0, std::move(publish), EventGuard()};
 }
 
 // --- what drivers use ---------------------------------------------------------------------------

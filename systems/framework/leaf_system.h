@@ -228,6 +228,11 @@ class LeafSystem : public System {
                                           DiscreteUpdateCallback update);
   void DeclarePeriodicUnrestrictedUpdateEvent(double period, double offset,
                                               UnrestrictedUpdateCallback update);
+  /// The same, run only at the times `guard` says there is something to do (e.g. a new frame
+  /// on an input): at the others no state is copied or committed, so nothing is invalidated.
+  /// The guard must not depend on what the update would change but through the context.
+  void DeclarePeriodicUnrestrictedUpdateEvent(double period, double offset,
+                                              UnrestrictedUpdateCallback update, EventGuard guard);
   void DeclarePeriodicPublishEvent(double period, double offset, PublishCallback publish);
   void DeclarePerStepDiscreteUpdateEvent(DiscreteUpdateCallback update);
   void DeclarePerStepUnrestrictedUpdateEvent(UnrestrictedUpdateCallback update);

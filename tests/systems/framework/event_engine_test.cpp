@@ -322,5 +322,76 @@ RC_GTEST_PROP(EventEngineProperty, RunsAtEveryDueTickOfAMultiplePeriod, ()) {
   RC_ASSERT(engine.statistics().skipped_event_times == 0);
 }
 
+/// A guarded periodic update: its abstract state counts the updates that ran; `open` says whether
+/// the guard lets it run; a cache entry on xa counts its computations.
+class Guarded final : public LeafSystem {
+ public:
+  explicit Guarded(const bool* open) {
+    DeclareAbstractState(0);
+    DeclarePeriodicUnrestrictedUpdateEvent(
+        0.001, 0.0,
+        [](const Context& c, State* next) {
+          next->get_mutable_abstract_state<int>(0) = c.get_abstract_state<int>(0) + 1;
+        },
+        [open](const Context&) { return *open; });
+    cache_ = DeclareCacheEntry<int>("doubled", 0,
+                                    [this](const Context& c, int* out) {
+                                      ++computations;
+                                      *out = 2 * c.get_abstract_state<int>(0);
+                                    },
+                                    {DependencyTicket::xa()});
+  }
+  int Doubled(const Context& c) const { return EvalCache<int>(c, cache_); }
+  mutable int computations = 0;
+
+ private:
+  int cache_ = -1;
+};
+
+TEST(EventEngine, AGuardThatSaysNothingToDoRunsNothingCopiesNothingAndInvalidatesNothing) {
+  bool open = false;
+  Guarded system(&open);
+  auto context = system.CreateDefaultContext();
+  EventEngine engine(system, context.get());
+  EXPECT_EQ(system.Doubled(*context), 0);
+  EXPECT_EQ(system.computations, 1);
+  for (int k = 0; k < 3; ++k) {  // closed: no update, the cache stays valid
+    context->SetTime(0.001 * k);
+    engine.RunPeriodicEventsDue();
+  }
+  EXPECT_EQ(context->get_abstract_state<int>(0), 0);
+  EXPECT_EQ(engine.statistics().unrestricted_updates, 0);
+  EXPECT_EQ(engine.statistics().guarded_skips, 3);
+  EXPECT_EQ(system.Doubled(*context), 0);
+  EXPECT_EQ(system.computations, 1);
+  open = true;  // open: the update runs and its commit invalidates the cache
+  context->SetTime(0.003);
+  engine.RunPeriodicEventsDue();
+  EXPECT_EQ(context->get_abstract_state<int>(0), 1);
+  EXPECT_EQ(engine.statistics().unrestricted_updates, 1);
+  EXPECT_EQ(engine.statistics().guarded_skips, 3);
+  EXPECT_EQ(system.Doubled(*context), 2);
+  EXPECT_EQ(system.computations, 2);
+}
+
+TEST(EventEngine, AGuardedUpdateWithAnEmptyGuardIsRefusedAtDeclaration) {
+  class EmptyGuard final : public LeafSystem {
+   public:
+    EmptyGuard() {
+      set_name("empty_guard");
+      DeclarePeriodicUnrestrictedUpdateEvent(
+          0.001, 0.0, [](const Context&, State*) {}, EventGuard());
+    }
+  };
+  try {
+    EmptyGuard system;
+    FAIL() << "an empty guard was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'empty_guard': a guarded periodic update needs a guard"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace dac::systems
