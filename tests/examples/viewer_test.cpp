@@ -10,6 +10,7 @@
 // clearance the page shows (its HUD's text, the plot's own axis).
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <regex>
 #include <sstream>
 
@@ -73,9 +74,28 @@ json MessageAt(const json& messages, const std::string& type, double t) {
   return json();
 }
 
-std::string PageQuery() {
-  return "?test=1&frame=" + std::to_string(kFrame) +
-         "&probe_surface=" + std::to_string(kSurfaceProbes);
+std::string PageQuery(int k = kFrame) {
+  return "?test=1&frame=" + std::to_string(k) + "&probe_surface=" + std::to_string(kSurfaceProbes);
+}
+
+/// The first frame index >= `k` at whose time the replay holds a cloud and a surface (what its
+/// page shows at a frame is the latest of each at or before it). The feed sends a cloud at most
+/// at its rate of frame time, and a lagging feed (a loaded machine) sends its first cloud later:
+/// frame K of the run may come before it. The live page, which holds frame K, takes the first
+/// cloud after it instead.
+int ReplayFrameWithCloudAndSurface(const json& messages, int k) {
+  double first_cloud = std::numeric_limits<double>::infinity(), first_surface = first_cloud;
+  for (const json& m : messages) {
+    if (m["type"] == "cloud") first_cloud = std::min(first_cloud, m["t"].get<double>());
+    if (m["type"] == "surface") first_surface = std::min(first_surface, m["t"].get<double>());
+  }
+  int index = 0;
+  for (const json& m : messages) {
+    if (m["type"] != "frame") continue;
+    if (index >= k && m["t"].get<double>() >= std::max(first_cloud, first_surface)) return index;
+    ++index;
+  }
+  return k;
 }
 
 // The report `r` of a page showing frame K of the run whose replay holds `messages`: the
@@ -84,15 +104,16 @@ std::string PageQuery() {
 // received).
 // `tolerance`: of the tool and the surface's points, 0 for the replay page (it shows the file's
 // numbers), half the replay's step for the live page (it shows the numbers the file quantised).
-void CheckReport(const json& r, const json& messages, const std::string& where, double tolerance) {
+void CheckReport(const json& r, const json& messages, const std::string& where, double tolerance,
+                 int k = kFrame) {
   SCOPED_TRACE(where);
-  const json frame = FrameK(messages, kFrame);
+  const json frame = FrameK(messages, k);
   const int links = static_cast<int>(CountOccurrences(
       ReadFile(std::string(DAC_SOURCE_DIR) + "/systems/multibody/models/lwr4plus.urdf"), "<link "));
   EXPECT_EQ(r["links"], links);
   EXPECT_GT(r["points"].get<int>(), 100);
   EXPECT_GT(r["surface_triangles"].get<int>(), 0);
-  EXPECT_EQ(r["frame"], kFrame);
+  EXPECT_EQ(r["frame"], k);
   ASSERT_TRUE(frame.is_object());
   // The time to the replay's step (1 µs), exactly in the replay.
   EXPECT_NEAR(r["t"].get<double>(), frame["t"].get<double>(),
@@ -139,26 +160,27 @@ void CheckReport(const json& r, const json& messages, const std::string& where, 
 void CheckReplay(const std::filesystem::path& page, const json& messages,
                  const std::filesystem::path& dir, const std::string& where) {
   std::filesystem::create_directories(dir);
-  const std::string dom = vt::DumpDom("file://" + page.string() + PageQuery(), dir);
+  const int k = ReplayFrameWithCloudAndSurface(messages, kFrame);
+  SCOPED_TRACE("replay frame " + std::to_string(k));
+  const std::string dom = vt::DumpDom("file://" + page.string() + PageQuery(k), dir);
   const std::string text = vt::TestReportFromDom(dom);
   ASSERT_FALSE(text.empty()) << "no report in the DOM:\n"
                              << vt::WithoutBusNoise(dom).substr(0, 3000);
   const json r = json::parse(text);
-  EXPECT_EQ(vt::ElementText(dom, "dac-clearance"), vt::ClearanceText(FrameK(messages, kFrame)))
-      << where;
+  EXPECT_EQ(vt::ElementText(dom, "dac-clearance"), vt::ClearanceText(FrameK(messages, k))) << where;
   // The replay shows the latest cloud and surface it kept at or before frame K.
-  const double t = FrameK(messages, kFrame)["t"].get<double>();
+  const double t = FrameK(messages, k)["t"].get<double>();
   const json surface = LatestAt(messages, "surface", t);
   ASSERT_TRUE(surface.is_object()) << where;
   EXPECT_EQ(r["surface_t"], surface["t"]) << where;
   EXPECT_EQ(r["cloud_t"], LatestAt(messages, "cloud", t)["t"]) << where;
-  CheckReport(r, messages, where, 0.0);
+  CheckReport(r, messages, where, 0.0, k);
   const auto png = dir / "frame.png";
-  ASSERT_TRUE(vt::Screenshot("file://" + page.string() + "?frame=" + std::to_string(kFrame), png,
-                             dir, 1280, 800))
+  ASSERT_TRUE(vt::Screenshot("file://" + page.string() + "?frame=" + std::to_string(k), png, dir,
+                             1280, 800))
       << where;
   SCOPED_TRACE(where);
-  vt::ExpectScreenshotShows(png, r, kSurfaceSeen, FrameK(messages, kFrame)["engaged"].get<bool>(),
+  vt::ExpectScreenshotShows(png, r, kSurfaceSeen, FrameK(messages, k)["engaged"].get<bool>(),
                             false);
 }
 
