@@ -11,9 +11,7 @@ namespace dac::control {
 
 namespace {
 
-// The joint count the loops are compiled for besides any n at run time (the LWR 4+'s 7: loops
-// of known length, unrolled; the same operations in the same order, so the same bits).
-constexpr int kLwrJoints = 7;
+using internal::kLwrJoints;
 
 /// Checks that A is symmetric (relative asymmetry <= 1e-9, else throws naming `who`) and
 /// factors A = L Lᵀ into `lower` from A's lower triangle, row by row (Cholesky–Banachiewicz);

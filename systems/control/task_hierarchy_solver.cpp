@@ -13,8 +13,7 @@ namespace dac::control {
 namespace {
 
 constexpr const char* kSolve = "TaskHierarchySolver::Solve";
-// The joint count the solver's kernels are compiled for (besides any n at run time).
-constexpr int kLwrJoints = 7;
+using internal::kLwrJoints;
 
 using internal::AllFinite;
 
@@ -306,7 +305,7 @@ void AssignTransposed(const Src& src, Dst& dst) {
 template <int N, typename F>
 decltype(auto) WithSize(Eigen::Index k, F&& f) {
   if constexpr (N > 0) {
-    static_assert(N == 7, "WithSize lists the sizes up to 7");
+    static_assert(N == kLwrJoints, "WithSize lists the sizes up to kLwrJoints (7)");
     switch (k) {
       case 1:
         return f.template operator()<1>();

@@ -12,6 +12,10 @@
 
 namespace dac::control::internal {
 
+/// The joint count the mass-matrix factor's and the hierarchy solver's loops are also compiled
+/// for, besides any n at run time (the LWR 4+'s 7: loops of known length, unrolled).
+inline constexpr int kLwrJoints = 7;
+
 /// Every entry finite: x · 0 is 0 for a finite x and NaN for ±inf or NaN, so the sum is 0 exactly
 /// when all are. Eigen vectorises the sum; its allFinite, entry by entry, cost a control tick ~1k
 /// instructions on the hierarchy's checks alone.
